@@ -1,0 +1,373 @@
+//! Discretised diffeomorphisms with uncertainty, and their algebra.
+//!
+//! # Conventions
+//!
+//! * **φ is a pull-back.** A [`Diffeo`] stores, for every cell `i`, the cell
+//!   `φ(i)` whose *previous* value cell `i` takes: after the command,
+//!   `y_{k+1}[i] ≈ y_k[φ(i)]`. [`Diffeo::apply`] implements exactly that.
+//! * **Γ is uncertainty.** `gamma[i] ≥ 0`; larger means less certain. Cells
+//!   whose value depends on what the sensor could not see end up with large Γ.
+//! * **Composition "a then b"** is [`Diffeo::then`]: `a.then(&b)` is the map
+//!   of applying `a` first and `b` second, so
+//!   `a.then(&b).apply(y) == b.apply(&a.apply(y))`. With pull-backs this is
+//!   `(a then b)(i) = a(b(i))`; the uncertainty is transported and diffused:
+//!   `Γ(i) = Γ_b(i) + Γ_a(b(i))`.
+
+use crate::domain::Domain;
+
+/// A discretised diffeomorphism of a [`Domain`] with a per-cell uncertainty.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diffeo {
+    domain: Domain,
+    /// Pull-back map: `map[i] = φ(i)`.
+    map: Vec<u32>,
+    /// Uncertainty Γ per cell (larger = less certain).
+    gamma: Vec<f32>,
+}
+
+impl Diffeo {
+    /// The identity, with zero uncertainty.
+    pub fn identity(domain: Domain) -> Self {
+        Diffeo {
+            domain,
+            map: (0..domain.len() as u32).collect(),
+            gamma: vec![0.0; domain.len()],
+        }
+    }
+
+    /// A map from explicit pull-back indices and uncertainties.
+    ///
+    /// Panics if the lengths do not match the domain or an index is out of
+    /// range: these are programming errors, not data errors.
+    pub fn from_parts(domain: Domain, map: Vec<u32>, gamma: Vec<f32>) -> Self {
+        assert_eq!(map.len(), domain.len(), "map length must equal the domain size");
+        assert_eq!(gamma.len(), domain.len(), "gamma length must equal the domain size");
+        assert!(
+            map.iter().all(|&m| (m as usize) < domain.len()),
+            "map indices must lie in the domain"
+        );
+        Diffeo { domain, map, gamma }
+    }
+
+    /// The pure translation by (dr, dc) cells: `y'[r, c] = y[r - dr, c - dc]`,
+    /// i.e. the content moves by (+dr, +dc). Cells whose source falls off a
+    /// bounded axis keep their own value and get uncertainty `f32::INFINITY`.
+    ///
+    /// ```
+    /// use diffeolab::{diffeo::Diffeo, domain::Domain};
+    /// let d = Domain::new_1d(5, true);
+    /// let shift = Diffeo::translation(d, 0, 1);
+    /// assert_eq!(shift.apply(&[1.0, 2.0, 3.0, 4.0, 5.0]), vec![5.0, 1.0, 2.0, 3.0, 4.0]);
+    /// ```
+    pub fn translation(domain: Domain, dr: i32, dc: i32) -> Self {
+        let mut map = Vec::with_capacity(domain.len());
+        let mut gamma = Vec::with_capacity(domain.len());
+        for i in 0..domain.len() {
+            let (r, c) = domain.coords(i);
+            match domain.offset(r, c, -dr, -dc) {
+                Some(j) => {
+                    map.push(j as u32);
+                    gamma.push(0.0);
+                }
+                None => {
+                    map.push(i as u32);
+                    gamma.push(f32::INFINITY);
+                }
+            }
+        }
+        Diffeo { domain, map, gamma }
+    }
+
+    /// The domain this map acts on.
+    pub fn domain(&self) -> Domain {
+        self.domain
+    }
+
+    /// The pull-back indices: `map()[i] = φ(i)`.
+    pub fn map(&self) -> &[u32] {
+        &self.map
+    }
+
+    /// The uncertainty per cell.
+    pub fn gamma(&self) -> &[f32] {
+        &self.gamma
+    }
+
+    /// Apply the map to an image: `out[i] = y[φ(i)]`.
+    pub fn apply(&self, y: &[f32]) -> Vec<f32> {
+        assert_eq!(y.len(), self.map.len(), "image size must equal the domain size");
+        self.map.iter().map(|&m| y[m as usize]).collect()
+    }
+
+    /// Apply the map to an image carrying its own uncertainty. The value is
+    /// pulled back and the uncertainty is transported and diffused:
+    /// `Γ_out(i) = Γ_φ(i) + Γ_in(φ(i))`.
+    pub fn apply_uncertain(&self, y: &[f32], gamma_in: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        assert_eq!(gamma_in.len(), self.map.len(), "gamma size must equal the domain size");
+        let out = self.apply(y);
+        let g = self
+            .map
+            .iter()
+            .zip(&self.gamma)
+            .map(|(&m, &gm)| gm + gamma_in[m as usize])
+            .collect();
+        (out, g)
+    }
+
+    /// Composition "self then next": the map of applying `self` first and
+    /// `next` second. `a.then(&b).apply(y) == b.apply(&a.apply(y))` exactly.
+    ///
+    /// ```
+    /// use diffeolab::{diffeo::Diffeo, domain::Domain};
+    /// let d = Domain::new_1d(6, true);
+    /// let a = Diffeo::translation(d, 0, 1);
+    /// let b = Diffeo::translation(d, 0, 2);
+    /// let y = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+    /// assert_eq!(a.then(&b).apply(&y), b.apply(&a.apply(&y)));
+    /// assert_eq!(a.then(&b), Diffeo::translation(d, 0, 3));
+    /// ```
+    pub fn then(&self, next: &Diffeo) -> Diffeo {
+        assert_eq!(self.domain, next.domain, "maps must share a domain");
+        let mut map = Vec::with_capacity(self.map.len());
+        let mut gamma = Vec::with_capacity(self.map.len());
+        for (&b, &gb) in next.map.iter().zip(&next.gamma) {
+            map.push(self.map[b as usize]);
+            gamma.push(gb + self.gamma[b as usize]);
+        }
+        Diffeo {
+            domain: self.domain,
+            map,
+            gamma,
+        }
+    }
+
+    /// The map applied `k` times in a row (`k = 0` gives the identity).
+    pub fn power(&self, k: usize) -> Diffeo {
+        let mut acc = Diffeo::identity(self.domain);
+        for _ in 0..k {
+            acc = acc.then(self);
+        }
+        acc
+    }
+
+    /// The approximate inverse of the paper (Section II-B, footnote 1).
+    ///
+    /// For a pull-back φ, cell `l` takes its value from `φ(l)`, so the
+    /// inverse ψ must send `φ(l)` back to `l`. Where several cells `l` share
+    /// the same `φ(l)` their displacements are averaged; cells that are not
+    /// in the image of φ (holes) take the average displacement of their
+    /// already-filled neighbours, filling inwards ring by ring. Uncertainty
+    /// follows the same averaging. For a bijection this is exact:
+    /// `φ.then(&φ.inverse())` is the identity.
+    pub fn inverse(&self) -> Diffeo {
+        let d = self.domain;
+        let n = d.len();
+        let mut sum = vec![(0.0f64, 0.0f64); n];
+        let mut gsum = vec![0.0f64; n];
+        let mut count = vec![0u32; n];
+        for l in 0..n {
+            let i = self.map[l] as usize;
+            let (dr, dc) = d.displacement(i, l);
+            sum[i].0 += dr as f64;
+            sum[i].1 += dc as f64;
+            gsum[i] += self.gamma[l] as f64;
+            count[i] += 1;
+        }
+        let mut disp: Vec<Option<(f64, f64, f64)>> = (0..n)
+            .map(|i| {
+                (count[i] > 0).then(|| {
+                    let k = count[i] as f64;
+                    (sum[i].0 / k, sum[i].1 / k, gsum[i] / k)
+                })
+            })
+            .collect();
+        // Fill holes from filled neighbours, ring by ring (deterministic).
+        let mut missing: Vec<usize> = (0..n).filter(|&i| disp[i].is_none()).collect();
+        while !missing.is_empty() {
+            let mut updates = Vec::new();
+            for &i in &missing {
+                let (r, c) = d.coords(i);
+                let mut acc = (0.0, 0.0, 0.0);
+                let mut k = 0.0;
+                for (dr, dc) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+                    if let Some(j) = d.offset(r, c, dr, dc)
+                        && let Some((a, b, g)) = disp[j]
+                    {
+                        acc.0 += a;
+                        acc.1 += b;
+                        acc.2 += g;
+                        k += 1.0;
+                    }
+                }
+                if k > 0.0 {
+                    updates.push((i, (acc.0 / k, acc.1 / k, acc.2 / k)));
+                }
+            }
+            if updates.is_empty() {
+                // Nothing maps anywhere near: fall back to the identity.
+                for &i in &missing {
+                    disp[i] = Some((0.0, 0.0, f64::INFINITY));
+                }
+                break;
+            }
+            for (i, v) in updates {
+                disp[i] = Some(v);
+            }
+            missing.retain(|&i| disp[i].is_none());
+        }
+        let mut map = Vec::with_capacity(n);
+        let mut gamma = Vec::with_capacity(n);
+        for (i, v) in disp.iter().enumerate() {
+            let (a, b, g) = v.expect("every cell filled");
+            let (r, c) = d.coords(i);
+            let dr = a.round() as i32;
+            let dc = b.round() as i32;
+            // Clamp on bounded axes so the result stays in the domain.
+            let target = d
+                .offset(r, c, dr, dc)
+                .or_else(|| d.offset(r, c, dr, 0))
+                .or_else(|| d.offset(r, c, 0, dc))
+                .unwrap_or(i);
+            map.push(target as u32);
+            gamma.push(g as f32);
+        }
+        Diffeo {
+            domain: d,
+            map,
+            gamma,
+        }
+    }
+
+    /// The distance D of the paper's eq. (3): the mean over cells of the
+    /// geodesic distance between `φ1(i)` and `φ2(i)`, in cell units.
+    pub fn distance(&self, other: &Diffeo) -> f64 {
+        assert_eq!(self.domain, other.domain, "maps must share a domain");
+        let total: f64 = self
+            .map
+            .iter()
+            .zip(&other.map)
+            .map(|(&a, &b)| self.domain.distance(a as usize, b as usize))
+            .sum();
+        total / self.map.len() as f64
+    }
+
+    /// The distance from the identity: the mean displacement, in cells.
+    pub fn identity_distance(&self) -> f64 {
+        let total: f64 = self
+            .map
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| self.domain.distance(i, a as usize))
+            .sum();
+        total / self.map.len() as f64
+    }
+
+    /// The mean displacement field, for plotting: per cell, (dr, dc) from
+    /// the cell to its source.
+    pub fn displacements(&self) -> Vec<(i32, i32)> {
+        self.map
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| self.domain.displacement(i, a as usize))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(n: usize) -> Vec<f32> {
+        (0..n).map(|i| i as f32).collect()
+    }
+
+    #[test]
+    fn bijection_then_inverse_is_identity() {
+        let d = Domain::new_2d(9, true, 7, true);
+        let a = Diffeo::translation(d, 2, -3);
+        let id = Diffeo::identity(d);
+        assert_eq!(a.then(&a.inverse()).map(), id.map());
+        assert_eq!(a.inverse().then(&a).map(), id.map());
+    }
+
+    #[test]
+    fn permutation_inverse_is_exact() {
+        let d = Domain::new_1d(5, false);
+        let a = Diffeo::from_parts(d, vec![3, 0, 4, 1, 2], vec![0.0; 5]);
+        let inv = a.inverse();
+        assert_eq!(a.then(&inv).map(), Diffeo::identity(d).map());
+    }
+
+    #[test]
+    fn inverse_fills_holes_by_interpolation() {
+        // Content expands: cells 2 and 3 both pull from 2; nothing pulls
+        // from... every source is hit except 4 → hole at 4.
+        let d = Domain::new_1d(6, false);
+        let a = Diffeo::from_parts(d, vec![0, 1, 2, 2, 3, 5], vec![0.0; 6]);
+        let inv = a.inverse();
+        // source 2 was used by cells 2 and 3: average displacement 0.5 → rounds to 1 (away from zero)
+        assert_eq!(inv.map()[2], 3);
+        // source 3 went to cell 4 (disp +1); source 5 to 5 (disp 0);
+        // hole at 4 averages neighbours 3 (+1) and 5 (0) → 0.5 → 5.
+        assert_eq!(inv.map()[4], 5);
+    }
+
+    #[test]
+    fn then_equals_stepwise_application() {
+        let d = Domain::new_2d(6, true, 5, false);
+        let a = Diffeo::translation(d, 1, 1);
+        let b = Diffeo::from_parts(
+            d,
+            (0..30).map(|i| ((i * 7) % 30) as u32).collect(),
+            (0..30).map(|i| i as f32 * 0.1).collect(),
+        );
+        let y = ramp(30);
+        assert_eq!(a.then(&b).apply(&y), b.apply(&a.apply(&y)));
+        assert_eq!(b.then(&a).apply(&y), a.apply(&b.apply(&y)));
+    }
+
+    #[test]
+    fn distance_zero_on_equal_and_symmetric() {
+        let d = Domain::new_2d(8, true, 8, false);
+        let a = Diffeo::translation(d, 1, 2);
+        let b = Diffeo::translation(d, -2, 1);
+        assert_eq!(a.distance(&a), 0.0);
+        assert_eq!(a.distance(&b), b.distance(&a));
+        assert!(a.distance(&b) > 0.0);
+    }
+
+    #[test]
+    fn distance_wraps_around() {
+        let d = Domain::new_1d(10, true);
+        let a = Diffeo::translation(d, 0, 1);
+        let b = Diffeo::translation(d, 0, -1);
+        // each cell: sources differ by 2 cells the short way
+        assert!((a.distance(&b) - 2.0).abs() < 1e-12);
+        assert!((Diffeo::translation(d, 0, 9).identity_distance() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn uncertainty_is_transported_and_diffused() {
+        let d = Domain::new_1d(4, true);
+        let a = Diffeo::from_parts(d, vec![1, 2, 3, 0], vec![1.0, 2.0, 3.0, 4.0]);
+        let b = Diffeo::from_parts(d, vec![3, 0, 1, 2], vec![0.5, 0.5, 0.5, 0.5]);
+        let c = a.then(&b);
+        // Γ_c(i) = Γ_b(i) + Γ_a(b(i))
+        assert_eq!(c.gamma(), &[0.5 + 4.0, 0.5 + 1.0, 0.5 + 2.0, 0.5 + 3.0]);
+        let (_, g) = a.apply_uncertain(&[0.0; 4], &[1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(g, vec![1.0, 2.0, 3.0, 5.0]);
+    }
+
+    #[test]
+    fn power_matches_repeated_application() {
+        let d = Domain::new_2d(5, true, 4, false);
+        let a = Diffeo::translation(d, 1, 0);
+        let y = ramp(20);
+        let mut z = y.clone();
+        for _ in 0..3 {
+            z = a.apply(&z);
+        }
+        assert_eq!(a.power(3).apply(&y), z);
+        assert_eq!(a.power(5).map(), Diffeo::identity(d).map());
+    }
+}

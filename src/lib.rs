@@ -1,0 +1,14 @@
+//! diffeolab: learning diffeomorphism models of robotic sensorimotor
+//! cascades (A. Censi, "Learning diffeomorphism models of robotic
+//! sensorimotor cascades", ICRA 2012).
+//!
+//! Conventions used everywhere:
+//! * φ is a pull-back: after command j, `y_{k+1}[i] ≈ y_k[φ_j(i)]`.
+//! * Γ is uncertainty: larger means less certain; cells that depend on what
+//!   the sensor could not see end up with large Γ.
+//! * Composition "a then b" is [`diffeo::Diffeo::then`].
+
+pub mod diffeo;
+pub mod domain;
+pub mod estimator;
+pub mod structure;

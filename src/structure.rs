@@ -1,0 +1,301 @@
+//! The command structure of a learned DDS (paper Section IV): the command
+//! distance D_cmd, the anti-distance A_cmd, each command's distance from the
+//! identity, and the null, redundant and reversible commands found from
+//! these tables alone.
+//!
+//! # Tables
+//! With `D` the distance of eq. (3) ([`Diffeo::distance`]):
+//! * `D_cmd(j,k) = D(φ_j, φ_k) / mean_{j≠k} D(φ_j, φ_k)`;
+//! * `a(j,k) = ½ (D(φ_j, φ_k⁻¹) + D(φ_j⁻¹, φ_k))`, and
+//!   `A_cmd(j,k) = a(j,k) / mean_{j≠k} a(j,k)`;
+//! * the identity distance `d_j = D(φ_j, Id)`, reported raw (cells) and
+//!   divided by the same normaliser as D_cmd.
+//!
+//! # Decision rule
+//! The paper warns that thresholds on D do not transfer between domains.
+//! The rule below therefore never compares a distance with an absolute
+//! number: every test compares two distances measured on the same domain,
+//! with one dimensionless contrast `c` (default 2, in the experiment file as
+//! `structure.contrast`).
+//!
+//! 1. **Null commands.** Sort the identity distances `d_(1) ≤ … ≤ d_(n)` and
+//!    find the largest ratio between consecutive values,
+//!    `d_(m+1)/d_(m)`, over the lower half (`m < n/2`): a null command is
+//!    "nothing happens", and most commands of a useful alphabet move. If
+//!    that ratio is at least `c`, the `m` smallest are null; otherwise
+//!    there is no null command. Sound because a null command's distance from
+//!    the identity is estimation noise while a moving command's is its
+//!    motion; the break between them is a ratio, invariant to the domain's
+//!    size and units.
+//! 2. **Redundant groups.** All null commands have the same effect
+//!    (nothing), so two or more of them form one group. Two moving commands
+//!    are redundant when they differ by less than `1/c` of the smaller of
+//!    their motions: `c · D(φ_j, φ_k) ≤ min(d_j, d_k)`; groups are the
+//!    connected components of that relation.
+//! 3. **Reversible pairs** (moving commands only; a null command is its own
+//!    inverse and reverses nothing): `(j, k)` is reversible when composing
+//!    them cancels most of either motion, `c · a(j,k) ≤ min(d_j, d_k)`, and
+//!    each is the other's best reverser: `a(j,k) ≤ a(j,l)` for every moving
+//!    `l` not redundant with `k`, and likewise for `k`. The mutual-best
+//!    condition has no parameter at all; the contrast condition rejects a
+//!    best match that still does not undo the motion.
+
+use crate::diffeo::Diffeo;
+use serde::Serialize;
+
+/// The tables computed from a set of learned maps.
+#[derive(Clone, Debug, Serialize)]
+pub struct Tables {
+    /// Raw D(φ_j, φ_k), in cells.
+    pub distance_raw: Vec<Vec<f64>>,
+    /// Raw a(j, k), in cells.
+    pub anti_distance_raw: Vec<Vec<f64>>,
+    /// D_cmd, normalised.
+    pub distance: Vec<Vec<f64>>,
+    /// A_cmd, normalised.
+    pub anti_distance: Vec<Vec<f64>>,
+    /// Raw D(φ_j, Id), in cells.
+    pub identity_raw: Vec<f64>,
+    /// D(φ_j, Id) divided by the D_cmd normaliser.
+    pub identity: Vec<f64>,
+}
+
+/// Detected structure, as indices into the command alphabet.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Default)]
+pub struct Structure {
+    /// Commands whose effect is indistinguishable from doing nothing.
+    pub null_commands: Vec<usize>,
+    /// Groups (size ≥ 2) of commands with the same effect, each sorted.
+    pub redundant_groups: Vec<Vec<usize>>,
+    /// Reversible pairs `(j, k)` with `j < k`.
+    pub reversible_pairs: Vec<(usize, usize)>,
+}
+
+impl Structure {
+    /// A canonical form (sorted everywhere) for comparisons.
+    pub fn canonical(mut self) -> Self {
+        self.null_commands.sort_unstable();
+        self.null_commands.dedup();
+        for g in &mut self.redundant_groups {
+            g.sort_unstable();
+            g.dedup();
+        }
+        self.redundant_groups.sort();
+        for p in &mut self.reversible_pairs {
+            if p.0 > p.1 {
+                *p = (p.1, p.0);
+            }
+        }
+        self.reversible_pairs.sort_unstable();
+        self.reversible_pairs.dedup();
+        self
+    }
+}
+
+fn mean_off_diagonal(m: &[Vec<f64>]) -> f64 {
+    let mut s = 0.0;
+    let mut k = 0usize;
+    for (j, row) in m.iter().enumerate() {
+        for (l, &v) in row.iter().enumerate() {
+            if j != l {
+                s += v;
+                k += 1;
+            }
+        }
+    }
+    // All maps equal (or a single command): nothing to normalise by.
+    if k == 0 || s == 0.0 { 1.0 } else { s / k as f64 }
+}
+
+/// Compute D_cmd, A_cmd and the identity distances of learned maps.
+pub fn tables(maps: &[Diffeo]) -> Tables {
+    let n = maps.len();
+    let inverses: Vec<Diffeo> = maps.iter().map(Diffeo::inverse).collect();
+    let mut d = vec![vec![0.0; n]; n];
+    let mut a = vec![vec![0.0; n]; n];
+    for j in 0..n {
+        for k in 0..n {
+            if k > j {
+                d[j][k] = maps[j].distance(&maps[k]);
+                d[k][j] = d[j][k];
+            }
+            if k >= j {
+                let v = 0.5 * (maps[j].distance(&inverses[k]) + inverses[j].distance(&maps[k]));
+                a[j][k] = v;
+                a[k][j] = v;
+            }
+        }
+    }
+    let nd = mean_off_diagonal(&d);
+    let na = mean_off_diagonal(&a);
+    let identity_raw: Vec<f64> = maps.iter().map(Diffeo::identity_distance).collect();
+    Tables {
+        distance: d.iter().map(|r| r.iter().map(|v| v / nd).collect()).collect(),
+        anti_distance: a.iter().map(|r| r.iter().map(|v| v / na).collect()).collect(),
+        identity: identity_raw.iter().map(|v| v / nd).collect(),
+        distance_raw: d,
+        anti_distance_raw: a,
+        identity_raw,
+    }
+}
+
+/// Detect null, redundant and reversible commands from the tables alone,
+/// with the dimensionless contrast `c` (see the module docs).
+pub fn detect(t: &Tables, contrast: f64) -> Structure {
+    let n = t.identity_raw.len();
+    let d = &t.identity_raw;
+    // 1. null commands: largest ratio break in the lower half.
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&x, &y| d[x].total_cmp(&d[y]).then(x.cmp(&y)));
+    let mut best: Option<(f64, usize)> = None;
+    for m in 1..=n / 2 {
+        if m >= n {
+            break;
+        }
+        let lo = d[order[m - 1]];
+        let hi = d[order[m]];
+        let ratio = if lo > 0.0 { hi / lo } else if hi > 0.0 { f64::INFINITY } else { 1.0 };
+        if best.is_none_or(|(r, _)| ratio > r) {
+            best = Some((ratio, m));
+        }
+    }
+    let mut null = vec![false; n];
+    if let Some((ratio, m)) = best
+        && ratio >= contrast
+    {
+        for &j in &order[..m] {
+            null[j] = true;
+        }
+    }
+    let null_commands: Vec<usize> = (0..n).filter(|&j| null[j]).collect();
+
+    // 2. redundant groups.
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], x: usize) -> usize {
+        let mut x = x;
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let mut union = |p: &mut Vec<usize>, x: usize, y: usize| {
+        let (a, b) = (find(p, x), find(p, y));
+        if a != b {
+            p[a.max(b)] = a.min(b);
+        }
+    };
+    for w in null_commands.windows(2) {
+        union(&mut parent, w[0], w[1]);
+    }
+    for j in 0..n {
+        for k in j + 1..n {
+            if !null[j] && !null[k] && contrast * t.distance_raw[j][k] <= d[j].min(d[k]) {
+                union(&mut parent, j, k);
+            }
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut class = vec![0usize; n];
+    for j in 0..n {
+        class[j] = find(&mut parent, j);
+    }
+    for root in 0..n {
+        let g: Vec<usize> = (0..n).filter(|&j| class[j] == root).collect();
+        if g.len() >= 2 {
+            groups.push(g);
+        }
+    }
+
+    // 3. reversible pairs among moving commands.
+    let a = &t.anti_distance_raw;
+    let moving: Vec<usize> = (0..n).filter(|&j| !null[j]).collect();
+    let best_for = |j: usize, k: usize| {
+        moving
+            .iter()
+            .filter(|&&l| l != j && class[l] != class[k])
+            .all(|&l| a[j][k] <= a[j][l])
+    };
+    let mut pairs = Vec::new();
+    for (x, &j) in moving.iter().enumerate() {
+        for &k in &moving[x + 1..] {
+            if class[j] == class[k] {
+                continue;
+            }
+            if contrast * a[j][k] <= d[j].min(d[k]) && best_for(j, k) && best_for(k, j) {
+                pairs.push((j, k));
+            }
+        }
+    }
+    Structure {
+        null_commands,
+        redundant_groups: groups,
+        reversible_pairs: pairs,
+    }
+    .canonical()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::Domain;
+
+    /// Unicycle-like toy: rows wrap (rotation), columns bounded (range).
+    fn toy_maps() -> Vec<Diffeo> {
+        let d = Domain::new_2d(24, true, 20, false);
+        // commands: still, left, right, forward, backward
+        vec![
+            Diffeo::identity(d),
+            Diffeo::translation(d, 3, 0),
+            Diffeo::translation(d, -3, 0),
+            Diffeo::translation(d, 0, -2),
+            Diffeo::translation(d, 0, 2),
+        ]
+    }
+
+    #[test]
+    fn tables_are_symmetric_with_zero_diagonal() {
+        let t = tables(&toy_maps());
+        for j in 0..5 {
+            assert_eq!(t.distance[j][j], 0.0);
+            for k in 0..5 {
+                assert_eq!(t.distance[j][k], t.distance[k][j]);
+                assert_eq!(t.anti_distance[j][k], t.anti_distance[k][j]);
+            }
+        }
+    }
+
+    #[test]
+    fn detects_toy_structure() {
+        let s = detect(&tables(&toy_maps()), 2.0);
+        assert_eq!(s.null_commands, vec![0]);
+        assert!(s.redundant_groups.is_empty());
+        assert_eq!(s.reversible_pairs, vec![(1, 2), (3, 4)]);
+    }
+
+    #[test]
+    fn detects_redundant_null_commands() {
+        let mut m = toy_maps();
+        let d = m[0].domain();
+        m.push(Diffeo::identity(d));
+        let s = detect(&tables(&m), 2.0);
+        assert_eq!(s.null_commands, vec![0, 5]);
+        assert_eq!(s.redundant_groups, vec![vec![0, 5]]);
+        assert_eq!(s.reversible_pairs, vec![(1, 2), (3, 4)]);
+    }
+
+    #[test]
+    fn no_null_when_every_command_moves() {
+        let s = detect(&tables(&toy_maps()[1..]), 2.0);
+        assert!(s.null_commands.is_empty());
+        assert_eq!(s.reversible_pairs, vec![(0, 1), (2, 3)]);
+    }
+
+    #[test]
+    fn a_command_without_reverse_pairs_with_nothing() {
+        let mut m = toy_maps();
+        m.pop(); // no backward
+        let s = detect(&tables(&m), 2.0);
+        assert_eq!(s.reversible_pairs, vec![(1, 2)]);
+    }
+}
