@@ -40,8 +40,16 @@ impl Diffeo {
     /// Panics if the lengths do not match the domain or an index is out of
     /// range: these are programming errors, not data errors.
     pub fn from_parts(domain: Domain, map: Vec<u32>, gamma: Vec<f32>) -> Self {
-        assert_eq!(map.len(), domain.len(), "map length must equal the domain size");
-        assert_eq!(gamma.len(), domain.len(), "gamma length must equal the domain size");
+        assert_eq!(
+            map.len(),
+            domain.len(),
+            "map length must equal the domain size"
+        );
+        assert_eq!(
+            gamma.len(),
+            domain.len(),
+            "gamma length must equal the domain size"
+        );
         assert!(
             map.iter().all(|&m| (m as usize) < domain.len()),
             "map indices must lie in the domain"
@@ -95,7 +103,11 @@ impl Diffeo {
 
     /// Apply the map to an image: `out[i] = y[φ(i)]`.
     pub fn apply(&self, y: &[f32]) -> Vec<f32> {
-        assert_eq!(y.len(), self.map.len(), "image size must equal the domain size");
+        assert_eq!(
+            y.len(),
+            self.map.len(),
+            "image size must equal the domain size"
+        );
         self.map.iter().map(|&m| y[m as usize]).collect()
     }
 
@@ -103,7 +115,11 @@ impl Diffeo {
     /// pulled back and the uncertainty is transported and diffused:
     /// `Γ_out(i) = Γ_φ(i) + Γ_in(φ(i))`.
     pub fn apply_uncertain(&self, y: &[f32], gamma_in: &[f32]) -> (Vec<f32>, Vec<f32>) {
-        assert_eq!(gamma_in.len(), self.map.len(), "gamma size must equal the domain size");
+        assert_eq!(
+            gamma_in.len(),
+            self.map.len(),
+            "gamma size must equal the domain size"
+        );
         let out = self.apply(y);
         let g = self
             .map
@@ -189,7 +205,16 @@ impl Diffeo {
                 let (r, c) = d.coords(i);
                 let mut acc = (0.0, 0.0, 0.0);
                 let mut k = 0.0;
-                for (dr, dc) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+                for (dr, dc) in [
+                    (-1, 0),
+                    (1, 0),
+                    (0, -1),
+                    (0, 1),
+                    (-1, -1),
+                    (-1, 1),
+                    (1, -1),
+                    (1, 1),
+                ] {
                     if let Some(j) = d.offset(r, c, dr, dc)
                         && let Some((a, b, g)) = disp[j]
                     {

@@ -90,10 +90,7 @@ impl Domain {
     pub fn displacement(&self, a: usize, b: usize) -> (i32, i32) {
         let (ra, ca) = self.coords(a);
         let (rb, cb) = self.coords(b);
-        (
-            axis_delta(self.rows, ra, rb),
-            axis_delta(self.cols, ca, cb),
-        )
+        (axis_delta(self.rows, ra, rb), axis_delta(self.cols, ca, cb))
     }
 
     /// Geodesic distance between cells `a` and `b`, in cell units.

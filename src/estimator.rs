@@ -66,7 +66,10 @@ pub enum WindowError {
 /// Check a window against a domain: its side (2r+1) may not exceed the
 /// domain side on any axis.
 pub fn check_window(domain: &Domain, w: &SearchWindow) -> Result<(), WindowError> {
-    for (axis, a, r) in [("rows", domain.rows, w.rows), ("columns", domain.cols, w.cols)] {
+    for (axis, a, r) in [
+        ("rows", domain.rows, w.rows),
+        ("columns", domain.cols, w.cols),
+    ] {
         if 2 * r + 1 > a.len {
             return Err(WindowError::TooLarge {
                 axis,
@@ -160,7 +163,11 @@ pub const DEFAULT_BATCH: usize = 32;
 
 impl DdsEstimator {
     /// A learner for `n_commands` commands on `domain` with `window`.
-    pub fn new(domain: Domain, window: SearchWindow, n_commands: usize) -> Result<Self, WindowError> {
+    pub fn new(
+        domain: Domain,
+        window: SearchWindow,
+        n_commands: usize,
+    ) -> Result<Self, WindowError> {
         Self::with_batch(domain, window, n_commands, DEFAULT_BATCH)
     }
 
@@ -400,8 +407,12 @@ mod tests {
         let mut est = DdsEstimator::new(d, SearchWindow { rows: 1, cols: 3 }, 1).unwrap();
         for k in 0..20 {
             let wide = random_image(6 * 14, 100 + k);
-            let y0: Vec<f32> = (0..6).flat_map(|r| wide[r * 14 + 2..r * 14 + 14].to_vec()).collect();
-            let y1: Vec<f32> = (0..6).flat_map(|r| wide[r * 14..r * 14 + 12].to_vec()).collect();
+            let y0: Vec<f32> = (0..6)
+                .flat_map(|r| wide[r * 14 + 2..r * 14 + 14].to_vec())
+                .collect();
+            let y1: Vec<f32> = (0..6)
+                .flat_map(|r| wide[r * 14..r * 14 + 12].to_vec())
+                .collect();
             est.update(0, &y0, &y1);
         }
         let phi = est.estimate(0).unwrap();
@@ -452,7 +463,10 @@ mod tests {
         };
         let a = run(1);
         let b = run(5);
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
         let c = pool.install(|| run(64));
         assert_eq!(a, b);
         assert_eq!(a, c);

@@ -10,5 +10,11 @@
 
 pub mod diffeo;
 pub mod domain;
+pub mod dynamics;
 pub mod estimator;
+pub mod policy;
+pub mod popcode;
+pub mod sensor;
+pub mod sim;
 pub mod structure;
+pub mod world;

@@ -104,7 +104,11 @@ fn mean_off_diagonal(m: &[Vec<f64>]) -> f64 {
         }
     }
     // All maps equal (or a single command): nothing to normalise by.
-    if k == 0 || s == 0.0 { 1.0 } else { s / k as f64 }
+    if k == 0 || s == 0.0 {
+        1.0
+    } else {
+        s / k as f64
+    }
 }
 
 /// Compute D_cmd, A_cmd and the identity distances of learned maps.
@@ -130,8 +134,14 @@ pub fn tables(maps: &[Diffeo]) -> Tables {
     let na = mean_off_diagonal(&a);
     let identity_raw: Vec<f64> = maps.iter().map(Diffeo::identity_distance).collect();
     Tables {
-        distance: d.iter().map(|r| r.iter().map(|v| v / nd).collect()).collect(),
-        anti_distance: a.iter().map(|r| r.iter().map(|v| v / na).collect()).collect(),
+        distance: d
+            .iter()
+            .map(|r| r.iter().map(|v| v / nd).collect())
+            .collect(),
+        anti_distance: a
+            .iter()
+            .map(|r| r.iter().map(|v| v / na).collect())
+            .collect(),
         identity: identity_raw.iter().map(|v| v / nd).collect(),
         distance_raw: d,
         anti_distance_raw: a,
@@ -154,7 +164,13 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
         }
         let lo = d[order[m - 1]];
         let hi = d[order[m]];
-        let ratio = if lo > 0.0 { hi / lo } else if hi > 0.0 { f64::INFINITY } else { 1.0 };
+        let ratio = if lo > 0.0 {
+            hi / lo
+        } else if hi > 0.0 {
+            f64::INFINITY
+        } else {
+            1.0
+        };
         if best.is_none_or(|(r, _)| ratio > r) {
             best = Some((ratio, m));
         }
@@ -179,7 +195,7 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
         }
         x
     }
-    let mut union = |p: &mut Vec<usize>, x: usize, y: usize| {
+    let union = |p: &mut Vec<usize>, x: usize, y: usize| {
         let (a, b) = (find(p, x), find(p, y));
         if a != b {
             p[a.max(b)] = a.min(b);

@@ -1,0 +1,177 @@
+use super::{Sensor, SimRng};
+use crate::dynamics::Pose;
+use crate::world::World;
+use rand_distr::{Distribution, Normal};
+use serde::Serialize;
+
+/// An angular interval blocked by the robot's own parts (for example an
+/// antenna): rays in `[from, to]` (sensor frame, radians) read `range`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Occlusion {
+    /// Start of the blocked interval, radians.
+    pub from: f32,
+    /// End of the blocked interval, radians.
+    pub to: f32,
+    /// The constant reading of a blocked ray, metres.
+    pub range: f32,
+}
+
+/// A planar range-finder.
+///
+/// Ray `i` of `n` points at `-fov/2 + (i + ½)·fov/n` in the sensor frame
+/// (counter-clockwise, 0 = straight ahead). A ray with no return reads
+/// `max_range`; readings get additive Gaussian noise and are clamped to
+/// `[min_range, max_range]`; occluded rays read their occlusion's range.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RangeFinder {
+    /// Field of view, radians, in (0, 2π].
+    pub fov: f32,
+    /// Number of rays.
+    pub rays: usize,
+    /// Minimum range, metres.
+    pub min_range: f32,
+    /// Maximum range, metres.
+    pub max_range: f32,
+    /// Standard deviation of the range noise, metres.
+    pub noise_std: f32,
+    /// Mounting pose on the robot: x, y (m), heading (rad).
+    pub mount: [f32; 3],
+    /// Blocked angular intervals.
+    pub occlusions: Vec<Occlusion>,
+}
+
+impl RangeFinder {
+    /// The direction of ray `i` in the sensor frame, radians.
+    pub fn ray_angle(&self, i: usize) -> f32 {
+        -self.fov / 2.0 + (i as f32 + 0.5) * self.fov / self.rays as f32
+    }
+
+    /// Whether this is a full circle.
+    pub fn is_full_circle(&self) -> bool {
+        (self.fov - std::f32::consts::TAU).abs() < 1e-4
+    }
+
+    /// A 360° range-finder with `rays` rays and an 8 m range.
+    pub fn full_circle(rays: usize) -> Self {
+        RangeFinder {
+            fov: std::f32::consts::TAU,
+            rays,
+            min_range: 0.05,
+            max_range: 8.0,
+            noise_std: 0.01,
+            mount: [0.0; 3],
+            occlusions: vec![],
+        }
+    }
+
+    /// A Hokuyo-like 270° range-finder, 8 m, with two antenna stripes in
+    /// front (at ±(28°..34°)) that read a constant 0.1 m.
+    pub fn hokuyo(rays: usize) -> Self {
+        let d = std::f32::consts::PI / 180.0;
+        RangeFinder {
+            fov: 270.0 * d,
+            rays,
+            min_range: 0.05,
+            max_range: 8.0,
+            noise_std: 0.01,
+            mount: [0.0; 3],
+            occlusions: vec![
+                Occlusion {
+                    from: -34.0 * d,
+                    to: -28.0 * d,
+                    range: 0.1,
+                },
+                Occlusion {
+                    from: 28.0 * d,
+                    to: 34.0 * d,
+                    range: 0.1,
+                },
+            ],
+        }
+    }
+}
+
+impl Sensor for RangeFinder {
+    fn len(&self) -> usize {
+        self.rays
+    }
+
+    fn wraps(&self) -> bool {
+        self.is_full_circle()
+    }
+
+    fn range(&self) -> [f32; 2] {
+        [self.min_range, self.max_range]
+    }
+
+    fn observe(&self, world: &World, robot: &Pose, rng: &mut SimRng, out: &mut Vec<f32>) {
+        let (s, c) = (robot.theta.sin() as f32, robot.theta.cos() as f32);
+        let [mx, my, mt] = self.mount;
+        let origin = [
+            robot.x as f32 + c * mx - s * my,
+            robot.y as f32 + s * mx + c * my,
+        ];
+        let heading = robot.theta as f32 + mt;
+        let noise = Normal::new(0.0f32, self.noise_std.max(0.0)).expect("finite std");
+        out.clear();
+        for i in 0..self.rays {
+            let a = self.ray_angle(i);
+            if let Some(o) = self.occlusions.iter().find(|o| a >= o.from && a <= o.to) {
+                out.push(o.range);
+                continue;
+            }
+            let dir = [(heading + a).cos(), (heading + a).sin()];
+            let r = world
+                .cast(origin, dir, self.max_range)
+                .unwrap_or(self.max_range);
+            let r = if self.noise_std > 0.0 {
+                r + noise.sample(rng)
+            } else {
+                r
+            };
+            out.push(r.clamp(self.min_range, self.max_range));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::WorldParams;
+    use rand::SeedableRng;
+
+    #[test]
+    fn reads_walls_and_occlusions() {
+        let p = WorldParams {
+            arena: [10.0, 10.0],
+            obstacles: 0,
+            ..WorldParams::default()
+        };
+        let w = World::generate(&p, 0);
+        let mut rf = RangeFinder::hokuyo(270);
+        rf.noise_std = 0.0;
+        let pose = Pose {
+            x: 5.0,
+            y: 5.0,
+            theta: 0.0,
+        };
+        let mut out = vec![];
+        rf.observe(&w, &pose, &mut SimRng::seed_from_u64(0), &mut out);
+        assert_eq!(out.len(), 270);
+        // ray 135 points at +0.5°: wall at 5 m
+        assert!((out[135] - 5.0).abs() < 0.01);
+        // ray at +30°: antenna
+        let i = (0..270)
+            .find(|&i| (rf.ray_angle(i).to_degrees() - 30.5).abs() < 0.01)
+            .unwrap();
+        assert_eq!(out[i], 0.1);
+        // beyond max range reads max range: shift the robot to a corner
+        let pose = Pose {
+            x: 0.5,
+            y: 0.5,
+            theta: std::f64::consts::FRAC_PI_4,
+        };
+        rf.observe(&w, &pose, &mut SimRng::seed_from_u64(0), &mut out);
+        assert_eq!(out[135], 8.0);
+    }
+}

@@ -1,0 +1,338 @@
+//! The simulator: a robot body in a world, driven by the exploration
+//! policy, read by a sensor at a fixed rate. No I/O: it yields [`Frame`]s.
+//!
+//! Frame `k` holds the observation `y_k` taken at `t_k`, the pose at `t_k`,
+//! the command `u_k` held over `[t_k, t_{k+1})`, and whether the robot
+//! touched an obstacle while moving from `t_{k-1}` to `t_k`.
+//!
+//! The robot is a disc. A step whose end pose would overlap an obstacle
+//! slides: the disc is pushed back out along the contact normal (motion
+//! along the surface is kept). If that fails the robot stops. Either way
+//! the contact is recorded and the pose stays in free space.
+
+use crate::dynamics::{Dynamics, Pose};
+use crate::policy::RandomHold;
+use crate::sensor::{Sensor, SimRng};
+use crate::world::World;
+use rand::SeedableRng;
+use serde::Serialize;
+
+/// One frame of the simulation (see the module docs for timing).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Frame {
+    /// Frame index.
+    pub index: u64,
+    /// Time, seconds.
+    pub t: f64,
+    /// Robot pose at `t`.
+    pub pose: Pose,
+    /// Index of the command held from `t` to the next frame.
+    pub command: usize,
+    /// Whether a contact occurred on the way to this frame.
+    pub contact: bool,
+    /// Sensor readings at `t`.
+    pub readings: Vec<f32>,
+}
+
+/// Derive an independent seed for one purpose from the experiment seed.
+pub fn derive_seed(seed: u64, purpose: u64) -> u64 {
+    // splitmix64 of (seed, purpose)
+    let mut z = seed ^ purpose.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Seed purposes.
+pub mod purpose {
+    /// World generation.
+    pub const WORLD: u64 = 1;
+    /// Start pose.
+    pub const START: u64 = 2;
+    /// Sensor noise.
+    pub const NOISE: u64 = 3;
+    /// Exploration policy.
+    pub const POLICY: u64 = 4;
+}
+
+/// A running simulation.
+pub struct Simulator {
+    world: World,
+    dynamics: Box<dyn Dynamics>,
+    radius: f32,
+    alphabet: Vec<[f64; 2]>,
+    sensor: Box<dyn Sensor>,
+    policy: RandomHold,
+    dt: f64,
+    steps_per_frame: usize,
+    pose: Pose,
+    index: u64,
+    hold_left: usize,
+    command: usize,
+    contact: bool,
+    contacts_total: u64,
+    noise_rng: SimRng,
+    policy_rng: SimRng,
+}
+
+/// Everything needed to build a [`Simulator`] (already checked).
+pub struct SimSetup {
+    /// The world.
+    pub world: World,
+    /// The robot's kinematics.
+    pub dynamics: Box<dyn Dynamics>,
+    /// Robot body radius, metres.
+    pub radius: f32,
+    /// The command alphabet (normalised commands).
+    pub alphabet: Vec<[f64; 2]>,
+    /// The sensor.
+    pub sensor: Box<dyn Sensor>,
+    /// The exploration policy.
+    pub policy: RandomHold,
+    /// Integration time step, seconds.
+    pub dt: f64,
+    /// Integration steps per sensor frame.
+    pub steps_per_frame: usize,
+    /// Experiment seed (noise and policy streams are derived from it).
+    pub seed: u64,
+    /// Start pose; `None` picks a random free pose from the seed.
+    pub start: Option<Pose>,
+}
+
+/// Why a simulation could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// No free start pose.
+    #[error(
+        "no free start position with {0} m of clearance in this world; use fewer or smaller obstacles or a larger arena"
+    )]
+    NoFreeStart(f32),
+    /// The given start pose is not free.
+    #[error(
+        "start pose ({x}, {y}) is not in free space (clearance {clearance:.3} m < robot radius {radius} m)"
+    )]
+    StartBlocked {
+        /// x
+        x: f64,
+        /// y
+        y: f64,
+        /// clearance found
+        clearance: f32,
+        /// robot radius
+        radius: f32,
+    },
+}
+
+impl Simulator {
+    /// Start a simulation.
+    pub fn new(s: SimSetup) -> Result<Self, SimError> {
+        let pose = match s.start {
+            Some(p) => {
+                let (c, _) = s.world.clearance([p.x as f32, p.y as f32]);
+                if c < s.radius {
+                    return Err(SimError::StartBlocked {
+                        x: p.x,
+                        y: p.y,
+                        clearance: c,
+                        radius: s.radius,
+                    });
+                }
+                p
+            }
+            None => {
+                let seed = derive_seed(s.seed, purpose::START);
+                let clearance = s.radius * 2.0 + 0.2;
+                let p = s
+                    .world
+                    .free_point(clearance, seed)
+                    .ok_or(SimError::NoFreeStart(clearance))?;
+                let theta =
+                    (seed % 3600) as f64 / 3600.0 * std::f64::consts::TAU - std::f64::consts::PI;
+                Pose {
+                    x: p[0] as f64,
+                    y: p[1] as f64,
+                    theta,
+                }
+            }
+        };
+        Ok(Simulator {
+            world: s.world,
+            dynamics: s.dynamics,
+            radius: s.radius,
+            alphabet: s.alphabet,
+            sensor: s.sensor,
+            policy: s.policy,
+            dt: s.dt,
+            steps_per_frame: s.steps_per_frame,
+            pose,
+            index: 0,
+            hold_left: 0,
+            command: 0,
+            contact: false,
+            contacts_total: 0,
+            noise_rng: SimRng::seed_from_u64(derive_seed(s.seed, purpose::NOISE)),
+            policy_rng: SimRng::seed_from_u64(derive_seed(s.seed, purpose::POLICY)),
+        })
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The sensor.
+    pub fn sensor(&self) -> &dyn Sensor {
+        self.sensor.as_ref()
+    }
+
+    /// Frames with a contact so far.
+    pub fn contacts(&self) -> u64 {
+        self.contacts_total
+    }
+
+    /// Seconds between frames.
+    pub fn frame_period(&self) -> f64 {
+        self.dt * self.steps_per_frame as f64
+    }
+
+    /// Observe, choose the command, then move to the next frame's pose.
+    pub fn next_frame(&mut self) -> Frame {
+        let mut readings = Vec::with_capacity(self.sensor.len());
+        self.sensor
+            .observe(&self.world, &self.pose, &mut self.noise_rng, &mut readings);
+        if self.hold_left == 0 {
+            let (j, k) = self.policy.next(&mut self.policy_rng);
+            self.command = j;
+            self.hold_left = k;
+        }
+        self.hold_left -= 1;
+        let frame = Frame {
+            index: self.index,
+            t: self.index as f64 * self.frame_period(),
+            pose: self.pose,
+            command: self.command,
+            contact: self.contact,
+            readings,
+        };
+        let twist = self.dynamics.twist(self.alphabet[self.command]);
+        let mut contact = false;
+        for _ in 0..self.steps_per_frame {
+            let next = self.pose.integrate(twist, self.dt);
+            let (p, hit) = self.resolve(&self.pose, &next);
+            contact |= hit;
+            self.pose = p;
+        }
+        self.contact = contact;
+        self.contacts_total += contact as u64;
+        self.index += 1;
+        frame
+    }
+
+    /// Keep the disc out of obstacles: slide along the surface, or stop.
+    fn resolve(&self, from: &Pose, to: &Pose) -> (Pose, bool) {
+        let r = self.radius;
+        let mut p = [to.x as f32, to.y as f32];
+        let (c, _) = self.world.clearance(p);
+        if c >= r {
+            return (*to, false);
+        }
+        for _ in 0..4 {
+            let (c, near) = self.world.clearance(p);
+            if c >= r {
+                break;
+            }
+            let (dx, dy) = (p[0] - near[0], p[1] - near[1]);
+            let len = (dx * dx + dy * dy).sqrt().max(1e-9);
+            let sign = if c < 0.0 { -1.0 } else { 1.0 };
+            let n = [sign * dx / len, sign * dy / len];
+            p = [near[0] + n[0] * r * 1.001, near[1] + n[1] * r * 1.001];
+        }
+        if self.world.clearance(p).0 >= r {
+            (
+                Pose {
+                    x: p[0] as f64,
+                    y: p[1] as f64,
+                    theta: to.theta,
+                },
+                true,
+            )
+        } else {
+            (
+                Pose {
+                    theta: to.theta,
+                    ..*from
+                },
+                true,
+            )
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Unicycle;
+    use crate::sensor::RangeFinder;
+    use crate::world::WorldParams;
+
+    fn setup(seed: u64) -> SimSetup {
+        let world = World::generate(&WorldParams::default(), derive_seed(seed, purpose::WORLD));
+        SimSetup {
+            world,
+            dynamics: Box::new(Unicycle {
+                max_linear: 0.5,
+                max_angular: 0.4,
+            }),
+            radius: 0.2,
+            alphabet: vec![[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]],
+            sensor: Box::new(RangeFinder::full_circle(36)),
+            policy: RandomHold {
+                n_commands: 3,
+                min_frames: 5,
+                max_frames: 40,
+            },
+            dt: 0.05,
+            steps_per_frame: 2,
+            seed,
+            start: None,
+        }
+    }
+
+    #[test]
+    fn same_seed_same_frames() {
+        let mut a = Simulator::new(setup(5)).unwrap();
+        let mut b = Simulator::new(setup(5)).unwrap();
+        for _ in 0..200 {
+            assert_eq!(a.next_frame(), b.next_frame());
+        }
+    }
+
+    #[test]
+    fn robot_never_enters_obstacles() {
+        let mut s = Simulator::new(setup(2)).unwrap();
+        for _ in 0..3000 {
+            let f = s.next_frame();
+            let (c, _) = s.world().clearance([f.pose.x as f32, f.pose.y as f32]);
+            assert!(c >= 0.2 * 0.999, "clearance {c} at frame {}", f.index);
+        }
+        assert!(
+            s.contacts() > 0,
+            "a long random walk in clutter should touch something"
+        );
+    }
+
+    #[test]
+    fn commands_are_held() {
+        let mut s = Simulator::new(setup(1)).unwrap();
+        let cmds: Vec<usize> = (0..500).map(|_| s.next_frame().command).collect();
+        let mut run = 1;
+        for w in cmds.windows(2) {
+            if w[0] == w[1] {
+                run += 1;
+            } else {
+                assert!(run >= 5, "a hold shorter than the minimum");
+                run = 1;
+            }
+        }
+    }
+}
