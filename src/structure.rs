@@ -14,31 +14,32 @@
 //! # Decision rule
 //! The paper warns that thresholds on D do not transfer between domains.
 //! The rule below therefore never compares a distance with an absolute
-//! number: every test compares two distances measured on the same domain,
-//! with one dimensionless contrast `c` (default 2, in the experiment file as
-//! `structure.contrast`).
+//! number. Reversibility uses no parameter at all; nulls and redundancy
+//! compare two distances measured on the same domain through one
+//! dimensionless contrast `c` (default 4, `structure.contrast` in the
+//! experiment file): "a difference smaller than 1/c of the motion is noise".
 //!
 //! 1. **Null commands.** Sort the identity distances `d_(1) ≤ … ≤ d_(n)` and
-//!    find the largest ratio between consecutive values,
-//!    `d_(m+1)/d_(m)`, over the lower half (`m < n/2`): a null command is
-//!    "nothing happens", and most commands of a useful alphabet move. If
+//!    find the largest ratio between consecutive values `d_(m+1)/d_(m)`
+//!    over the lower half (`m ≤ n/2`: a useful alphabet mostly moves). If
 //!    that ratio is at least `c`, the `m` smallest are null; otherwise
-//!    there is no null command. Sound because a null command's distance from
-//!    the identity is estimation noise while a moving command's is its
+//!    there is no null command. Sound because a null command's distance
+//!    from the identity is estimation noise while a moving command's is its
 //!    motion; the break between them is a ratio, invariant to the domain's
 //!    size and units.
 //! 2. **Redundant groups.** All null commands have the same effect
 //!    (nothing), so two or more of them form one group. Two moving commands
-//!    are redundant when they differ by less than `1/c` of the smaller of
-//!    their motions: `c · D(φ_j, φ_k) ≤ min(d_j, d_k)`; groups are the
+//!    are redundant when their maps differ by less than `1/c` of the smaller
+//!    of their motions, `c · D(φ_j, φ_k) ≤ min(d_j, d_k)`; groups are the
 //!    connected components of that relation.
-//! 3. **Reversible pairs** (moving commands only; a null command is its own
-//!    inverse and reverses nothing): `(j, k)` is reversible when composing
-//!    them cancels most of either motion, `c · a(j,k) ≤ min(d_j, d_k)`, and
-//!    each is the other's best reverser: `a(j,k) ≤ a(j,l)` for every moving
-//!    `l` not redundant with `k`, and likewise for `k`. The mutual-best
-//!    condition has no parameter at all; the contrast condition rejects a
-//!    best match that still does not undo the motion.
+//! 3. **Reversible pairs** (moving commands only): `(j, k)` is reversible
+//!    when each is the other's best reverser, `a(j,k) < a(j,l)` for every
+//!    other candidate `l` not redundant with `k`, and likewise for `k`. The
+//!    candidates include the null commands and the identity itself ("doing
+//!    nothing"), so a reverser must undo the motion better than standing
+//!    still does; a command without a reverse pairs with nothing. No
+//!    threshold is involved. Null commands are never paired: each is its
+//!    own inverse and reverses nothing.
 
 use crate::diffeo::Diffeo;
 use serde::Serialize;
@@ -58,6 +59,9 @@ pub struct Tables {
     pub identity_raw: Vec<f64>,
     /// D(φ_j, Id) divided by the D_cmd normaliser.
     pub identity: Vec<f64>,
+    /// Raw a(j, Id) = ½ (D(φ_j, Id) + D(φ_j⁻¹, Id)): how well "doing
+    /// nothing" reverses j.
+    pub identity_reverse_raw: Vec<f64>,
 }
 
 /// Detected structure, as indices into the command alphabet.
@@ -133,6 +137,11 @@ pub fn tables(maps: &[Diffeo]) -> Tables {
     let nd = mean_off_diagonal(&d);
     let na = mean_off_diagonal(&a);
     let identity_raw: Vec<f64> = maps.iter().map(Diffeo::identity_distance).collect();
+    let identity_reverse_raw = identity_raw
+        .iter()
+        .zip(&inverses)
+        .map(|(d, inv)| 0.5 * (d + inv.identity_distance()))
+        .collect();
     Tables {
         distance: d
             .iter()
@@ -146,6 +155,7 @@ pub fn tables(maps: &[Diffeo]) -> Tables {
         distance_raw: d,
         anti_distance_raw: a,
         identity_raw,
+        identity_reverse_raw,
     }
 }
 
@@ -223,22 +233,21 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
         }
     }
 
-    // 3. reversible pairs among moving commands.
+    // 3. reversible pairs among moving commands, mutual best reversers;
+    // "doing nothing" (the identity, and every null command) competes.
     let a = &t.anti_distance_raw;
     let moving: Vec<usize> = (0..n).filter(|&j| !null[j]).collect();
     let best_for = |j: usize, k: usize| {
-        moving
-            .iter()
-            .filter(|&&l| l != j && class[l] != class[k])
-            .all(|&l| a[j][k] <= a[j][l])
+        let nothing = t.identity_reverse_raw[j];
+        a[j][k] < nothing
+            && (0..n)
+                .filter(|&l| l != j && l != k && class[l] != class[k])
+                .all(|l| a[j][k] < a[j][l])
     };
     let mut pairs = Vec::new();
     for (x, &j) in moving.iter().enumerate() {
         for &k in &moving[x + 1..] {
-            if class[j] == class[k] {
-                continue;
-            }
-            if contrast * a[j][k] <= d[j].min(d[k]) && best_for(j, k) && best_for(k, j) {
+            if class[j] != class[k] && best_for(j, k) && best_for(k, j) {
                 pairs.push((j, k));
             }
         }
@@ -283,7 +292,7 @@ mod tests {
 
     #[test]
     fn detects_toy_structure() {
-        let s = detect(&tables(&toy_maps()), 2.0);
+        let s = detect(&tables(&toy_maps()), 4.0);
         assert_eq!(s.null_commands, vec![0]);
         assert!(s.redundant_groups.is_empty());
         assert_eq!(s.reversible_pairs, vec![(1, 2), (3, 4)]);
@@ -294,7 +303,7 @@ mod tests {
         let mut m = toy_maps();
         let d = m[0].domain();
         m.push(Diffeo::identity(d));
-        let s = detect(&tables(&m), 2.0);
+        let s = detect(&tables(&m), 4.0);
         assert_eq!(s.null_commands, vec![0, 5]);
         assert_eq!(s.redundant_groups, vec![vec![0, 5]]);
         assert_eq!(s.reversible_pairs, vec![(1, 2), (3, 4)]);
@@ -302,7 +311,7 @@ mod tests {
 
     #[test]
     fn no_null_when_every_command_moves() {
-        let s = detect(&tables(&toy_maps()[1..]), 2.0);
+        let s = detect(&tables(&toy_maps()[1..]), 4.0);
         assert!(s.null_commands.is_empty());
         assert_eq!(s.reversible_pairs, vec![(0, 1), (2, 3)]);
     }
@@ -311,7 +320,7 @@ mod tests {
     fn a_command_without_reverse_pairs_with_nothing() {
         let mut m = toy_maps();
         m.pop(); // no backward
-        let s = detect(&tables(&m), 2.0);
+        let s = detect(&tables(&m), 4.0);
         assert_eq!(s.reversible_pairs, vec![(1, 2)]);
     }
 }

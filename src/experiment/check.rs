@@ -1,0 +1,778 @@
+//! Checking configs once, at the edge: every rule has its own error that
+//! names the file, the key, the value and what would be valid. The rest of
+//! the program only sees checked values.
+
+use super::config::*;
+use crate::dynamics::{CarLike, DifferentialDrive, Dynamics, Pose, Unicycle};
+use crate::estimator::{SearchWindow, check_window};
+use crate::popcode::PopCode;
+use crate::sensor::{Occlusion, RangeFinder};
+use crate::structure::Structure;
+use crate::world::WorldParams;
+use std::path::{Path, PathBuf};
+
+/// A configuration error: file, key, value and the fix.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// TOML syntax, unknown key or wrong type (the parser names line and key).
+    #[error("{file}: {message}")]
+    Parse {
+        /// File.
+        file: PathBuf,
+        /// The parser's message, with line, column and key.
+        message: String,
+    },
+    /// A value out of range or inconsistent.
+    #[error("{file}: {key} = {value}: {message}")]
+    Invalid {
+        /// File.
+        file: PathBuf,
+        /// Dotted key.
+        key: String,
+        /// The value found.
+        value: String,
+        /// What is wrong and what would be valid.
+        message: String,
+    },
+}
+
+fn invalid(
+    file: &Path,
+    key: &str,
+    value: impl std::fmt::Display,
+    message: impl Into<String>,
+) -> ConfigError {
+    ConfigError::Invalid {
+        file: file.to_path_buf(),
+        key: key.to_string(),
+        value: value.to_string(),
+        message: message.into(),
+    }
+}
+
+/// The robot kinematics of a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotKind {
+    /// Unicycle.
+    Unicycle(Unicycle),
+    /// Car-like.
+    CarLike(CarLike),
+    /// Differential drive.
+    DifferentialDrive(DifferentialDrive),
+}
+
+impl RobotKind {
+    /// A boxed [`Dynamics`].
+    pub fn dynamics(&self) -> Box<dyn Dynamics> {
+        match self {
+            RobotKind::Unicycle(r) => Box::new(r.clone()),
+            RobotKind::CarLike(r) => Box::new(r.clone()),
+            RobotKind::DifferentialDrive(r) => Box::new(r.clone()),
+        }
+    }
+}
+
+/// A checked scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// The scenario file.
+    pub path: PathBuf,
+    /// World generator parameters.
+    pub world: WorldParams,
+    /// Kinematics.
+    pub robot: RobotKind,
+    /// Body radius, metres.
+    pub radius: f32,
+    /// Integration step, seconds.
+    pub dt: f64,
+    /// Fixed start pose, if any.
+    pub start: Option<Pose>,
+    /// The range-finder.
+    pub sensor: RangeFinder,
+    /// Frames per second.
+    pub rate_hz: f64,
+    /// Integration steps per frame.
+    pub steps_per_frame: usize,
+}
+
+/// A checked single experiment.
+#[derive(Clone, Debug)]
+pub struct Single {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// The experiment file.
+    pub path: PathBuf,
+    /// Seed.
+    pub seed: u64,
+    /// Simulated seconds.
+    pub duration_s: f64,
+    /// Frames to simulate.
+    pub frames: u64,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Hold range in frames.
+    pub hold_frames: (usize, usize),
+    /// Population code.
+    pub popcode: PopCode,
+    /// Search window.
+    pub window: SearchWindow,
+    /// Frames between the two observations of a tuple.
+    pub interval_frames: usize,
+    /// Drop tuples with contacts.
+    pub skip_contacts: bool,
+    /// Command alphabet.
+    pub alphabet: Vec<[f64; 2]>,
+    /// Decision-rule contrast.
+    pub contrast: f64,
+    /// Expected structure (indices into the alphabet).
+    pub expected: Structure,
+}
+
+/// A checked experiment: one run or several.
+#[derive(Clone, Debug)]
+pub enum Experiment {
+    /// One robot.
+    Single(Box<Single>),
+    /// Several experiments run one after the other.
+    Combined {
+        /// Name.
+        name: String,
+        /// Description.
+        description: String,
+        /// The parts.
+        runs: Vec<Single>,
+    },
+}
+
+impl Experiment {
+    /// The experiment's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Experiment::Single(s) => &s.name,
+            Experiment::Combined { name, .. } => name,
+        }
+    }
+
+    /// Override the seed of every run.
+    pub fn set_seed(&mut self, seed: u64) {
+        match self {
+            Experiment::Single(s) => s.seed = seed,
+            Experiment::Combined { runs, .. } => runs.iter_mut().for_each(|r| r.seed = seed),
+        }
+    }
+}
+
+/// The 9 canonical commands (a, b), a, b ∈ {-1, 0, 1}, in row-major order
+/// of a: (-1,-1), (-1,0), (-1,1), (0,-1), …
+pub fn canonical_commands() -> Vec<[f64; 2]> {
+    let mut v = Vec::new();
+    for a in [-1.0, 0.0, 1.0] {
+        for b in [-1.0, 0.0, 1.0] {
+            v.push([a, b]);
+        }
+    }
+    v
+}
+
+fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| ConfigError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string().trim_end().to_string(),
+    })
+}
+
+fn pos(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(file, key, v, "must be a positive number"))
+    }
+}
+
+fn nonneg(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(file, key, v, "must be a number ≥ 0"))
+    }
+}
+
+fn count(file: &Path, key: &str, v: i64, min: i64, max: i64) -> Result<usize, ConfigError> {
+    if (min..=max).contains(&v) {
+        Ok(v as usize)
+    } else {
+        Err(invalid(
+            file,
+            key,
+            v,
+            format!("must be an integer in [{min}, {max}]"),
+        ))
+    }
+}
+
+fn fmt_cmd(c: &[f64; 2]) -> String {
+    format!("[{}, {}]", c[0], c[1])
+}
+
+/// Load and check a scenario file.
+pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
+    let f: ScenarioFile = read_toml(path)?;
+    let p = path;
+    let dw = WorldParams::default();
+    let w = &f.world;
+    let arena = w.arena.unwrap_or([dw.arena[0] as f64, dw.arena[1] as f64]);
+    for (k, v) in arena.iter().enumerate() {
+        if !(v.is_finite() && (1.0..=1000.0).contains(v)) {
+            return Err(invalid(
+                p,
+                &format!("world.arena[{k}]"),
+                v,
+                "arena sides must be in [1, 1000] metres",
+            ));
+        }
+    }
+    let size = w
+        .obstacle_size
+        .unwrap_or([dw.size[0] as f64, dw.size[1] as f64]);
+    if !(size[0].is_finite() && size[1].is_finite() && size[0] > 0.0 && size[0] <= size[1]) {
+        return Err(invalid(
+            p,
+            "world.obstacle_size",
+            format!("[{}, {}]", size[0], size[1]),
+            "must be [min, max] with 0 < min ≤ max (metres)",
+        ));
+    }
+    let world = WorldParams {
+        arena: [arena[0] as f32, arena[1] as f32],
+        obstacles: count(
+            p,
+            "world.obstacles",
+            w.obstacles.unwrap_or(dw.obstacles as i64),
+            0,
+            10_000,
+        )?,
+        size: [size[0] as f32, size[1] as f32],
+        min_free_space: nonneg(
+            p,
+            "world.min_free_space",
+            w.min_free_space.unwrap_or(dw.min_free_space as f64),
+        )? as f32,
+        nonconvex_fraction: {
+            let v = w.nonconvex_fraction.unwrap_or(dw.nonconvex_fraction as f64);
+            if !(0.0..=1.0).contains(&v) {
+                return Err(invalid(
+                    p,
+                    "world.nonconvex_fraction",
+                    v,
+                    "must be in [0, 1]",
+                ));
+            }
+            v as f32
+        },
+    };
+
+    let r = &f.robot;
+    let allowed: &[&str] = match r.kind.as_str() {
+        "unicycle" => &["max_linear", "max_angular"],
+        "car-like" => &["max_linear", "max_steering_deg", "wheelbase"],
+        "differential-drive" => &["max_wheel", "axle"],
+        other => {
+            return Err(invalid(
+                p,
+                "robot.kind",
+                format!("\"{other}\""),
+                "valid kinds are \"unicycle\", \"car-like\", \"differential-drive\"",
+            ));
+        }
+    };
+    let given = [
+        ("max_linear", r.max_linear.is_some()),
+        ("max_angular", r.max_angular.is_some()),
+        ("max_steering_deg", r.max_steering_deg.is_some()),
+        ("wheelbase", r.wheelbase.is_some()),
+        ("max_wheel", r.max_wheel.is_some()),
+        ("axle", r.axle.is_some()),
+    ];
+    for (k, g) in given {
+        if g && !allowed.contains(&k) {
+            return Err(invalid(
+                p,
+                &format!("robot.{k}"),
+                "(given)",
+                format!(
+                    "is not a parameter of a {} robot; its parameters are {}",
+                    r.kind,
+                    allowed.join(", ")
+                ),
+            ));
+        }
+    }
+    let robot = match r.kind.as_str() {
+        "unicycle" => RobotKind::Unicycle(Unicycle {
+            max_linear: pos(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
+            max_angular: pos(p, "robot.max_angular", r.max_angular.unwrap_or(0.4))?,
+        }),
+        "car-like" => {
+            let deg = pos(
+                p,
+                "robot.max_steering_deg",
+                r.max_steering_deg.unwrap_or(35.0),
+            )?;
+            if deg >= 80.0 {
+                return Err(invalid(
+                    p,
+                    "robot.max_steering_deg",
+                    deg,
+                    "must be below 80 degrees",
+                ));
+            }
+            RobotKind::CarLike(CarLike {
+                max_linear: pos(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
+                max_steering: deg.to_radians(),
+                wheelbase: pos(p, "robot.wheelbase", r.wheelbase.unwrap_or(0.5))?,
+            })
+        }
+        _ => RobotKind::DifferentialDrive(DifferentialDrive {
+            max_wheel: pos(p, "robot.max_wheel", r.max_wheel.unwrap_or(0.2))?,
+            axle: pos(p, "robot.axle", r.axle.unwrap_or(0.5))?,
+        }),
+    };
+    let radius = pos(p, "robot.radius", r.radius.unwrap_or(0.2))?;
+    let dt = pos(p, "robot.dt", r.dt.unwrap_or(0.05))?;
+    let start = r.start.map(|[x, y, h]| Pose {
+        x,
+        y,
+        theta: h.to_radians(),
+    });
+
+    let s = &f.sensor;
+    if s.kind != "range-finder" {
+        return Err(invalid(
+            p,
+            "sensor.kind",
+            format!("\"{}\"", s.kind),
+            "valid kinds are \"range-finder\"",
+        ));
+    }
+    let mut sensor = match s.preset.as_deref() {
+        None | Some("360") => RangeFinder::full_circle(360),
+        Some("hokuyo-270") => RangeFinder::hokuyo(270),
+        Some(other) => {
+            return Err(invalid(
+                p,
+                "sensor.preset",
+                format!("\"{other}\""),
+                "valid presets are \"360\", \"hokuyo-270\"",
+            ));
+        }
+    };
+    if let Some(fov) = s.fov_deg {
+        if !(fov.is_finite() && fov > 0.0 && fov <= 360.0) {
+            return Err(invalid(
+                p,
+                "sensor.fov_deg",
+                fov,
+                "field of view must be in (0, 360] degrees",
+            ));
+        }
+        sensor.fov = if fov == 360.0 {
+            std::f32::consts::TAU
+        } else {
+            (fov as f32).to_radians()
+        };
+    }
+    if let Some(n) = s.rays {
+        sensor.rays = count(p, "sensor.rays", n, 1, 100_000)?;
+    }
+    if let Some(v) = s.min_range {
+        sensor.min_range = nonneg(p, "sensor.min_range", v)? as f32;
+    }
+    if let Some(v) = s.max_range {
+        sensor.max_range = pos(p, "sensor.max_range", v)? as f32;
+    }
+    if sensor.max_range <= sensor.min_range {
+        return Err(invalid(
+            p,
+            "sensor.max_range",
+            sensor.max_range,
+            format!("must exceed sensor.min_range ({})", sensor.min_range),
+        ));
+    }
+    if let Some(v) = s.noise_std {
+        sensor.noise_std = nonneg(p, "sensor.noise_std", v)? as f32;
+    }
+    if let Some([x, y, h]) = s.mount {
+        sensor.mount = [x as f32, y as f32, (h as f32).to_radians()];
+    }
+    if let Some(occ) = &s.occlusions {
+        sensor.occlusions = Vec::new();
+        for (k, o) in occ.iter().enumerate() {
+            let half = sensor.fov.to_degrees() as f64 / 2.0;
+            if !(o.from_deg < o.to_deg && o.from_deg >= -180.0 && o.to_deg <= 180.0) {
+                return Err(invalid(
+                    p,
+                    &format!("sensor.occlusions[{k}]"),
+                    format!("[{}, {}]", o.from_deg, o.to_deg),
+                    format!(
+                        "needs from_deg < to_deg within [-180, 180] (the field of view is ±{half} degrees)"
+                    ),
+                ));
+            }
+            sensor.occlusions.push(Occlusion {
+                from: (o.from_deg as f32).to_radians(),
+                to: (o.to_deg as f32).to_radians(),
+                range: pos(p, &format!("sensor.occlusions[{k}].range"), o.range)? as f32,
+            });
+        }
+    }
+    let rate_hz = pos(p, "sensor.rate_hz", s.rate_hz.unwrap_or(10.0))?;
+    let period = 1.0 / rate_hz;
+    let steps = (period / dt).round();
+    if steps < 1.0 || ((steps * dt) - period).abs() > 1e-9 * period.max(1.0) {
+        return Err(invalid(
+            p,
+            "robot.dt",
+            dt,
+            format!(
+                "the sensor period 1/rate_hz = {period} s must be a whole number of time steps"
+            ),
+        ));
+    }
+    Ok(Scenario {
+        path: path.to_path_buf(),
+        world,
+        robot,
+        radius: radius as f32,
+        dt,
+        start,
+        sensor,
+        rate_hz,
+        steps_per_frame: steps as usize,
+    })
+}
+
+/// Load and check an experiment file (and its scenario, or its parts).
+pub fn load_experiment(path: &Path) -> Result<Experiment, ConfigError> {
+    let f: ExperimentFile = read_toml(path)?;
+    if f.name.is_empty() || f.name.contains(['/', '\\']) || f.name.starts_with('.') {
+        return Err(invalid(
+            path,
+            "name",
+            format!("\"{}\"", f.name),
+            "must be a non-empty name without slashes",
+        ));
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    if let Some(runs) = &f.runs {
+        let extra = [
+            ("scenario", f.scenario.is_some()),
+            ("seed", f.seed.is_some()),
+            ("duration_s", f.duration_s.is_some()),
+            ("policy", f.policy.is_some()),
+            ("popcode", f.popcode.is_some()),
+            ("learner", f.learner.is_some()),
+            ("structure", f.structure.is_some()),
+            ("expected", f.expected.is_some()),
+        ];
+        if let Some((k, _)) = extra.iter().find(|(_, g)| *g) {
+            return Err(invalid(
+                path,
+                k,
+                "(given)",
+                "a combined experiment (with `runs`) takes only name, description and runs",
+            ));
+        }
+        if runs.is_empty() {
+            return Err(invalid(
+                path,
+                "runs",
+                "[]",
+                "list at least one experiment file",
+            ));
+        }
+        let mut parts = Vec::new();
+        for r in runs {
+            match load_experiment(&dir.join(r))? {
+                Experiment::Single(s) => parts.push(*s),
+                Experiment::Combined { .. } => {
+                    return Err(invalid(
+                        path,
+                        "runs",
+                        format!("\"{r}\""),
+                        "a combined experiment cannot include another",
+                    ));
+                }
+            }
+        }
+        return Ok(Experiment::Combined {
+            name: f.name.clone(),
+            description: f.description.clone().unwrap_or_default(),
+            runs: parts,
+        });
+    }
+    let scenario_rel = f.scenario.as_ref().ok_or_else(|| {
+        invalid(
+            path,
+            "scenario",
+            "(missing)",
+            "give the scenario file, relative to this file",
+        )
+    })?;
+    let scenario = load_scenario(&dir.join(scenario_rel))?;
+    check_single(path, &f, scenario).map(|s| Experiment::Single(Box::new(s)))
+}
+
+fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Single, ConfigError> {
+    let seed = f.seed.unwrap_or(1);
+    if seed < 0 {
+        return Err(invalid(p, "seed", seed, "must be an integer ≥ 0"));
+    }
+    let duration_s = f.duration_s.unwrap_or(1200.0);
+    if !(duration_s.is_finite() && duration_s > 0.0) {
+        return Err(invalid(
+            p,
+            "duration_s",
+            duration_s,
+            "must be a positive number of seconds",
+        ));
+    }
+    let frames = (duration_s * scenario.rate_hz).round() as u64;
+    if frames < 2 {
+        return Err(invalid(
+            p,
+            "duration_s",
+            duration_s,
+            "gives fewer than 2 frames at the sensor rate",
+        ));
+    }
+    let policy = f.policy.clone().unwrap_or(PolicySection {
+        min_hold_s: None,
+        max_hold_s: None,
+    });
+    let min_hold = pos(p, "policy.min_hold_s", policy.min_hold_s.unwrap_or(2.0))?;
+    let max_hold = pos(p, "policy.max_hold_s", policy.max_hold_s.unwrap_or(6.0))?;
+    if max_hold < min_hold {
+        return Err(invalid(
+            p,
+            "policy.max_hold_s",
+            max_hold,
+            format!("must be ≥ policy.min_hold_s ({min_hold})"),
+        ));
+    }
+    let to_frames = |s: f64| ((s * scenario.rate_hz).round() as usize).max(1);
+
+    let pc = f.popcode.clone().unwrap_or(PopCodeSection {
+        rows: None,
+        cells: None,
+        sigma_fraction: None,
+    });
+    let rays = scenario.sensor.rays;
+    let rows = count(
+        p,
+        "popcode.rows",
+        pc.rows.unwrap_or(90.min(rays as i64)),
+        1,
+        rays as i64,
+    )?;
+    if rays % rows != 0 {
+        return Err(invalid(
+            p,
+            "popcode.rows",
+            rows,
+            format!(
+                "must divide the number of rays ({rays}) so each row groups the same number of rays"
+            ),
+        ));
+    }
+    let cells = count(p, "popcode.cells", pc.cells.unwrap_or(64), 1, 10_000)?;
+    let sigma_fraction = pos(
+        p,
+        "popcode.sigma_fraction",
+        pc.sigma_fraction.unwrap_or(0.01),
+    )?;
+    let [lo, hi] = [scenario.sensor.min_range, scenario.sensor.max_range];
+    let popcode = PopCode {
+        readings: rays,
+        group: rays / rows,
+        cells,
+        lo: 0.0f32.min(lo),
+        hi,
+        sigma: (sigma_fraction as f32) * (hi - 0.0f32.min(lo)),
+        wraps: scenario.sensor.is_full_circle(),
+    };
+    let domain = popcode.domain();
+
+    let l = f.learner.clone().unwrap_or(LearnerSection {
+        tuple_interval_s: None,
+        search_radius_cells: None,
+        search_radius_fraction: None,
+        skip_contacts: None,
+        commands: None,
+    });
+    let interval_s = pos(
+        p,
+        "learner.tuple_interval_s",
+        l.tuple_interval_s.unwrap_or(1.0),
+    )?;
+    let interval_frames = (interval_s * scenario.rate_hz).round() as usize;
+    if interval_frames < 1
+        || ((interval_frames as f64 / scenario.rate_hz) - interval_s).abs() > 1e-6
+    {
+        return Err(invalid(
+            p,
+            "learner.tuple_interval_s",
+            interval_s,
+            format!(
+                "must be a whole number of sensor frames (1/{} s each)",
+                scenario.rate_hz
+            ),
+        ));
+    }
+    let window = match (l.search_radius_cells, l.search_radius_fraction) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                p,
+                "learner.search_radius_fraction",
+                "(given)",
+                "give either search_radius_cells or search_radius_fraction, not both",
+            ));
+        }
+        (Some([r, c]), None) => SearchWindow {
+            rows: count(p, "learner.search_radius_cells[0]", r, 0, 10_000)?,
+            cols: count(p, "learner.search_radius_cells[1]", c, 0, 10_000)?,
+        },
+        (None, Some(m)) => {
+            if !(m.is_finite() && m > 0.0 && m < 1.0) {
+                return Err(invalid(
+                    p,
+                    "learner.search_radius_fraction",
+                    m,
+                    "must be in (0, 1)",
+                ));
+            }
+            SearchWindow {
+                rows: (m * domain.rows.len as f64).round() as usize,
+                cols: (m * domain.cols.len as f64).round() as usize,
+            }
+        }
+        (None, None) => SearchWindow { rows: 7, cols: 7 },
+    };
+    if let Err(e) = check_window(&domain, &window) {
+        let key = if l.search_radius_fraction.is_some() {
+            "learner.search_radius_fraction"
+        } else {
+            "learner.search_radius_cells"
+        };
+        return Err(invalid(
+            p,
+            key,
+            format!("[{}, {}]", window.rows, window.cols),
+            format!("{e} (domain {}×{})", domain.rows.len, domain.cols.len),
+        ));
+    }
+    let alphabet = match &l.commands {
+        None => canonical_commands(),
+        Some(c) => {
+            for (k, u) in c.iter().enumerate() {
+                if !u.iter().all(|v| v.is_finite() && (-1.0..=1.0).contains(v)) {
+                    return Err(invalid(
+                        p,
+                        &format!("learner.commands[{k}]"),
+                        fmt_cmd(u),
+                        "commands are normalised to [-1, 1]²",
+                    ));
+                }
+                if c[..k].contains(u) {
+                    return Err(invalid(
+                        p,
+                        &format!("learner.commands[{k}]"),
+                        fmt_cmd(u),
+                        "appears twice",
+                    ));
+                }
+            }
+            if c.len() < 2 {
+                return Err(invalid(
+                    p,
+                    "learner.commands",
+                    c.len(),
+                    "needs at least 2 commands",
+                ));
+            }
+            c.clone()
+        }
+    };
+    let contrast = f.structure.as_ref().and_then(|s| s.contrast).unwrap_or(4.0);
+    if !(contrast.is_finite() && contrast > 1.0) {
+        return Err(invalid(
+            p,
+            "structure.contrast",
+            contrast,
+            "must be a number > 1",
+        ));
+    }
+    let e = f.expected.clone().unwrap_or_default();
+    let index = |key: String, u: &[f64; 2]| {
+        alphabet
+            .iter()
+            .position(|a| a == u)
+            .ok_or_else(|| invalid(p, &key, fmt_cmd(u), "is not in the command alphabet"))
+    };
+    let mut expected = Structure::default();
+    for (k, u) in e.null_commands.iter().enumerate() {
+        expected
+            .null_commands
+            .push(index(format!("expected.null_commands[{k}]"), u)?);
+    }
+    for (k, g) in e.redundant_groups.iter().enumerate() {
+        let mut v = Vec::new();
+        for (m, u) in g.iter().enumerate() {
+            v.push(index(format!("expected.redundant_groups[{k}][{m}]"), u)?);
+        }
+        if v.len() < 2 {
+            return Err(invalid(
+                p,
+                &format!("expected.redundant_groups[{k}]"),
+                v.len(),
+                "a group has at least 2 commands",
+            ));
+        }
+        expected.redundant_groups.push(v);
+    }
+    for (k, [a, b]) in e.reversible_pairs.iter().enumerate() {
+        let x = index(format!("expected.reversible_pairs[{k}][0]"), a)?;
+        let y = index(format!("expected.reversible_pairs[{k}][1]"), b)?;
+        expected.reversible_pairs.push((x, y));
+    }
+    Ok(Single {
+        name: f.name.clone(),
+        description: f.description.clone().unwrap_or_default(),
+        path: p.to_path_buf(),
+        seed: seed as u64,
+        duration_s,
+        frames,
+        hold_frames: (to_frames(min_hold), to_frames(max_hold)),
+        popcode,
+        window,
+        interval_frames,
+        skip_contacts: l.skip_contacts.unwrap_or(true),
+        alphabet,
+        contrast,
+        expected: expected.canonical(),
+        scenario,
+    })
+}

@@ -1,0 +1,186 @@
+//! Experiment and scenario files: TOML → unchecked config (this file) →
+//! checked config ([`super::check`]). Unknown keys are rejected.
+
+use serde::Deserialize;
+
+/// A scenario file (`scenarios/*.toml`): world, robot, sensor.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// The world generator.
+    pub world: WorldSection,
+    /// The robot.
+    pub robot: RobotSection,
+    /// The sensor.
+    pub sensor: SensorSection,
+}
+
+/// `[world]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSection {
+    /// Arena width and height, metres.
+    pub arena: Option<[f64; 2]>,
+    /// Number of obstacles.
+    pub obstacles: Option<i64>,
+    /// Obstacle size range, metres.
+    pub obstacle_size: Option<[f64; 2]>,
+    /// Minimum free space between obstacles, metres.
+    pub min_free_space: Option<f64>,
+    /// Fraction of non-convex obstacles.
+    pub nonconvex_fraction: Option<f64>,
+}
+
+/// `[robot]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// "unicycle", "car-like" or "differential-drive".
+    pub kind: String,
+    /// Body radius, metres.
+    pub radius: Option<f64>,
+    /// Integration time step, seconds.
+    pub dt: Option<f64>,
+    /// Unicycle and car-like: speed at u = 1, m/s.
+    pub max_linear: Option<f64>,
+    /// Unicycle: angular speed at u = 1, rad/s.
+    pub max_angular: Option<f64>,
+    /// Car-like: steering angle at u = 1, degrees.
+    pub max_steering_deg: Option<f64>,
+    /// Car-like: wheelbase, metres.
+    pub wheelbase: Option<f64>,
+    /// Differential drive: wheel speed at u = 1, m/s.
+    pub max_wheel: Option<f64>,
+    /// Differential drive: axle width, metres.
+    pub axle: Option<f64>,
+    /// Fixed start pose `[x, y, heading_deg]`; random free pose if absent.
+    pub start: Option<[f64; 3]>,
+}
+
+/// `[sensor]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSection {
+    /// "range-finder".
+    pub kind: String,
+    /// "360" or "hokuyo-270": defaults that the other keys override.
+    pub preset: Option<String>,
+    /// Field of view, degrees, in (0, 360].
+    pub fov_deg: Option<f64>,
+    /// Number of rays.
+    pub rays: Option<i64>,
+    /// Minimum range, metres.
+    pub min_range: Option<f64>,
+    /// Maximum range, metres.
+    pub max_range: Option<f64>,
+    /// Frames per second.
+    pub rate_hz: Option<f64>,
+    /// Range noise standard deviation, metres.
+    pub noise_std: Option<f64>,
+    /// Mounting pose `[x, y, heading_deg]`.
+    pub mount: Option<[f64; 3]>,
+    /// Blocked angular intervals.
+    pub occlusions: Option<Vec<OcclusionEntry>>,
+}
+
+/// One entry of `sensor.occlusions`.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct OcclusionEntry {
+    /// Start, degrees (sensor frame).
+    pub from_deg: f64,
+    /// End, degrees.
+    pub to_deg: f64,
+    /// Constant reading, metres.
+    pub range: f64,
+}
+
+/// An experiment file (`experiments/*.toml`).
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentFile {
+    /// Name; results go to `results/<name>/` by default.
+    pub name: String,
+    /// What the experiment is, for the report.
+    pub description: Option<String>,
+    /// Path of the scenario file, relative to this file.
+    pub scenario: Option<String>,
+    /// Several experiment files to run one after the other (a combined
+    /// experiment); excludes every other key but `name` and `description`.
+    pub runs: Option<Vec<String>>,
+    /// Seed of the world, the noise and the policy.
+    pub seed: Option<i64>,
+    /// Simulated duration, seconds.
+    pub duration_s: Option<f64>,
+    /// Exploration policy.
+    pub policy: Option<PolicySection>,
+    /// Population code.
+    pub popcode: Option<PopCodeSection>,
+    /// Learner.
+    pub learner: Option<LearnerSection>,
+    /// Structure detection.
+    pub structure: Option<StructureSection>,
+    /// Expected structure, for grading only.
+    pub expected: Option<ExpectedSection>,
+}
+
+/// `[policy]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct PolicySection {
+    /// Shortest hold, seconds.
+    pub min_hold_s: Option<f64>,
+    /// Longest hold, seconds.
+    pub max_hold_s: Option<f64>,
+}
+
+/// `[popcode]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct PopCodeSection {
+    /// Rows of the image; the rays are grouped evenly into rows.
+    pub rows: Option<i64>,
+    /// Cells per row over the range.
+    pub cells: Option<i64>,
+    /// Kernel σ as a fraction of the range.
+    pub sigma_fraction: Option<f64>,
+}
+
+/// `[learner]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct LearnerSection {
+    /// Seconds between the two observations of a tuple.
+    pub tuple_interval_s: Option<f64>,
+    /// Search radius in cells `[rows, columns]` (window side 2r+1).
+    pub search_radius_cells: Option<[i64; 2]>,
+    /// Search radius as a fraction of each domain side (the paper's M).
+    pub search_radius_fraction: Option<f64>,
+    /// Drop tuples with a contact inside.
+    pub skip_contacts: Option<bool>,
+    /// Command alphabet: list of `[a, b]`; default: the 9 canonical commands.
+    pub commands: Option<Vec<[f64; 2]>>,
+}
+
+/// `[structure]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct StructureSection {
+    /// The dimensionless contrast of the decision rule (> 1).
+    pub contrast: Option<f64>,
+}
+
+/// `[expected]`
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectedSection {
+    /// Null commands.
+    #[serde(default)]
+    pub null_commands: Vec<[f64; 2]>,
+    /// Redundant groups.
+    #[serde(default)]
+    pub redundant_groups: Vec<Vec<[f64; 2]>>,
+    /// Reversible pairs.
+    #[serde(default)]
+    pub reversible_pairs: Vec<[[f64; 2]; 2]>,
+}

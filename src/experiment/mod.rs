@@ -1,0 +1,6 @@
+//! The experiment layer: reads TOML configs, checks them once, runs them,
+//! and writes results. The core (simulator, learner) knows nothing of this.
+
+pub mod check;
+pub mod config;
+pub mod pipeline;

@@ -1,0 +1,162 @@
+//! Running a checked experiment: frames (from the simulator or a log) →
+//! population code → tuples → DDS learner → tables → structure.
+
+use super::check::Single;
+use crate::diffeo::Diffeo;
+use crate::estimator::DdsEstimator;
+use crate::policy::RandomHold;
+use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
+use crate::structure::{self, Structure, Tables};
+use crate::tuples::{TupleLearner, TupleStats};
+use crate::world::World;
+use std::time::Instant;
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The simulation could not start.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A frame source failed (for example a corrupt log).
+    #[error("{0}")]
+    Source(String),
+    /// A command never got a training tuple.
+    #[error(
+        "command {command} got no training tuples ({frames} frames seen); lengthen duration_s or shorten learner.tuple_interval_s"
+    )]
+    NoTuples {
+        /// The command, as values.
+        command: String,
+        /// Frames seen.
+        frames: u64,
+    },
+}
+
+/// What a run produced.
+pub struct Outcome {
+    /// Learned maps, one per command.
+    pub maps: Vec<Diffeo>,
+    /// Tuples per command.
+    pub counts: Vec<u64>,
+    /// D_cmd, A_cmd, identity distances.
+    pub tables: Tables,
+    /// Detected structure.
+    pub structure: Structure,
+    /// Whether it equals the expected structure.
+    pub matches_expected: bool,
+    /// Tuple bookkeeping.
+    pub tuple_stats: TupleStats,
+    /// Frames with a contact.
+    pub contacts: u64,
+    /// Robot positions, every frame.
+    pub trajectory: Vec<[f32; 2]>,
+    /// A sample observation (the readings of the middle frame).
+    pub sample_readings: Vec<f32>,
+    /// Estimator memory, bytes.
+    pub estimator_bytes: usize,
+    /// Seconds spent producing frames and learning (interleaved).
+    pub learn_seconds: f64,
+    /// Seconds spent on tables and structure.
+    pub structure_seconds: f64,
+}
+
+/// The world of an experiment (same seed, same world).
+pub fn world_of(exp: &Single) -> World {
+    World::generate(&exp.scenario.world, derive_seed(exp.seed, purpose::WORLD))
+}
+
+/// A simulator for an experiment.
+pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
+    let sc = &exp.scenario;
+    Simulator::new(SimSetup {
+        world: world_of(exp),
+        dynamics: sc.robot.dynamics(),
+        radius: sc.radius,
+        alphabet: exp.alphabet.clone(),
+        sensor: Box::new(sc.sensor.clone()),
+        policy: RandomHold {
+            n_commands: exp.alphabet.len(),
+            min_frames: exp.hold_frames.0,
+            max_frames: exp.hold_frames.1,
+        },
+        dt: sc.dt,
+        steps_per_frame: sc.steps_per_frame,
+        seed: exp.seed,
+        start: sc.start,
+    })
+}
+
+/// Learn from a stream of frames. `progress` is called with the number of
+/// frames consumed so far.
+pub fn learn<I, E>(
+    exp: &Single,
+    frames: I,
+    mut progress: impl FnMut(u64),
+) -> Result<Outcome, RunError>
+where
+    I: IntoIterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let t0 = Instant::now();
+    let domain = exp.popcode.domain();
+    let mut est = DdsEstimator::new(domain, exp.window, exp.alphabet.len())
+        .expect("window checked against the domain at load time");
+    let mut tuples = TupleLearner::new(exp.popcode.clone(), exp.interval_frames, exp.skip_contacts);
+    let mut trajectory = Vec::new();
+    let mut sample = Vec::new();
+    let mut contacts = 0;
+    let mid = exp.frames / 2;
+    for (k, f) in frames.into_iter().enumerate() {
+        let f = f.map_err(|e| RunError::Source(e.to_string()))?;
+        tuples.push(&mut est, &f.readings, f.command, f.contact);
+        trajectory.push([f.pose.x as f32, f.pose.y as f32]);
+        contacts += f.contact as u64;
+        if k as u64 == mid || sample.is_empty() {
+            sample = f.readings.clone();
+        }
+        if k % 256 == 0 {
+            progress(k as u64);
+        }
+    }
+    progress(tuples.stats().frames);
+    let counts = est.counts();
+    let mut maps = Vec::new();
+    for j in 0..exp.alphabet.len() {
+        match est.estimate(j) {
+            Some(m) => maps.push(m),
+            None => {
+                return Err(RunError::NoTuples {
+                    command: format!("[{}, {}]", exp.alphabet[j][0], exp.alphabet[j][1]),
+                    frames: tuples.stats().frames,
+                });
+            }
+        }
+    }
+    let learn_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let tables = structure::tables(&maps);
+    let found = structure::detect(&tables, exp.contrast);
+    let structure_seconds = t1.elapsed().as_secs_f64();
+    Ok(Outcome {
+        matches_expected: found == exp.expected,
+        structure: found,
+        counts,
+        tables,
+        maps,
+        tuple_stats: tuples.stats().clone(),
+        contacts,
+        trajectory,
+        sample_readings: sample,
+        estimator_bytes: est.memory_bytes(),
+        learn_seconds,
+        structure_seconds,
+    })
+}
+
+/// Simulate and learn at once.
+pub fn run(exp: &Single, progress: impl FnMut(u64)) -> Result<Outcome, RunError> {
+    let mut sim = simulator(exp)?;
+    let n = exp.frames;
+    let frames = (0..n).map(move |_| Ok::<Frame, std::convert::Infallible>(sim.next_frame()));
+    learn(exp, frames, progress)
+}
