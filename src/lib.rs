@@ -20,3 +20,5 @@ pub mod sim;
 pub mod structure;
 pub mod tuples;
 pub mod world;
+pub mod logfile;
+pub mod plot;

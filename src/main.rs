@@ -1,1 +1,251 @@
-fn main() {}
+//! The `diffeolab` command line.
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+use diffeolab::experiment::check::{self, Experiment, Single};
+use diffeolab::experiment::output::{self, Timings, WorldView};
+use diffeolab::experiment::pipeline::{self, Outcome};
+use diffeolab::logfile::{Header, LogReader, LogWriter};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Learning diffeomorphism models of robotic sensorimotor cascades
+/// (Censi, ICRA 2012): simulate robots, learn their DDS, find the command
+/// structure.
+///
+/// Exit status: 0 on success, 2 on bad input (config, log, flags), 3 when
+/// `--check` is given and the structure found does not match the expected.
+#[derive(Parser)]
+#[command(name = "diffeolab", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate and learn an experiment; write tables, report, summary.json and plots.
+    Run {
+        /// Experiment file (experiments/*.toml).
+        experiment: PathBuf,
+        /// Output directory [default: results/<experiment name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the experiment's seed (world, noise and policy).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
+        /// Exit with status 3 if the structure found does not match the expected one.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Simulate an experiment and write its log (JSON Lines; see the logfile docs).
+    Simulate {
+        /// Experiment file (a single robot).
+        experiment: PathBuf,
+        /// Log file to write [default: logs/<experiment name>-seed<N>.jsonl].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the experiment's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Learn from a log written by `simulate`, with the experiment's learner settings.
+    Learn {
+        /// Experiment file (learner, population code and expected structure).
+        experiment: PathBuf,
+        /// The log to learn from.
+        #[arg(long)]
+        log: PathBuf,
+        /// Output directory [default: results/<experiment name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Exit with status 3 if the structure found does not match the expected one.
+        #[arg(long)]
+        check: bool,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    match dispatch(cli) {
+        Ok(true) => {}
+        Ok(false) => std::process::exit(3),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::exit(2);
+        }
+    }
+}
+
+fn bar(total: u64, quiet: bool, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(total);
+    if quiet || !std::io::stderr().is_terminal() {
+        pb.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    pb.set_style(
+        ProgressStyle::with_template("{prefix:>20} [{bar:40}] {pos}/{len} frames ({eta})")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    pb.set_prefix(what.to_string());
+    pb
+}
+
+fn load(path: &Path, seed: Option<u64>) -> Result<Experiment> {
+    let mut e = check::load_experiment(path)?;
+    if let Some(s) = seed {
+        e.set_seed(s);
+    }
+    Ok(e)
+}
+
+fn single(e: Experiment, path: &Path) -> Result<Single> {
+    match e {
+        Experiment::Single(s) => Ok(*s),
+        Experiment::Combined { .. } => bail!(
+            "{}: a combined experiment (with `runs`) cannot be used here; give one of its parts",
+            path.display()
+        ),
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<bool> {
+    match cli.command {
+        Command::Run { experiment, out, seed, quiet, check } => {
+            let exp = load(&experiment, seed)?;
+            let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
+            let ok = match exp {
+                Experiment::Single(s) => {
+                    let tmp = output::begin(&dir)?;
+                    let (ok, _) = run_single(&s, &tmp, quiet)?;
+                    output::commit(&tmp, &dir)?;
+                    ok
+                }
+                Experiment::Combined { name, description, runs } => {
+                    let tmp = output::begin(&dir)?;
+                    let mut all = Vec::new();
+                    let mut md = format!("# {name}\n\n{description}\n\n| experiment | seed | matches expected | null | reversible pairs found |\n|---|---:|---|---|---:|\n");
+                    let mut ok = true;
+                    for s in &runs {
+                        let sub = tmp.join(&s.name);
+                        std::fs::create_dir_all(&sub).with_context(|| sub.display().to_string())?;
+                        let (m, sum) = run_single(s, &sub, quiet)?;
+                        ok &= m;
+                        md.push_str(&format!(
+                            "| [{0}]({0}/report.md) | {1} | {2} | {3} | {4} |\n",
+                            s.name,
+                            s.seed,
+                            if m { "yes" } else { "**no**" },
+                            sum["null_commands"],
+                            sum["reversible_pairs"].as_array().map_or(0, |a| a.len()),
+                        ));
+                        all.push(sum);
+                    }
+                    let sum = serde_json::json!({"experiment": name, "runs": all, "matches_expected": ok});
+                    let sp = tmp.join("summary.json");
+                    std::fs::write(&sp, serde_json::to_string_pretty(&sum)? + "\n").with_context(|| sp.display().to_string())?;
+                    output::write_text(&tmp.join("report.md"), &md)?;
+                    output::commit(&tmp, &dir)?;
+                    ok
+                }
+            };
+            eprintln!("results in {}", dir.display());
+            Ok(ok || !check)
+        }
+        Command::Simulate { experiment, out, seed, quiet } => {
+            let exp = single(load(&experiment, seed)?, &experiment)?;
+            let path = out.unwrap_or_else(|| PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed)));
+            let mut sim = pipeline::simulator(&exp)?;
+            let world = sim.world().clone();
+            let header = Header {
+                format: "diffeolab-log".into(),
+                version: 1,
+                experiment: exp.name.clone(),
+                seed: exp.seed,
+                robot: exp.scenario.robot.dynamics().name().into(),
+                frame_period_s: sim.frame_period(),
+                alphabet: exp.alphabet.clone(),
+                readings: exp.scenario.sensor.rays,
+                range: [exp.scenario.sensor.min_range, exp.scenario.sensor.max_range],
+                arena: world.params().arena,
+                obstacles: world.obstacles().iter().map(|o| o.parts.clone()).collect(),
+            };
+            let mut w = LogWriter::create(&path, &header)?;
+            let pb = bar(exp.frames, quiet, "simulating");
+            for k in 0..exp.frames {
+                w.write(&sim.next_frame())?;
+                if k % 256 == 0 {
+                    pb.set_position(k);
+                }
+            }
+            pb.finish_and_clear();
+            let n = w.finish()?;
+            eprintln!("wrote {n} frames to {}", path.display());
+            Ok(true)
+        }
+        Command::Learn { experiment, log, out, quiet, check } => {
+            let reader = LogReader::open(&log)?;
+            let h = reader.header().clone();
+            let mut exp = single(load(&experiment, None)?, &experiment)?;
+            if h.alphabet != exp.alphabet {
+                bail!("{}: the log's command alphabet {:?} differs from the experiment's {:?}", log.display(), h.alphabet, exp.alphabet);
+            }
+            if h.readings != exp.scenario.sensor.rays {
+                bail!("{}: the log has {} readings per frame; the experiment's sensor has {}", log.display(), h.readings, exp.scenario.sensor.rays);
+            }
+            let period = 1.0 / exp.scenario.rate_hz;
+            if (h.frame_period_s - period).abs() > 1e-9 {
+                bail!("{}: the log's frame period is {} s; the experiment expects {} s", log.display(), h.frame_period_s, period);
+            }
+            exp.seed = h.seed;
+            let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
+            let tmp = output::begin(&dir)?;
+            let pb = bar(exp.frames, quiet, "learning");
+            let o = pipeline::learn(&exp, reader, |k| pb.set_position(k))?;
+            pb.finish_and_clear();
+            exp.frames = o.tuple_stats.frames;
+            let view = WorldView { arena: h.arena, obstacles: &h.obstacles };
+            let ok = finish_single(&exp, &o, &view, &format!("log `{}`", log.display()), &tmp)?;
+            output::commit(&tmp, &dir)?;
+            eprintln!("results in {}", dir.display());
+            Ok(ok || !check)
+        }
+    }
+}
+
+fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json::Value)> {
+    let pb = bar(exp.frames, quiet, &exp.name);
+    let o = pipeline::run(exp, |k| pb.set_position(k))?;
+    pb.finish_and_clear();
+    let world = pipeline::world_of(exp);
+    let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
+    let view = WorldView { arena: world.params().arena, obstacles: &obstacles };
+    let ok = finish_single(exp, &o, &view, "simulation", dir)?;
+    let sum = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)?;
+    Ok((ok, sum))
+}
+
+fn finish_single(exp: &Single, o: &Outcome, view: &WorldView, source: &str, dir: &Path) -> Result<bool> {
+    let t = Instant::now();
+    output::write_single(dir, exp, o, view)?;
+    let timings = Timings { learn_s: o.learn_seconds, structure_s: o.structure_seconds, output_s: t.elapsed().as_secs_f64() };
+    output::write_text(&dir.join("report.md"), &output::report(exp, o, source, &timings))?;
+    eprintln!(
+        "{}: {} (learning {:.1} s)",
+        exp.name,
+        if o.matches_expected { "structure matches the expected one" } else { "structure does NOT match the expected one" },
+        o.learn_seconds
+    );
+    Ok(o.matches_expected)
+}

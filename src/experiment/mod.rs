@@ -4,3 +4,4 @@
 pub mod check;
 pub mod config;
 pub mod pipeline;
+pub mod output;

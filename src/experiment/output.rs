@@ -1,0 +1,252 @@
+//! Writing results: `distance.csv`, `anti_distance.csv`, `summary.json`,
+//! `report.md` and plots. A run writes into `<dir>.partial/` and renames it
+//! to `<dir>` only when everything is written, so an interrupted run never
+//! leaves a directory that looks whole. Everything but the timings section
+//! of `report.md` is byte-for-byte reproducible from the seed.
+
+use super::check::Single;
+use super::pipeline::Outcome;
+use crate::plot;
+use crate::structure::Structure;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// An output error, naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// I/O.
+    #[error("{file}: {source}")]
+    Io {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// A plot failed.
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+    /// CSV.
+    #[error("{file}: {message}")]
+    Csv {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        message: String,
+    },
+}
+
+fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io { file: file.to_path_buf(), source }
+}
+
+/// A command as its values, `(a, b)` for reports.
+pub fn label(u: &[f64; 2]) -> String {
+    format!("({}, {})", u[0], u[1])
+}
+
+fn cmd_json(u: &[f64; 2]) -> Value {
+    let num = |v: f64| if v.fract() == 0.0 && v.abs() < 1e15 { json!(v as i64) } else { json!(v) };
+    json!([num(u[0]), num(u[1])])
+}
+
+fn structure_json(s: &Structure, a: &[[f64; 2]]) -> Value {
+    json!({
+        "null_commands": s.null_commands.iter().map(|&j| cmd_json(&a[j])).collect::<Vec<_>>(),
+        "redundant_groups": s.redundant_groups.iter().map(|g| g.iter().map(|&j| cmd_json(&a[j])).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "reversible_pairs": s.reversible_pairs.iter().map(|&(j, k)| json!([cmd_json(&a[j]), cmd_json(&a[k])])).collect::<Vec<_>>(),
+    })
+}
+
+/// Round for reports: 6 significant decimals keep files readable and stable.
+fn r6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+/// The machine-readable summary of one run.
+pub fn summary(exp: &Single, o: &Outcome) -> Value {
+    let a = &exp.alphabet;
+    let mut v = json!({
+        "experiment": exp.name,
+        "seed": exp.seed,
+        "robot": exp.scenario.robot.dynamics().name(),
+        "commands": a.iter().map(cmd_json).collect::<Vec<_>>(),
+        "identity_distance": a.iter().zip(&o.tables.identity).map(|(u, &d)| json!({"command": cmd_json(u), "value": r6(d)})).collect::<Vec<_>>(),
+        "identity_distance_cells": a.iter().zip(&o.tables.identity_raw).map(|(u, &d)| json!({"command": cmd_json(u), "value": r6(d)})).collect::<Vec<_>>(),
+        "distance": o.tables.distance.iter().map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "anti_distance": o.tables.anti_distance.iter().map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "expected": structure_json(&exp.expected, a),
+        "matches_expected": o.matches_expected,
+        "tuples_per_command": a.iter().zip(&o.counts).map(|(u, &c)| json!({"command": cmd_json(u), "tuples": c})).collect::<Vec<_>>(),
+        "frames": o.tuple_stats.frames,
+        "tuples": o.tuple_stats.tuples,
+        "dropped_command_change": o.tuple_stats.dropped_command_change,
+        "dropped_contact": o.tuple_stats.dropped_contact,
+        "contact_frames": o.contacts,
+        "duration_s": exp.duration_s,
+        "tuple_interval_frames": exp.interval_frames,
+        "domain": {"rows": exp.popcode.rows(), "cols": exp.popcode.cells, "rows_wrap": exp.popcode.wraps},
+        "search_radius_cells": [exp.window.rows, exp.window.cols],
+        "contrast": exp.contrast,
+        "estimator_bytes": o.estimator_bytes,
+    });
+    let s = structure_json(&o.structure, a);
+    for k in ["null_commands", "redundant_groups", "reversible_pairs"] {
+        v[k] = s[k].clone();
+    }
+    v
+}
+
+fn write_matrix_csv(path: &Path, labels: &[String], m: &[Vec<f64>]) -> Result<(), OutputError> {
+    let cerr = |e: csv::Error| OutputError::Csv { file: path.to_path_buf(), message: e.to_string() };
+    let mut w = csv::Writer::from_path(path).map_err(cerr)?;
+    let mut head = vec!["command".to_string()];
+    head.extend(labels.iter().cloned());
+    w.write_record(&head).map_err(cerr)?;
+    for (l, row) in labels.iter().zip(m) {
+        let mut rec = vec![l.clone()];
+        rec.extend(row.iter().map(|v| format!("{v:.6}")));
+        w.write_record(&rec).map_err(cerr)?;
+    }
+    w.flush().map_err(|e| io(path)(e))?;
+    Ok(())
+}
+
+/// The paper's layout: upper triangle, "–" on the diagonal.
+fn md_table(labels: &[String], m: &[Vec<f64>]) -> String {
+    let mut s = String::from("| |");
+    for l in labels {
+        let _ = write!(s, " {l} |");
+    }
+    s.push_str("\n|---|");
+    for _ in labels {
+        s.push_str("---:|");
+    }
+    s.push('\n');
+    for (j, l) in labels.iter().enumerate() {
+        let _ = write!(s, "| **{l}** |");
+        for k in 0..labels.len() {
+            if k < j {
+                s.push_str(" |");
+            } else if k == j {
+                s.push_str(" – |");
+            } else {
+                let _ = write!(s, " {:.2} |", m[j][k]);
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
+    let set = |v: Vec<String>| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+    [
+        set(s.null_commands.iter().map(|&j| label(&a[j])).collect()),
+        set(s.redundant_groups.iter().map(|g| format!("{{{}}}", g.iter().map(|&j| label(&a[j])).collect::<Vec<_>>().join(", "))).collect()),
+        set(s.reversible_pairs.iter().map(|&(j, k)| format!("⟨{}, {}⟩", label(&a[j]), label(&a[k]))).collect()),
+    ]
+}
+
+/// Timings of a run (not reproducible; only in report.md).
+pub struct Timings {
+    /// Simulation and learning (interleaved), seconds.
+    pub learn_s: f64,
+    /// Tables and structure, seconds.
+    pub structure_s: f64,
+    /// Writing results and plots, seconds.
+    pub output_s: f64,
+}
+
+/// What to draw the world from.
+pub struct WorldView<'a> {
+    /// Arena size.
+    pub arena: [f32; 2],
+    /// Obstacles' convex parts.
+    pub obstacles: &'a [Vec<Vec<[f32; 2]>>],
+}
+
+/// Write every result file of one run into `dir` (which must exist).
+pub fn write_single(dir: &Path, exp: &Single, o: &Outcome, world: &WorldView) -> Result<Value, OutputError> {
+    let labels: Vec<String> = exp.alphabet.iter().map(label).collect();
+    write_matrix_csv(&dir.join("distance.csv"), &labels, &o.tables.distance)?;
+    write_matrix_csv(&dir.join("anti_distance.csv"), &labels, &o.tables.anti_distance)?;
+    let sum = summary(exp, o);
+    let sp = dir.join("summary.json");
+    std::fs::write(&sp, serde_json::to_string_pretty(&sum).expect("json") + "\n").map_err(io(&sp))?;
+
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).map_err(io(&plots))?;
+    let robot = exp.scenario.robot.dynamics();
+    plot::heatmap(&plots.join("distance.png"), &format!("{}: command distance D_cmd", exp.name), &labels, &o.tables.distance, "D_cmd")?;
+    plot::heatmap(&plots.join("anti_distance.png"), &format!("{}: anti-distance A_cmd", exp.name), &labels, &o.tables.anti_distance, "A_cmd")?;
+    let names = robot.command_names();
+    plot::diffeo_grid(&plots.join("diffeomorphisms.png"), &format!("{}: learned diffeomorphisms on a template", exp.name), &o.maps, &exp.alphabet, names, false)?;
+    plot::diffeo_grid(&plots.join("uncertainty.png"), &format!("{}: diffeomorphisms, uncertain cells grayed", exp.name), &o.maps, &exp.alphabet, names, true)?;
+    let mut img = Vec::new();
+    exp.popcode.encode(&o.sample_readings, &mut img);
+    let angles: Vec<f32> = (0..exp.scenario.sensor.rays).map(|i| exp.scenario.sensor.ray_angle(i) + exp.scenario.sensor.mount[2]).collect();
+    plot::scan_and_popcode(&plots.join("scan_popcode.png"), &exp.name, &o.sample_readings, &angles, &img, exp.popcode.domain(), [exp.popcode.lo, exp.popcode.hi])?;
+    plot::world_trajectory(&plots.join("world.png"), &format!("{}: world and trajectory ({} frames)", exp.name, o.tuple_stats.frames), world.arena, world.obstacles, &o.trajectory)?;
+    Ok(sum)
+}
+
+/// The report of one run.
+pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
+    let a = &exp.alphabet;
+    let labels: Vec<String> = a.iter().map(label).collect();
+    let robot = exp.scenario.robot.dynamics();
+    let mut s = String::new();
+    let _ = writeln!(s, "# {}\n\n{}\n", exp.name, exp.description);
+    let _ = writeln!(s, "Data: {source}. Robot: {} (u = ({}, {})). Seed {}.\n", robot.name(), robot.command_names()[0], robot.command_names()[1], exp.seed);
+    let _ = writeln!(s, "**Structure {} the expected one.**\n", if o.matches_expected { "matches" } else { "does NOT match" });
+    let found = fmt_structure(&o.structure, a);
+    let want = fmt_structure(&exp.expected, a);
+    let _ = writeln!(s, "| | detected | expected |\n|---|---|---|");
+    for (k, name) in ["null commands", "redundant groups", "reversible pairs"].iter().enumerate() {
+        let _ = writeln!(s, "| {name} | {} | {} |", found[k], want[k]);
+    }
+    let _ = writeln!(s, "\nThe detection uses the tables below only (rule: `structure` module docs; contrast c = {}); the expected structure is used for grading only.\n", exp.contrast);
+    let _ = writeln!(s, "## Command distance D_cmd\n\n{}", md_table(&labels, &o.tables.distance));
+    let _ = writeln!(s, "## Anti-distance A_cmd\n\n{}", md_table(&labels, &o.tables.anti_distance));
+    let _ = writeln!(s, "## Distance from the identity\n\n| command | D(φ, Id) / normaliser | D(φ, Id), cells | tuples |\n|---|---:|---:|---:|");
+    for j in 0..a.len() {
+        let _ = writeln!(s, "| {} | {:.3} | {:.3} | {} |", labels[j], o.tables.identity[j], o.tables.identity_raw[j], o.counts[j]);
+    }
+    let sc = &exp.scenario;
+    let _ = writeln!(s, "\n## Parameters\n");
+    let _ = writeln!(s, "- scenario: `{}`", sc.path.display());
+    let _ = writeln!(s, "- duration: {} s at {} Hz = {} frames; {} tuples used, {} dropped (command change), {} dropped (contact); {} frames with a contact", exp.duration_s, sc.rate_hz, o.tuple_stats.frames, o.tuple_stats.tuples, o.tuple_stats.dropped_command_change, o.tuple_stats.dropped_contact, o.contacts);
+    let _ = writeln!(s, "- sensor: {} rays over {:.0}°, range [{}, {}] m, noise σ = {} m, {} occlusions", sc.sensor.rays, sc.sensor.fov.to_degrees(), sc.sensor.min_range, sc.sensor.max_range, sc.sensor.noise_std, sc.sensor.occlusions.len());
+    let _ = writeln!(s, "- population code: {} rows × {} cells, σ = {:.3} m; rows wrap: {}", exp.popcode.rows(), exp.popcode.cells, exp.popcode.sigma, exp.popcode.wraps);
+    let _ = writeln!(s, "- learner: tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB", exp.interval_frames, exp.window.rows, exp.window.cols, exp.skip_contacts, o.estimator_bytes as f64 / (1 << 20) as f64);
+    let _ = writeln!(s, "- policy: holds of {}–{} frames", exp.hold_frames.0, exp.hold_frames.1);
+    let _ = writeln!(s, "\n## Plots\n\n![D_cmd](plots/distance.png) ![A_cmd](plots/anti_distance.png)\n\n![diffeomorphisms](plots/diffeomorphisms.png)\n\n![uncertainty](plots/uncertainty.png)\n\n![scan](plots/scan_popcode.png)\n\n![world](plots/world.png)\n");
+    let _ = writeln!(s, "## Timings (this machine; not reproducible)\n\n- simulation + learning: {:.2} s\n- tables + structure: {:.3} s\n- results + plots: {:.2} s", t.learn_s, t.structure_s, t.output_s);
+    s
+}
+
+/// Write a report file.
+pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
+    std::fs::write(path, text).map_err(io(path))
+}
+
+/// A fresh `<dir>.partial` to write into.
+pub fn begin(dir: &Path) -> Result<PathBuf, OutputError> {
+    let mut name = dir.file_name().map(|s| s.to_os_string()).unwrap_or_else(|| "out".into());
+    name.push(".partial");
+    let tmp = dir.with_file_name(name);
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+    }
+    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    Ok(tmp)
+}
+
+/// Move a finished `<dir>.partial` into place, replacing an old `<dir>`.
+pub fn commit(tmp: &Path, dir: &Path) -> Result<(), OutputError> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(io(dir))?;
+    }
+    std::fs::rename(tmp, dir).map_err(io(dir))
+}

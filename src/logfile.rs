@@ -1,0 +1,367 @@
+//! The simulator's log format: JSON Lines, streamed in constant memory.
+//!
+//! ```text
+//! {"format":"diffeolab-log","version":1, ...header...}
+//! {"k":0,"t":0.0,"pose":[x,y,theta],"u":4,"contact":false,"y":[r_1,...,r_n]}
+//! ...
+//! {"end":{"frames":N}}
+//! ```
+//!
+//! * `k` is the frame index (0, 1, 2, … without gaps), `t` seconds.
+//! * `pose` is the robot pose at `t` (metres, radians).
+//! * `u` is the index into the header's `alphabet` of the command held
+//!   from `t` to the next frame; `contact` tells whether the robot touched
+//!   an obstacle on the way to this frame.
+//! * `y` holds the sensor readings at `t` (metres; f32 written exactly).
+//! * The `end` line makes a complete log: a log without it is truncated.
+//!
+//! Writers write to a temporary file and rename it at the end, so an
+//! interrupted run never leaves a file that looks whole.
+
+use crate::dynamics::Pose;
+use crate::sim::Frame;
+use serde::{Deserialize, Serialize};
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// The log's first line.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Header {
+    /// Always "diffeolab-log".
+    pub format: String,
+    /// Format version (1).
+    pub version: u32,
+    /// The experiment that produced it.
+    pub experiment: String,
+    /// Seed used.
+    pub seed: u64,
+    /// Robot kind.
+    pub robot: String,
+    /// Seconds between frames.
+    pub frame_period_s: f64,
+    /// Command alphabet.
+    pub alphabet: Vec<[f64; 2]>,
+    /// Readings per frame.
+    pub readings: usize,
+    /// Valid reading range.
+    pub range: [f32; 2],
+    /// Arena size, metres.
+    pub arena: [f32; 2],
+    /// Obstacles as convex parts (for plots).
+    pub obstacles: Vec<Vec<Vec<[f32; 2]>>>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrameLine {
+    k: u64,
+    t: f64,
+    pose: [f64; 3],
+    u: usize,
+    contact: bool,
+    y: Vec<Option<f32>>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EndLine {
+    end: EndInfo,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EndInfo {
+    frames: u64,
+}
+
+/// A log error: the file, the line, what is wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// I/O.
+    #[error("{file}: {source}")]
+    Io {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// A malformed line.
+    #[error("{file}:{line}: {message}")]
+    Line {
+        /// File.
+        file: PathBuf,
+        /// 1-based line number.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Writes a log, atomically (temporary file renamed by [`LogWriter::finish`]).
+pub struct LogWriter {
+    path: PathBuf,
+    tmp: PathBuf,
+    out: BufWriter<std::fs::File>,
+    frames: u64,
+}
+
+impl LogWriter {
+    /// Start a log at `path` with `header`.
+    pub fn create(path: &Path, header: &Header) -> Result<Self, LogError> {
+        let io = |source| LogError::Io { file: path.to_path_buf(), source };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let tmp = path.with_extension("partial");
+        let f = std::fs::File::create(&tmp).map_err(io)?;
+        let mut out = BufWriter::new(f);
+        serde_json::to_writer(&mut out, header).map_err(|e| io(e.into()))?;
+        out.write_all(b"\n").map_err(io)?;
+        Ok(LogWriter { path: path.to_path_buf(), tmp, out, frames: 0 })
+    }
+
+    /// Append a frame.
+    pub fn write(&mut self, f: &Frame) -> Result<(), LogError> {
+        let line = FrameLine {
+            k: f.index,
+            t: f.t,
+            pose: [f.pose.x, f.pose.y, f.pose.theta],
+            u: f.command,
+            contact: f.contact,
+            y: f.readings.iter().map(|&v| Some(v)).collect(),
+        };
+        let io = |source| LogError::Io { file: self.tmp.clone(), source };
+        serde_json::to_writer(&mut self.out, &line).map_err(|e| io(e.into()))?;
+        self.out.write_all(b"\n").map_err(io)?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Write the end line and move the log into place.
+    pub fn finish(mut self) -> Result<u64, LogError> {
+        let io = |source| LogError::Io { file: self.path.clone(), source };
+        serde_json::to_writer(&mut self.out, &EndLine { end: EndInfo { frames: self.frames } })
+            .map_err(|e| io(e.into()))?;
+        self.out.write_all(b"\n").map_err(io)?;
+        self.out.flush().map_err(io)?;
+        std::fs::rename(&self.tmp, &self.path).map_err(io)?;
+        Ok(self.frames)
+    }
+}
+
+/// Reads a log as a stream of frames.
+pub struct LogReader {
+    file: PathBuf,
+    lines: std::io::Lines<BufReader<std::fs::File>>,
+    header: Header,
+    line: u64,
+    next_k: u64,
+    done: bool,
+}
+
+impl LogReader {
+    /// Open a log and read its header.
+    pub fn open(path: &Path) -> Result<Self, LogError> {
+        let f = std::fs::File::open(path).map_err(|source| LogError::Io { file: path.to_path_buf(), source })?;
+        let mut lines = BufReader::new(f).lines();
+        let err = |line, message: String| LogError::Line { file: path.to_path_buf(), line, message };
+        let first = match lines.next() {
+            None => return Err(err(1, "empty file: expected a diffeolab-log header".into())),
+            Some(l) => l.map_err(|source| LogError::Io { file: path.to_path_buf(), source })?,
+        };
+        let header: Header =
+            serde_json::from_str(&first).map_err(|e| err(1, format!("not a diffeolab-log header: {e}")))?;
+        if header.format != "diffeolab-log" || header.version != 1 {
+            return Err(err(
+                1,
+                format!("format \"{}\" version {}: expected \"diffeolab-log\" version 1", header.format, header.version),
+            ));
+        }
+        Ok(LogReader { file: path.to_path_buf(), lines, header, line: 1, next_k: 0, done: false })
+    }
+
+    /// The header.
+    pub fn header(&self) -> &Header {
+        &self.header
+    }
+
+    fn err(&self, message: String) -> LogError {
+        LogError::Line { file: self.file.clone(), line: self.line, message }
+    }
+
+    fn parse(&mut self, text: &str) -> Result<Option<Frame>, LogError> {
+        if text.starts_with("{\"end\"") {
+            let end: EndLine = serde_json::from_str(text).map_err(|e| self.err(format!("bad end line: {e}")))?;
+            if end.end.frames != self.next_k {
+                return Err(self.err(format!(
+                    "end line says {} frames but the log holds {}: the log is damaged",
+                    end.end.frames, self.next_k
+                )));
+            }
+            self.done = true;
+            return Ok(None);
+        }
+        let f: FrameLine = serde_json::from_str(text).map_err(|e| self.err(format!("bad frame: {e}")))?;
+        if f.k != self.next_k {
+            return Err(self.err(format!("frame index {} where {} was expected (frames missing or out of order)", f.k, self.next_k)));
+        }
+        if f.y.len() != self.header.readings {
+            return Err(self.err(format!("{} readings where the header says {}", f.y.len(), self.header.readings)));
+        }
+        if f.u >= self.header.alphabet.len() {
+            return Err(self.err(format!("command index {} outside the alphabet of {}", f.u, self.header.alphabet.len())));
+        }
+        if !(f.t.is_finite() && f.pose.iter().all(|v| v.is_finite())) {
+            return Err(self.err("time or pose is not a finite number".into()));
+        }
+        let mut readings = Vec::with_capacity(f.y.len());
+        for (i, v) in f.y.iter().enumerate() {
+            match v {
+                Some(v) if v.is_finite() => readings.push(*v),
+                _ => return Err(self.err(format!("reading {i} is not a finite number (NaN or null)"))),
+            }
+        }
+        self.next_k += 1;
+        Ok(Some(Frame {
+            index: f.k,
+            t: f.t,
+            pose: Pose { x: f.pose[0], y: f.pose[1], theta: f.pose[2] },
+            command: f.u,
+            contact: f.contact,
+            readings,
+        }))
+    }
+}
+
+impl Iterator for LogReader {
+    type Item = Result<Frame, LogError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            match self.lines.next() {
+                None => {
+                    if self.done {
+                        return None;
+                    }
+                    self.done = true;
+                    return Some(Err(self.err(format!(
+                        "truncated log: no end line after {} frames (the run that wrote it was interrupted?)",
+                        self.next_k
+                    ))));
+                }
+                Some(Err(source)) => {
+                    self.done = true;
+                    return Some(Err(LogError::Io { file: self.file.clone(), source }));
+                }
+                Some(Ok(text)) => {
+                    self.line += 1;
+                    if self.done {
+                        return Some(Err(self.err("data after the end line".into())));
+                    }
+                    if text.trim().is_empty() {
+                        continue;
+                    }
+                    match self.parse(&text) {
+                        Ok(Some(f)) => return Some(Ok(f)),
+                        Ok(None) => continue,
+                        Err(e) => {
+                            self.done = true;
+                            return Some(Err(e));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header() -> Header {
+        Header {
+            format: "diffeolab-log".into(),
+            version: 1,
+            experiment: "t".into(),
+            seed: 1,
+            robot: "unicycle".into(),
+            frame_period_s: 0.1,
+            alphabet: vec![[0.0, 0.0], [1.0, 0.0]],
+            readings: 3,
+            range: [0.0, 8.0],
+            arena: [5.0, 5.0],
+            obstacles: vec![],
+        }
+    }
+
+    fn frame(k: u64) -> Frame {
+        Frame {
+            index: k,
+            t: k as f64 * 0.1,
+            pose: Pose { x: 1.0, y: 2.0, theta: 0.1 * k as f64 },
+            command: (k % 2) as usize,
+            contact: k == 3,
+            readings: vec![1.0 / 3.0, 2.5, 7.999_999],
+        }
+    }
+
+    fn write_log(dir: &Path, n: u64) -> PathBuf {
+        let p = dir.join("x.jsonl");
+        let mut w = LogWriter::create(&p, &header()).unwrap();
+        for k in 0..n {
+            w.write(&frame(k)).unwrap();
+        }
+        w.finish().unwrap();
+        p
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let d = tempfile::tempdir().unwrap();
+        let p = write_log(d.path(), 5);
+        let r = LogReader::open(&p).unwrap();
+        assert_eq!(r.header(), &header());
+        let frames: Vec<Frame> = r.map(|f| f.unwrap()).collect();
+        assert_eq!(frames, (0..5).map(frame).collect::<Vec<_>>());
+    }
+
+    fn error_of(text: &str) -> String {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("bad.jsonl");
+        std::fs::write(&p, text).unwrap();
+        match LogReader::open(&p) {
+            Err(e) => e.to_string(),
+            Ok(r) => r.filter_map(|f| f.err()).map(|e| e.to_string()).next().expect("an error"),
+        }
+    }
+
+    #[test]
+    fn corruptions_name_the_line() {
+        let d = tempfile::tempdir().unwrap();
+        let good = std::fs::read_to_string(write_log(d.path(), 4)).unwrap();
+        let lines: Vec<&str> = good.lines().collect();
+        // truncated: no end line
+        let e = error_of(&lines[..4].join("\n"));
+        assert!(e.contains("truncated"), "{e}");
+        // cut in the middle of a frame line
+        let e = error_of(&format!("{}\n{}", lines[..2].join("\n"), &lines[2][..20]));
+        assert!(e.contains("bad.jsonl:3:"), "{e}");
+        // NaN reading (JSON null)
+        let e = error_of(&good.replace("\"y\":[0.33333334", "\"y\":[null"));
+        assert!(e.contains(":2:") && e.contains("reading 0"), "{e}");
+        // wrong beam count
+        let e = error_of(&good.replacen(",2.5,", ",", 1));
+        assert!(e.contains(":2:") && e.contains("2 readings"), "{e}");
+        // non-numeric field
+        let e = error_of(&good.replacen("2.5", "\"abc\"", 1));
+        assert!(e.contains(":2:"), "{e}");
+        // missing frame
+        let e = error_of(&[lines[0], lines[1], lines[3], lines[4], lines[5]].join("\n"));
+        assert!(e.contains(":3:") && e.contains("expected"), "{e}");
+        // not a log
+        let e = error_of("hello\n");
+        assert!(e.contains(":1:"), "{e}");
+    }
+}

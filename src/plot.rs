@@ -1,0 +1,344 @@
+//! Plots for people: heat maps of the tables, the learned diffeomorphisms
+//! shown by their effect on a template image (the paper's Figs. 5–7), a
+//! scan with its population code, and the world with the trajectory.
+//!
+//! Text is rendered from the DejaVu Sans font shipped in `assets/fonts/`,
+//! so no system font library is needed.
+
+use crate::diffeo::Diffeo;
+use crate::domain::Domain;
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+use std::path::Path;
+use std::sync::Once;
+
+/// A plotting error, with the file.
+#[derive(Debug, thiserror::Error)]
+#[error("plot {file}: {message}")]
+pub struct PlotError {
+    file: String,
+    message: String,
+}
+
+static FONT: Once = Once::new();
+
+fn init_font() {
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+        for style in [FontStyle::Normal, FontStyle::Bold] {
+            // The shipped font is valid; a failure here is a build defect.
+            plotters::style::register_font("sans-serif", style, bytes)
+                .unwrap_or_else(|_| panic!("the bundled DejaVuSans.ttf is not a valid font"));
+        }
+    });
+}
+
+fn perr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
+    move |e| PlotError {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {
+    let t = if hi > lo { ((v - lo) / (hi - lo)).clamp(0.0, 1.0) } else { 0.5 };
+    ViridisRGB::get_color_normalized(t as f32, 0.0, 1.0)
+}
+
+/// A labelled heat map of a square table, with the value in every cell
+/// and a colour bar.
+pub fn heatmap(path: &Path, title: &str, labels: &[String], m: &[Vec<f64>], legend: &str) -> Result<(), PlotError> {
+    init_font();
+    let n = labels.len();
+    let e = perr(path);
+    let cell = 64u32;
+    let (left, top) = (110u32, 60u32);
+    let bar = 90u32;
+    let w = left + cell * n as u32 + bar + 20;
+    let h = top + cell * n as u32 + 90;
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let vals: Vec<f64> = (0..n).flat_map(|j| (0..n).filter(move |&k| k != j).map(move |k| (j, k))).map(|(j, k)| m[j][k]).collect();
+    let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min).min(0.0);
+    let hi = vals.iter().cloned().fold(0.0, f64::max);
+    root.draw_text(title, &("sans-serif", 22).into_font().style(FontStyle::Bold).color(&BLACK), (10, 12))
+        .map_err(&e)?;
+    let small = ("sans-serif", 14).into_font();
+    for j in 0..n {
+        for k in 0..n {
+            let x0 = (left + cell * k as u32) as i32;
+            let y0 = (top + cell * j as u32) as i32;
+            let rect = [(x0, y0), (x0 + cell as i32 - 1, y0 + cell as i32 - 1)];
+            if j == k {
+                root.draw(&Rectangle::new(rect, RGBColor(235, 235, 235).filled())).map_err(&e)?;
+                root.draw_text("–", &small.color(&BLACK), (x0 + 26, y0 + 24)).map_err(&e)?;
+                continue;
+            }
+            let c = viridis(m[j][k], lo, hi);
+            root.draw(&Rectangle::new(rect, c.filled())).map_err(&e)?;
+            let light = (c.0 as u32 + c.1 as u32 + c.2 as u32) > 380;
+            let tc = if light { BLACK } else { WHITE };
+            root.draw_text(&format!("{:.2}", m[j][k]), &small.color(&tc), (x0 + 14, y0 + 24))
+                .map_err(&e)?;
+        }
+        let y = (top + cell * j as u32 + 24) as i32;
+        root.draw_text(&labels[j], &small.color(&BLACK), (10, y)).map_err(&e)?;
+    }
+    for (k, l) in labels.iter().enumerate() {
+        let x = (left + cell * k as u32 + 4) as i32;
+        root.draw_text(l, &small.color(&BLACK), (x, (top + cell * n as u32 + 8) as i32)).map_err(&e)?;
+    }
+    root.draw_text("command u_k", &small.color(&BLACK), ((left + cell * n as u32 / 2 - 40) as i32, (top + cell * n as u32 + 34) as i32))
+        .map_err(&e)?;
+    root.draw_text("command u_j", &small.color(&BLACK), (10, top as i32 - 22)).map_err(&e)?;
+    // colour bar
+    let bx = (left + cell * n as u32 + 20) as i32;
+    let bh = cell as i32 * n as i32;
+    for y in 0..bh {
+        let v = hi - (hi - lo) * y as f64 / bh as f64;
+        root.draw(&Rectangle::new([(bx, top as i32 + y), (bx + 18, top as i32 + y + 1)], viridis(v, lo, hi).filled()))
+            .map_err(&e)?;
+    }
+    root.draw_text(&format!("{hi:.2}"), &small.color(&BLACK), (bx + 22, top as i32)).map_err(&e)?;
+    root.draw_text(&format!("{lo:.2}"), &small.color(&BLACK), (bx + 22, top as i32 + bh - 14)).map_err(&e)?;
+    root.draw_text(legend, &small.color(&BLACK), (bx - 10, top as i32 + bh + 8)).map_err(&e)?;
+    root.present().map_err(&e)?;
+    Ok(())
+}
+
+/// A template image on a domain, for showing a map by its effect: hue by
+/// row, brightness by column, and a checker pattern (the paper uses Lena).
+pub fn template(domain: Domain) -> Vec<[u8; 3]> {
+    let (rows, cols) = (domain.rows.len, domain.cols.len);
+    (0..domain.len())
+        .map(|i| {
+            let (r, c) = domain.coords(i);
+            let h = r as f64 / rows as f64;
+            let v = 0.35 + 0.65 * c as f64 / cols.max(1) as f64;
+            let checker = ((r * 8 / rows.max(1)) + (c * 8 / cols.max(1))) % 2 == 0;
+            let (cr, cg, cb) = hsv(h, if checker { 0.85 } else { 0.45 }, v);
+            [cr, cg, cb]
+        })
+        .collect()
+}
+
+fn hsv(h: f64, s: f64, v: f64) -> (u8, u8, u8) {
+    let i = (h * 6.0).floor();
+    let f = h * 6.0 - i;
+    let (p, q, t) = (v * (1.0 - s), v * (1.0 - f * s), v * (1.0 - (1.0 - f) * s));
+    let (r, g, b) = match (i as i64).rem_euclid(6) {
+        0 => (v, t, p),
+        1 => (q, v, p),
+        2 => (p, v, t),
+        3 => (p, q, v),
+        4 => (t, p, v),
+        _ => (v, p, q),
+    };
+    ((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
+}
+
+/// The learned maps of a 3×3 alphabet, each shown by its effect on the
+/// template (`out[i] = template[φ(i)]`), laid out by command: rows from
+/// `u[0] = +1` (top) to `-1`, columns from `u[1] = -1` to `+1`. With
+/// `shade_uncertain`, cells are blended toward gray by their Γ.
+pub fn diffeo_grid(
+    path: &Path,
+    title: &str,
+    maps: &[Diffeo],
+    alphabet: &[[f64; 2]],
+    axis_names: [&str; 2],
+    shade_uncertain: bool,
+) -> Result<(), PlotError> {
+    init_font();
+    let e = perr(path);
+    let Some(first) = maps.first() else { return Ok(()) };
+    let d = first.domain();
+    let (rows, cols) = (d.rows.len, d.cols.len);
+    let scale = (240 / rows.max(cols)).max(1) as i32;
+    let (pw, ph) = (cols as i32 * scale, rows as i32 * scale);
+    let (left, top, gap) = (70, 70, 36);
+    let w = left + 3 * (pw + gap) + 10;
+    let h = top + 3 * (ph + gap) + 50;
+    let root = BitMapBackend::new(path, (w as u32, h as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    root.draw_text(title, &("sans-serif", 20).into_font().style(FontStyle::Bold).color(&BLACK), (10, 10))
+        .map_err(&e)?;
+    let small = ("sans-serif", 13).into_font();
+    root.draw_text(
+        &format!("rows: u[0] = {} (+1 top);  columns: u[1] = {} (-1 left)", axis_names[0], axis_names[1]),
+        &small.color(&BLACK),
+        (10, 36),
+    )
+    .map_err(&e)?;
+    let tpl = template(d);
+    let gmax = maps
+        .iter()
+        .flat_map(|m| m.gamma().iter().copied())
+        .filter(|g| g.is_finite())
+        .fold(0.0f32, f32::max)
+        .max(1e-12);
+    for (m, u) in maps.iter().zip(alphabet) {
+        let gi = (1.0 - u[0]).round() as i32; // +1 → 0
+        let gj = (u[1] + 1.0).round() as i32; // -1 → 0
+        if !(0..3).contains(&gi) || !(0..3).contains(&gj) {
+            continue;
+        }
+        let x0 = left + gj * (pw + gap);
+        let y0 = top + gi * (ph + gap);
+        for i in 0..d.len() {
+            let (r, c) = d.coords(i);
+            let src = tpl[m.map()[i] as usize];
+            let mut col = RGBColor(src[0], src[1], src[2]);
+            if shade_uncertain {
+                let g = m.gamma()[i];
+                let t = if g.is_finite() { (g / gmax).clamp(0.0, 1.0) as f64 } else { 1.0 };
+                let mix = |a: u8| ((a as f64) * (1.0 - t) + 128.0 * t) as u8;
+                col = RGBColor(mix(col.0), mix(col.1), mix(col.2));
+            }
+            let x = x0 + c as i32 * scale;
+            let y = y0 + r as i32 * scale;
+            root.draw(&Rectangle::new([(x, y), (x + scale, y + scale)], col.filled())).map_err(&e)?;
+        }
+        root.draw_text(&format!("({}, {})", u[0], u[1]), &small.color(&BLACK), (x0, y0 + ph + 4))
+            .map_err(&e)?;
+    }
+    root.draw_text("each panel: rows = sensel (direction), columns = range", &small.color(&BLACK), (10, h - 24))
+        .map_err(&e)?;
+    root.present().map_err(&e)?;
+    Ok(())
+}
+
+/// A range scan drawn in the plane beside its population code.
+pub fn scan_and_popcode(
+    path: &Path,
+    title: &str,
+    readings: &[f32],
+    angles: &[f32],
+    image: &[f32],
+    domain: Domain,
+    range: [f32; 2],
+) -> Result<(), PlotError> {
+    init_font();
+    let e = perr(path);
+    let root = BitMapBackend::new(path, (980, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let (l, r) = root.split_horizontally(470);
+    let m = range[1] as f64;
+    let mut chart = ChartBuilder::on(&l)
+        .caption(format!("{title}: scan (robot frame)"), ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(46)
+        .build_cartesian_2d(-m..m, -m..m)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m), forward")
+        .y_desc("y (m), left")
+        .draw()
+        .map_err(&e)?;
+    chart
+        .draw_series(readings.iter().zip(angles).map(|(&rho, &a)| {
+            Circle::new(((rho * a.cos()) as f64, (rho * a.sin()) as f64), 2, BLUE.filled())
+        }))
+        .map_err(&e)?
+        .label("range readings")
+        .legend(|(x, y)| Circle::new((x, y), 3, BLUE.filled()));
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new((0.0, 0.0), 6, RED.filled())))
+        .map_err(&e)?
+        .label("robot")
+        .legend(|(x, y)| TriangleMarker::new((x, y), 4, RED.filled()));
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(&e)?;
+
+    let (rows, cols) = (domain.rows.len, domain.cols.len);
+    let mut chart = ChartBuilder::on(&r)
+        .caption("population code", ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(46)
+        .build_cartesian_2d(range[0] as f64..range[1] as f64, 0.0..rows as f64)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("range cell centre (m)")
+        .y_desc("row (sensel)")
+        .draw()
+        .map_err(&e)?;
+    let w = (range[1] - range[0]) as f64 / cols as f64;
+    let hi = image.iter().cloned().fold(0.0f32, f32::max).max(1e-12) as f64;
+    chart
+        .draw_series((0..domain.len()).map(|i| {
+            let (rr, c) = domain.coords(i);
+            let x = range[0] as f64 + c as f64 * w;
+            Rectangle::new(
+                [(x, rr as f64), (x + w, rr as f64 + 1.0)],
+                viridis(image[i] as f64, 0.0, hi).filled(),
+            )
+        }))
+        .map_err(&e)?;
+    root.present().map_err(&e)?;
+    Ok(())
+}
+
+/// The world (obstacles, arena) and the robot's trajectory.
+pub fn world_trajectory(
+    path: &Path,
+    title: &str,
+    arena: [f32; 2],
+    obstacles: &[Vec<Vec<[f32; 2]>>],
+    trajectory: &[[f32; 2]],
+) -> Result<(), PlotError> {
+    init_font();
+    let e = perr(path);
+    let scale = 600.0 / arena[0].max(arena[1]) as f64;
+    let w = (arena[0] as f64 * scale) as u32 + 90;
+    let h = (arena[1] as f64 * scale) as u32 + 90;
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(46)
+        .build_cartesian_2d(0.0..arena[0] as f64, 0.0..arena[1] as f64)
+        .map_err(&e)?;
+    chart.configure_mesh().disable_mesh().x_desc("x (m)").y_desc("y (m)").draw().map_err(&e)?;
+    let gray = RGBColor(120, 120, 120);
+    for (k, o) in obstacles.iter().enumerate() {
+        let s = chart
+            .draw_series(o.iter().map(|part| {
+                Polygon::new(part.iter().map(|p| (p[0] as f64, p[1] as f64)).collect::<Vec<_>>(), gray.filled())
+            }))
+            .map_err(&e)?;
+        if k == 0 {
+            s.label("obstacles").legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 10, y + 4)], gray.filled()));
+        }
+    }
+    let step = (trajectory.len() / 4000).max(1);
+    chart
+        .draw_series(LineSeries::new(
+            trajectory.iter().step_by(step).map(|p| (p[0] as f64, p[1] as f64)),
+            BLUE.mix(0.6).stroke_width(1),
+        ))
+        .map_err(&e)?
+        .label("trajectory")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], BLUE));
+    if let Some(p) = trajectory.first() {
+        chart
+            .draw_series(std::iter::once(Circle::new((p[0] as f64, p[1] as f64), 5, GREEN.filled())))
+            .map_err(&e)?
+            .label("start")
+            .legend(|(x, y)| Circle::new((x, y), 4, GREEN.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(&e)?;
+    root.present().map_err(&e)?;
+    Ok(())
+}
