@@ -109,7 +109,10 @@ pub struct LogWriter {
 impl LogWriter {
     /// Start a log at `path` with `header`.
     pub fn create(path: &Path, header: &Header) -> Result<Self, LogError> {
-        let io = |source| LogError::Io { file: path.to_path_buf(), source };
+        let io = |source| LogError::Io {
+            file: path.to_path_buf(),
+            source,
+        };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
@@ -118,7 +121,12 @@ impl LogWriter {
         let mut out = BufWriter::new(f);
         serde_json::to_writer(&mut out, header).map_err(|e| io(e.into()))?;
         out.write_all(b"\n").map_err(io)?;
-        Ok(LogWriter { path: path.to_path_buf(), tmp, out, frames: 0 })
+        Ok(LogWriter {
+            path: path.to_path_buf(),
+            tmp,
+            out,
+            frames: 0,
+        })
     }
 
     /// Append a frame.
@@ -131,7 +139,10 @@ impl LogWriter {
             contact: f.contact,
             y: f.readings.iter().map(|&v| Some(v)).collect(),
         };
-        let io = |source| LogError::Io { file: self.tmp.clone(), source };
+        let io = |source| LogError::Io {
+            file: self.tmp.clone(),
+            source,
+        };
         serde_json::to_writer(&mut self.out, &line).map_err(|e| io(e.into()))?;
         self.out.write_all(b"\n").map_err(io)?;
         self.frames += 1;
@@ -140,9 +151,19 @@ impl LogWriter {
 
     /// Write the end line and move the log into place.
     pub fn finish(mut self) -> Result<u64, LogError> {
-        let io = |source| LogError::Io { file: self.path.clone(), source };
-        serde_json::to_writer(&mut self.out, &EndLine { end: EndInfo { frames: self.frames } })
-            .map_err(|e| io(e.into()))?;
+        let io = |source| LogError::Io {
+            file: self.path.clone(),
+            source,
+        };
+        serde_json::to_writer(
+            &mut self.out,
+            &EndLine {
+                end: EndInfo {
+                    frames: self.frames,
+                },
+            },
+        )
+        .map_err(|e| io(e.into()))?;
         self.out.write_all(b"\n").map_err(io)?;
         self.out.flush().map_err(io)?;
         std::fs::rename(&self.tmp, &self.path).map_err(io)?;
@@ -163,22 +184,42 @@ pub struct LogReader {
 impl LogReader {
     /// Open a log and read its header.
     pub fn open(path: &Path) -> Result<Self, LogError> {
-        let f = std::fs::File::open(path).map_err(|source| LogError::Io { file: path.to_path_buf(), source })?;
+        let f = std::fs::File::open(path).map_err(|source| LogError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
         let mut lines = BufReader::new(f).lines();
-        let err = |line, message: String| LogError::Line { file: path.to_path_buf(), line, message };
+        let err = |line, message: String| LogError::Line {
+            file: path.to_path_buf(),
+            line,
+            message,
+        };
         let first = match lines.next() {
             None => return Err(err(1, "empty file: expected a diffeolab-log header".into())),
-            Some(l) => l.map_err(|source| LogError::Io { file: path.to_path_buf(), source })?,
+            Some(l) => l.map_err(|source| LogError::Io {
+                file: path.to_path_buf(),
+                source,
+            })?,
         };
-        let header: Header =
-            serde_json::from_str(&first).map_err(|e| err(1, format!("not a diffeolab-log header: {e}")))?;
+        let header: Header = serde_json::from_str(&first)
+            .map_err(|e| err(1, format!("not a diffeolab-log header: {e}")))?;
         if header.format != "diffeolab-log" || header.version != 1 {
             return Err(err(
                 1,
-                format!("format \"{}\" version {}: expected \"diffeolab-log\" version 1", header.format, header.version),
+                format!(
+                    "format \"{}\" version {}: expected \"diffeolab-log\" version 1",
+                    header.format, header.version
+                ),
             ));
         }
-        Ok(LogReader { file: path.to_path_buf(), lines, header, line: 1, next_k: 0, done: false })
+        Ok(LogReader {
+            file: path.to_path_buf(),
+            lines,
+            header,
+            line: 1,
+            next_k: 0,
+            done: false,
+        })
     }
 
     /// The header.
@@ -187,12 +228,17 @@ impl LogReader {
     }
 
     fn err(&self, message: String) -> LogError {
-        LogError::Line { file: self.file.clone(), line: self.line, message }
+        LogError::Line {
+            file: self.file.clone(),
+            line: self.line,
+            message,
+        }
     }
 
     fn parse(&mut self, text: &str) -> Result<Option<Frame>, LogError> {
         if text.starts_with("{\"end\"") {
-            let end: EndLine = serde_json::from_str(text).map_err(|e| self.err(format!("bad end line: {e}")))?;
+            let end: EndLine =
+                serde_json::from_str(text).map_err(|e| self.err(format!("bad end line: {e}")))?;
             if end.end.frames != self.next_k {
                 return Err(self.err(format!(
                     "end line says {} frames but the log holds {}: the log is damaged",
@@ -202,15 +248,27 @@ impl LogReader {
             self.done = true;
             return Ok(None);
         }
-        let f: FrameLine = serde_json::from_str(text).map_err(|e| self.err(format!("bad frame: {e}")))?;
+        let f: FrameLine =
+            serde_json::from_str(text).map_err(|e| self.err(format!("bad frame: {e}")))?;
         if f.k != self.next_k {
-            return Err(self.err(format!("frame index {} where {} was expected (frames missing or out of order)", f.k, self.next_k)));
+            return Err(self.err(format!(
+                "frame index {} where {} was expected (frames missing or out of order)",
+                f.k, self.next_k
+            )));
         }
         if f.y.len() != self.header.readings {
-            return Err(self.err(format!("{} readings where the header says {}", f.y.len(), self.header.readings)));
+            return Err(self.err(format!(
+                "{} readings where the header says {}",
+                f.y.len(),
+                self.header.readings
+            )));
         }
         if f.u >= self.header.alphabet.len() {
-            return Err(self.err(format!("command index {} outside the alphabet of {}", f.u, self.header.alphabet.len())));
+            return Err(self.err(format!(
+                "command index {} outside the alphabet of {}",
+                f.u,
+                self.header.alphabet.len()
+            )));
         }
         if !(f.t.is_finite() && f.pose.iter().all(|v| v.is_finite())) {
             return Err(self.err("time or pose is not a finite number".into()));
@@ -219,14 +277,22 @@ impl LogReader {
         for (i, v) in f.y.iter().enumerate() {
             match v {
                 Some(v) if v.is_finite() => readings.push(*v),
-                _ => return Err(self.err(format!("reading {i} is not a finite number (NaN or null)"))),
+                _ => {
+                    return Err(
+                        self.err(format!("reading {i} is not a finite number (NaN or null)"))
+                    );
+                }
             }
         }
         self.next_k += 1;
         Ok(Some(Frame {
             index: f.k,
             t: f.t,
-            pose: Pose { x: f.pose[0], y: f.pose[1], theta: f.pose[2] },
+            pose: Pose {
+                x: f.pose[0],
+                y: f.pose[1],
+                theta: f.pose[2],
+            },
             command: f.u,
             contact: f.contact,
             readings,
@@ -252,7 +318,10 @@ impl Iterator for LogReader {
                 }
                 Some(Err(source)) => {
                     self.done = true;
-                    return Some(Err(LogError::Io { file: self.file.clone(), source }));
+                    return Some(Err(LogError::Io {
+                        file: self.file.clone(),
+                        source,
+                    }));
                 }
                 Some(Ok(text)) => {
                     self.line += 1;
@@ -300,7 +369,11 @@ mod tests {
         Frame {
             index: k,
             t: k as f64 * 0.1,
-            pose: Pose { x: 1.0, y: 2.0, theta: 0.1 * k as f64 },
+            pose: Pose {
+                x: 1.0,
+                y: 2.0,
+                theta: 0.1 * k as f64,
+            },
             command: (k % 2) as usize,
             contact: k == 3,
             readings: vec![1.0 / 3.0, 2.5, 7.999_999],
@@ -333,7 +406,11 @@ mod tests {
         std::fs::write(&p, text).unwrap();
         match LogReader::open(&p) {
             Err(e) => e.to_string(),
-            Ok(r) => r.filter_map(|f| f.err()).map(|e| e.to_string()).next().expect("an error"),
+            Ok(r) => r
+                .filter_map(|f| f.err())
+                .map(|e| e.to_string())
+                .next()
+                .expect("an error"),
         }
     }
 

@@ -122,7 +122,13 @@ fn single(e: Experiment, path: &Path) -> Result<Single> {
 
 fn dispatch(cli: Cli) -> Result<bool> {
     match cli.command {
-        Command::Run { experiment, out, seed, quiet, check } => {
+        Command::Run {
+            experiment,
+            out,
+            seed,
+            quiet,
+            check,
+        } => {
             let exp = load(&experiment, seed)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
             let ok = match exp {
@@ -132,10 +138,16 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     output::commit(&tmp, &dir)?;
                     ok
                 }
-                Experiment::Combined { name, description, runs } => {
+                Experiment::Combined {
+                    name,
+                    description,
+                    runs,
+                } => {
                     let tmp = output::begin(&dir)?;
                     let mut all = Vec::new();
-                    let mut md = format!("# {name}\n\n{description}\n\n| experiment | seed | matches expected | null | reversible pairs found |\n|---|---:|---|---|---:|\n");
+                    let mut md = format!(
+                        "# {name}\n\n{description}\n\n| experiment | seed | matches expected | null | reversible pairs found |\n|---|---:|---|---|---:|\n"
+                    );
                     let mut ok = true;
                     for s in &runs {
                         let sub = tmp.join(&s.name);
@@ -154,7 +166,8 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     }
                     let sum = serde_json::json!({"experiment": name, "runs": all, "matches_expected": ok});
                     let sp = tmp.join("summary.json");
-                    std::fs::write(&sp, serde_json::to_string_pretty(&sum)? + "\n").with_context(|| sp.display().to_string())?;
+                    std::fs::write(&sp, serde_json::to_string_pretty(&sum)? + "\n")
+                        .with_context(|| sp.display().to_string())?;
                     output::write_text(&tmp.join("report.md"), &md)?;
                     output::commit(&tmp, &dir)?;
                     ok
@@ -163,9 +176,16 @@ fn dispatch(cli: Cli) -> Result<bool> {
             eprintln!("results in {}", dir.display());
             Ok(ok || !check)
         }
-        Command::Simulate { experiment, out, seed, quiet } => {
+        Command::Simulate {
+            experiment,
+            out,
+            seed,
+            quiet,
+        } => {
             let exp = single(load(&experiment, seed)?, &experiment)?;
-            let path = out.unwrap_or_else(|| PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed)));
+            let path = out.unwrap_or_else(|| {
+                PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed))
+            });
             let mut sim = pipeline::simulator(&exp)?;
             let world = sim.world().clone();
             let header = Header {
@@ -194,19 +214,40 @@ fn dispatch(cli: Cli) -> Result<bool> {
             eprintln!("wrote {n} frames to {}", path.display());
             Ok(true)
         }
-        Command::Learn { experiment, log, out, quiet, check } => {
+        Command::Learn {
+            experiment,
+            log,
+            out,
+            quiet,
+            check,
+        } => {
             let reader = LogReader::open(&log)?;
             let h = reader.header().clone();
             let mut exp = single(load(&experiment, None)?, &experiment)?;
             if h.alphabet != exp.alphabet {
-                bail!("{}: the log's command alphabet {:?} differs from the experiment's {:?}", log.display(), h.alphabet, exp.alphabet);
+                bail!(
+                    "{}: the log's command alphabet {:?} differs from the experiment's {:?}",
+                    log.display(),
+                    h.alphabet,
+                    exp.alphabet
+                );
             }
             if h.readings != exp.scenario.sensor.rays {
-                bail!("{}: the log has {} readings per frame; the experiment's sensor has {}", log.display(), h.readings, exp.scenario.sensor.rays);
+                bail!(
+                    "{}: the log has {} readings per frame; the experiment's sensor has {}",
+                    log.display(),
+                    h.readings,
+                    exp.scenario.sensor.rays
+                );
             }
             let period = 1.0 / exp.scenario.rate_hz;
             if (h.frame_period_s - period).abs() > 1e-9 {
-                bail!("{}: the log's frame period is {} s; the experiment expects {} s", log.display(), h.frame_period_s, period);
+                bail!(
+                    "{}: the log's frame period is {} s; the experiment expects {} s",
+                    log.display(),
+                    h.frame_period_s,
+                    period
+                );
             }
             exp.seed = h.seed;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
@@ -215,7 +256,10 @@ fn dispatch(cli: Cli) -> Result<bool> {
             let o = pipeline::learn(&exp, reader, |k| pb.set_position(k))?;
             pb.finish_and_clear();
             exp.frames = o.tuple_stats.frames;
-            let view = WorldView { arena: h.arena, obstacles: &h.obstacles };
+            let view = WorldView {
+                arena: h.arena,
+                obstacles: &h.obstacles,
+            };
             let ok = finish_single(&exp, &o, &view, &format!("log `{}`", log.display()), &tmp)?;
             output::commit(&tmp, &dir)?;
             eprintln!("results in {}", dir.display());
@@ -230,21 +274,41 @@ fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json
     pb.finish_and_clear();
     let world = pipeline::world_of(exp);
     let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
-    let view = WorldView { arena: world.params().arena, obstacles: &obstacles };
+    let view = WorldView {
+        arena: world.params().arena,
+        obstacles: &obstacles,
+    };
     let ok = finish_single(exp, &o, &view, "simulation", dir)?;
     let sum = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)?;
     Ok((ok, sum))
 }
 
-fn finish_single(exp: &Single, o: &Outcome, view: &WorldView, source: &str, dir: &Path) -> Result<bool> {
+fn finish_single(
+    exp: &Single,
+    o: &Outcome,
+    view: &WorldView,
+    source: &str,
+    dir: &Path,
+) -> Result<bool> {
     let t = Instant::now();
     output::write_single(dir, exp, o, view)?;
-    let timings = Timings { learn_s: o.learn_seconds, structure_s: o.structure_seconds, output_s: t.elapsed().as_secs_f64() };
-    output::write_text(&dir.join("report.md"), &output::report(exp, o, source, &timings))?;
+    let timings = Timings {
+        learn_s: o.learn_seconds,
+        structure_s: o.structure_seconds,
+        output_s: t.elapsed().as_secs_f64(),
+    };
+    output::write_text(
+        &dir.join("report.md"),
+        &output::report(exp, o, source, &timings),
+    )?;
     eprintln!(
         "{}: {} (learning {:.1} s)",
         exp.name,
-        if o.matches_expected { "structure matches the expected one" } else { "structure does NOT match the expected one" },
+        if o.matches_expected {
+            "structure matches the expected one"
+        } else {
+            "structure does NOT match the expected one"
+        },
         o.learn_seconds
     );
     Ok(o.matches_expected)

@@ -41,13 +41,23 @@ fn perr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
 }
 
 fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {
-    let t = if hi > lo { ((v - lo) / (hi - lo)).clamp(0.0, 1.0) } else { 0.5 };
+    let t = if hi > lo {
+        ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
     ViridisRGB::get_color_normalized(t as f32, 0.0, 1.0)
 }
 
 /// A labelled heat map of a square table, with the value in every cell
 /// and a colour bar.
-pub fn heatmap(path: &Path, title: &str, labels: &[String], m: &[Vec<f64>], legend: &str) -> Result<(), PlotError> {
+pub fn heatmap(
+    path: &Path,
+    title: &str,
+    labels: &[String],
+    m: &[Vec<f64>],
+    legend: &str,
+) -> Result<(), PlotError> {
     init_font();
     let n = labels.len();
     let e = perr(path);
@@ -58,11 +68,21 @@ pub fn heatmap(path: &Path, title: &str, labels: &[String], m: &[Vec<f64>], lege
     let h = top + cell * n as u32 + 90;
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
-    let vals: Vec<f64> = (0..n).flat_map(|j| (0..n).filter(move |&k| k != j).map(move |k| (j, k))).map(|(j, k)| m[j][k]).collect();
+    let vals: Vec<f64> = (0..n)
+        .flat_map(|j| (0..n).filter(move |&k| k != j).map(move |k| (j, k)))
+        .map(|(j, k)| m[j][k])
+        .collect();
     let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min).min(0.0);
     let hi = vals.iter().cloned().fold(0.0, f64::max);
-    root.draw_text(title, &("sans-serif", 22).into_font().style(FontStyle::Bold).color(&BLACK), (10, 12))
-        .map_err(&e)?;
+    root.draw_text(
+        title,
+        &("sans-serif", 22)
+            .into_font()
+            .style(FontStyle::Bold)
+            .color(&BLACK),
+        (10, 12),
+    )
+    .map_err(&e)?;
     let small = ("sans-serif", 14).into_font();
     for j in 0..n {
         for k in 0..n {
@@ -70,38 +90,72 @@ pub fn heatmap(path: &Path, title: &str, labels: &[String], m: &[Vec<f64>], lege
             let y0 = (top + cell * j as u32) as i32;
             let rect = [(x0, y0), (x0 + cell as i32 - 1, y0 + cell as i32 - 1)];
             if j == k {
-                root.draw(&Rectangle::new(rect, RGBColor(235, 235, 235).filled())).map_err(&e)?;
-                root.draw_text("–", &small.color(&BLACK), (x0 + 26, y0 + 24)).map_err(&e)?;
+                root.draw(&Rectangle::new(rect, RGBColor(235, 235, 235).filled()))
+                    .map_err(&e)?;
+                root.draw_text("–", &small.color(&BLACK), (x0 + 26, y0 + 24))
+                    .map_err(&e)?;
                 continue;
             }
             let c = viridis(m[j][k], lo, hi);
             root.draw(&Rectangle::new(rect, c.filled())).map_err(&e)?;
             let light = (c.0 as u32 + c.1 as u32 + c.2 as u32) > 380;
             let tc = if light { BLACK } else { WHITE };
-            root.draw_text(&format!("{:.2}", m[j][k]), &small.color(&tc), (x0 + 14, y0 + 24))
-                .map_err(&e)?;
+            root.draw_text(
+                &format!("{:.2}", m[j][k]),
+                &small.color(&tc),
+                (x0 + 14, y0 + 24),
+            )
+            .map_err(&e)?;
         }
         let y = (top + cell * j as u32 + 24) as i32;
-        root.draw_text(&labels[j], &small.color(&BLACK), (10, y)).map_err(&e)?;
+        root.draw_text(&labels[j], &small.color(&BLACK), (10, y))
+            .map_err(&e)?;
     }
     for (k, l) in labels.iter().enumerate() {
         let x = (left + cell * k as u32 + 4) as i32;
-        root.draw_text(l, &small.color(&BLACK), (x, (top + cell * n as u32 + 8) as i32)).map_err(&e)?;
-    }
-    root.draw_text("command u_k", &small.color(&BLACK), ((left + cell * n as u32 / 2 - 40) as i32, (top + cell * n as u32 + 34) as i32))
+        root.draw_text(
+            l,
+            &small.color(&BLACK),
+            (x, (top + cell * n as u32 + 8) as i32),
+        )
         .map_err(&e)?;
-    root.draw_text("command u_j", &small.color(&BLACK), (10, top as i32 - 22)).map_err(&e)?;
+    }
+    root.draw_text(
+        "command u_k",
+        &small.color(&BLACK),
+        (
+            (left + cell * n as u32 / 2 - 40) as i32,
+            (top + cell * n as u32 + 34) as i32,
+        ),
+    )
+    .map_err(&e)?;
+    root.draw_text("command u_j", &small.color(&BLACK), (10, top as i32 - 22))
+        .map_err(&e)?;
     // colour bar
     let bx = (left + cell * n as u32 + 20) as i32;
     let bh = cell as i32 * n as i32;
     for y in 0..bh {
         let v = hi - (hi - lo) * y as f64 / bh as f64;
-        root.draw(&Rectangle::new([(bx, top as i32 + y), (bx + 18, top as i32 + y + 1)], viridis(v, lo, hi).filled()))
-            .map_err(&e)?;
+        root.draw(&Rectangle::new(
+            [(bx, top as i32 + y), (bx + 18, top as i32 + y + 1)],
+            viridis(v, lo, hi).filled(),
+        ))
+        .map_err(&e)?;
     }
-    root.draw_text(&format!("{hi:.2}"), &small.color(&BLACK), (bx + 22, top as i32)).map_err(&e)?;
-    root.draw_text(&format!("{lo:.2}"), &small.color(&BLACK), (bx + 22, top as i32 + bh - 14)).map_err(&e)?;
-    root.draw_text(legend, &small.color(&BLACK), (bx - 10, top as i32 + bh + 8)).map_err(&e)?;
+    root.draw_text(
+        &format!("{hi:.2}"),
+        &small.color(&BLACK),
+        (bx + 22, top as i32),
+    )
+    .map_err(&e)?;
+    root.draw_text(
+        &format!("{lo:.2}"),
+        &small.color(&BLACK),
+        (bx + 22, top as i32 + bh - 14),
+    )
+    .map_err(&e)?;
+    root.draw_text(legend, &small.color(&BLACK), (bx - 10, top as i32 + bh + 8))
+        .map_err(&e)?;
     root.present().map_err(&e)?;
     Ok(())
 }
@@ -151,7 +205,9 @@ pub fn diffeo_grid(
 ) -> Result<(), PlotError> {
     init_font();
     let e = perr(path);
-    let Some(first) = maps.first() else { return Ok(()) };
+    let Some(first) = maps.first() else {
+        return Ok(());
+    };
     let d = first.domain();
     let (rows, cols) = (d.rows.len, d.cols.len);
     let scale = (240 / rows.max(cols)).max(1) as i32;
@@ -161,11 +217,21 @@ pub fn diffeo_grid(
     let h = top + 3 * (ph + gap) + 50;
     let root = BitMapBackend::new(path, (w as u32, h as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
-    root.draw_text(title, &("sans-serif", 20).into_font().style(FontStyle::Bold).color(&BLACK), (10, 10))
-        .map_err(&e)?;
+    root.draw_text(
+        title,
+        &("sans-serif", 20)
+            .into_font()
+            .style(FontStyle::Bold)
+            .color(&BLACK),
+        (10, 10),
+    )
+    .map_err(&e)?;
     let small = ("sans-serif", 13).into_font();
     root.draw_text(
-        &format!("rows: u[0] = {} (+1 top);  columns: u[1] = {} (-1 left)", axis_names[0], axis_names[1]),
+        &format!(
+            "rows: u[0] = {} (+1 top);  columns: u[1] = {} (-1 left)",
+            axis_names[0], axis_names[1]
+        ),
         &small.color(&BLACK),
         (10, 36),
     )
@@ -191,19 +257,35 @@ pub fn diffeo_grid(
             let mut col = RGBColor(src[0], src[1], src[2]);
             if shade_uncertain {
                 let g = m.gamma()[i];
-                let t = if g.is_finite() { (g / gmax).clamp(0.0, 1.0) as f64 } else { 1.0 };
+                let t = if g.is_finite() {
+                    (g / gmax).clamp(0.0, 1.0) as f64
+                } else {
+                    1.0
+                };
                 let mix = |a: u8| ((a as f64) * (1.0 - t) + 128.0 * t) as u8;
                 col = RGBColor(mix(col.0), mix(col.1), mix(col.2));
             }
             let x = x0 + c as i32 * scale;
             let y = y0 + r as i32 * scale;
-            root.draw(&Rectangle::new([(x, y), (x + scale, y + scale)], col.filled())).map_err(&e)?;
-        }
-        root.draw_text(&format!("({}, {})", u[0], u[1]), &small.color(&BLACK), (x0, y0 + ph + 4))
+            root.draw(&Rectangle::new(
+                [(x, y), (x + scale, y + scale)],
+                col.filled(),
+            ))
             .map_err(&e)?;
-    }
-    root.draw_text("each panel: rows = sensel (direction), columns = range", &small.color(&BLACK), (10, h - 24))
+        }
+        root.draw_text(
+            &format!("({}, {})", u[0], u[1]),
+            &small.color(&BLACK),
+            (x0, y0 + ph + 4),
+        )
         .map_err(&e)?;
+    }
+    root.draw_text(
+        "each panel: rows = sensel (direction), columns = range",
+        &small.color(&BLACK),
+        (10, h - 24),
+    )
+    .map_err(&e)?;
     root.present().map_err(&e)?;
     Ok(())
 }
@@ -239,17 +321,30 @@ pub fn scan_and_popcode(
         .map_err(&e)?;
     chart
         .draw_series(readings.iter().zip(angles).map(|(&rho, &a)| {
-            Circle::new(((rho * a.cos()) as f64, (rho * a.sin()) as f64), 2, BLUE.filled())
+            Circle::new(
+                ((rho * a.cos()) as f64, (rho * a.sin()) as f64),
+                2,
+                BLUE.filled(),
+            )
         }))
         .map_err(&e)?
         .label("range readings")
         .legend(|(x, y)| Circle::new((x, y), 3, BLUE.filled()));
     chart
-        .draw_series(std::iter::once(TriangleMarker::new((0.0, 0.0), 6, RED.filled())))
+        .draw_series(std::iter::once(TriangleMarker::new(
+            (0.0, 0.0),
+            6,
+            RED.filled(),
+        )))
         .map_err(&e)?
         .label("robot")
         .legend(|(x, y)| TriangleMarker::new((x, y), 4, RED.filled()));
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(&e)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(&e)?;
 
     let (rows, cols) = (domain.rows.len, domain.cols.len);
     let mut chart = ChartBuilder::on(&r)
@@ -304,22 +399,37 @@ pub fn world_trajectory(
         .y_label_area_size(46)
         .build_cartesian_2d(0.0..arena[0] as f64, 0.0..arena[1] as f64)
         .map_err(&e)?;
-    chart.configure_mesh().disable_mesh().x_desc("x (m)").y_desc("y (m)").draw().map_err(&e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(&e)?;
     let gray = RGBColor(120, 120, 120);
     for (k, o) in obstacles.iter().enumerate() {
         let s = chart
             .draw_series(o.iter().map(|part| {
-                Polygon::new(part.iter().map(|p| (p[0] as f64, p[1] as f64)).collect::<Vec<_>>(), gray.filled())
+                Polygon::new(
+                    part.iter()
+                        .map(|p| (p[0] as f64, p[1] as f64))
+                        .collect::<Vec<_>>(),
+                    gray.filled(),
+                )
             }))
             .map_err(&e)?;
         if k == 0 {
-            s.label("obstacles").legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 10, y + 4)], gray.filled()));
+            s.label("obstacles")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 10, y + 4)], gray.filled()));
         }
     }
     let step = (trajectory.len() / 4000).max(1);
     chart
         .draw_series(LineSeries::new(
-            trajectory.iter().step_by(step).map(|p| (p[0] as f64, p[1] as f64)),
+            trajectory
+                .iter()
+                .step_by(step)
+                .map(|p| (p[0] as f64, p[1] as f64)),
             BLUE.mix(0.6).stroke_width(1),
         ))
         .map_err(&e)?
@@ -327,7 +437,11 @@ pub fn world_trajectory(
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], BLUE));
     if let Some(p) = trajectory.first() {
         chart
-            .draw_series(std::iter::once(Circle::new((p[0] as f64, p[1] as f64), 5, GREEN.filled())))
+            .draw_series(std::iter::once(Circle::new(
+                (p[0] as f64, p[1] as f64),
+                5,
+                GREEN.filled(),
+            )))
             .map_err(&e)?
             .label("start")
             .legend(|(x, y)| Circle::new((x, y), 4, GREEN.filled()));

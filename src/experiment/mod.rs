@@ -3,5 +3,5 @@
 
 pub mod check;
 pub mod config;
-pub mod pipeline;
 pub mod output;
+pub mod pipeline;

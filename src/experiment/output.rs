@@ -37,7 +37,10 @@ pub enum OutputError {
 }
 
 fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
-    move |source| OutputError::Io { file: file.to_path_buf(), source }
+    move |source| OutputError::Io {
+        file: file.to_path_buf(),
+        source,
+    }
 }
 
 /// A command as its values, `(a, b)` for reports.
@@ -46,7 +49,13 @@ pub fn label(u: &[f64; 2]) -> String {
 }
 
 fn cmd_json(u: &[f64; 2]) -> Value {
-    let num = |v: f64| if v.fract() == 0.0 && v.abs() < 1e15 { json!(v as i64) } else { json!(v) };
+    let num = |v: f64| {
+        if v.fract() == 0.0 && v.abs() < 1e15 {
+            json!(v as i64)
+        } else {
+            json!(v)
+        }
+    };
     json!([num(u[0]), num(u[1])])
 }
 
@@ -98,7 +107,10 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
 }
 
 fn write_matrix_csv(path: &Path, labels: &[String], m: &[Vec<f64>]) -> Result<(), OutputError> {
-    let cerr = |e: csv::Error| OutputError::Csv { file: path.to_path_buf(), message: e.to_string() };
+    let cerr = |e: csv::Error| OutputError::Csv {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let mut w = csv::Writer::from_path(path).map_err(cerr)?;
     let mut head = vec!["command".to_string()];
     head.extend(labels.iter().cloned());
@@ -140,11 +152,33 @@ fn md_table(labels: &[String], m: &[Vec<f64>]) -> String {
 }
 
 fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
-    let set = |v: Vec<String>| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+    let set = |v: Vec<String>| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
     [
         set(s.null_commands.iter().map(|&j| label(&a[j])).collect()),
-        set(s.redundant_groups.iter().map(|g| format!("{{{}}}", g.iter().map(|&j| label(&a[j])).collect::<Vec<_>>().join(", "))).collect()),
-        set(s.reversible_pairs.iter().map(|&(j, k)| format!("⟨{}, {}⟩", label(&a[j]), label(&a[k]))).collect()),
+        set(s
+            .redundant_groups
+            .iter()
+            .map(|g| {
+                format!(
+                    "{{{}}}",
+                    g.iter()
+                        .map(|&j| label(&a[j]))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+            .collect()),
+        set(s
+            .reversible_pairs
+            .iter()
+            .map(|&(j, k)| format!("⟨{}, {}⟩", label(&a[j]), label(&a[k])))
+            .collect()),
     ]
 }
 
@@ -167,27 +201,85 @@ pub struct WorldView<'a> {
 }
 
 /// Write every result file of one run into `dir` (which must exist).
-pub fn write_single(dir: &Path, exp: &Single, o: &Outcome, world: &WorldView) -> Result<Value, OutputError> {
+pub fn write_single(
+    dir: &Path,
+    exp: &Single,
+    o: &Outcome,
+    world: &WorldView,
+) -> Result<Value, OutputError> {
     let labels: Vec<String> = exp.alphabet.iter().map(label).collect();
     write_matrix_csv(&dir.join("distance.csv"), &labels, &o.tables.distance)?;
-    write_matrix_csv(&dir.join("anti_distance.csv"), &labels, &o.tables.anti_distance)?;
+    write_matrix_csv(
+        &dir.join("anti_distance.csv"),
+        &labels,
+        &o.tables.anti_distance,
+    )?;
     let sum = summary(exp, o);
     let sp = dir.join("summary.json");
-    std::fs::write(&sp, serde_json::to_string_pretty(&sum).expect("json") + "\n").map_err(io(&sp))?;
+    std::fs::write(
+        &sp,
+        serde_json::to_string_pretty(&sum).expect("json") + "\n",
+    )
+    .map_err(io(&sp))?;
 
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).map_err(io(&plots))?;
     let robot = exp.scenario.robot.dynamics();
-    plot::heatmap(&plots.join("distance.png"), &format!("{}: command distance D_cmd", exp.name), &labels, &o.tables.distance, "D_cmd")?;
-    plot::heatmap(&plots.join("anti_distance.png"), &format!("{}: anti-distance A_cmd", exp.name), &labels, &o.tables.anti_distance, "A_cmd")?;
+    plot::heatmap(
+        &plots.join("distance.png"),
+        &format!("{}: command distance D_cmd", exp.name),
+        &labels,
+        &o.tables.distance,
+        "D_cmd",
+    )?;
+    plot::heatmap(
+        &plots.join("anti_distance.png"),
+        &format!("{}: anti-distance A_cmd", exp.name),
+        &labels,
+        &o.tables.anti_distance,
+        "A_cmd",
+    )?;
     let names = robot.command_names();
-    plot::diffeo_grid(&plots.join("diffeomorphisms.png"), &format!("{}: learned diffeomorphisms on a template", exp.name), &o.maps, &exp.alphabet, names, false)?;
-    plot::diffeo_grid(&plots.join("uncertainty.png"), &format!("{}: diffeomorphisms, uncertain cells grayed", exp.name), &o.maps, &exp.alphabet, names, true)?;
+    plot::diffeo_grid(
+        &plots.join("diffeomorphisms.png"),
+        &format!("{}: learned diffeomorphisms on a template", exp.name),
+        &o.maps,
+        &exp.alphabet,
+        names,
+        false,
+    )?;
+    plot::diffeo_grid(
+        &plots.join("uncertainty.png"),
+        &format!("{}: diffeomorphisms, uncertain cells grayed", exp.name),
+        &o.maps,
+        &exp.alphabet,
+        names,
+        true,
+    )?;
     let mut img = Vec::new();
     exp.popcode.encode(&o.sample_readings, &mut img);
-    let angles: Vec<f32> = (0..exp.scenario.sensor.rays).map(|i| exp.scenario.sensor.ray_angle(i) + exp.scenario.sensor.mount[2]).collect();
-    plot::scan_and_popcode(&plots.join("scan_popcode.png"), &exp.name, &o.sample_readings, &angles, &img, exp.popcode.domain(), [exp.popcode.lo, exp.popcode.hi])?;
-    plot::world_trajectory(&plots.join("world.png"), &format!("{}: world and trajectory ({} frames)", exp.name, o.tuple_stats.frames), world.arena, world.obstacles, &o.trajectory)?;
+    let angles: Vec<f32> = (0..exp.scenario.sensor.rays)
+        .map(|i| exp.scenario.sensor.ray_angle(i) + exp.scenario.sensor.mount[2])
+        .collect();
+    plot::scan_and_popcode(
+        &plots.join("scan_popcode.png"),
+        &exp.name,
+        &o.sample_readings,
+        &angles,
+        &img,
+        exp.popcode.domain(),
+        [exp.popcode.lo, exp.popcode.hi],
+    )?;
+    plot::world_trajectory(
+        &plots.join("world.png"),
+        &format!(
+            "{}: world and trajectory ({} frames)",
+            exp.name, o.tuple_stats.frames
+        ),
+        world.arena,
+        world.obstacles,
+        &o.trajectory,
+    )?;
     Ok(sum)
 }
 
@@ -198,31 +290,113 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     let robot = exp.scenario.robot.dynamics();
     let mut s = String::new();
     let _ = writeln!(s, "# {}\n\n{}\n", exp.name, exp.description);
-    let _ = writeln!(s, "Data: {source}. Robot: {} (u = ({}, {})). Seed {}.\n", robot.name(), robot.command_names()[0], robot.command_names()[1], exp.seed);
-    let _ = writeln!(s, "**Structure {} the expected one.**\n", if o.matches_expected { "matches" } else { "does NOT match" });
+    let _ = writeln!(
+        s,
+        "Data: {source}. Robot: {} (u = ({}, {})). Seed {}.\n",
+        robot.name(),
+        robot.command_names()[0],
+        robot.command_names()[1],
+        exp.seed
+    );
+    let _ = writeln!(
+        s,
+        "**Structure {} the expected one.**\n",
+        if o.matches_expected {
+            "matches"
+        } else {
+            "does NOT match"
+        }
+    );
     let found = fmt_structure(&o.structure, a);
     let want = fmt_structure(&exp.expected, a);
     let _ = writeln!(s, "| | detected | expected |\n|---|---|---|");
-    for (k, name) in ["null commands", "redundant groups", "reversible pairs"].iter().enumerate() {
+    for (k, name) in ["null commands", "redundant groups", "reversible pairs"]
+        .iter()
+        .enumerate()
+    {
         let _ = writeln!(s, "| {name} | {} | {} |", found[k], want[k]);
     }
-    let _ = writeln!(s, "\nThe detection uses the tables below only (rule: `structure` module docs; contrast c = {}); the expected structure is used for grading only.\n", exp.contrast);
-    let _ = writeln!(s, "## Command distance D_cmd\n\n{}", md_table(&labels, &o.tables.distance));
-    let _ = writeln!(s, "## Anti-distance A_cmd\n\n{}", md_table(&labels, &o.tables.anti_distance));
-    let _ = writeln!(s, "## Distance from the identity\n\n| command | D(φ, Id) / normaliser | D(φ, Id), cells | tuples |\n|---|---:|---:|---:|");
+    let _ = writeln!(
+        s,
+        "\nThe detection uses the tables below only (rule: `structure` module docs; contrast c = {}); the expected structure is used for grading only.\n",
+        exp.contrast
+    );
+    let _ = writeln!(
+        s,
+        "## Command distance D_cmd\n\n{}",
+        md_table(&labels, &o.tables.distance)
+    );
+    let _ = writeln!(
+        s,
+        "## Anti-distance A_cmd\n\n{}",
+        md_table(&labels, &o.tables.anti_distance)
+    );
+    let _ = writeln!(
+        s,
+        "## Distance from the identity\n\n| command | D(φ, Id) / normaliser | D(φ, Id), cells | tuples |\n|---|---:|---:|---:|"
+    );
     for j in 0..a.len() {
-        let _ = writeln!(s, "| {} | {:.3} | {:.3} | {} |", labels[j], o.tables.identity[j], o.tables.identity_raw[j], o.counts[j]);
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} | {:.3} | {} |",
+            labels[j], o.tables.identity[j], o.tables.identity_raw[j], o.counts[j]
+        );
     }
     let sc = &exp.scenario;
     let _ = writeln!(s, "\n## Parameters\n");
     let _ = writeln!(s, "- scenario: `{}`", sc.path.display());
-    let _ = writeln!(s, "- duration: {} s at {} Hz = {} frames; {} tuples used, {} dropped (command change), {} dropped (contact); {} frames with a contact", exp.duration_s, sc.rate_hz, o.tuple_stats.frames, o.tuple_stats.tuples, o.tuple_stats.dropped_command_change, o.tuple_stats.dropped_contact, o.contacts);
-    let _ = writeln!(s, "- sensor: {} rays over {:.0}°, range [{}, {}] m, noise σ = {} m, {} occlusions", sc.sensor.rays, sc.sensor.fov.to_degrees(), sc.sensor.min_range, sc.sensor.max_range, sc.sensor.noise_std, sc.sensor.occlusions.len());
-    let _ = writeln!(s, "- population code: {} rows × {} cells, σ = {:.3} m; rows wrap: {}", exp.popcode.rows(), exp.popcode.cells, exp.popcode.sigma, exp.popcode.wraps);
-    let _ = writeln!(s, "- learner: tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB", exp.interval_frames, exp.window.rows, exp.window.cols, exp.skip_contacts, o.estimator_bytes as f64 / (1 << 20) as f64);
-    let _ = writeln!(s, "- policy: holds of {}–{} frames", exp.hold_frames.0, exp.hold_frames.1);
-    let _ = writeln!(s, "\n## Plots\n\n![D_cmd](plots/distance.png) ![A_cmd](plots/anti_distance.png)\n\n![diffeomorphisms](plots/diffeomorphisms.png)\n\n![uncertainty](plots/uncertainty.png)\n\n![scan](plots/scan_popcode.png)\n\n![world](plots/world.png)\n");
-    let _ = writeln!(s, "## Timings (this machine; not reproducible)\n\n- simulation + learning: {:.2} s\n- tables + structure: {:.3} s\n- results + plots: {:.2} s", t.learn_s, t.structure_s, t.output_s);
+    let _ = writeln!(
+        s,
+        "- duration: {} s at {} Hz = {} frames; {} tuples used, {} dropped (command change), {} dropped (contact); {} frames with a contact",
+        exp.duration_s,
+        sc.rate_hz,
+        o.tuple_stats.frames,
+        o.tuple_stats.tuples,
+        o.tuple_stats.dropped_command_change,
+        o.tuple_stats.dropped_contact,
+        o.contacts
+    );
+    let _ = writeln!(
+        s,
+        "- sensor: {} rays over {:.0}°, range [{}, {}] m, noise σ = {} m, {} occlusions",
+        sc.sensor.rays,
+        sc.sensor.fov.to_degrees(),
+        sc.sensor.min_range,
+        sc.sensor.max_range,
+        sc.sensor.noise_std,
+        sc.sensor.occlusions.len()
+    );
+    let _ = writeln!(
+        s,
+        "- population code: {} rows × {} cells, σ = {:.3} m; rows wrap: {}",
+        exp.popcode.rows(),
+        exp.popcode.cells,
+        exp.popcode.sigma,
+        exp.popcode.wraps
+    );
+    let _ = writeln!(
+        s,
+        "- learner: tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB",
+        exp.interval_frames,
+        exp.window.rows,
+        exp.window.cols,
+        exp.skip_contacts,
+        o.estimator_bytes as f64 / (1 << 20) as f64
+    );
+    let _ = writeln!(
+        s,
+        "- policy: holds of {}–{} frames",
+        exp.hold_frames.0, exp.hold_frames.1
+    );
+    let _ = writeln!(
+        s,
+        "\n## Plots\n\n![D_cmd](plots/distance.png) ![A_cmd](plots/anti_distance.png)\n\n![diffeomorphisms](plots/diffeomorphisms.png)\n\n![uncertainty](plots/uncertainty.png)\n\n![scan](plots/scan_popcode.png)\n\n![world](plots/world.png)\n"
+    );
+    let _ = writeln!(
+        s,
+        "## Timings (this machine; not reproducible)\n\n- simulation + learning: {:.2} s\n- tables + structure: {:.3} s\n- results + plots: {:.2} s",
+        t.learn_s, t.structure_s, t.output_s
+    );
     s
 }
 
@@ -233,7 +407,10 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
 
 /// A fresh `<dir>.partial` to write into.
 pub fn begin(dir: &Path) -> Result<PathBuf, OutputError> {
-    let mut name = dir.file_name().map(|s| s.to_os_string()).unwrap_or_else(|| "out".into());
+    let mut name = dir
+        .file_name()
+        .map(|s| s.to_os_string())
+        .unwrap_or_else(|| "out".into());
     name.push(".partial");
     let tmp = dir.with_file_name(name);
     if tmp.exists() {

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Regenerate the reference outputs in results/ from the shipped experiments.
+# Everything but the "Timings" section of each report.md is reproducible
+# byte for byte from the seeds in the experiment files.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo run --release --quiet -- run experiments/all.toml --quiet

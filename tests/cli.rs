@@ -1,0 +1,297 @@
+//! End-to-end tests through the command line.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_diffeolab"))
+}
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+fn read_json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn run_writes_results_and_finds_the_structure() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("small");
+    let st = bin()
+        .args([
+            "run",
+            fixture("small.toml").to_str().unwrap(),
+            "--quiet",
+            "--check",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    for f in [
+        "distance.csv",
+        "anti_distance.csv",
+        "report.md",
+        "summary.json",
+        "plots/distance.png",
+        "plots/anti_distance.png",
+        "plots/diffeomorphisms.png",
+        "plots/scan_popcode.png",
+        "plots/world.png",
+    ] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    assert!(!out.path().join("small.partial").exists());
+    let s = read_json(&dir.join("summary.json"));
+    assert_eq!(s["experiment"], "small");
+    assert_eq!(s["seed"], 3);
+    assert_eq!(s["commands"].as_array().unwrap().len(), 9);
+    assert_eq!(s["commands"][0], serde_json::json!([-1, -1]));
+    assert_eq!(s["null_commands"], serde_json::json!([[0, 0]]));
+    assert_eq!(s["redundant_groups"], serde_json::json!([]));
+    assert_eq!(s["reversible_pairs"].as_array().unwrap().len(), 4);
+    assert_eq!(s["matches_expected"], true);
+    let id = s["identity_distance"].as_array().unwrap();
+    let still = id
+        .iter()
+        .find(|e| e["command"] == serde_json::json!([0, 0]))
+        .unwrap();
+    assert!(
+        id.iter()
+            .all(|e| e["value"].as_f64().unwrap() >= still["value"].as_f64().unwrap())
+    );
+    let csv = std::fs::read_to_string(dir.join("distance.csv")).unwrap();
+    assert!(csv.starts_with("command,\"(-1, -1)\""), "{csv}");
+    assert_eq!(csv.lines().count(), 10);
+}
+
+#[test]
+fn simulate_then_learn_equals_run_and_seeds_are_reproducible() {
+    let out = tempfile::tempdir().unwrap();
+    let log = out.path().join("log.jsonl");
+    let exp = fixture("small.toml");
+    let st = bin()
+        .args([
+            "simulate",
+            exp.to_str().unwrap(),
+            "--quiet",
+            "--seed",
+            "5",
+            "--out",
+        ])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let learned = out.path().join("learned");
+    let st = bin()
+        .args(["learn", exp.to_str().unwrap(), "--quiet", "--log"])
+        .arg(&log)
+        .arg("--out")
+        .arg(&learned)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let ran = out.path().join("ran");
+    let st = bin()
+        .args([
+            "run",
+            exp.to_str().unwrap(),
+            "--quiet",
+            "--seed",
+            "5",
+            "--out",
+        ])
+        .arg(&ran)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let a = std::fs::read(learned.join("summary.json")).unwrap();
+    let b = std::fs::read(ran.join("summary.json")).unwrap();
+    assert_eq!(
+        a, b,
+        "learning from the log must equal learning from the simulator"
+    );
+    assert_eq!(read_json(&ran.join("summary.json"))["seed"], 5);
+    // same seed, one thread: same bytes
+    let one = out.path().join("one");
+    let st = bin()
+        .env("RAYON_NUM_THREADS", "1")
+        .args([
+            "run",
+            exp.to_str().unwrap(),
+            "--quiet",
+            "--seed",
+            "5",
+            "--out",
+        ])
+        .arg(&one)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    assert_eq!(std::fs::read(one.join("summary.json")).unwrap(), b);
+    assert_eq!(
+        std::fs::read(one.join("distance.csv")).unwrap(),
+        std::fs::read(ran.join("distance.csv")).unwrap()
+    );
+}
+
+#[test]
+fn truncated_log_is_rejected_with_the_line() {
+    let out = tempfile::tempdir().unwrap();
+    let log = out.path().join("log.jsonl");
+    let exp = fixture("small.toml");
+    let st = bin()
+        .args(["simulate", exp.to_str().unwrap(), "--quiet", "--out"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let text = std::fs::read_to_string(&log).unwrap();
+    let cut: String = text.lines().take(50).collect::<Vec<_>>().join("\n");
+    std::fs::write(&log, &cut[..cut.len() - 7]).unwrap();
+    let st = bin()
+        .args(["learn", exp.to_str().unwrap(), "--quiet", "--log"])
+        .arg(&log)
+        .arg("--out")
+        .arg(out.path().join("r"))
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.contains("log.jsonl:50:"), "{err}");
+    assert!(
+        !out.path().join("r").exists(),
+        "no result may look whole after a failure"
+    );
+}
+
+/// Write an experiment variant next to the fixtures' scenario and return
+/// the error the CLI prints.
+fn config_error(dir: &Path, experiment: &str, scenario: Option<&str>) -> String {
+    let sc = match scenario {
+        Some(s) => {
+            std::fs::write(dir.join("scenario.toml"), s).unwrap();
+            dir.join("scenario.toml")
+        }
+        None => fixture("small-scenario.toml"),
+    };
+    let text = experiment.replace("SCENARIO", sc.to_str().unwrap());
+    let p = dir.join("bad.toml");
+    std::fs::write(&p, text).unwrap();
+    let st = bin()
+        .args(["run", p.to_str().unwrap(), "--quiet", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2), "bad config must exit 2");
+    String::from_utf8_lossy(&st.stderr).to_string()
+}
+
+#[test]
+fn bad_configs_name_file_key_and_value() {
+    let d = tempfile::tempdir().unwrap();
+    let base = "name = \"bad\"\nscenario = \"SCENARIO\"\nduration_s = 60.0\n";
+    let e = config_error(d.path(), &format!("{base}colour = 3\n"), None);
+    assert!(
+        e.contains("bad.toml") && e.contains("colour") && e.contains("unknown field"),
+        "{e}"
+    );
+    let e = config_error(
+        d.path(),
+        &format!("{base}[learner]\ntuple_interval_s = \"one\"\n"),
+        None,
+    );
+    assert!(
+        e.contains("bad.toml") && e.contains("tuple_interval_s") && e.contains("line 5"),
+        "{e}"
+    );
+    let e = config_error(
+        d.path(),
+        &format!("{base}[learner]\nsearch_radius_cells = [7, 40]\n"),
+        None,
+    );
+    assert!(
+        e.contains("bad.toml")
+            && e.contains("learner.search_radius_cells")
+            && e.contains("[7, 40]")
+            && e.contains("larger than the domain"),
+        "{e}"
+    );
+    let e = config_error(
+        d.path(),
+        "name = \"bad\"\nscenario = \"SCENARIO\"\nduration_s = 0.0\n",
+        None,
+    );
+    assert!(
+        e.contains("bad.toml") && e.contains("duration_s = 0") && e.contains("positive"),
+        "{e}"
+    );
+    let sc = std::fs::read_to_string(fixture("small-scenario.toml"))
+        .unwrap()
+        .replace("preset = \"360\"", "fov_deg = 400.0");
+    let e = config_error(d.path(), base, Some(&sc));
+    assert!(
+        e.contains("scenario.toml") && e.contains("sensor.fov_deg = 400") && e.contains("(0, 360]"),
+        "{e}"
+    );
+    let sc = std::fs::read_to_string(fixture("small-scenario.toml"))
+        .unwrap()
+        .replace("max_angular = 0.4", "max_angular = 0.4\nwheelbase = 0.5");
+    let e = config_error(d.path(), base, Some(&sc));
+    assert!(
+        e.contains("robot.wheelbase") && e.contains("not a parameter of a unicycle"),
+        "{e}"
+    );
+    let e = config_error(
+        d.path(),
+        &format!("{base}[expected]\nnull_commands = [[2, 0]]\n"),
+        None,
+    );
+    assert!(
+        e.contains("expected.null_commands[0] = [2, 0]") && e.contains("alphabet"),
+        "{e}"
+    );
+}
+
+#[test]
+fn every_command_has_help() {
+    for sub in [
+        vec!["--help"],
+        vec!["run", "--help"],
+        vec!["simulate", "--help"],
+        vec!["learn", "--help"],
+    ] {
+        let st = bin().args(&sub).output().unwrap();
+        assert!(st.status.success());
+        assert!(String::from_utf8_lossy(&st.stdout).contains("Usage"));
+    }
+}
+
+#[test]
+fn shipped_experiments_load() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    for e in std::fs::read_dir(root).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            diffeolab::experiment::check::load_experiment(&p).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}
