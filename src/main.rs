@@ -30,18 +30,11 @@ enum Command {
     Run {
         /// Experiment file (experiments/*.toml).
         experiment: PathBuf,
-        /// Output directory [default: results/<experiment name>/].
-        #[arg(long)]
-        out: Option<PathBuf>,
         /// Override the experiment's seed (world, noise and policy).
         #[arg(long)]
         seed: Option<u64>,
-        /// No progress bars.
-        #[arg(long)]
-        quiet: bool,
-        /// Exit with status 3 if the structure found does not match the expected one.
-        #[arg(long)]
-        check: bool,
+        #[command(flatten)]
+        results: ResultArgs,
     },
     /// Simulate an experiment and write its log (JSON Lines; see the logfile docs).
     Simulate {
@@ -64,16 +57,23 @@ enum Command {
         /// The log to learn from.
         #[arg(long)]
         log: PathBuf,
-        /// Output directory [default: results/<experiment name>/].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Exit with status 3 if the structure found does not match the expected one.
-        #[arg(long)]
-        check: bool,
+        #[command(flatten)]
+        results: ResultArgs,
     },
+}
+
+/// Where results go and how the run reports.
+#[derive(clap::Args)]
+struct ResultArgs {
+    /// Output directory [default: results/<experiment name>/].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
+    /// Exit with status 3 if the structure found does not match the expected one.
+    #[arg(long)]
+    check: bool,
 }
 
 fn main() {

@@ -13,6 +13,18 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// Run the binary with `args`, assert success, return stderr.
+fn ok<I, S>(args: I) -> String
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    let st = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&st.stderr).to_string();
+    assert!(st.status.success(), "{err}");
+    err
+}
+
 fn read_json(p: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
@@ -77,53 +89,30 @@ fn run_writes_results_and_finds_the_structure() {
 #[test]
 fn simulate_then_learn_equals_run_and_seeds_are_reproducible() {
     let out = tempfile::tempdir().unwrap();
-    let log = out.path().join("log.jsonl");
+    let p = |name: &str| out.path().join(name).to_str().unwrap().to_string();
     let exp = fixture("small.toml");
-    let st = bin()
-        .args([
-            "simulate",
-            exp.to_str().unwrap(),
-            "--quiet",
-            "--seed",
-            "5",
-            "--out",
-        ])
-        .arg(&log)
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
-    let learned = out.path().join("learned");
-    let st = bin()
-        .args(["learn", exp.to_str().unwrap(), "--quiet", "--log"])
-        .arg(&log)
-        .arg("--out")
-        .arg(&learned)
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    let exp = exp.to_str().unwrap();
+    ok([
+        "simulate",
+        exp,
+        "--quiet",
+        "--seed",
+        "5",
+        "--out",
+        &p("log.jsonl"),
+    ]);
+    ok([
+        "learn",
+        exp,
+        "--quiet",
+        "--log",
+        &p("log.jsonl"),
+        "--out",
+        &p("learned"),
+    ]);
+    ok(["run", exp, "--quiet", "--seed", "5", "--out", &p("ran")]);
     let ran = out.path().join("ran");
-    let st = bin()
-        .args([
-            "run",
-            exp.to_str().unwrap(),
-            "--quiet",
-            "--seed",
-            "5",
-            "--out",
-        ])
-        .arg(&ran)
-        .output()
-        .unwrap();
-    assert!(st.status.success());
-    let a = std::fs::read(learned.join("summary.json")).unwrap();
+    let a = std::fs::read(out.path().join("learned/summary.json")).unwrap();
     let b = std::fs::read(ran.join("summary.json")).unwrap();
     assert_eq!(
         a, b,
@@ -131,24 +120,24 @@ fn simulate_then_learn_equals_run_and_seeds_are_reproducible() {
     );
     assert_eq!(read_json(&ran.join("summary.json"))["seed"], 5);
     // same seed, one thread: same bytes
-    let one = out.path().join("one");
     let st = bin()
         .env("RAYON_NUM_THREADS", "1")
-        .args([
-            "run",
-            exp.to_str().unwrap(),
-            "--quiet",
-            "--seed",
-            "5",
-            "--out",
-        ])
-        .arg(&one)
+        .args(["run", exp, "--quiet", "--seed", "5", "--out", &p("one")])
         .output()
         .unwrap();
     assert!(st.status.success());
+    let one = out.path().join("one");
     assert_eq!(std::fs::read(one.join("summary.json")).unwrap(), b);
-    assert_eq!(
-        std::fs::read(one.join("distance.csv")).unwrap(),
+    for f in ["distance.csv", "anti_distance.csv"] {
+        assert_eq!(
+            std::fs::read(one.join(f)).unwrap(),
+            std::fs::read(ran.join(f)).unwrap()
+        );
+    }
+    // another seed gives another world and other numbers
+    ok(["run", exp, "--quiet", "--seed", "6", "--out", &p("six")]);
+    assert_ne!(
+        std::fs::read(out.path().join("six/distance.csv")).unwrap(),
         std::fs::read(ran.join("distance.csv")).unwrap()
     );
 }
@@ -158,12 +147,13 @@ fn truncated_log_is_rejected_with_the_line() {
     let out = tempfile::tempdir().unwrap();
     let log = out.path().join("log.jsonl");
     let exp = fixture("small.toml");
-    let st = bin()
-        .args(["simulate", exp.to_str().unwrap(), "--quiet", "--out"])
-        .arg(&log)
-        .output()
-        .unwrap();
-    assert!(st.status.success());
+    ok([
+        "simulate",
+        exp.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        log.to_str().unwrap(),
+    ]);
     let text = std::fs::read_to_string(&log).unwrap();
     let cut: String = text.lines().take(50).collect::<Vec<_>>().join("\n");
     std::fs::write(&log, &cut[..cut.len() - 7]).unwrap();
