@@ -124,10 +124,8 @@ fn dispatch(cli: Cli) -> Result<bool> {
     match cli.command {
         Command::Run {
             experiment,
-            out,
             seed,
-            quiet,
-            check,
+            results: ResultArgs { out, quiet, check },
         } => {
             let exp = load(&experiment, seed)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
@@ -217,9 +215,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Learn {
             experiment,
             log,
-            out,
-            quiet,
-            check,
+            results: ResultArgs { out, quiet, check },
         } => {
             let reader = LogReader::open(&log)?;
             let h = reader.header().clone();
