@@ -7,16 +7,21 @@
 //! `y_{k+1}[i] ≈ y_k[φ(i)]`, and larger Γ means less certain.
 //!
 //! # Layout and speed
-//! The accumulator of a command is stored offset-major: for each window
-//! offset `(dr, dc)` a contiguous slice over all cells. An update walks an
-//! offset's slice row by row with contiguous, vectorisable inner loops.
-//! Tuples are buffered per command and flushed in batches, so each
-//! accumulator slice is read once per batch; rayon splits a flush over
-//! offsets. Every accumulator entry is summed in tuple order by one thread,
-//! so the result is identical whatever the thread count or batch size.
+//! Window offsets `(dr, dc)` are stored on a grid, `o = (dr + R)(2C + 1) +
+//! (dc + C)`. The accumulator of a command is row-major outer: for each
+//! domain row `r`, for each offset, a contiguous run over the columns —
+//! `acc[(r · offsets + o) · cols + c]`. Tuples are buffered per command and
+//! flushed in batches. A flush goes row by row (rayon over rows); within a
+//! row, for each `dr` the accumulator rows of all `dc` (`(2C+1) · cols`
+//! floats) stay in L1 while every buffered tuple's two source rows stream
+//! past, and the innermost loop over columns is contiguous and vectorises
+//! (AVX-512 or AVX2 chosen at run time). Every accumulator entry is summed
+//! in tuple order by one thread, so the result is bitwise identical to the
+//! plain algorithm whatever the thread count or batch size.
 //!
-//! Memory is `4 · cells · window_cells` bytes per command for the
-//! accumulator, plus `2 · 4 · cells · batch` for the buffered tuples.
+//! Memory is [`BYTES_PER_CELL_PER_WINDOW_CELL`] (4) bytes per cell per
+//! window cell per command for the accumulator, plus `2 · 4 · batch` bytes
+//! per cell per command for the buffered tuples.
 //!
 //! Window borders are explicit: on a wrapping axis the window wraps; on a
 //! bounded axis, candidate sources outside the domain are never chosen.
@@ -125,19 +130,45 @@ fn runs(axis: Axis, d: i32) -> Vec<Run> {
     }
 }
 
-/// The precomputed geometry of one window offset.
+/// The precomputed geometry of the window.
 #[derive(Clone, Debug)]
-struct Offset {
-    dr: i32,
-    dc: i32,
-    row_runs: Vec<Run>,
-    col_runs: Vec<Run>,
+struct Geometry {
+    rows: Axis,
+    cols: usize,
+    /// Radii (R, C).
+    radius: (usize, usize),
+    /// For each `dc + C`, the column runs of `c → c + dc`.
+    col_runs: Vec<Vec<Run>>,
+    /// Storage indices of the offsets, smallest displacement first.
+    priority: Vec<usize>,
+}
+
+impl Geometry {
+    fn n_offsets(&self) -> usize {
+        (2 * self.radius.0 + 1) * (2 * self.radius.1 + 1)
+    }
+
+    /// (dr, dc) of storage index `o`.
+    fn offset(&self, o: usize) -> (i32, i32) {
+        let w = 2 * self.radius.1 + 1;
+        ((o / w) as i32 - self.radius.0 as i32, (o % w) as i32 - self.radius.1 as i32)
+    }
+}
+
+fn step_axis(axis: Axis, x: usize, d: i32) -> Option<usize> {
+    let n = axis.len as i64;
+    let y = x as i64 + d as i64;
+    if axis.wraps {
+        Some(y.rem_euclid(n) as usize)
+    } else {
+        (0..n).contains(&y).then_some(y as usize)
+    }
 }
 
 /// Accumulated statistics of one command.
 #[derive(Clone, Debug)]
 struct CommandStats {
-    /// offsets × cells sums of |y1[i] − y0[i + o]|.
+    /// Sums of |y1[i] − y0[i + o]|, laid out (row, offset, column).
     acc: Vec<f32>,
     /// Tuples accumulated.
     count: u64,
@@ -151,12 +182,13 @@ struct CommandStats {
 pub struct DdsEstimator {
     domain: Domain,
     window: SearchWindow,
-    offsets: Vec<Offset>,
-    /// valid[o * cells + i]: whether offset o stays in the domain from cell i.
-    valid: Vec<bool>,
+    geom: Geometry,
     stats: Vec<CommandStats>,
     batch: usize,
 }
+
+/// Accumulator bytes per cell per window cell (one f32 sum).
+pub const BYTES_PER_CELL_PER_WINDOW_CELL: usize = 4;
 
 /// Default number of tuples buffered per command before a flush.
 pub const DEFAULT_BATCH: usize = 32;
@@ -181,39 +213,28 @@ impl DdsEstimator {
     ) -> Result<Self, WindowError> {
         check_window(&domain, &window)?;
         let batch = batch.max(1);
+        let (rr, cr) = (window.rows as i32, window.cols as i32);
         let mut list = Vec::new();
-        for dr in -(window.rows as i32)..=window.rows as i32 {
-            for dc in -(window.cols as i32)..=window.cols as i32 {
-                list.push((dr, dc));
+        for dr in -rr..=rr {
+            for dc in -cr..=cr {
+                let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
+                list.push((dr, dc, o));
             }
         }
         // Smallest displacement first, so strict `<` in the argmin breaks
         // ties toward zero displacement.
-        list.sort_by_key(|&(dr, dc)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
-        let offsets: Vec<Offset> = list
-            .into_iter()
-            .map(|(dr, dc)| Offset {
-                dr,
-                dc,
-                row_runs: runs(domain.rows, dr),
-                col_runs: runs(domain.cols, dc),
-            })
-            .collect();
+        list.sort_by_key(|&(dr, dc, _)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
+        let geom = Geometry {
+            rows: domain.rows,
+            cols: domain.cols.len,
+            radius: (window.rows, window.cols),
+            col_runs: (-cr..=cr).map(|dc| runs(domain.cols, dc)).collect(),
+            priority: list.into_iter().map(|(_, _, o)| o).collect(),
+        };
         let n = domain.len();
-        let mut valid = vec![false; offsets.len() * n];
-        for (o, off) in offsets.iter().enumerate() {
-            for rr in &off.row_runs {
-                for r in 0..rr.len {
-                    for cr in &off.col_runs {
-                        let start = o * n + (rr.dst + r) * domain.cols.len + cr.dst;
-                        valid[start..start + cr.len].fill(true);
-                    }
-                }
-            }
-        }
         let stats = (0..n_commands)
             .map(|_| CommandStats {
-                acc: vec![0.0; offsets.len() * n],
+                acc: vec![0.0; geom.n_offsets() * n],
                 count: 0,
                 pending_y0: Vec::new(),
                 pending_y1: Vec::new(),
@@ -222,8 +243,7 @@ impl DdsEstimator {
         Ok(DdsEstimator {
             domain,
             window,
-            offsets,
-            valid,
+            geom,
             stats,
             batch,
         })
@@ -252,11 +272,30 @@ impl DdsEstimator {
             .collect()
     }
 
-    /// Bytes of estimator state: accumulators, validity mask, buffers.
+    /// Bytes of estimator state: accumulators and tuple buffers. The
+    /// accumulator takes [`BYTES_PER_CELL_PER_WINDOW_CELL`] bytes per cell
+    /// per window cell per command; the buffers `2 · 4 · batch` bytes per
+    /// cell per command.
     pub fn memory_bytes(&self) -> usize {
         let n = self.domain.len();
-        let per_cmd = self.offsets.len() * n * 4 + 2 * self.batch * n * 4;
-        self.valid.len() + self.stats.len() * per_cmd
+        let per_cmd = self.geom.n_offsets() * n * BYTES_PER_CELL_PER_WINDOW_CELL + 2 * self.batch * n * 4;
+        self.stats.len() * per_cmd
+    }
+
+    /// The source cell of offset `o` (storage index) from cell `i`, if it
+    /// stays inside the domain.
+    #[inline]
+    fn source(&self, o: usize, i: usize) -> Option<usize> {
+        let (r, c) = self.domain.coords(i);
+        let (dr, dc) = self.geom.offset(o);
+        self.domain.offset(r, c, dr, dc)
+    }
+
+    /// Index of the accumulator entry of offset `o` at cell `i`.
+    #[inline]
+    fn acc_index(&self, o: usize, i: usize) -> usize {
+        let (r, c) = self.domain.coords(i);
+        (r * self.geom.n_offsets() + o) * self.geom.cols + c
     }
 
     /// Feed one training tuple `(y_k, u_k = command, y_{k+1})`.
@@ -281,38 +320,17 @@ impl DdsEstimator {
 
     fn flush_command(&mut self, j: usize) {
         let n = self.domain.len();
-        let cols = self.domain.cols.len;
         let s = &mut self.stats[j];
         let frames = s.pending_y0.len() / n;
         if frames == 0 {
             return;
         }
-        let y0s = &s.pending_y0;
-        let y1s = &s.pending_y1;
-        let offsets = &self.offsets;
+        let g = &self.geom;
+        let (y0s, y1s) = (&s.pending_y0, &s.pending_y1);
         s.acc
-            .par_chunks_mut(n)
-            .zip(offsets.par_iter())
-            .for_each(|(acc, off)| {
-                for f in 0..frames {
-                    let y0 = &y0s[f * n..(f + 1) * n];
-                    let y1 = &y1s[f * n..(f + 1) * n];
-                    for rr in &off.row_runs {
-                        for r in 0..rr.len {
-                            let dst_row = (rr.dst + r) * cols;
-                            let src_row = (rr.src + r) * cols;
-                            for cr in &off.col_runs {
-                                let a = &mut acc[dst_row + cr.dst..dst_row + cr.dst + cr.len];
-                                let b = &y1[dst_row + cr.dst..dst_row + cr.dst + cr.len];
-                                let c = &y0[src_row + cr.src..src_row + cr.src + cr.len];
-                                for ((a, &b), &c) in a.iter_mut().zip(b).zip(c) {
-                                    *a += (b - c).abs();
-                                }
-                            }
-                        }
-                    }
-                }
-            });
+            .par_chunks_mut(g.n_offsets() * g.cols)
+            .enumerate()
+            .for_each(|(r, acc_r)| kernel::accumulate_row(acc_r, r, g, y0s, y1s, frames, n));
         s.count += frames as u64;
         s.pending_y0.clear();
         s.pending_y1.clear();
@@ -334,24 +352,19 @@ impl DdsEstimator {
             .into_par_iter()
             .map(|i| {
                 let mut best = f32::INFINITY;
-                let mut best_o = usize::MAX;
-                for o in 0..self.offsets.len() {
-                    if !self.valid[o * n + i] {
-                        continue;
-                    }
-                    let v = s.acc[o * n + i];
+                let mut best_src = None;
+                for &o in &self.geom.priority {
+                    let Some(src) = self.source(o, i) else { continue };
+                    let v = s.acc[self.acc_index(o, i)];
                     if v < best {
                         best = v;
-                        best_o = o;
+                        best_src = Some(src);
                     }
                 }
-                if best_o == usize::MAX {
-                    return (i as u32, f32::INFINITY);
+                match best_src {
+                    Some(src) => (src as u32, best * inv),
+                    None => (i as u32, f32::INFINITY),
                 }
-                let off = &self.offsets[best_o];
-                let (r, c) = d.coords(i);
-                let src = d.offset(r, c, off.dr, off.dc).expect("valid offset");
-                (src as u32, best * inv)
             })
             .collect();
         let (map, gamma) = results.into_iter().unzip();
@@ -363,15 +376,136 @@ impl DdsEstimator {
     pub fn costs_at(&mut self, command: usize, i: usize) -> Vec<(i32, i32, f32)> {
         self.flush_command(command);
         let s = &self.stats[command];
-        let n = self.domain.len();
         let inv = 1.0 / s.count.max(1) as f32;
-        self.offsets
+        self.geom
+            .priority
             .iter()
-            .enumerate()
-            .filter(|(o, _)| self.valid[o * n + i])
-            .map(|(o, off)| (off.dr, off.dc, s.acc[o * n + i] * inv))
+            .filter(|&&o| self.source(o, i).is_some())
+            .map(|&o| {
+                let (dr, dc) = self.geom.offset(o);
+                (dr, dc, s.acc[self.acc_index(o, i)] * inv)
+            })
             .collect()
     }
+}
+
+/// The inner loop `acc[x] += |b[x] − c[x]|`, compiled for the widest
+/// vector unit the CPU has (AVX-512, AVX2, or the baseline), chosen at run
+/// time. Every variant does the same f32 operations in the same order per
+/// element, so the result is bitwise identical on every path.
+mod kernel {
+    #[inline(always)]
+    fn plain(a: &mut [f32], b: &[f32], c: &[f32]) {
+        for ((a, &b), &c) in a.iter_mut().zip(b).zip(c) {
+            *a += (b - c).abs();
+        }
+    }
+
+    /// One domain row of a flush: for each `dr`, the accumulator rows of
+    /// every `dc` stay in L1 while the buffered tuples stream past.
+    #[inline(always)]
+    fn row_body(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
+        let cols = g.cols;
+        let wc = 2 * g.radius.1 + 1;
+        for (dri, dr) in (-(g.radius.0 as i32)..=g.radius.0 as i32).enumerate() {
+            let Some(sr) = super::step_axis(g.rows, r, dr) else { continue };
+            let block = &mut acc_r[dri * wc * cols..(dri + 1) * wc * cols];
+            for f in 0..frames {
+                let y1 = &y1s[f * n + r * cols..f * n + (r + 1) * cols];
+                let y0 = &y0s[f * n + sr * cols..f * n + (sr + 1) * cols];
+                for (dci, runs) in g.col_runs.iter().enumerate() {
+                    let a = &mut block[dci * cols..(dci + 1) * cols];
+                    for run in runs {
+                        plain(
+                            &mut a[run.dst..run.dst + run.len],
+                            &y1[run.dst..run.dst + run.len],
+                            &y0[run.src..run.src + run.len],
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn row_avx512(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
+        row_body(acc_r, r, g, y0s, y1s, frames, n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn row_avx2(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
+        row_body(acc_r, r, g, y0s, y1s, frames, n)
+    }
+
+    /// Accumulate every buffered tuple into domain row `r`'s accumulator.
+    pub(super) fn accumulate_row(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports avx512f (checked just above).
+                return unsafe { row_avx512(acc_r, r, g, y0s, y1s, frames, n) };
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports avx2 (checked just above).
+                return unsafe { row_avx2(acc_r, r, g, y0s, y1s, frames, n) };
+            }
+        }
+        row_body(acc_r, r, g, y0s, y1s, frames, n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn avx512(a: &mut [f32], b: &[f32], c: &[f32]) {
+        plain(a, b, c)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn avx2(a: &mut [f32], b: &[f32], c: &[f32]) {
+        plain(a, b, c)
+    }
+
+    /// Which path [`abs_diff_acc`] takes on this machine.
+    pub fn path() -> &'static str {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") {
+                return "avx512f";
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return "avx2";
+            }
+        }
+        "baseline"
+    }
+
+    #[inline]
+    pub fn abs_diff_acc(a: &mut [f32], b: &[f32], c: &[f32]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports avx512f (checked just above).
+                return unsafe { avx512(a, b, c) };
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports avx2 (checked just above).
+                return unsafe { avx2(a, b, c) };
+            }
+        }
+        plain(a, b, c)
+    }
+}
+
+/// The learner's inner loop, `acc[x] += |b[x] − c[x]|`, for benchmarks.
+pub fn abs_diff_acc(acc: &mut [f32], b: &[f32], c: &[f32]) {
+    kernel::abs_diff_acc(acc, b, c)
+}
+
+/// The vector path the learner's inner loop uses on this CPU.
+pub fn kernel_path() -> &'static str {
+    kernel::path()
 }
 
 #[cfg(test)]
@@ -470,6 +604,73 @@ mod tests {
         let c = pool.install(|| run(64));
         assert_eq!(a, b);
         assert_eq!(a, c);
+    }
+
+    /// The plain algorithm, straight from the definition: per tuple, per
+    /// cell, per offset.
+    fn plain_estimate(d: Domain, w: SearchWindow, tuples: &[(Vec<f32>, Vec<f32>)]) -> Diffeo {
+        let mut offs = Vec::new();
+        for dr in -(w.rows as i32)..=w.rows as i32 {
+            for dc in -(w.cols as i32)..=w.cols as i32 {
+                offs.push((dr, dc));
+            }
+        }
+        offs.sort_by_key(|&(dr, dc)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
+        let mut acc = vec![vec![0.0f32; offs.len()]; d.len()];
+        for (y0, y1) in tuples {
+            for i in 0..d.len() {
+                let (r, c) = d.coords(i);
+                for (o, &(dr, dc)) in offs.iter().enumerate() {
+                    if let Some(j) = d.offset(r, c, dr, dc) {
+                        acc[i][o] += (y1[i] - y0[j]).abs();
+                    }
+                }
+            }
+        }
+        let inv = 1.0 / tuples.len() as f32;
+        let mut map = Vec::new();
+        let mut gamma = Vec::new();
+        for i in 0..d.len() {
+            let (r, c) = d.coords(i);
+            let mut best = (f32::INFINITY, i);
+            for (o, &(dr, dc)) in offs.iter().enumerate() {
+                if let Some(j) = d.offset(r, c, dr, dc)
+                    && acc[i][o] < best.0
+                {
+                    best = (acc[i][o], j);
+                }
+            }
+            map.push(best.1 as u32);
+            gamma.push(best.0 * inv);
+        }
+        Diffeo::from_parts(d, map, gamma)
+    }
+
+    #[test]
+    fn fast_update_equals_plain_algorithm_bitwise() {
+        for (d, w) in [
+            (Domain::new_2d(13, true, 11, false), SearchWindow { rows: 3, cols: 2 }),
+            (Domain::new_2d(9, false, 17, true), SearchWindow { rows: 2, cols: 4 }),
+            (Domain::new_1d(40, true), SearchWindow { rows: 0, cols: 6 }),
+        ] {
+            // a warp that is not a pure shift, plus noise, so costs differ
+            let truth = Diffeo::translation(d, 1, -1);
+            let mut tuples = crate::synthetic::pairs(&truth, 21, 7);
+            for (k, (_, y1)) in tuples.iter_mut().enumerate() {
+                for (i, v) in y1.iter_mut().enumerate() {
+                    *v += 0.05 * (((i * 13 + k * 7) % 11) as f32 / 11.0 - 0.5);
+                }
+            }
+            let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
+            for (y0, y1) in &tuples {
+                est.update(0, y0, y1);
+            }
+            let fast = est.estimate(0).unwrap();
+            let plain = plain_estimate(d, w, &tuples);
+            assert_eq!(fast.map(), plain.map());
+            let bits = |g: &[f32]| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(fast.gamma()), bits(plain.gamma()), "kernel path {}", kernel_path());
+        }
     }
 
     #[test]

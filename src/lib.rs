@@ -8,6 +8,7 @@
 //!   the sensor could not see end up with large Γ.
 //! * Composition "a then b" is [`diffeo::Diffeo::then`].
 
+pub mod bench;
 pub mod diffeo;
 pub mod domain;
 pub mod dynamics;
@@ -20,5 +21,6 @@ pub mod popcode;
 pub mod sensor;
 pub mod sim;
 pub mod structure;
+pub mod synthetic;
 pub mod tuples;
 pub mod world;

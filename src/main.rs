@@ -60,6 +60,33 @@ enum Command {
         #[command(flatten)]
         results: ResultArgs,
     },
+    /// Measure speed (see `bench learn --help`).
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+/// Benchmarks.
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Learner throughput on synthetic frames with a known shift (checked).
+    /// Prints one line with frames_per_s=, pairs_per_s=, memory_bytes=.
+    Learn {
+        /// Domain rows.
+        #[arg(long, default_value_t = 100)]
+        height: usize,
+        /// Domain columns.
+        #[arg(long, default_value_t = 100)]
+        width: usize,
+        /// Search window side in cells (odd: 2r + 1).
+        #[arg(long, default_value_t = 15)]
+        window: usize,
+        /// Frames to feed.
+        #[arg(long, default_value_t = 200)]
+        frames: usize,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// Where results go and how the run reports.
@@ -122,6 +149,20 @@ fn single(e: Experiment, path: &Path) -> Result<Single> {
 
 fn dispatch(cli: Cli) -> Result<bool> {
     match cli.command {
+        Command::Bench(BenchCommand::Learn { height, width, window, frames, threads }) => {
+            let setup = diffeolab::bench::LearnBench { height, width, window, frames };
+            let mut pool = rayon::ThreadPoolBuilder::new();
+            if let Some(t) = threads {
+                if t == 0 {
+                    bail!("--threads 0: give at least 1 thread");
+                }
+                pool = pool.num_threads(t);
+            }
+            let pool = pool.build()?;
+            let r = pool.install(|| diffeolab::bench::learn(&setup))?;
+            println!("{r}");
+            Ok(r.check_ok)
+        }
         Command::Run {
             experiment,
             seed,
