@@ -19,8 +19,10 @@ pub struct LearnBench {
     pub width: usize,
     /// Window side (odd).
     pub window: usize,
-    /// Frames to feed.
+    /// Frames to feed per repetition.
     pub frames: usize,
+    /// Repetitions; the best is reported (and the median).
+    pub repeat: usize,
 }
 
 /// What was measured.
@@ -30,8 +32,11 @@ pub struct LearnBenchResult {
     pub setup: LearnBench,
     /// Worker threads used.
     pub threads: usize,
-    /// Tuples per second through `update` (including the final flush).
+    /// Tuples per second through `update` (including the final flush),
+    /// best repetition.
     pub frames_per_s: f64,
+    /// The median repetition.
+    pub frames_per_s_median: f64,
     /// Cell × window-cell pairs per second (absolute-difference-accumulates).
     pub pairs_per_s: f64,
     /// Peak of the same inner loop on cache-resident data, per core.
@@ -48,14 +53,16 @@ impl std::fmt::Display for LearnBenchResult {
         let limit = self.kernel_peak_per_core * self.threads as f64;
         write!(
             f,
-            "bench learn height={} width={} window={} frames={} threads={} kernel={} frames_per_s={:.1} pairs_per_s={:.3e} pairs_per_s_per_core={:.3e} kernel_peak_per_core={:.3e} fraction_of_peak={:.2} memory_bytes={} bytes_per_cell_per_window_cell={} check={}",
+            "bench learn height={} width={} window={} frames={} repeat={} threads={} kernel={} frames_per_s={:.1} frames_per_s_median={:.1} pairs_per_s={:.3e} pairs_per_s_per_core={:.3e} kernel_peak_per_core={:.3e} fraction_of_peak={:.2} memory_bytes={} bytes_per_cell_per_window_cell={} check={}",
             s.height,
             s.width,
             s.window,
             s.frames,
+            s.repeat,
             self.threads,
             kernel_path(),
             self.frames_per_s,
+            self.frames_per_s_median,
             self.pairs_per_s,
             self.pairs_per_s / self.threads as f64,
             self.kernel_peak_per_core,
@@ -82,39 +89,37 @@ pub enum BenchError {
     },
 }
 
-/// The peak rate of the inner loop on L1-resident data, one thread.
-pub fn kernel_peak() -> f64 {
-    let n = 1024;
-    let b: Vec<f32> = (0..n).map(|i| (i % 7) as f32).collect();
-    let c: Vec<f32> = (0..n).map(|i| (i % 5) as f32).collect();
-    let mut a = vec![0.0f32; n];
-    let mut reps = 1usize;
-    loop {
-        let t = Instant::now();
-        for _ in 0..reps {
-            crate::estimator::abs_diff_acc(&mut a, &b, &c);
-            std::hint::black_box(&mut a);
-        }
-        let dt = t.elapsed().as_secs_f64();
-        if dt > 0.2 {
-            return (reps * n) as f64 / dt;
-        }
-        reps *= 2;
-    }
-}
-
 /// Run the learner benchmark on the current rayon pool.
 pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     if b.window % 2 == 0 || b.window == 0 {
-        return Err(BenchError::Invalid { flag: "window", value: b.window, message: "the window side must be odd (2r + 1)".into() });
+        return Err(BenchError::Invalid {
+            flag: "window",
+            value: b.window,
+            message: "the window side must be odd (2r + 1)".into(),
+        });
     }
     for (flag, v) in [("height", b.height), ("width", b.width)] {
         if v < b.window {
-            return Err(BenchError::Invalid { flag, value: v, message: format!("must be at least the window side ({})", b.window) });
+            return Err(BenchError::Invalid {
+                flag,
+                value: v,
+                message: format!("must be at least the window side ({})", b.window),
+            });
         }
     }
+    if b.repeat == 0 {
+        return Err(BenchError::Invalid {
+            flag: "repeat",
+            value: 0,
+            message: "need at least one repetition".into(),
+        });
+    }
     if b.frames == 0 {
-        return Err(BenchError::Invalid { flag: "frames", value: 0, message: "need at least one frame".into() });
+        return Err(BenchError::Invalid {
+            flag: "frames",
+            value: 0,
+            message: "need at least one frame".into(),
+        });
     }
     let d = Domain::new_2d(b.height, true, b.width, true);
     let r = b.window / 2;
@@ -123,21 +128,26 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     let truth = Diffeo::translation(d, shift, -(shift - 1).max(0));
     let pool = crate::synthetic::pairs(&truth, b.frames.min(16), 11);
     let mut est = DdsEstimator::new(d, w, 1).expect("window fits the domain");
-    let t = Instant::now();
-    for k in 0..b.frames {
-        let (y0, y1) = &pool[k % pool.len()];
-        est.update(0, y0, y1);
+    let mut rates = Vec::new();
+    for _ in 0..b.repeat {
+        let t = Instant::now();
+        for k in 0..b.frames {
+            let (y0, y1) = &pool[k % pool.len()];
+            est.update(0, y0, y1);
+        }
+        est.flush();
+        rates.push(b.frames as f64 / t.elapsed().as_secs_f64());
     }
-    est.flush();
-    let dt = t.elapsed().as_secs_f64();
     let phi = est.estimate(0).expect("tuples were fed");
-    let frames_per_s = b.frames as f64 / dt;
+    rates.sort_by(f64::total_cmp);
+    let frames_per_s = rates[rates.len() - 1];
     Ok(LearnBenchResult {
         setup: b.clone(),
         threads: rayon::current_num_threads(),
         frames_per_s,
+        frames_per_s_median: rates[rates.len() / 2],
         pairs_per_s: frames_per_s * d.len() as f64 * w.cells() as f64,
-        kernel_peak_per_core: kernel_peak(),
+        kernel_peak_per_core: crate::estimator::kernel_peak_pairs_per_s(),
         memory_bytes: est.memory_bytes(),
         check_ok: phi.map() == truth.map(),
     })

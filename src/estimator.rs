@@ -87,63 +87,54 @@ pub fn check_window(domain: &Domain, w: &SearchWindow) -> Result<(), WindowError
     Ok(())
 }
 
-/// A contiguous run along one axis: destination start, source start, length.
-#[derive(Clone, Copy, Debug)]
-struct Run {
-    dst: usize,
-    src: usize,
-    len: usize,
-}
-
-/// The runs of `x → x + d` that stay inside the axis (wrapping or not).
-fn runs(axis: Axis, d: i32) -> Vec<Run> {
-    let n = axis.len as i64;
-    let d = d as i64;
-    if axis.wraps {
-        let s = d.rem_euclid(n);
-        // x in [0, n - s) → x + s ; x in [n - s, n) → x + s - n
-        let mut v = vec![Run {
-            dst: 0,
-            src: s as usize,
-            len: (n - s) as usize,
-        }];
-        if s > 0 {
-            v.push(Run {
-                dst: (n - s) as usize,
-                src: 0,
-                len: s as usize,
-            });
-        }
-        v
-    } else {
-        let lo = (-d).max(0);
-        let hi = (n - d).min(n);
-        if hi > lo {
-            vec![Run {
-                dst: lo as usize,
-                src: (lo + d) as usize,
-                len: (hi - lo) as usize,
-            }]
-        } else {
-            vec![]
-        }
-    }
-}
-
 /// The precomputed geometry of the window.
 #[derive(Clone, Debug)]
 struct Geometry {
     rows: Axis,
-    cols: usize,
+    cols: Axis,
+    /// Columns padded to a multiple of [`LANES`] (accumulator row stride).
+    cols_p: usize,
+    /// Padded source row width: `cols_p + 2C`.
+    src_w: usize,
     /// Radii (R, C).
     radius: (usize, usize),
-    /// For each `dc + C`, the column runs of `c → c + dc`.
-    col_runs: Vec<Vec<Run>>,
     /// Storage indices of the offsets, smallest displacement first.
     priority: Vec<usize>,
+    /// The accumulation kernel for this CPU (see [`kernel_path`]).
+    kernel: &'static str,
 }
 
+/// Vector width the accumulator rows are padded to.
+const LANES: usize = 16;
+
 impl Geometry {
+    /// Accumulator floats per domain row (all offsets).
+    fn row_stride(&self) -> usize {
+        self.n_offsets() * self.cols_p
+    }
+
+    /// Write the padded source row of `row` (cols) into `out` (src_w):
+    /// entry `C + x` holds column `x` for `x ∈ [-C, cols_p + C)`, wrapped on
+    /// a wrapping axis and 0 outside a bounded one (those entries feed
+    /// accumulator cells that the argmin never reads).
+    fn write_source_row(&self, row: &[f32], out: &mut [f32]) {
+        let c = self.radius.1;
+        let n = self.cols.len;
+        if self.cols.wraps {
+            for (x, o) in out.iter_mut().enumerate() {
+                // x − C wrapped into [0, n), without a division per entry
+                let mut i = x + n * (c / n + 1) - c;
+                while i >= n {
+                    i -= n;
+                }
+                *o = row[i];
+            }
+        } else {
+            out.fill(0.0);
+            out[c..c + n].copy_from_slice(row);
+        }
+    }
+
     fn n_offsets(&self) -> usize {
         (2 * self.radius.0 + 1) * (2 * self.radius.1 + 1)
     }
@@ -151,7 +142,10 @@ impl Geometry {
     /// (dr, dc) of storage index `o`.
     fn offset(&self, o: usize) -> (i32, i32) {
         let w = 2 * self.radius.1 + 1;
-        ((o / w) as i32 - self.radius.0 as i32, (o % w) as i32 - self.radius.1 as i32)
+        (
+            (o / w) as i32 - self.radius.0 as i32,
+            (o % w) as i32 - self.radius.1 as i32,
+        )
     }
 }
 
@@ -168,12 +162,19 @@ fn step_axis(axis: Axis, x: usize, d: i32) -> Option<usize> {
 /// Accumulated statistics of one command.
 #[derive(Clone, Debug)]
 struct CommandStats {
-    /// Sums of |y1[i] − y0[i + o]|, laid out (row, offset, column).
+    /// Sums of |y1[i] − y0[i + o]|, laid out (row, offset, padded column).
     acc: Vec<f32>,
     /// Tuples accumulated.
     count: u64,
-    /// Buffered tuples not yet accumulated: (y0, y1) flattened.
+    /// Tuples buffered, not yet accumulated.
+    pending: usize,
+    /// Their raw y0 and y1, tuple after tuple (batch × cells each).
+    raw_y0: Vec<f32>,
+    raw_y1: Vec<f32>,
+    /// Their y0 rows, padded for every column offset, laid out
+    /// (row, tuple, src_w) so one row's tuples are contiguous.
     pending_y0: Vec<f32>,
+    /// Their y1 rows padded to cols_p, laid out (row, tuple, cols_p).
     pending_y1: Vec<f32>,
 }
 
@@ -226,18 +227,24 @@ impl DdsEstimator {
         list.sort_by_key(|&(dr, dc, _)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
         let geom = Geometry {
             rows: domain.rows,
-            cols: domain.cols.len,
+            cols: domain.cols,
+            cols_p: domain.cols.len.div_ceil(LANES) * LANES,
+            src_w: domain.cols.len.div_ceil(LANES) * LANES + 2 * window.cols,
             radius: (window.rows, window.cols),
-            col_runs: (-cr..=cr).map(|dc| runs(domain.cols, dc)).collect(),
             priority: list.into_iter().map(|(_, _, o)| o).collect(),
+            kernel: kernel::path(),
         };
         let n = domain.len();
+        debug_assert!(n > 0);
         let stats = (0..n_commands)
             .map(|_| CommandStats {
-                acc: vec![0.0; geom.n_offsets() * n],
+                acc: vec![0.0; geom.row_stride() * domain.rows.len],
                 count: 0,
-                pending_y0: Vec::new(),
-                pending_y1: Vec::new(),
+                pending: 0,
+                raw_y0: Vec::with_capacity(batch * n),
+                raw_y1: Vec::with_capacity(batch * n),
+                pending_y0: vec![0.0; domain.rows.len * batch * geom.src_w],
+                pending_y1: vec![0.0; domain.rows.len * batch * geom.cols_p],
             })
             .collect();
         Ok(DdsEstimator {
@@ -268,7 +275,7 @@ impl DdsEstimator {
     pub fn counts(&self) -> Vec<u64> {
         self.stats
             .iter()
-            .map(|s| s.count + (s.pending_y0.len() / self.domain.len()) as u64)
+            .map(|s| s.count + s.pending as u64)
             .collect()
     }
 
@@ -278,7 +285,10 @@ impl DdsEstimator {
     /// cell per command.
     pub fn memory_bytes(&self) -> usize {
         let n = self.domain.len();
-        let per_cmd = self.geom.n_offsets() * n * BYTES_PER_CELL_PER_WINDOW_CELL + 2 * self.batch * n * 4;
+        let g = &self.geom;
+        let rows = self.domain.rows.len;
+        let per_cmd = rows * g.row_stride() * BYTES_PER_CELL_PER_WINDOW_CELL
+            + self.batch * (rows * (g.src_w + g.cols_p) + 2 * n) * 4;
         self.stats.len() * per_cmd
     }
 
@@ -295,7 +305,7 @@ impl DdsEstimator {
     #[inline]
     fn acc_index(&self, o: usize, i: usize) -> usize {
         let (r, c) = self.domain.coords(i);
-        (r * self.geom.n_offsets() + o) * self.geom.cols + c
+        r * self.geom.row_stride() + o * self.geom.cols_p + c
     }
 
     /// Feed one training tuple `(y_k, u_k = command, y_{k+1})`.
@@ -304,9 +314,10 @@ impl DdsEstimator {
         assert_eq!(y0.len(), n, "y0 size must equal the domain size");
         assert_eq!(y1.len(), n, "y1 size must equal the domain size");
         let s = &mut self.stats[command];
-        s.pending_y0.extend_from_slice(y0);
-        s.pending_y1.extend_from_slice(y1);
-        if s.pending_y0.len() >= self.batch * n {
+        s.raw_y0.extend_from_slice(y0);
+        s.raw_y1.extend_from_slice(y1);
+        s.pending += 1;
+        if s.pending >= self.batch {
             self.flush_command(command);
         }
     }
@@ -319,21 +330,40 @@ impl DdsEstimator {
     }
 
     fn flush_command(&mut self, j: usize) {
-        let n = self.domain.len();
         let s = &mut self.stats[j];
-        let frames = s.pending_y0.len() / n;
+        let frames = s.pending;
         if frames == 0 {
             return;
         }
         let g = &self.geom;
+        let batch = self.batch;
+        let cols = g.cols.len;
+        let n = self.domain.len();
+        // Pass 1, parallel over rows: lay the tuples out (row, tuple, ·),
+        // y0 padded for every column offset.
+        let (raw0, raw1) = (&s.raw_y0, &s.raw_y1);
+        s.pending_y0
+            .par_chunks_mut(batch * g.src_w)
+            .zip(s.pending_y1.par_chunks_mut(batch * g.cols_p))
+            .enumerate()
+            .for_each(|(r, (p0, p1))| {
+                for f in 0..frames {
+                    let src0 = &raw0[f * n + r * cols..][..cols];
+                    let src1 = &raw1[f * n + r * cols..][..cols];
+                    g.write_source_row(src0, &mut p0[f * g.src_w..][..g.src_w]);
+                    p1[f * g.cols_p..][..cols].copy_from_slice(src1);
+                }
+            });
+        // Pass 2, parallel over rows: accumulate.
         let (y0s, y1s) = (&s.pending_y0, &s.pending_y1);
         s.acc
-            .par_chunks_mut(g.n_offsets() * g.cols)
+            .par_chunks_mut(g.row_stride())
             .enumerate()
-            .for_each(|(r, acc_r)| kernel::accumulate_row(acc_r, r, g, y0s, y1s, frames, n));
+            .for_each(|(r, acc_r)| kernel::accumulate_row(acc_r, r, g, y0s, y1s, frames, batch));
         s.count += frames as u64;
-        s.pending_y0.clear();
-        s.pending_y1.clear();
+        s.pending = 0;
+        s.raw_y0.clear();
+        s.raw_y1.clear();
     }
 
     /// The current estimate for `command`: φ is the argmin of the mean cost
@@ -354,7 +384,9 @@ impl DdsEstimator {
                 let mut best = f32::INFINITY;
                 let mut best_src = None;
                 for &o in &self.geom.priority {
-                    let Some(src) = self.source(o, i) else { continue };
+                    let Some(src) = self.source(o, i) else {
+                        continue;
+                    };
                     let v = s.acc[self.acc_index(o, i)];
                     if v < best {
                         best = v;
@@ -389,38 +421,59 @@ impl DdsEstimator {
     }
 }
 
-/// The inner loop `acc[x] += |b[x] − c[x]|`, compiled for the widest
-/// vector unit the CPU has (AVX-512, AVX2, or the baseline), chosen at run
-/// time. Every variant does the same f32 operations in the same order per
-/// element, so the result is bitwise identical on every path.
+/// The accumulation kernels. A flush is split by domain row; within a row,
+/// for each `dr` and each vector of [`LANES`] columns, groups of up to 8
+/// window columns `dc` keep their accumulators in vector registers while
+/// every buffered tuple streams past: per 16 cell × offset pairs, one load
+/// of y0 and a sub, an abs and an add (y1 is loaded once per tuple and
+/// group). Three implementations of the same arithmetic: AVX-512 and AVX2
+/// intrinsics, chosen at run time, and portable scalar code. Each does, per
+/// accumulator entry and in tuple order, `acc += |y1 − y0|` in f32, so all
+/// are bitwise identical to the plain algorithm.
 mod kernel {
-    #[inline(always)]
-    fn plain(a: &mut [f32], b: &[f32], c: &[f32]) {
-        for ((a, &b), &c) in a.iter_mut().zip(b).zip(c) {
-            *a += (b - c).abs();
-        }
+    use super::{Geometry, LANES};
+
+    /// One register-blocked group: `G` window columns starting at `g0`, the
+    /// column vector at `c0`, for `frames` buffered tuples.
+    struct Task {
+        /// Accumulator of (g0, c0): entry k at `block + k · cols_p`.
+        block: *mut f32,
+        cols_p: usize,
+        /// y1 of tuple f at `y1 + f · y1_stride`.
+        y1: *const f32,
+        y1_stride: usize,
+        /// y0 source row of tuple f at `y0 + f · y0_stride` (entry k at +k).
+        y0: *const f32,
+        y0_stride: usize,
+        frames: usize,
     }
 
-    /// One domain row of a flush: for each `dr`, the accumulator rows of
-    /// every `dc` stay in L1 while the buffered tuples stream past.
-    #[inline(always)]
-    fn row_body(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
-        let cols = g.cols;
-        let wc = 2 * g.radius.1 + 1;
-        for (dri, dr) in (-(g.radius.0 as i32)..=g.radius.0 as i32).enumerate() {
-            let Some(sr) = super::step_axis(g.rows, r, dr) else { continue };
-            let block = &mut acc_r[dri * wc * cols..(dri + 1) * wc * cols];
-            for f in 0..frames {
-                let y1 = &y1s[f * n + r * cols..f * n + (r + 1) * cols];
-                let y0 = &y0s[f * n + sr * cols..f * n + (sr + 1) * cols];
-                for (dci, runs) in g.col_runs.iter().enumerate() {
-                    let a = &mut block[dci * cols..(dci + 1) * cols];
-                    for run in runs {
-                        plain(
-                            &mut a[run.dst..run.dst + run.len],
-                            &y1[run.dst..run.dst + run.len],
-                            &y0[run.src..run.src + run.len],
-                        );
+    trait Kernel {
+        /// The largest group that fits the vector registers.
+        const MAX_G: usize;
+        /// # Safety
+        /// Every pointer of `t` must be valid for the reads and writes the
+        /// group makes, and the CPU must have the kernel's features.
+        unsafe fn group<const G: usize>(t: &Task);
+    }
+
+    struct Scalar;
+    impl Kernel for Scalar {
+        const MAX_G: usize = 8;
+        #[inline(always)]
+        unsafe fn group<const G: usize>(t: &Task) {
+            for k in 0..G {
+                for l in 0..LANES {
+                    // SAFETY: in bounds by the caller's contract.
+                    unsafe {
+                        let a = t.block.add(k * t.cols_p + l);
+                        let mut v = *a;
+                        for f in 0..t.frames {
+                            let y1 = *t.y1.add(f * t.y1_stride + l);
+                            let y0 = *t.y0.add(f * t.y0_stride + k + l);
+                            v += (y1 - y0).abs();
+                        }
+                        *a = v;
                     }
                 }
             }
@@ -428,79 +481,270 @@ mod kernel {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn row_avx512(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
-        row_body(acc_r, r, g, y0s, y1s, frames, n)
-    }
-
+    struct Avx512;
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn row_avx2(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
-        row_body(acc_r, r, g, y0s, y1s, frames, n)
-    }
-
-    /// Accumulate every buffered tuple into domain row `r`'s accumulator.
-    pub(super) fn accumulate_row(acc_r: &mut [f32], r: usize, g: &super::Geometry, y0s: &[f32], y1s: &[f32], frames: usize, n: usize) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU supports avx512f (checked just above).
-                return unsafe { row_avx512(acc_r, r, g, y0s, y1s, frames, n) };
-            }
-            if std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports avx2 (checked just above).
-                return unsafe { row_avx2(acc_r, r, g, y0s, y1s, frames, n) };
+    impl Kernel for Avx512 {
+        // 16 accumulators + y1 + a temporary of the 32 zmm registers
+        const MAX_G: usize = 16;
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        unsafe fn group<const G: usize>(t: &Task) {
+            use std::arch::x86_64::*;
+            // SAFETY: pointers in bounds by the caller's contract; avx512f
+            // is enabled on this function.
+            unsafe {
+                let mut acc = [_mm512_setzero_ps(); G];
+                for (k, a) in acc.iter_mut().enumerate() {
+                    *a = _mm512_loadu_ps(t.block.add(k * t.cols_p));
+                }
+                for f in 0..t.frames {
+                    let y1 = _mm512_loadu_ps(t.y1.add(f * t.y1_stride));
+                    let y0 = t.y0.add(f * t.y0_stride);
+                    for (k, a) in acc.iter_mut().enumerate() {
+                        let d = _mm512_sub_ps(y1, _mm512_loadu_ps(y0.add(k)));
+                        *a = _mm512_add_ps(*a, _mm512_abs_ps(d));
+                    }
+                }
+                for (k, a) in acc.iter().enumerate() {
+                    _mm512_storeu_ps(t.block.add(k * t.cols_p), *a);
+                }
             }
         }
-        row_body(acc_r, r, g, y0s, y1s, frames, n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    struct Avx2;
+    #[cfg(target_arch = "x86_64")]
+    impl Kernel for Avx2 {
+        // 8 accumulators + y1 + a temporary of the 16 ymm registers
+        const MAX_G: usize = 8;
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        unsafe fn group<const G: usize>(t: &Task) {
+            use std::arch::x86_64::*;
+            // SAFETY: pointers in bounds by the caller's contract; avx2 is
+            // enabled on this function.
+            unsafe {
+                let sign = _mm256_set1_ps(-0.0);
+                for h in [0, 8] {
+                    let mut acc = [_mm256_setzero_ps(); G];
+                    for (k, a) in acc.iter_mut().enumerate() {
+                        *a = _mm256_loadu_ps(t.block.add(k * t.cols_p + h));
+                    }
+                    for f in 0..t.frames {
+                        let y1 = _mm256_loadu_ps(t.y1.add(f * t.y1_stride + h));
+                        let y0 = t.y0.add(f * t.y0_stride + h);
+                        for (k, a) in acc.iter_mut().enumerate() {
+                            let d = _mm256_sub_ps(y1, _mm256_loadu_ps(y0.add(k)));
+                            *a = _mm256_add_ps(*a, _mm256_andnot_ps(sign, d));
+                        }
+                    }
+                    for (k, a) in acc.iter().enumerate() {
+                        _mm256_storeu_ps(t.block.add(k * t.cols_p + h), *a);
+                    }
+                }
+            }
+        }
+    }
+
+    /// One domain row of a flush, with kernel `K`.
+    #[inline(always)]
+    fn row_body<K: Kernel>(
+        acc_r: &mut [f32],
+        r: usize,
+        g: &Geometry,
+        y0s: &[f32],
+        y1s: &[f32],
+        frames: usize,
+        batch: usize,
+    ) {
+        let rows = g.rows.len;
+        let wc = 2 * g.radius.1 + 1;
+        // The bounds every task below relies on.
+        assert_eq!(acc_r.len(), g.row_stride(), "accumulator row size");
+        assert_eq!(y1s.len(), batch * rows * g.cols_p, "buffered y1 size");
+        assert_eq!(y0s.len(), batch * rows * g.src_w, "buffered y0 size");
+        assert!(
+            r < rows && frames <= batch && g.cols_p % LANES == 0 && g.src_w == g.cols_p + wc - 1
+        );
+        for (dri, dr) in (-(g.radius.0 as i32)..=g.radius.0 as i32).enumerate() {
+            let Some(sr) = super::step_axis(g.rows, r, dr) else {
+                continue;
+            };
+            let block = &mut acc_r[dri * wc * g.cols_p..(dri + 1) * wc * g.cols_p];
+            for c0 in (0..g.cols_p).step_by(LANES) {
+                let mut g0 = 0;
+                while g0 < wc {
+                    // In bounds, with G ≤ wc − g0: (g0 + G − 1)·cols_p + c0 + LANES ≤ wc·cols_p;
+                    // y1 at (r·batch + f)·cols_p + c0 + LANES ≤ len;
+                    // y0 at (sr·batch + f)·src_w + c0 + g0 + G − 1 + LANES ≤ len.
+                    let t = Task {
+                        block: block[g0 * g.cols_p + c0..].as_mut_ptr(),
+                        cols_p: g.cols_p,
+                        y1: y1s[r * batch * g.cols_p + c0..].as_ptr(),
+                        y1_stride: g.cols_p,
+                        y0: y0s[sr * batch * g.src_w + c0 + g0..].as_ptr(),
+                        y0_stride: g.src_w,
+                        frames,
+                    };
+                    // SAFETY: bounds as above; features checked by the caller.
+                    unsafe {
+                        let gn = (wc - g0).min(K::MAX_G);
+                        match gn {
+                            16 => K::group::<16>(&t),
+                            15 => K::group::<15>(&t),
+                            14 => K::group::<14>(&t),
+                            13 => K::group::<13>(&t),
+                            12 => K::group::<12>(&t),
+                            11 => K::group::<11>(&t),
+                            10 => K::group::<10>(&t),
+                            9 => K::group::<9>(&t),
+                            8 => K::group::<8>(&t),
+                            7 => K::group::<7>(&t),
+                            6 => K::group::<6>(&t),
+                            5 => K::group::<5>(&t),
+                            4 => K::group::<4>(&t),
+                            3 => K::group::<3>(&t),
+                            2 => K::group::<2>(&t),
+                            _ => K::group::<1>(&t),
+                        }
+                    }
+                    g0 += (wc - g0).min(K::MAX_G);
+                }
+            }
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn avx512(a: &mut [f32], b: &[f32], c: &[f32]) {
-        plain(a, b, c)
+    fn row_avx512(
+        acc_r: &mut [f32],
+        r: usize,
+        g: &Geometry,
+        y0s: &[f32],
+        y1s: &[f32],
+        frames: usize,
+        batch: usize,
+    ) {
+        row_body::<Avx512>(acc_r, r, g, y0s, y1s, frames, batch)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn avx2(a: &mut [f32], b: &[f32], c: &[f32]) {
-        plain(a, b, c)
+    fn row_avx2(
+        acc_r: &mut [f32],
+        r: usize,
+        g: &Geometry,
+        y0s: &[f32],
+        y1s: &[f32],
+        frames: usize,
+        batch: usize,
+    ) {
+        row_body::<Avx2>(acc_r, r, g, y0s, y1s, frames, batch)
     }
 
-    /// Which path [`abs_diff_acc`] takes on this machine.
+    /// Which implementation runs on this CPU, or the one forced by the
+    /// environment variable `DIFFEOLAB_KERNEL` (`scalar`, `avx2`).
     pub fn path() -> &'static str {
+        let forced = std::env::var("DIFFEOLAB_KERNEL").ok();
         #[cfg(target_arch = "x86_64")]
         {
-            if std::is_x86_feature_detected!("avx512f") {
+            if forced.is_none() && std::is_x86_feature_detected!("avx512f") {
                 return "avx512f";
             }
-            if std::is_x86_feature_detected!("avx2") {
+            if forced.as_deref() != Some("scalar") && std::is_x86_feature_detected!("avx2") {
                 return "avx2";
             }
         }
-        "baseline"
+        let _ = forced;
+        "scalar"
     }
 
-    #[inline]
-    pub fn abs_diff_acc(a: &mut [f32], b: &[f32], c: &[f32]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU supports avx512f (checked just above).
-                return unsafe { avx512(a, b, c) };
-            }
-            if std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports avx2 (checked just above).
-                return unsafe { avx2(a, b, c) };
-            }
+    /// Accumulate every buffered tuple into domain row `r`'s accumulator.
+    pub(super) fn accumulate_row(
+        acc_r: &mut [f32],
+        r: usize,
+        g: &Geometry,
+        y0s: &[f32],
+        y1s: &[f32],
+        frames: usize,
+        batch: usize,
+    ) {
+        match g.kernel {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `g.kernel` is "avx512f" only when the CPU has it.
+            "avx512f" => unsafe { row_avx512(acc_r, r, g, y0s, y1s, frames, batch) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `g.kernel` is "avx2" only when the CPU has it.
+            "avx2" => unsafe { row_avx2(acc_r, r, g, y0s, y1s, frames, batch) },
+            _ => row_body::<Scalar>(acc_r, r, g, y0s, y1s, frames, batch),
         }
-        plain(a, b, c)
+    }
+
+    fn time_group<K: Kernel>(t: &Task, calls: usize) -> f64 {
+        let start = std::time::Instant::now();
+        for _ in 0..calls {
+            // SAFETY: the caller made `t` valid and checked the features.
+            unsafe { K::group::<16>(t) };
+            std::hint::black_box(t.block);
+        }
+        start.elapsed().as_secs_f64()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn time_avx512(t: &Task, calls: usize) -> f64 {
+        time_group::<Avx512>(t, calls)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn time_avx2(t: &Task, calls: usize) -> f64 {
+        time_group::<Avx2>(t, calls)
+    }
+
+    /// The pair rate of the kernel's innermost block alone, one thread,
+    /// on data that stays in L1 (32 tuples, 16 window columns, 16 lanes):
+    /// the machine's limit for this loop.
+    pub fn peak_pairs_per_s() -> f64 {
+        let frames = 32;
+        let mut acc = vec![0.0f32; 16 * LANES];
+        let y1: Vec<f32> = (0..frames * LANES).map(|i| (i % 13) as f32).collect();
+        let y0: Vec<f32> = (0..frames * (LANES + 15))
+            .map(|i| (i % 11) as f32)
+            .collect();
+        let t = Task {
+            block: acc.as_mut_ptr(),
+            cols_p: LANES,
+            y1: y1.as_ptr(),
+            y1_stride: LANES,
+            y0: y0.as_ptr(),
+            y0_stride: LANES + 15,
+            frames,
+        };
+        let calls = 20_000;
+        let pairs = (calls * frames * 16 * LANES) as f64;
+        let mut best = 0.0f64;
+        for _ in 0..5 {
+            let secs = match path() {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: path() names avx512f only when the CPU has it.
+                "avx512f" => unsafe { time_avx512(&t, calls) },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: path() names avx2 only when the CPU has it.
+                "avx2" => unsafe { time_avx2(&t, calls) },
+                _ => time_group::<Scalar>(&t, calls),
+            };
+            best = best.max(pairs / secs);
+        }
+        best
     }
 }
 
-/// The learner's inner loop, `acc[x] += |b[x] − c[x]|`, for benchmarks.
-pub fn abs_diff_acc(acc: &mut [f32], b: &[f32], c: &[f32]) {
-    kernel::abs_diff_acc(acc, b, c)
+/// The machine's limit for the learner's loop: pairs per second of the
+/// innermost register-blocked block on L1-resident data, one thread.
+pub fn kernel_peak_pairs_per_s() -> f64 {
+    kernel::peak_pairs_per_s()
 }
 
 /// The vector path the learner's inner loop uses on this CPU.
@@ -649,9 +893,19 @@ mod tests {
     #[test]
     fn fast_update_equals_plain_algorithm_bitwise() {
         for (d, w) in [
-            (Domain::new_2d(13, true, 11, false), SearchWindow { rows: 3, cols: 2 }),
-            (Domain::new_2d(9, false, 17, true), SearchWindow { rows: 2, cols: 4 }),
+            (
+                Domain::new_2d(13, true, 11, false),
+                SearchWindow { rows: 3, cols: 2 },
+            ),
+            (
+                Domain::new_2d(9, false, 17, true),
+                SearchWindow { rows: 2, cols: 4 },
+            ),
             (Domain::new_1d(40, true), SearchWindow { rows: 0, cols: 6 }),
+            (
+                Domain::new_2d(5, true, 40, false),
+                SearchWindow { rows: 1, cols: 12 },
+            ),
         ] {
             // a warp that is not a pure shift, plus noise, so costs differ
             let truth = Diffeo::translation(d, 1, -1);
@@ -661,15 +915,28 @@ mod tests {
                     *v += 0.05 * (((i * 13 + k * 7) % 11) as f32 / 11.0 - 0.5);
                 }
             }
-            let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
-            for (y0, y1) in &tuples {
-                est.update(0, y0, y1);
-            }
-            let fast = est.estimate(0).unwrap();
             let plain = plain_estimate(d, w, &tuples);
-            assert_eq!(fast.map(), plain.map());
             let bits = |g: &[f32]| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(fast.gamma()), bits(plain.gamma()), "kernel path {}", kernel_path());
+            let mut kernels = vec!["scalar"];
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::is_x86_feature_detected!("avx2") {
+                    kernels.push("avx2");
+                }
+                if std::is_x86_feature_detected!("avx512f") {
+                    kernels.push("avx512f");
+                }
+            }
+            for k in kernels {
+                let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
+                est.geom.kernel = k;
+                for (y0, y1) in &tuples {
+                    est.update(0, y0, y1);
+                }
+                let fast = est.estimate(0).unwrap();
+                assert_eq!(fast.map(), plain.map(), "kernel {k}");
+                assert_eq!(bits(fast.gamma()), bits(plain.gamma()), "kernel {k}");
+            }
         }
     }
 

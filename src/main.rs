@@ -80,9 +80,12 @@ enum BenchCommand {
         /// Search window side in cells (odd: 2r + 1).
         #[arg(long, default_value_t = 15)]
         window: usize,
-        /// Frames to feed.
+        /// Frames to feed per repetition.
         #[arg(long, default_value_t = 200)]
         frames: usize,
+        /// Repetitions; frames_per_s is the best, frames_per_s_median the median.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
         /// Worker threads [default: all cores].
         #[arg(long)]
         threads: Option<usize>,
@@ -149,8 +152,21 @@ fn single(e: Experiment, path: &Path) -> Result<Single> {
 
 fn dispatch(cli: Cli) -> Result<bool> {
     match cli.command {
-        Command::Bench(BenchCommand::Learn { height, width, window, frames, threads }) => {
-            let setup = diffeolab::bench::LearnBench { height, width, window, frames };
+        Command::Bench(BenchCommand::Learn {
+            height,
+            width,
+            window,
+            frames,
+            repeat,
+            threads,
+        }) => {
+            let setup = diffeolab::bench::LearnBench {
+                height,
+                width,
+                window,
+                frames,
+                repeat,
+            };
             let mut pool = rayon::ThreadPoolBuilder::new();
             if let Some(t) = threads {
                 if t == 0 {

@@ -8,7 +8,9 @@ use rand::{RngExt, SeedableRng};
 /// A random image on `domain`, values uniform in [0, 1).
 pub fn random_image(domain: Domain, seed: u64) -> Vec<f32> {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
-    (0..domain.len()).map(|_| rng.random_range(0.0..1.0f32)).collect()
+    (0..domain.len())
+        .map(|_| rng.random_range(0.0..1.0f32))
+        .collect()
 }
 
 /// `n` training pairs `(y0, y1 = truth.apply(y0))` from random images.
