@@ -144,12 +144,13 @@ impl Diffeo {
     /// ```
     pub fn then(&self, next: &Diffeo) -> Diffeo {
         assert_eq!(self.domain, next.domain, "maps must share a domain");
-        let mut map = Vec::with_capacity(self.map.len());
-        let mut gamma = Vec::with_capacity(self.map.len());
-        for (&b, &gb) in next.map.iter().zip(&next.gamma) {
-            map.push(self.map[b as usize]);
-            gamma.push(gb + self.gamma[b as usize]);
-        }
+        let map = next.map.iter().map(|&b| self.map[b as usize]).collect();
+        let gamma = next
+            .map
+            .iter()
+            .zip(&next.gamma)
+            .map(|(&b, &gb)| gb + self.gamma[b as usize])
+            .collect();
         Diffeo {
             domain: self.domain,
             map,

@@ -104,8 +104,20 @@ struct Geometry {
     kernel: &'static str,
 }
 
-/// Vector width the accumulator rows are padded to.
+/// Vector width of the kernels: 16 f32 lanes, with one 8-lane chunk for a
+/// short remainder.
 const LANES: usize = 16;
+
+/// Columns padded for the kernels: whole 16-lane chunks, and a last 8-lane
+/// chunk when the remainder fits in 8 (100 columns → 104, not 112).
+fn padded_cols(cols: usize) -> usize {
+    let full = cols / LANES * LANES;
+    match cols - full {
+        0 => full,
+        1..=8 => full + 8,
+        _ => full + LANES,
+    }
+}
 
 impl Geometry {
     /// Accumulator floats per domain row (all offsets).
@@ -121,17 +133,19 @@ impl Geometry {
         let c = self.radius.1;
         let n = self.cols.len;
         if self.cols.wraps {
-            for (x, o) in out.iter_mut().enumerate() {
-                // x − C wrapped into [0, n), without a division per entry
-                let mut i = x + n * (c / n + 1) - c;
-                while i >= n {
-                    i -= n;
-                }
-                *o = row[i];
+            // contiguous pieces of the row, starting at column −C mod n
+            let mut i = (n - c % n) % n;
+            let mut x = 0;
+            while x < out.len() {
+                let len = (n - i).min(out.len() - x);
+                out[x..x + len].copy_from_slice(&row[i..i + len]);
+                x += len;
+                i = 0;
             }
         } else {
-            out.fill(0.0);
+            out[..c].fill(0.0);
             out[c..c + n].copy_from_slice(row);
+            out[c + n..].fill(0.0);
         }
     }
 
@@ -171,11 +185,16 @@ struct CommandStats {
     /// Their raw y0 and y1, tuple after tuple (batch × cells each).
     raw_y0: Vec<f32>,
     raw_y1: Vec<f32>,
-    /// Their y0 rows, padded for every column offset, laid out
-    /// (row, tuple, src_w) so one row's tuples are contiguous.
-    pending_y0: Vec<f32>,
+}
+
+/// Scratch shared by all commands' flushes (one flush at a time).
+#[derive(Clone, Debug)]
+struct Scratch {
+    /// The flushed tuples' y0 rows, padded for every column offset, laid
+    /// out (row, tuple, src_w) so one row's tuples are contiguous.
+    y0: Vec<f32>,
     /// Their y1 rows padded to cols_p, laid out (row, tuple, cols_p).
-    pending_y1: Vec<f32>,
+    y1: Vec<f32>,
 }
 
 /// The online DDS learner over a fixed command alphabet.
@@ -185,6 +204,7 @@ pub struct DdsEstimator {
     window: SearchWindow,
     geom: Geometry,
     stats: Vec<CommandStats>,
+    scratch: Scratch,
     batch: usize,
 }
 
@@ -192,7 +212,7 @@ pub struct DdsEstimator {
 pub const BYTES_PER_CELL_PER_WINDOW_CELL: usize = 4;
 
 /// Default number of tuples buffered per command before a flush.
-pub const DEFAULT_BATCH: usize = 32;
+pub const DEFAULT_BATCH: usize = 64;
 
 impl DdsEstimator {
     /// A learner for `n_commands` commands on `domain` with `window`.
@@ -228,8 +248,8 @@ impl DdsEstimator {
         let geom = Geometry {
             rows: domain.rows,
             cols: domain.cols,
-            cols_p: domain.cols.len.div_ceil(LANES) * LANES,
-            src_w: domain.cols.len.div_ceil(LANES) * LANES + 2 * window.cols,
+            cols_p: padded_cols(domain.cols.len),
+            src_w: padded_cols(domain.cols.len) + 2 * window.cols,
             radius: (window.rows, window.cols),
             priority: list.into_iter().map(|(_, _, o)| o).collect(),
             kernel: kernel::path(),
@@ -243,15 +263,18 @@ impl DdsEstimator {
                 pending: 0,
                 raw_y0: Vec::with_capacity(batch * n),
                 raw_y1: Vec::with_capacity(batch * n),
-                pending_y0: vec![0.0; domain.rows.len * batch * geom.src_w],
-                pending_y1: vec![0.0; domain.rows.len * batch * geom.cols_p],
             })
             .collect();
+        let scratch = Scratch {
+            y0: vec![0.0; domain.rows.len * batch * geom.src_w],
+            y1: vec![0.0; domain.rows.len * batch * geom.cols_p],
+        };
         Ok(DdsEstimator {
             domain,
             window,
             geom,
             stats,
+            scratch,
             batch,
         })
     }
@@ -279,17 +302,18 @@ impl DdsEstimator {
             .collect()
     }
 
-    /// Bytes of estimator state: accumulators and tuple buffers. The
-    /// accumulator takes [`BYTES_PER_CELL_PER_WINDOW_CELL`] bytes per cell
-    /// per window cell per command; the buffers `2 · 4 · batch` bytes per
-    /// cell per command.
+    /// Bytes of estimator state: accumulators, tuple buffers and scratch.
+    /// The accumulator takes [`BYTES_PER_CELL_PER_WINDOW_CELL`] bytes per
+    /// cell per window cell per command (columns padded to a multiple of
+    /// 16); the raw tuple buffers `2 · 4 · batch` bytes per cell per
+    /// command; the shared flush scratch about as much again, once.
     pub fn memory_bytes(&self) -> usize {
         let n = self.domain.len();
         let g = &self.geom;
         let rows = self.domain.rows.len;
-        let per_cmd = rows * g.row_stride() * BYTES_PER_CELL_PER_WINDOW_CELL
-            + self.batch * (rows * (g.src_w + g.cols_p) + 2 * n) * 4;
-        self.stats.len() * per_cmd
+        let per_cmd =
+            rows * g.row_stride() * BYTES_PER_CELL_PER_WINDOW_CELL + self.batch * 2 * n * 4;
+        self.stats.len() * per_cmd + (self.scratch.y0.len() + self.scratch.y1.len()) * 4
     }
 
     /// The source cell of offset `o` (storage index) from cell `i`, if it
@@ -342,9 +366,11 @@ impl DdsEstimator {
         // Pass 1, parallel over rows: lay the tuples out (row, tuple, ·),
         // y0 padded for every column offset.
         let (raw0, raw1) = (&s.raw_y0, &s.raw_y1);
-        s.pending_y0
+        let scratch = &mut self.scratch;
+        scratch
+            .y0
             .par_chunks_mut(batch * g.src_w)
-            .zip(s.pending_y1.par_chunks_mut(batch * g.cols_p))
+            .zip(scratch.y1.par_chunks_mut(batch * g.cols_p))
             .enumerate()
             .for_each(|(r, (p0, p1))| {
                 for f in 0..frames {
@@ -355,7 +381,7 @@ impl DdsEstimator {
                 }
             });
         // Pass 2, parallel over rows: accumulate.
-        let (y0s, y1s) = (&s.pending_y0, &s.pending_y1);
+        let (y0s, y1s) = (&scratch.y0, &scratch.y1);
         s.acc
             .par_chunks_mut(g.row_stride())
             .enumerate()
@@ -453,8 +479,61 @@ mod kernel {
         const MAX_G: usize;
         /// # Safety
         /// Every pointer of `t` must be valid for the reads and writes the
-        /// group makes, and the CPU must have the kernel's features.
+        /// group makes (16 lanes), and the CPU must have the kernel's
+        /// features.
         unsafe fn group<const G: usize>(t: &Task);
+        /// The same over 8 lanes.
+        /// # Safety
+        /// As for [`Kernel::group`], for 8 lanes.
+        unsafe fn group8<const G: usize>(t: &Task);
+    }
+
+    /// One 8-lane pass of a group at lane offset `h` (AVX2 instructions,
+    /// also available under AVX-512).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn pass8<const G: usize>(t: &Task, h: usize) {
+        use std::arch::x86_64::*;
+        // SAFETY: pointers in bounds by the caller's contract; the caller
+        // runs with avx2 (or avx512f, which implies it) enabled.
+        unsafe {
+            let sign = _mm256_set1_ps(-0.0);
+            let mut acc = [_mm256_setzero_ps(); G];
+            for (k, a) in acc.iter_mut().enumerate() {
+                *a = _mm256_loadu_ps(t.block.add(k * t.cols_p + h));
+            }
+            for f in 0..t.frames {
+                let y1 = _mm256_loadu_ps(t.y1.add(f * t.y1_stride + h));
+                let y0 = t.y0.add(f * t.y0_stride + h);
+                for (k, a) in acc.iter_mut().enumerate() {
+                    let d = _mm256_sub_ps(y1, _mm256_loadu_ps(y0.add(k)));
+                    *a = _mm256_add_ps(*a, _mm256_andnot_ps(sign, d));
+                }
+            }
+            for (k, a) in acc.iter().enumerate() {
+                _mm256_storeu_ps(t.block.add(k * t.cols_p + h), *a);
+            }
+        }
+    }
+
+    /// Scalar group over `lanes` lanes.
+    #[inline(always)]
+    unsafe fn scalar_group<const G: usize>(t: &Task, lanes: usize) {
+        for k in 0..G {
+            for l in 0..lanes {
+                // SAFETY: in bounds by the caller's contract.
+                unsafe {
+                    let a = t.block.add(k * t.cols_p + l);
+                    let mut v = *a;
+                    for f in 0..t.frames {
+                        let y1 = *t.y1.add(f * t.y1_stride + l);
+                        let y0 = *t.y0.add(f * t.y0_stride + k + l);
+                        v += (y1 - y0).abs();
+                    }
+                    *a = v;
+                }
+            }
+        }
     }
 
     struct Scalar;
@@ -462,21 +541,13 @@ mod kernel {
         const MAX_G: usize = 8;
         #[inline(always)]
         unsafe fn group<const G: usize>(t: &Task) {
-            for k in 0..G {
-                for l in 0..LANES {
-                    // SAFETY: in bounds by the caller's contract.
-                    unsafe {
-                        let a = t.block.add(k * t.cols_p + l);
-                        let mut v = *a;
-                        for f in 0..t.frames {
-                            let y1 = *t.y1.add(f * t.y1_stride + l);
-                            let y0 = *t.y0.add(f * t.y0_stride + k + l);
-                            v += (y1 - y0).abs();
-                        }
-                        *a = v;
-                    }
-                }
-            }
+            // SAFETY: the caller's contract.
+            unsafe { scalar_group::<G>(t, LANES) }
+        }
+        #[inline(always)]
+        unsafe fn group8<const G: usize>(t: &Task) {
+            // SAFETY: the caller's contract.
+            unsafe { scalar_group::<G>(t, 8) }
         }
     }
 
@@ -510,6 +581,12 @@ mod kernel {
                 }
             }
         }
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        unsafe fn group8<const G: usize>(t: &Task) {
+            // SAFETY: the caller's contract; avx512f implies avx2.
+            unsafe { pass8::<G>(t, 0) }
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -521,29 +598,17 @@ mod kernel {
         #[inline]
         #[target_feature(enable = "avx2")]
         unsafe fn group<const G: usize>(t: &Task) {
-            use std::arch::x86_64::*;
-            // SAFETY: pointers in bounds by the caller's contract; avx2 is
-            // enabled on this function.
+            // SAFETY: the caller's contract, two 8-lane halves.
             unsafe {
-                let sign = _mm256_set1_ps(-0.0);
-                for h in [0, 8] {
-                    let mut acc = [_mm256_setzero_ps(); G];
-                    for (k, a) in acc.iter_mut().enumerate() {
-                        *a = _mm256_loadu_ps(t.block.add(k * t.cols_p + h));
-                    }
-                    for f in 0..t.frames {
-                        let y1 = _mm256_loadu_ps(t.y1.add(f * t.y1_stride + h));
-                        let y0 = t.y0.add(f * t.y0_stride + h);
-                        for (k, a) in acc.iter_mut().enumerate() {
-                            let d = _mm256_sub_ps(y1, _mm256_loadu_ps(y0.add(k)));
-                            *a = _mm256_add_ps(*a, _mm256_andnot_ps(sign, d));
-                        }
-                    }
-                    for (k, a) in acc.iter().enumerate() {
-                        _mm256_storeu_ps(t.block.add(k * t.cols_p + h), *a);
-                    }
-                }
+                pass8::<G>(t, 0);
+                pass8::<G>(t, 8);
             }
+        }
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        unsafe fn group8<const G: usize>(t: &Task) {
+            // SAFETY: the caller's contract.
+            unsafe { pass8::<G>(t, 0) }
         }
     }
 
@@ -564,18 +629,19 @@ mod kernel {
         assert_eq!(acc_r.len(), g.row_stride(), "accumulator row size");
         assert_eq!(y1s.len(), batch * rows * g.cols_p, "buffered y1 size");
         assert_eq!(y0s.len(), batch * rows * g.src_w, "buffered y0 size");
-        assert!(
-            r < rows && frames <= batch && g.cols_p % LANES == 0 && g.src_w == g.cols_p + wc - 1
-        );
+        assert!(r < rows && frames <= batch && g.cols_p % 8 == 0 && g.src_w == g.cols_p + wc - 1);
         for (dri, dr) in (-(g.radius.0 as i32)..=g.radius.0 as i32).enumerate() {
             let Some(sr) = super::step_axis(g.rows, r, dr) else {
                 continue;
             };
             let block = &mut acc_r[dri * wc * g.cols_p..(dri + 1) * wc * g.cols_p];
             for c0 in (0..g.cols_p).step_by(LANES) {
+                let wide = c0 + LANES <= g.cols_p;
                 let mut g0 = 0;
                 while g0 < wc {
-                    // In bounds, with G ≤ wc − g0: (g0 + G − 1)·cols_p + c0 + LANES ≤ wc·cols_p;
+                    // In bounds, with G ≤ wc − g0 and L = 16 or 8 lanes
+                    // (8 only for a last chunk with c0 + 8 = cols_p):
+                    // (g0 + G − 1)·cols_p + c0 + L ≤ wc·cols_p;
                     // y1 at (r·batch + f)·cols_p + c0 + LANES ≤ len;
                     // y0 at (sr·batch + f)·src_w + c0 + g0 + G − 1 + LANES ≤ len.
                     let t = Task {
@@ -590,24 +656,15 @@ mod kernel {
                     // SAFETY: bounds as above; features checked by the caller.
                     unsafe {
                         let gn = (wc - g0).min(K::MAX_G);
-                        match gn {
-                            16 => K::group::<16>(&t),
-                            15 => K::group::<15>(&t),
-                            14 => K::group::<14>(&t),
-                            13 => K::group::<13>(&t),
-                            12 => K::group::<12>(&t),
-                            11 => K::group::<11>(&t),
-                            10 => K::group::<10>(&t),
-                            9 => K::group::<9>(&t),
-                            8 => K::group::<8>(&t),
-                            7 => K::group::<7>(&t),
-                            6 => K::group::<6>(&t),
-                            5 => K::group::<5>(&t),
-                            4 => K::group::<4>(&t),
-                            3 => K::group::<3>(&t),
-                            2 => K::group::<2>(&t),
-                            _ => K::group::<1>(&t),
+                        macro_rules! dispatch {
+                            ($($n:literal)*) => {
+                                match gn {
+                                    $($n => if wide { K::group::<$n>(&t) } else { K::group8::<$n>(&t) },)*
+                                    _ => unreachable!("group sizes are 1..=16"),
+                                }
+                            };
                         }
+                        dispatch!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
                     }
                     g0 += (wc - g0).min(K::MAX_G);
                 }

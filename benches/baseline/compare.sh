@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Run the Rust learner (`diffeolab bench learn`) and the NumPy baseline
 # (benches/baseline/learn_numpy.py) on the same sizes, one after the other,
-# and print the frames-per-second ratio. Installs NumPy with pip if missing.
+# and print the frames-per-second ratio (best of 5 repetitions on each side,
+# so that the other tenants of a shared machine disturb both alike).
+# Installs NumPy with pip if missing.
 #
 # usage: benches/baseline/compare.sh [SIZE...]   (SIZE = HxWxK, default
 #        100x100x31 100x100x15)
@@ -14,8 +16,8 @@ sizes=("$@")
 for s in "${sizes[@]}"; do
   IFS=x read -r h w k <<<"$s"
   # frames sized so each side runs for a second or more
-  rust=$(./target/release/diffeolab bench learn --height "$h" --width "$w" --window "$k" --frames $((30000000000 / (h * w * k * k) + 64)))
-  numpy=$(python3 benches/baseline/learn_numpy.py --height "$h" --width "$w" --window "$k" --frames $((1000000000 / (h * w * k * k) + 8)))
+  rust=$(./target/release/diffeolab bench learn --height "$h" --width "$w" --window "$k" --frames $((10000000000 / (h * w * k * k) + 64)) --repeat 5)
+  numpy=$(python3 benches/baseline/learn_numpy.py --height "$h" --width "$w" --window "$k" --frames $((300000000 / (h * w * k * k) + 8)) --repeat 5)
   echo "$rust"
   echo "$numpy"
   fr=$(sed -n 's/.*frames_per_s=\([0-9.]*\).*/\1/p' <<<"$rust")

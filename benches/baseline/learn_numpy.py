@@ -18,7 +18,8 @@ def main():
     p.add_argument("--height", type=int, default=100)
     p.add_argument("--width", type=int, default=100)
     p.add_argument("--window", type=int, default=15, help="window side (odd)")
-    p.add_argument("--frames", type=int, default=50)
+    p.add_argument("--frames", type=int, default=50, help="frames per repetition")
+    p.add_argument("--repeat", type=int, default=3, help="repetitions; the best is reported")
     a = p.parse_args()
     if a.window % 2 == 0 or a.window > min(a.height, a.width):
         sys.exit(f"--window {a.window}: must be odd and at most the domain side")
@@ -32,22 +33,26 @@ def main():
         pool.append((y0, y1))
     offsets = [(dr, dc) for dr in range(-r, r + 1) for dc in range(-r, r + 1)]
     acc = np.zeros((len(offsets), h, w), dtype=np.float32)
-    t = time.perf_counter()
-    for k in range(a.frames):
-        y0, y1 = pool[k % len(pool)]
-        # wrap-pad once per frame, then one slice per offset
-        y0p = np.pad(y0, r, mode="wrap")
-        for o, (dr, dc) in enumerate(offsets):
-            acc[o] += np.abs(y1 - y0p[r + dr:r + dr + h, r + dc:r + dc + w])
-    dt = time.perf_counter() - t
+    rates = []
+    for _ in range(a.repeat):
+        t = time.perf_counter()
+        for k in range(a.frames):
+            y0, y1 = pool[k % len(pool)]
+            # wrap-pad once per frame, then one slice per offset
+            y0p = np.pad(y0, r, mode="wrap")
+            for o, (dr, dc) in enumerate(offsets):
+                acc[o] += np.abs(y1 - y0p[r + dr:r + dr + h, r + dc:r + dc + w])
+        rates.append(a.frames / (time.perf_counter() - t))
     best = acc.argmin(axis=0)
     dr = np.array([o[0] for o in offsets])[best]
     dc = np.array([o[1] for o in offsets])[best]
     ok = bool(np.all(dr == -shift[0]) and np.all(dc == -shift[1]))
-    fps = a.frames / dt
+    rates.sort()
+    fps = rates[-1]
     pairs = fps * h * w * len(offsets)
     print(f"numpy learn height={h} width={w} window={a.window} frames={a.frames} "
-          f"numpy={np.__version__} frames_per_s={fps:.1f} pairs_per_s={pairs:.3e} "
+          f"repeat={a.repeat} numpy={np.__version__} frames_per_s={fps:.1f} "
+          f"frames_per_s_median={rates[len(rates) // 2]:.1f} pairs_per_s={pairs:.3e} "
           f"check={'ok' if ok else 'FAILED'}")
     sys.exit(0 if ok else 1)
 

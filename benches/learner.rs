@@ -1,0 +1,48 @@
+//! Learner update throughput over domain sizes and windows.
+//!
+//! One iteration feeds a batch of 32 tuples with a known shift and flushes
+//! it; throughput is in cell × window-cell pairs. Data is built outside the
+//! timed closure from fixed seeds. `cargo bench --bench learner`.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use diffeolab::diffeo::Diffeo;
+use diffeolab::domain::Domain;
+use diffeolab::estimator::{DdsEstimator, SearchWindow};
+use std::time::Duration;
+
+fn update(c: &mut Criterion) {
+    let mut group = c.benchmark_group("learner_update");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    for side in [32usize, 64, 100, 200] {
+        for window in [7usize, 15, 31] {
+            if window > side {
+                continue;
+            }
+            let d = Domain::new_2d(side, true, side, false);
+            let r = window / 2;
+            let w = SearchWindow { rows: r, cols: r };
+            let tuples = diffeolab::synthetic::pairs(&Diffeo::translation(d, 1, -1), 32, 5);
+            let mut est = DdsEstimator::new(d, w, 1).expect("window fits");
+            group.throughput(Throughput::Elements((32 * d.len() * w.cells()) as u64));
+            group.bench_with_input(
+                BenchmarkId::new(format!("{side}x{side}"), window),
+                &window,
+                |b, _| {
+                    b.iter(|| {
+                        for (y0, y1) in &tuples {
+                            est.update(0, y0, y1);
+                        }
+                        est.flush();
+                    })
+                },
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, update);
+criterion_main!(benches);
