@@ -182,16 +182,8 @@ struct CommandStats {
     count: u64,
     /// Tuples buffered, not yet accumulated.
     pending: usize,
-    /// Their raw y0 and y1, tuple after tuple (batch × cells each).
-    raw_y0: Vec<f32>,
-    raw_y1: Vec<f32>,
-}
-
-/// Scratch shared by all commands' flushes (one flush at a time).
-#[derive(Clone, Debug)]
-struct Scratch {
-    /// The flushed tuples' y0 rows, padded for every column offset, laid
-    /// out (row, tuple, src_w) so one row's tuples are contiguous.
+    /// Their y0 rows, padded for every column offset, laid out
+    /// (row, tuple, src_w) so one row's tuples are contiguous.
     y0: Vec<f32>,
     /// Their y1 rows padded to cols_p, laid out (row, tuple, cols_p).
     y1: Vec<f32>,
@@ -204,7 +196,6 @@ pub struct DdsEstimator {
     window: SearchWindow,
     geom: Geometry,
     stats: Vec<CommandStats>,
-    scratch: Scratch,
     batch: usize,
 }
 
@@ -261,20 +252,15 @@ impl DdsEstimator {
                 acc: vec![0.0; geom.row_stride() * domain.rows.len],
                 count: 0,
                 pending: 0,
-                raw_y0: Vec::with_capacity(batch * n),
-                raw_y1: Vec::with_capacity(batch * n),
+                y0: vec![0.0; domain.rows.len * batch * geom.src_w],
+                y1: vec![0.0; domain.rows.len * batch * geom.cols_p],
             })
             .collect();
-        let scratch = Scratch {
-            y0: vec![0.0; domain.rows.len * batch * geom.src_w],
-            y1: vec![0.0; domain.rows.len * batch * geom.cols_p],
-        };
         Ok(DdsEstimator {
             domain,
             window,
             geom,
             stats,
-            scratch,
             batch,
         })
     }
@@ -302,18 +288,17 @@ impl DdsEstimator {
             .collect()
     }
 
-    /// Bytes of estimator state: accumulators, tuple buffers and scratch.
-    /// The accumulator takes [`BYTES_PER_CELL_PER_WINDOW_CELL`] bytes per
-    /// cell per window cell per command (columns padded to a multiple of
-    /// 16); the raw tuple buffers `2 · 4 · batch` bytes per cell per
-    /// command; the shared flush scratch about as much again, once.
+    /// Bytes of estimator state: accumulators and tuple buffers. The
+    /// accumulator takes [`BYTES_PER_CELL_PER_WINDOW_CELL`] bytes per cell
+    /// per window cell per command (columns padded to a multiple of 8); the
+    /// tuple buffers a little over `2 · 4 · batch` bytes per cell per
+    /// command (rows padded by the window).
     pub fn memory_bytes(&self) -> usize {
-        let n = self.domain.len();
         let g = &self.geom;
         let rows = self.domain.rows.len;
-        let per_cmd =
-            rows * g.row_stride() * BYTES_PER_CELL_PER_WINDOW_CELL + self.batch * 2 * n * 4;
-        self.stats.len() * per_cmd + (self.scratch.y0.len() + self.scratch.y1.len()) * 4
+        let per_cmd = rows * g.row_stride() * BYTES_PER_CELL_PER_WINDOW_CELL
+            + self.batch * rows * (g.src_w + g.cols_p) * 4;
+        self.stats.len() * per_cmd
     }
 
     /// The source cell of offset `o` (storage index) from cell `i`, if it
@@ -338,8 +323,12 @@ impl DdsEstimator {
         assert_eq!(y0.len(), n, "y0 size must equal the domain size");
         assert_eq!(y1.len(), n, "y1 size must equal the domain size");
         let s = &mut self.stats[command];
-        s.raw_y0.extend_from_slice(y0);
-        s.raw_y1.extend_from_slice(y1);
+        let g = &self.geom;
+        let (cols, b, f) = (g.cols.len, self.batch, s.pending);
+        for (r, (r0, r1)) in y0.chunks_exact(cols).zip(y1.chunks_exact(cols)).enumerate() {
+            g.write_source_row(r0, &mut s.y0[(r * b + f) * g.src_w..][..g.src_w]);
+            s.y1[(r * b + f) * g.cols_p..][..cols].copy_from_slice(r1);
+        }
         s.pending += 1;
         if s.pending >= self.batch {
             self.flush_command(command);
@@ -361,35 +350,13 @@ impl DdsEstimator {
         }
         let g = &self.geom;
         let batch = self.batch;
-        let cols = g.cols.len;
-        let n = self.domain.len();
-        // Pass 1, parallel over rows: lay the tuples out (row, tuple, ·),
-        // y0 padded for every column offset.
-        let (raw0, raw1) = (&s.raw_y0, &s.raw_y1);
-        let scratch = &mut self.scratch;
-        scratch
-            .y0
-            .par_chunks_mut(batch * g.src_w)
-            .zip(scratch.y1.par_chunks_mut(batch * g.cols_p))
-            .enumerate()
-            .for_each(|(r, (p0, p1))| {
-                for f in 0..frames {
-                    let src0 = &raw0[f * n + r * cols..][..cols];
-                    let src1 = &raw1[f * n + r * cols..][..cols];
-                    g.write_source_row(src0, &mut p0[f * g.src_w..][..g.src_w]);
-                    p1[f * g.cols_p..][..cols].copy_from_slice(src1);
-                }
-            });
-        // Pass 2, parallel over rows: accumulate.
-        let (y0s, y1s) = (&scratch.y0, &scratch.y1);
+        let (y0s, y1s) = (&s.y0, &s.y1);
         s.acc
             .par_chunks_mut(g.row_stride())
             .enumerate()
             .for_each(|(r, acc_r)| kernel::accumulate_row(acc_r, r, g, y0s, y1s, frames, batch));
         s.count += frames as u64;
         s.pending = 0;
-        s.raw_y0.clear();
-        s.raw_y1.clear();
     }
 
     /// The current estimate for `command`: φ is the argmin of the mean cost
