@@ -579,7 +579,9 @@ mod kernel {
         }
     }
 
-    /// One domain row of a flush, with kernel `K`.
+    /// One domain row of a flush, with kernel `K`: for each vector of
+    /// columns (its y1 for every buffered tuple stays in L1), for each row
+    /// offset, groups of column offsets.
     #[inline(always)]
     fn row_body<K: Kernel>(
         acc_r: &mut [f32],
@@ -597,13 +599,13 @@ mod kernel {
         assert_eq!(y1s.len(), batch * rows * g.cols_p, "buffered y1 size");
         assert_eq!(y0s.len(), batch * rows * g.src_w, "buffered y0 size");
         assert!(r < rows && frames <= batch && g.cols_p % 8 == 0 && g.src_w == g.cols_p + wc - 1);
-        for (dri, dr) in (-(g.radius.0 as i32)..=g.radius.0 as i32).enumerate() {
-            let Some(sr) = super::step_axis(g.rows, r, dr) else {
-                continue;
-            };
-            let block = &mut acc_r[dri * wc * g.cols_p..(dri + 1) * wc * g.cols_p];
-            for c0 in (0..g.cols_p).step_by(LANES) {
-                let wide = c0 + LANES <= g.cols_p;
+        for c0 in (0..g.cols_p).step_by(LANES) {
+            let wide = c0 + LANES <= g.cols_p;
+            for (dri, dr) in (-(g.radius.0 as i32)..=g.radius.0 as i32).enumerate() {
+                let Some(sr) = super::step_axis(g.rows, r, dr) else {
+                    continue;
+                };
+                let block = &mut acc_r[dri * wc * g.cols_p..(dri + 1) * wc * g.cols_p];
                 let mut g0 = 0;
                 while g0 < wc {
                     // In bounds, with G ≤ wc − g0 and L = 16 or 8 lanes
@@ -670,7 +672,9 @@ mod kernel {
     /// Which implementation runs on this CPU, or the one forced by the
     /// environment variable `DIFFEOLAB_KERNEL` (`scalar`, `avx2`).
     pub fn path() -> &'static str {
-        let forced = std::env::var("DIFFEOLAB_KERNEL").ok();
+        let forced = std::env::var("DIFFEOLAB_KERNEL")
+            .ok()
+            .filter(|v| !v.is_empty());
         #[cfg(target_arch = "x86_64")]
         {
             if forced.is_none() && std::is_x86_feature_detected!("avx512f") {

@@ -285,3 +285,72 @@ fn shipped_experiments_load() {
         }
     }
 }
+
+#[test]
+fn bench_learn_prints_a_checked_rate() {
+    let st = bin()
+        .args([
+            "bench", "learn", "--height", "24", "--width", "20", "--window", "7", "--frames", "40",
+            "--repeat", "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let line = String::from_utf8_lossy(&st.stdout).to_string();
+    assert_eq!(line.lines().count(), 1, "{line}");
+    for key in [
+        "frames_per_s=",
+        "pairs_per_s=",
+        "memory_bytes=",
+        "bytes_per_cell_per_window_cell=4",
+        "check=ok",
+    ] {
+        assert!(line.contains(key), "missing {key}: {line}");
+    }
+    let st = bin()
+        .args(["bench", "learn", "--window", "6"])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("--window 6"));
+}
+
+/// The NumPy baseline stays runnable. CI installs NumPy (.ci/run); on a
+/// developer machine without it the test says so and passes.
+#[test]
+fn numpy_baseline_runs_and_checks_its_result() {
+    let have_numpy = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !have_numpy {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must provide python3 with numpy (see .ci/run)"
+        );
+        eprintln!("numpy not installed: baseline not exercised");
+        return;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baseline/learn_numpy.py");
+    let st = Command::new("python3")
+        .arg(script)
+        .args([
+            "--height", "24", "--width", "20", "--window", "7", "--frames", "4", "--repeat", "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let line = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        line.contains("frames_per_s=") && line.contains("check=ok"),
+        "{line}"
+    );
+}
