@@ -277,6 +277,31 @@ impl Diffeo {
         total / self.map.len() as f64
     }
 
+    /// The distance with per-cell certainty weights for each map: cell `i`
+    /// counts `(wa[i] + wb[i]) / 2`, so a cell matters where either map is
+    /// well determined and not at all where neither is (a product would keep
+    /// only the cells both maps agree are informative, and hide a difference
+    /// that one map sees and the other does not). Falls back to the
+    /// unweighted distance when no cell has weight.
+    pub fn distance_weighted_by(&self, other: &Diffeo, wa: &[f32], wb: &[f32]) -> f64 {
+        assert_eq!(self.domain, other.domain, "maps must share a domain");
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..self.map.len() {
+            let w = 0.5 * (wa[i] as f64 + wb[i] as f64);
+            if w > 0.0 {
+                num += w * self
+                    .domain
+                    .distance(self.map[i] as usize, other.map[i] as usize);
+                den += w;
+            }
+        }
+        if den > 0.0 {
+            num / den
+        } else {
+            self.distance(other)
+        }
+    }
+
     /// The distance from the identity: the mean displacement, in cells.
     pub fn identity_distance(&self) -> f64 {
         let total: f64 = self

@@ -363,6 +363,15 @@ impl DdsEstimator {
     /// over the window, Γ its minimum (the paper's Section II-C). `None` if
     /// the command has no tuples yet.
     pub fn estimate(&mut self, command: usize) -> Option<Diffeo> {
+        self.estimate_with_margin(command).map(|(m, _)| m)
+    }
+
+    /// As [`DdsEstimator::estimate`], also returning per cell the margin of
+    /// the argmin: the second-lowest mean cost minus the lowest. A large
+    /// margin means the match is unambiguous; a cell that never sees any
+    /// signal (all costs equal) has margin 0. It measures how well the data
+    /// determine φ(i), where Γ measures how well φ(i) predicts.
+    pub fn estimate_with_margin(&mut self, command: usize) -> Option<(Diffeo, Vec<f32>)> {
         self.flush_command(command);
         let s = &self.stats[command];
         if s.count == 0 {
@@ -371,10 +380,11 @@ impl DdsEstimator {
         let n = self.domain.len();
         let inv = 1.0 / s.count as f32;
         let d = self.domain;
-        let results: Vec<(u32, f32)> = (0..n)
+        let results: Vec<(u32, f32, f32)> = (0..n)
             .into_par_iter()
             .map(|i| {
                 let mut best = f32::INFINITY;
+                let mut second = f32::INFINITY;
                 let mut best_src = None;
                 for &o in &self.geom.priority {
                     let Some(src) = self.source(o, i) else {
@@ -382,18 +392,47 @@ impl DdsEstimator {
                     };
                     let v = s.acc[self.acc_index(o, i)];
                     if v < best {
+                        second = best;
                         best = v;
                         best_src = Some(src);
+                    } else if v < second {
+                        second = v;
                     }
                 }
                 match best_src {
-                    Some(src) => (src as u32, best * inv),
-                    None => (i as u32, f32::INFINITY),
+                    Some(src) => {
+                        let margin = if second.is_finite() {
+                            (second - best) * inv
+                        } else {
+                            0.0
+                        };
+                        (src as u32, best * inv, margin)
+                    }
+                    None => (i as u32, f32::INFINITY, 0.0),
                 }
             })
             .collect();
-        let (map, gamma) = results.into_iter().unzip();
-        Some(Diffeo::from_parts(d, map, gamma))
+        let map = results.iter().map(|r| r.0).collect();
+        let gamma = results.iter().map(|r| r.1).collect();
+        let margin = results.iter().map(|r| r.2).collect();
+        Some((Diffeo::from_parts(d, map, gamma), margin))
+    }
+
+    /// The mean one-step change of the signal with `command`,
+    /// `E{|y_{k+1}[i] − y_k[i]|}` averaged over cells (the cost of the zero
+    /// displacement): the error of predicting "nothing changes". `None`
+    /// without tuples. It is the signal's own scale for judging Γ.
+    pub fn still_cost(&mut self, command: usize) -> Option<f64> {
+        self.flush_command(command);
+        let s = &self.stats[command];
+        if s.count == 0 {
+            return None;
+        }
+        let o0 = self.geom.radius.0 * (2 * self.geom.radius.1 + 1) + self.geom.radius.1;
+        let total: f64 = (0..self.domain.len())
+            .map(|i| s.acc[self.acc_index(o0, i)] as f64)
+            .sum();
+        Some(total / (s.count as f64 * self.domain.len() as f64))
     }
 
     /// The mean cost of every candidate offset at cell `i` for `command`, as
@@ -966,6 +1005,24 @@ mod tests {
                 assert_eq!(bits(fast.gamma()), bits(plain.gamma()), "kernel {k}");
             }
         }
+    }
+
+    #[test]
+    fn reversed_tuples_learn_the_inverse_and_margins_mark_empty_cells() {
+        let d = Domain::new_2d(10, true, 12, true);
+        let truth = Diffeo::translation(d, 1, 2);
+        let mut inv = DdsEstimator::new(d, SearchWindow { rows: 3, cols: 3 }, 1).unwrap();
+        for (y0, y1) in crate::synthetic::pairs(&truth, 12, 4) {
+            inv.update(0, &y1, &y0);
+        }
+        let (psi, margin) = inv.estimate_with_margin(0).unwrap();
+        assert_eq!(truth.then(&psi).map(), Diffeo::identity(d).map());
+        assert!(margin.iter().all(|&m| m > 0.0));
+        let mut empty = DdsEstimator::new(d, SearchWindow { rows: 1, cols: 1 }, 1).unwrap();
+        empty.update(0, &vec![0.0; d.len()], &vec![0.0; d.len()]);
+        let (_, margin) = empty.estimate_with_margin(0).unwrap();
+        assert!(margin.iter().all(|&m| m == 0.0));
+        assert_eq!(empty.still_cost(0), Some(0.0));
     }
 
     #[test]

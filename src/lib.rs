@@ -12,6 +12,7 @@ pub mod bench;
 pub mod diffeo;
 pub mod domain;
 pub mod dynamics;
+pub mod encoding;
 pub mod estimator;
 pub mod experiment;
 pub mod logfile;

@@ -11,6 +11,13 @@
 //! * the identity distance `d_j = D(φ_j, Id)`, reported raw (cells) and
 //!   divided by the same normaliser as D_cmd.
 //!
+//! # Methods
+//! The paper's tables (unweighted D, inverse computed from φ) are sensitive
+//! to the noise of the inversion and ignore Γ, as the paper notes about its
+//! Table IV. [`Method`] adds two remedies, alone or together: an inverse
+//! learned directly from the reversed tuples `(y_{k+1}, y_k)`, and a
+//! distance that weights each cell by the certainty of both maps.
+//!
 //! # Decision rule
 //! The paper warns that thresholds on D do not transfer between domains.
 //! The rule below therefore never compares a distance with an absolute
@@ -115,20 +122,146 @@ fn mean_off_diagonal(m: &[Vec<f64>]) -> f64 {
     }
 }
 
-/// Compute D_cmd, A_cmd and the identity distances of learned maps.
+/// How the tables are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The paper: unweighted D, inverse computed from φ (Section II-B).
+    Paper,
+    /// Unweighted D, inverse learned from the reversed tuples.
+    LearnedInverse,
+    /// Certainty-weighted D, inverse computed from φ.
+    Weighted,
+    /// Certainty-weighted D, inverse learned from the reversed tuples.
+    WeightedLearnedInverse,
+}
+
+impl Method {
+    /// All methods, for reports.
+    pub const ALL: [Method; 4] = [
+        Method::Paper,
+        Method::LearnedInverse,
+        Method::Weighted,
+        Method::WeightedLearnedInverse,
+    ];
+
+    /// The name used in experiment files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::LearnedInverse => "learned-inverse",
+            Method::Weighted => "weighted",
+            Method::WeightedLearnedInverse => "weighted-learned-inverse",
+        }
+    }
+
+    /// The method of a name.
+    pub fn from_name(s: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+/// Compute D_cmd, A_cmd and the identity distances of learned maps with
+/// the paper's method (unweighted D, computed inverse).
 pub fn tables(maps: &[Diffeo]) -> Tables {
+    tables_with(maps, None, None)
+}
+
+/// Per-cell weights (certainties) of the maps and of their inverses.
+#[derive(Clone, Copy, Debug)]
+pub struct Weights<'a> {
+    /// One weight vector per map.
+    pub maps: &'a [Vec<f32>],
+    /// One per inverse; `None` transports the maps' weights through the
+    /// computed inverse.
+    pub inverses: Option<&'a [Vec<f32>]>,
+}
+
+/// The weights of a computed inverse: cell `φ(l)` gets the mean weight of
+/// the cells `l` that map to it; cells outside the image of φ get 0.
+fn transport(map: &Diffeo, w: &[f32]) -> Vec<f32> {
+    let n = w.len();
+    let mut sum = vec![0.0f32; n];
+    let mut k = vec![0u32; n];
+    for (l, &src) in map.map().iter().enumerate() {
+        sum[src as usize] += w[l];
+        k[src as usize] += 1;
+    }
+    sum.iter()
+        .zip(&k)
+        .map(|(&s, &c)| if c > 0 { s / c as f32 } else { 0.0 })
+        .collect()
+}
+
+/// Compute the tables with a learned inverse (`learned[j]` estimates
+/// φ_j⁻¹ from the reversed tuples `(y_{k+1}, y_k)`; `None`: the paper's
+/// computed inverse), and optionally with certainty weights: then every
+/// distance counts cell `i` by the product of both maps' weights there
+/// ([`Diffeo::distance_weighted_by`]); against the identity a map's cells
+/// count by that map's own weight.
+pub fn tables_with(
+    maps: &[Diffeo],
+    learned: Option<&[Diffeo]>,
+    weights: Option<Weights>,
+) -> Tables {
     let n = maps.len();
-    let inverses: Vec<Diffeo> = maps.iter().map(Diffeo::inverse).collect();
+    let inverses: Vec<Diffeo> = match learned {
+        Some(l) => {
+            assert_eq!(l.len(), n, "one learned inverse per map");
+            l.to_vec()
+        }
+        None => maps.iter().map(Diffeo::inverse).collect(),
+    };
+    let (wm, wi): (Vec<Vec<f32>>, Vec<Vec<f32>>) = match weights {
+        Some(w) => (
+            w.maps.to_vec(),
+            match w.inverses {
+                Some(wi) => wi.to_vec(),
+                None => maps
+                    .iter()
+                    .zip(w.maps)
+                    .map(|(m, w)| transport(m, w))
+                    .collect(),
+            },
+        ),
+        None => (vec![], vec![]),
+    };
+    let weighted = weights.is_some();
+    let ones = vec![1.0f32; maps.first().map_or(0, |m| m.domain().len())];
+    // a: map j (or its inverse), b: map k (or its inverse)
+    let dist = |a: &Diffeo, wa: &[f32], b: &Diffeo, wb: &[f32]| {
+        if weighted {
+            a.distance_weighted_by(b, wa, wb)
+        } else {
+            a.distance(b)
+        }
+    };
+    let wmap = |j: usize| {
+        if weighted {
+            wm[j].as_slice()
+        } else {
+            ones.as_slice()
+        }
+    };
+    let winv = |j: usize| {
+        if weighted {
+            wi[j].as_slice()
+        } else {
+            ones.as_slice()
+        }
+    };
     let mut d = vec![vec![0.0; n]; n];
     let mut a = vec![vec![0.0; n]; n];
     for j in 0..n {
         for k in 0..n {
             if k > j {
-                d[j][k] = maps[j].distance(&maps[k]);
+                d[j][k] = dist(&maps[j], wmap(j), &maps[k], wmap(k));
                 d[k][j] = d[j][k];
             }
             if k >= j {
-                let v = 0.5 * (maps[j].distance(&inverses[k]) + inverses[j].distance(&maps[k]));
+                let v = 0.5
+                    * (dist(&maps[j], wmap(j), &inverses[k], winv(k))
+                        + dist(&inverses[j], winv(j), &maps[k], wmap(k)));
                 a[j][k] = v;
                 a[k][j] = v;
             }
@@ -136,11 +269,14 @@ pub fn tables(maps: &[Diffeo]) -> Tables {
     }
     let nd = mean_off_diagonal(&d);
     let na = mean_off_diagonal(&a);
-    let identity_raw: Vec<f64> = maps.iter().map(Diffeo::identity_distance).collect();
-    let identity_reverse_raw = identity_raw
-        .iter()
-        .zip(&inverses)
-        .map(|(d, inv)| 0.5 * (d + inv.identity_distance()))
+    let id = Diffeo::identity(maps[0].domain());
+    // The identity knows nothing of its own: against it, a map's cells count
+    // by that map's weight alone.
+    let identity_raw: Vec<f64> = (0..n)
+        .map(|j| dist(&maps[j], wmap(j), &id, wmap(j)))
+        .collect();
+    let identity_reverse_raw = (0..n)
+        .map(|j| 0.5 * (identity_raw[j] + dist(&inverses[j], winv(j), &id, winv(j))))
         .collect();
     Tables {
         distance: d
@@ -314,6 +450,66 @@ mod tests {
         let s = detect(&tables(&toy_maps()[1..]), 4.0);
         assert!(s.null_commands.is_empty());
         assert_eq!(s.reversible_pairs, vec![(0, 1), (2, 3)]);
+    }
+
+    #[test]
+    fn weights_hide_cells_no_map_determines() {
+        // Scramble the maps on the right half of the domain (columns ≥ 10),
+        // as estimation noise where nothing is seen; give those cells weight 0.
+        let clean = toy_maps();
+        let d = clean[0].domain();
+        let scramble = |m: &Diffeo, j: usize| {
+            let map = (0..d.len())
+                .map(|i| {
+                    if d.coords(i).1 >= 10 {
+                        ((i * 37 + j * 11) % d.len()) as u32
+                    } else {
+                        m.map()[i]
+                    }
+                })
+                .collect();
+            Diffeo::from_parts(d, map, m.gamma().to_vec())
+        };
+        let noisy: Vec<Diffeo> = clean
+            .iter()
+            .enumerate()
+            .map(|(j, m)| scramble(m, j))
+            .collect();
+        let noisy_inv: Vec<Diffeo> = clean
+            .iter()
+            .enumerate()
+            .map(|(j, m)| scramble(&m.inverse(), j + 5))
+            .collect();
+        let w: Vec<f32> = (0..d.len())
+            .map(|i| if d.coords(i).1 >= 10 { 0.0 } else { 1.0 })
+            .collect();
+        let ws = vec![w; noisy.len()];
+        let weights = Weights {
+            maps: &ws,
+            inverses: Some(&ws),
+        };
+        let s = detect(&tables_with(&noisy, Some(&noisy_inv), Some(weights)), 4.0);
+        assert_eq!(s.null_commands, vec![0]);
+        assert!(s.redundant_groups.is_empty());
+        assert_eq!(s.reversible_pairs, vec![(1, 2), (3, 4)]);
+        // the scrambled half wrecks the unweighted tables
+        assert_ne!(detect(&tables_with(&noisy, Some(&noisy_inv), None), 4.0), s);
+    }
+
+    #[test]
+    fn learned_inverses_are_used_as_given() {
+        let m = toy_maps();
+        let inv: Vec<Diffeo> = m.iter().map(Diffeo::inverse).collect();
+        let a = tables_with(&m, Some(&inv), None);
+        let b = tables(&m);
+        assert_eq!(a.anti_distance, b.anti_distance);
+        // swapping two inverses changes A
+        let mut sw = inv.clone();
+        sw.swap(1, 3);
+        assert_ne!(
+            tables_with(&m, Some(&sw), None).anti_distance,
+            b.anti_distance
+        );
     }
 
     #[test]

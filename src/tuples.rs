@@ -7,8 +7,7 @@
 //! the command says). Only the last `L + 1` encoded frames are kept, so
 //! memory is constant in the length of the stream.
 
-use crate::estimator::DdsEstimator;
-use crate::popcode::PopCode;
+use crate::encoding::Encoding;
 use std::collections::VecDeque;
 
 /// Counts of what happened to the frames of a stream.
@@ -24,9 +23,9 @@ pub struct TupleStats {
     pub dropped_contact: u64,
 }
 
-/// Buffers encoded frames and feeds valid tuples to a [`DdsEstimator`].
+/// Buffers encoded frames and hands valid tuples to a sink (the learner).
 pub struct TupleLearner {
-    code: PopCode,
+    code: Encoding,
     interval: usize,
     skip_contacts: bool,
     /// (encoded image, command, contact-on-arrival)
@@ -37,7 +36,7 @@ pub struct TupleLearner {
 
 impl TupleLearner {
     /// A tuple builder with interval `interval ≥ 1` frames.
-    pub fn new(code: PopCode, interval: usize, skip_contacts: bool) -> Self {
+    pub fn new(code: Encoding, interval: usize, skip_contacts: bool) -> Self {
         TupleLearner {
             code,
             interval: interval.max(1),
@@ -48,8 +47,8 @@ impl TupleLearner {
         }
     }
 
-    /// The population code in use.
-    pub fn code(&self) -> &PopCode {
+    /// The observation encoding in use.
+    pub fn code(&self) -> &Encoding {
         &self.code
     }
 
@@ -59,13 +58,14 @@ impl TupleLearner {
     }
 
     /// Push the next frame: its readings, the command held after it, and
-    /// whether a contact happened on the way to it.
+    /// whether a contact happened on the way to it. A valid tuple is handed
+    /// to `sink(command, y_k, y_{k+L})` (encoded images).
     pub fn push(
         &mut self,
-        est: &mut DdsEstimator,
         readings: &[f32],
         command: usize,
         contact: bool,
+        mut sink: impl FnMut(usize, &[f32], &[f32]),
     ) {
         let mut img = self.spare.pop().unwrap_or_default();
         self.code.encode(readings, &mut img);
@@ -97,7 +97,7 @@ impl TupleLearner {
         }
         let y0 = &self.window[0].0;
         let y1 = &self.window[self.interval].0;
-        est.update(first_cmd, y0, y1);
+        sink(first_cmd, y0, y1);
         self.stats.tuples += 1;
     }
 }

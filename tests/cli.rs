@@ -72,6 +72,18 @@ fn run_writes_results_and_finds_the_structure() {
     assert_eq!(s["redundant_groups"], serde_json::json!([]));
     assert_eq!(s["reversible_pairs"].as_array().unwrap().len(), 4);
     assert_eq!(s["matches_expected"], true);
+    assert_eq!(s["method"], "paper");
+    for m in [
+        "paper",
+        "learned-inverse",
+        "weighted",
+        "weighted-learned-inverse",
+    ] {
+        assert!(
+            s["methods"][m]["reversible_pairs"].is_array(),
+            "method {m} missing"
+        );
+    }
     let id = s["identity_distance"].as_array().unwrap();
     let still = id
         .iter()

@@ -7,7 +7,7 @@ use crate::dynamics::{CarLike, DifferentialDrive, Dynamics, Pose, Unicycle};
 use crate::estimator::{SearchWindow, check_window};
 use crate::popcode::PopCode;
 use crate::sensor::{Occlusion, RangeFinder};
-use crate::structure::Structure;
+use crate::structure::{Method, Structure};
 use crate::world::WorldParams;
 use std::path::{Path, PathBuf};
 
@@ -134,6 +134,8 @@ pub struct Single {
     pub alphabet: Vec<[f64; 2]>,
     /// Decision-rule contrast.
     pub contrast: f64,
+    /// How the tables are computed.
+    pub method: Method,
     /// Expected structure (indices into the alphabet).
     pub expected: Structure,
 }
@@ -725,6 +727,21 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
             "must be a number > 1",
         ));
     }
+    let method = match f.structure.as_ref().and_then(|s| s.method.as_deref()) {
+        None => Method::Paper,
+        Some(m) => Method::from_name(m).ok_or_else(|| {
+            let names: Vec<_> = Method::ALL
+                .iter()
+                .map(|m| format!("\"{}\"", m.name()))
+                .collect();
+            invalid(
+                p,
+                "structure.method",
+                format!("\"{m}\""),
+                format!("valid methods are {}", names.join(", ")),
+            )
+        })?,
+    };
     let e = f.expected.clone().unwrap_or_default();
     let index = |key: String, u: &[f64; 2]| {
         alphabet
@@ -772,6 +789,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         skip_contacts: l.skip_contacts.unwrap_or(true),
         alphabet,
         contrast,
+        method,
         expected: expected.canonical(),
         scenario,
     })

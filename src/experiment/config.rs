@@ -168,6 +168,8 @@ pub struct LearnerSection {
 pub struct StructureSection {
     /// The dimensionless contrast of the decision rule (> 1).
     pub contrast: Option<f64>,
+    /// "paper", "learned-inverse", "weighted" or "weighted-learned-inverse".
+    pub method: Option<String>,
 }
 
 /// `[expected]`

@@ -7,7 +7,7 @@
 use super::check::Single;
 use super::pipeline::Outcome;
 use crate::plot;
-use crate::structure::Structure;
+use crate::structure::{Method, Structure};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -103,6 +103,35 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
     for k in ["null_commands", "redundant_groups", "reversible_pairs"] {
         v[k] = s[k].clone();
     }
+    v["method"] = json!(exp.method.name());
+    v["gamma_scale"] = json!(r6(o.tau as f64));
+    let mut methods = serde_json::Map::new();
+    for an in &o.analyses {
+        let mut m = structure_json(&an.structure, a);
+        m["matches_expected"] = json!(an.matches_expected);
+        m["identity_distance"] = json!(
+            a.iter()
+                .zip(&an.tables.identity)
+                .map(|(u, &d)| json!({"command": cmd_json(u), "value": r6(d)}))
+                .collect::<Vec<_>>()
+        );
+        m["distance"] = json!(
+            an.tables
+                .distance
+                .iter()
+                .map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        );
+        m["anti_distance"] = json!(
+            an.tables
+                .anti_distance
+                .iter()
+                .map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        );
+        methods.insert(an.method.name().to_string(), m);
+    }
+    v["methods"] = Value::Object(methods);
     v
 }
 
@@ -318,19 +347,51 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     }
     let _ = writeln!(
         s,
-        "\nThe detection uses the tables below only (rule: `structure` module docs; contrast c = {}); the expected structure is used for grading only.\n",
+        "\nMethod: `{}`. The detection uses the tables below only (rule: `structure` module docs; contrast c = {}); the expected structure is used for grading only.\n",
+        exp.method.name(),
         exp.contrast
     );
     let _ = writeln!(
         s,
-        "## Command distance D_cmd\n\n{}",
-        md_table(&labels, &o.tables.distance)
+        "Every method on the same learned maps:\n\n| method | null | redundant | reversible pairs | matches expected |\n|---|---|---|---|---|"
     );
-    let _ = writeln!(
-        s,
-        "## Anti-distance A_cmd\n\n{}",
-        md_table(&labels, &o.tables.anti_distance)
-    );
+    for an in &o.analyses {
+        let f = fmt_structure(&an.structure, a);
+        let _ = writeln!(
+            s,
+            "| `{}`{} | {} | {} | {} | {} |",
+            an.method.name(),
+            if an.method == exp.method {
+                " (used)"
+            } else {
+                ""
+            },
+            f[0],
+            f[1],
+            f[2],
+            if an.matches_expected { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(s);
+    let paper = o.analyses.iter().find(|an| an.method == Method::Paper);
+    let mut sections = vec![(exp.method, &o.tables)];
+    if let Some(p) = paper.filter(|_| exp.method != Method::Paper) {
+        sections.push((Method::Paper, &p.tables));
+    }
+    for (m, t) in sections {
+        let _ = writeln!(
+            s,
+            "## Command distance D_cmd (`{}`)\n\n{}",
+            m.name(),
+            md_table(&labels, &t.distance)
+        );
+        let _ = writeln!(
+            s,
+            "## Anti-distance A_cmd (`{}`)\n\n{}",
+            m.name(),
+            md_table(&labels, &t.anti_distance)
+        );
+    }
     let _ = writeln!(
         s,
         "## Distance from the identity\n\n| command | D(φ, Id) / normaliser | D(φ, Id), cells | tuples |\n|---|---:|---:|---:|"

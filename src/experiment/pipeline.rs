@@ -3,10 +3,11 @@
 
 use super::check::Single;
 use crate::diffeo::Diffeo;
+use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;
 use crate::policy::RandomHold;
 use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
-use crate::structure::{self, Structure, Tables};
+use crate::structure::{self, Method, Structure, Tables};
 use crate::tuples::{TupleLearner, TupleStats};
 use crate::world::World;
 use std::time::Instant;
@@ -32,15 +33,34 @@ pub enum RunError {
     },
 }
 
+/// The tables and structure of one [`Method`].
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The method.
+    pub method: Method,
+    /// Its tables.
+    pub tables: Tables,
+    /// The structure detected from them.
+    pub structure: Structure,
+    /// Whether it equals the expected structure.
+    pub matches_expected: bool,
+}
+
 /// What a run produced.
 pub struct Outcome {
     /// Learned maps, one per command.
     pub maps: Vec<Diffeo>,
+    /// Inverses learned from the reversed tuples, one per command.
+    pub inverses: Vec<Diffeo>,
+    /// The scale of Γ (mean one-step change of the signal).
+    pub tau: f32,
+    /// Every method's tables and structure (the chosen one is also below).
+    pub analyses: Vec<Analysis>,
     /// Tuples per command.
     pub counts: Vec<u64>,
-    /// D_cmd, A_cmd, identity distances.
+    /// D_cmd, A_cmd, identity distances of the experiment's method.
     pub tables: Tables,
-    /// Detected structure.
+    /// Structure detected with the experiment's method.
     pub structure: Structure,
     /// Whether it equals the expected structure.
     pub matches_expected: bool,
@@ -101,14 +121,23 @@ where
     let domain = exp.popcode.domain();
     let mut est = DdsEstimator::new(domain, exp.window, exp.alphabet.len())
         .expect("window checked against the domain at load time");
-    let mut tuples = TupleLearner::new(exp.popcode.clone(), exp.interval_frames, exp.skip_contacts);
+    // The same learner on the reversed tuples estimates the inverses.
+    let mut inv_est = est.clone();
+    let mut tuples = TupleLearner::new(
+        Encoding::PopCode(exp.popcode.clone()),
+        exp.interval_frames,
+        exp.skip_contacts,
+    );
     let mut trajectory = Vec::new();
     let mut sample = Vec::new();
     let mut contacts = 0;
     let mid = exp.frames / 2;
     for (k, f) in frames.into_iter().enumerate() {
         let f = f.map_err(|e| RunError::Source(e.to_string()))?;
-        tuples.push(&mut est, &f.readings, f.command, f.contact);
+        tuples.push(&f.readings, f.command, f.contact, |u, y0, y1| {
+            est.update(u, y0, y1);
+            inv_est.update(u, y1, y0);
+        });
         trajectory.push([f.pose.x as f32, f.pose.y as f32]);
         contacts += f.contact as u64;
         if k as u64 == mid || sample.is_empty() {
@@ -121,10 +150,20 @@ where
     progress(tuples.stats().frames);
     let counts = est.counts();
     let mut maps = Vec::new();
+    let mut inverses = Vec::new();
+    let mut margins = Vec::new();
+    let mut inv_margins = Vec::new();
+    let mut still = 0.0;
     for j in 0..exp.alphabet.len() {
-        match est.estimate(j) {
-            Some(m) => maps.push(m),
-            None => {
+        match (est.estimate_with_margin(j), inv_est.estimate_with_margin(j)) {
+            (Some((m, mm)), Some((inv, im))) => {
+                maps.push(m);
+                inverses.push(inv);
+                margins.push(mm);
+                inv_margins.push(im);
+                still += est.still_cost(j).unwrap_or(0.0);
+            }
+            _ => {
                 return Err(RunError::NoTuples {
                     command: format!("[{}, {}]", exp.alphabet[j][0], exp.alphabet[j][1]),
                     frames: tuples.stats().frames,
@@ -132,22 +171,57 @@ where
             }
         }
     }
+    // The scale of Γ: the mean one-step change of the signal ("nothing
+    // changes" predicts with this error).
+    let tau = (still / exp.alphabet.len() as f64).max(1e-12) as f32;
     let learn_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let tables = structure::tables(&maps);
-    let found = structure::detect(&tables, exp.contrast);
+    let analyses: Vec<Analysis> = Method::ALL
+        .iter()
+        .map(|&method| {
+            let learned = matches!(
+                method,
+                Method::LearnedInverse | Method::WeightedLearnedInverse
+            );
+            let weighted = matches!(method, Method::Weighted | Method::WeightedLearnedInverse);
+            let weights = structure::Weights {
+                maps: &margins,
+                inverses: learned.then_some(inv_margins.as_slice()),
+            };
+            let tables = structure::tables_with(
+                &maps,
+                learned.then_some(inverses.as_slice()),
+                weighted.then_some(weights),
+            );
+            let structure = structure::detect(&tables, exp.contrast);
+            Analysis {
+                method,
+                matches_expected: structure == exp.expected,
+                tables,
+                structure,
+            }
+        })
+        .collect();
     let structure_seconds = t1.elapsed().as_secs_f64();
+    let chosen = analyses
+        .iter()
+        .find(|a| a.method == exp.method)
+        .expect("every method analysed")
+        .clone();
     Ok(Outcome {
-        matches_expected: found == exp.expected,
-        structure: found,
+        matches_expected: chosen.matches_expected,
+        structure: chosen.structure,
+        tables: chosen.tables,
+        analyses,
         counts,
-        tables,
         maps,
+        inverses,
+        tau,
         tuple_stats: tuples.stats().clone(),
         contacts,
         trajectory,
         sample_readings: sample,
-        estimator_bytes: est.memory_bytes(),
+        estimator_bytes: est.memory_bytes() + inv_est.memory_bytes(),
         learn_seconds,
         structure_seconds,
     })
