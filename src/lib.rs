@@ -19,6 +19,7 @@ pub mod logfile;
 pub mod plot;
 pub mod policy;
 pub mod popcode;
+pub mod predict;
 pub mod sensor;
 pub mod sim;
 pub mod structure;

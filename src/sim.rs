@@ -11,7 +11,7 @@
 //! the contact is recorded and the pose stays in free space.
 
 use crate::dynamics::{Dynamics, Pose};
-use crate::policy::RandomHold;
+use crate::policy::Policy;
 use crate::sensor::{Sensor, SimRng};
 use crate::world::World;
 use rand::SeedableRng;
@@ -62,7 +62,7 @@ pub struct Simulator {
     radius: f32,
     alphabet: Vec<[f64; 2]>,
     sensor: Box<dyn Sensor>,
-    policy: RandomHold,
+    policy: Policy,
     dt: f64,
     steps_per_frame: usize,
     pose: Pose,
@@ -88,7 +88,7 @@ pub struct SimSetup {
     /// The sensor.
     pub sensor: Box<dyn Sensor>,
     /// The exploration policy.
-    pub policy: RandomHold,
+    pub policy: Policy,
     /// Integration time step, seconds.
     pub dt: f64,
     /// Integration steps per sensor frame.
@@ -185,6 +185,13 @@ impl Simulator {
         self.sensor.as_ref()
     }
 
+    /// Switch to another policy from the next hold on (the current hold
+    /// ends now).
+    pub fn set_policy(&mut self, policy: Policy) {
+        self.policy = policy;
+        self.hold_left = 0;
+    }
+
     /// Frames with a contact so far.
     pub fn contacts(&self) -> u64 {
         self.contacts_total
@@ -272,6 +279,7 @@ impl Simulator {
 mod tests {
     use super::*;
     use crate::dynamics::Unicycle;
+    use crate::policy::RandomHold;
     use crate::sensor::RangeFinder;
     use crate::world::WorldParams;
 
@@ -286,11 +294,11 @@ mod tests {
             radius: 0.2,
             alphabet: vec![[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]],
             sensor: Box::new(RangeFinder::full_circle(36)),
-            policy: RandomHold {
+            policy: Policy::RandomHold(RandomHold {
                 n_commands: 3,
                 min_frames: 5,
                 max_frames: 40,
-            },
+            }),
             dt: 0.05,
             steps_per_frame: 2,
             seed,

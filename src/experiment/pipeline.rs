@@ -5,7 +5,7 @@ use super::check::Single;
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;
-use crate::policy::RandomHold;
+use crate::policy::{Policy, RandomHold};
 use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
 use crate::tuples::{TupleLearner, TupleStats};
@@ -94,11 +94,11 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
         radius: sc.radius,
         alphabet: exp.alphabet.clone(),
         sensor: Box::new(sc.sensor.clone()),
-        policy: RandomHold {
+        policy: Policy::RandomHold(RandomHold {
             n_commands: exp.alphabet.len(),
             min_frames: exp.hold_frames.0,
             max_frames: exp.hold_frames.1,
-        },
+        }),
         dt: sc.dt,
         steps_per_frame: sc.steps_per_frame,
         seed: exp.seed,

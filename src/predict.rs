@@ -1,0 +1,288 @@
+//! Long-term prediction with uncertainty (paper Sections II-C, III, Fig. 3)
+//! and its evaluation on held-out data.
+//!
+//! A command sequence is compressed into one supercommand by composition
+//! ([`Diffeo::then`], first command first); applying it to an observation
+//! with [`Diffeo::apply_uncertain`] gives the predicted observation and its
+//! Γ. A cell is *known* when its predicted Γ is at most `known_below` (in
+//! the signal's units); the evaluation reports the error on known cells,
+//! the fraction of known cells, and the error of the baseline "the
+//! observation does not change" on the same cells.
+
+use crate::diffeo::Diffeo;
+use serde::Serialize;
+use std::collections::VecDeque;
+
+/// The supercommand of a sequence of maps: `maps[0]` first.
+///
+/// ```
+/// use diffeolab::{diffeo::Diffeo, domain::Domain, predict::sequence};
+/// let d = Domain::new_1d(8, true);
+/// let a = Diffeo::translation(d, 0, 1);
+/// let b = Diffeo::translation(d, 0, 2);
+/// assert_eq!(sequence(d, &[&a, &b, &a]), Diffeo::translation(d, 0, 4));
+/// ```
+pub fn sequence(domain: crate::domain::Domain, maps: &[&Diffeo]) -> Diffeo {
+    maps.iter().fold(Diffeo::identity(domain), |acc, m| acc.then(m))
+}
+
+/// Predict the observation after each prefix of a command sequence:
+/// element `h` is the prediction after `h + 1` commands, with its Γ. The
+/// starting observation is taken as certain (Γ = 0).
+pub fn predict(y: &[f32], maps: &[&Diffeo]) -> Vec<(Vec<f32>, Vec<f32>)> {
+    let mut out = Vec::with_capacity(maps.len());
+    let mut cur = (y.to_vec(), vec![0.0f32; y.len()]);
+    for m in maps {
+        cur = m.apply_uncertain(&cur.0, &cur.1);
+        out.push(cur.clone());
+    }
+    out
+}
+
+/// Accumulated prediction statistics of one command at one horizon.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PredictionStat {
+    /// Command index.
+    pub command: usize,
+    /// Horizon, in tuple intervals.
+    pub horizon: usize,
+    /// Mean |prediction − truth| over known cells.
+    pub error: f64,
+    /// Mean |start − truth| ("nothing changes") over the same cells.
+    pub baseline_error: f64,
+    /// Fraction of cells known.
+    pub certain_fraction: f64,
+    /// Held-out samples evaluated.
+    pub samples: u64,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Acc {
+    err: f64,
+    base: f64,
+    known: u64,
+    cells: u64,
+    samples: u64,
+}
+
+/// One held-out example kept for plots: the start and the truth after the
+/// longest horizon, as images and as raw readings.
+#[derive(Clone, Debug)]
+pub struct Example {
+    /// Start image.
+    pub start: Vec<f32>,
+    /// True image after `horizon` intervals.
+    pub truth: Vec<f32>,
+    /// Start readings.
+    pub start_readings: Vec<f32>,
+    /// True readings after `horizon` intervals.
+    pub truth_readings: Vec<f32>,
+    /// The horizon of `truth`.
+    pub horizon: usize,
+}
+
+/// Evaluates long-term prediction on a stream of held-out frames, online:
+/// only the last `max horizon × interval + 1` frames are kept.
+pub struct Evaluator {
+    horizons: Vec<usize>,
+    interval: usize,
+    known_below: f32,
+    /// powers[j][k] = φ_j applied horizons[k] times.
+    powers: Vec<Vec<Diffeo>>,
+    window: VecDeque<(Vec<f32>, Vec<f32>, usize, bool)>,
+    acc: Vec<Vec<Acc>>,
+    examples: Vec<Option<Example>>,
+}
+
+impl Evaluator {
+    /// An evaluator of `maps` (one per command) at `horizons` (in tuple
+    /// intervals of `interval` frames), counting a cell as known when its Γ
+    /// is at most `known_below`.
+    pub fn new(maps: &[Diffeo], horizons: &[usize], interval: usize, known_below: f32) -> Self {
+        let powers = maps.iter().map(|m| horizons.iter().map(|&h| m.power(h)).collect()).collect();
+        Evaluator {
+            horizons: horizons.to_vec(),
+            interval: interval.max(1),
+            known_below,
+            powers,
+            window: VecDeque::new(),
+            acc: vec![vec![Acc::default(); horizons.len()]; maps.len()],
+            examples: vec![None; maps.len()],
+        }
+    }
+
+    /// Push the next held-out frame: its encoded image, raw readings, the
+    /// command held after it, and whether a contact happened on the way to
+    /// it. Every horizon whose interval ends here is evaluated.
+    pub fn push(&mut self, image: Vec<f32>, readings: Vec<f32>, command: usize, contact: bool) {
+        let max_h = self.horizons.iter().copied().max().unwrap_or(0);
+        let keep = max_h * self.interval + 1;
+        if self.window.len() == keep {
+            self.window.pop_front();
+        }
+        self.window.push_back((image, readings, command, contact));
+        let last = self.window.len() - 1;
+        for (k, &h) in self.horizons.iter().enumerate() {
+            let span = h * self.interval;
+            if span > last {
+                continue;
+            }
+            let s = last - span;
+            let cmd = self.window[s].2;
+            let held = (s..last).all(|f| self.window[f].2 == cmd);
+            let free = (s + 1..=last).all(|f| !self.window[f].3);
+            if !held || !free {
+                continue;
+            }
+            let (start, truth) = (&self.window[s].0, &self.window[last].0);
+            let phi = &self.powers[cmd][k];
+            let pred = phi.apply(start);
+            let a = &mut self.acc[cmd][k];
+            a.samples += 1;
+            a.cells += start.len() as u64;
+            for i in 0..start.len() {
+                if phi.gamma()[i] <= self.known_below {
+                    a.known += 1;
+                    a.err += (pred[i] - truth[i]).abs() as f64;
+                    a.base += (start[i] - truth[i]).abs() as f64;
+                }
+            }
+            if h == max_h && self.examples[cmd].is_none() {
+                self.examples[cmd] = Some(Example {
+                    start: start.clone(),
+                    truth: truth.clone(),
+                    start_readings: self.window[s].1.clone(),
+                    truth_readings: self.window[last].1.clone(),
+                    horizon: h,
+                });
+            }
+        }
+    }
+
+    /// The statistics, per command and horizon (commands without samples
+    /// are left out).
+    pub fn results(&self) -> Vec<PredictionStat> {
+        let mut out = Vec::new();
+        for (j, row) in self.acc.iter().enumerate() {
+            for (k, a) in row.iter().enumerate() {
+                if a.samples == 0 {
+                    continue;
+                }
+                let known = a.known.max(1) as f64;
+                out.push(PredictionStat {
+                    command: j,
+                    horizon: self.horizons[k],
+                    error: a.err / known,
+                    baseline_error: a.base / known,
+                    certain_fraction: a.known as f64 / a.cells as f64,
+                    samples: a.samples,
+                });
+            }
+        }
+        out
+    }
+
+    /// One example per command, for plots.
+    pub fn examples(&self) -> &[Option<Example>] {
+        &self.examples
+    }
+
+    /// The maps applied `horizons[k]` times, per command.
+    pub fn powers(&self) -> &[Vec<Diffeo>] {
+        &self.powers
+    }
+
+    /// The horizons evaluated.
+    pub fn horizons(&self) -> &[usize] {
+        &self.horizons
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::Domain;
+    use crate::estimator::{DdsEstimator, SearchWindow};
+
+    #[test]
+    fn composed_sequence_equals_stepwise_application() {
+        let d = Domain::new_2d(7, true, 9, false);
+        let a = Diffeo::translation(d, 1, 0);
+        let b = Diffeo::translation(d, 0, -2);
+        let y = crate::synthetic::random_image(d, 3);
+        let steps = predict(&y, &[&a, &b, &b, &a]);
+        let sup = sequence(d, &[&a, &b, &b, &a]);
+        let (yy, gg) = sup.apply_uncertain(&y, &vec![0.0; d.len()]);
+        assert_eq!(steps[3].0, yy);
+        assert_eq!(steps[3].1, gg);
+        assert_eq!(steps[0].0, a.apply(&y));
+    }
+
+    #[test]
+    fn gamma_never_decreases_along_a_sequence() {
+        let d = Domain::new_2d(6, true, 20, false);
+        let a = Diffeo::translation(d, 1, 1);
+        let b = Diffeo::from_parts(d, (0..d.len() as u32).rev().collect(), (0..d.len()).map(|i| (i % 5) as f32 * 0.1).collect());
+        let y = crate::synthetic::random_image(d, 9);
+        let seq = [&a, &b, &a, &a, &b];
+        let steps = predict(&y, &seq);
+        // Γ_{h+1}(i) = Γ_φ(i) + Γ_h(φ(i)) ≥ Γ_h(φ(i)): following a cell's
+        // content, its uncertainty never decreases.
+        for h in 0..steps.len() - 1 {
+            let phi = seq[h + 1];
+            for i in 0..d.len() {
+                let src = phi.map()[i] as usize;
+                assert!(steps[h + 1].1[i] >= steps[h].1[src], "step {h}, cell {i}");
+            }
+        }
+    }
+
+    /// A 1D camera-like view of a long random strip: the window slides by
+    /// one cell per step (a rotation). Cells whose source is outside the
+    /// field of view get a Γ above every in-view cell, and the uncertain
+    /// part grows with the horizon.
+    #[test]
+    fn out_of_view_cells_are_the_uncertain_ones() {
+        let fov = 30;
+        let d = Domain::new_1d(fov, false);
+        let mut est = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 3 }, 1).unwrap();
+        let strip = crate::synthetic::random_image(Domain::new_1d(4000, false), 5);
+        for k in 0..3000 {
+            let y0 = &strip[k..k + fov];
+            let y1 = &strip[k + 1..k + 1 + fov];
+            // after the rotation, cell i sees what cell i + 1 saw
+            est.update(0, y0, y1);
+        }
+        let phi = est.estimate(0).unwrap();
+        let g = phi.gamma();
+        let in_view_max = g[..fov - 1].iter().cloned().fold(0.0f32, f32::max);
+        assert!(g[fov - 1] > in_view_max, "Γ {:?}", g);
+        let mut prev = 0;
+        for h in [1, 2, 4, 8] {
+            let p = phi.power(h);
+            let uncertain = p.gamma().iter().filter(|&&x| x > 0.1).count();
+            assert_eq!(uncertain, h, "horizon {h}");
+            assert!(uncertain > prev);
+            prev = uncertain;
+        }
+    }
+
+    #[test]
+    fn evaluator_scores_a_perfect_model() {
+        let d = Domain::new_1d(20, true);
+        let truth = Diffeo::translation(d, 0, 1);
+        let mut ev = Evaluator::new(&[truth.clone()], &[1, 2], 1, 0.5);
+        let mut y = crate::synthetic::random_image(d, 1);
+        for _ in 0..10 {
+            ev.push(y.clone(), vec![], 0, false);
+            y = truth.apply(&y);
+        }
+        let r = ev.results();
+        assert_eq!(r.len(), 2);
+        for s in r {
+            assert_eq!(s.error, 0.0);
+            assert!(s.baseline_error > 0.1);
+            assert_eq!(s.certain_fraction, 1.0);
+        }
+    }
+}
