@@ -50,6 +50,10 @@ pub struct Header {
     pub arena: [f32; 2],
     /// Obstacles as convex parts (for plots).
     pub obstacles: Vec<Vec<Vec<[f32; 2]>>>,
+    /// Index of the first held-out frame (for prediction; never learned),
+    /// if the log has a held-out part.
+    #[serde(default)]
+    pub holdout_from: Option<u64>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -362,6 +366,7 @@ mod tests {
             range: [0.0, 8.0],
             arena: [5.0, 5.0],
             obstacles: vec![],
+            holdout_from: Some(3),
         }
     }
 

@@ -241,27 +241,30 @@ fn dispatch(cli: Cli) -> Result<bool> {
             let path = out.unwrap_or_else(|| {
                 PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed))
             });
-            let mut sim = pipeline::simulator(&exp)?;
+            let sim = pipeline::simulator(&exp)?;
             let world = sim.world().clone();
+            let period = sim.frame_period();
+            drop(sim);
             let header = Header {
                 format: "diffeolab-log".into(),
                 version: 1,
                 experiment: exp.name.clone(),
                 seed: exp.seed,
                 robot: exp.scenario.robot.dynamics().name().into(),
-                frame_period_s: sim.frame_period(),
+                frame_period_s: period,
                 alphabet: exp.alphabet.clone(),
                 readings: exp.scenario.sensor.rays,
                 range: [exp.scenario.sensor.min_range, exp.scenario.sensor.max_range],
                 arena: world.params().arena,
                 obstacles: world.obstacles().iter().map(|o| o.parts.clone()).collect(),
+                holdout_from: pipeline::holdout_from(&exp),
             };
             let mut w = LogWriter::create(&path, &header)?;
-            let pb = bar(exp.frames, quiet, "simulating");
-            for k in 0..exp.frames {
-                w.write(&sim.next_frame())?;
+            let pb = bar(pipeline::total_frames(&exp), quiet, "simulating");
+            for (k, f) in pipeline::simulated_frames(&exp)?.enumerate() {
+                w.write(&f)?;
                 if k % 256 == 0 {
-                    pb.set_position(k);
+                    pb.set_position(k as u64);
                 }
             }
             pb.finish_and_clear();
@@ -305,8 +308,8 @@ fn dispatch(cli: Cli) -> Result<bool> {
             exp.seed = h.seed;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
             let tmp = output::begin(&dir)?;
-            let pb = bar(exp.frames, quiet, "learning");
-            let o = pipeline::learn(&exp, reader, |k| pb.set_position(k))?;
+            let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
+            let o = pipeline::learn(&exp, reader, h.holdout_from, |k| pb.set_position(k))?;
             pb.finish_and_clear();
             exp.frames = o.tuple_stats.frames;
             let view = WorldView {
@@ -322,7 +325,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
 }
 
 fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json::Value)> {
-    let pb = bar(exp.frames, quiet, &exp.name);
+    let pb = bar(pipeline::total_frames(exp), quiet, &exp.name);
     let o = pipeline::run(exp, |k| pb.set_position(k))?;
     pb.finish_and_clear();
     let world = pipeline::world_of(exp);

@@ -80,9 +80,19 @@ mod tests {
     #[test]
     fn cycle_visits_every_command_each_round() {
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
-        let mut p = Cycle { n_commands: 5, frames: 7, queue: vec![] };
+        let mut p = Cycle {
+            n_commands: 5,
+            frames: 7,
+            queue: vec![],
+        };
         for _ in 0..3 {
-            let mut seen: Vec<usize> = (0..5).map(|_| p.next(&mut rng)).map(|(j, k)| { assert_eq!(k, 7); j }).collect();
+            let mut seen: Vec<usize> = (0..5)
+                .map(|_| p.next(&mut rng))
+                .map(|(j, k)| {
+                    assert_eq!(k, 7);
+                    j
+                })
+                .collect();
             seen.sort();
             assert_eq!(seen, vec![0, 1, 2, 3, 4]);
         }

@@ -23,7 +23,8 @@ use std::collections::VecDeque;
 /// assert_eq!(sequence(d, &[&a, &b, &a]), Diffeo::translation(d, 0, 4));
 /// ```
 pub fn sequence(domain: crate::domain::Domain, maps: &[&Diffeo]) -> Diffeo {
-    maps.iter().fold(Diffeo::identity(domain), |acc, m| acc.then(m))
+    maps.iter()
+        .fold(Diffeo::identity(domain), |acc, m| acc.then(m))
 }
 
 /// Predict the observation after each prefix of a command sequence:
@@ -99,7 +100,10 @@ impl Evaluator {
     /// intervals of `interval` frames), counting a cell as known when its Γ
     /// is at most `known_below`.
     pub fn new(maps: &[Diffeo], horizons: &[usize], interval: usize, known_below: f32) -> Self {
-        let powers = maps.iter().map(|m| horizons.iter().map(|&h| m.power(h)).collect()).collect();
+        let powers = maps
+            .iter()
+            .map(|m| horizons.iter().map(|&h| m.power(h)).collect())
+            .collect();
         Evaluator {
             horizons: horizons.to_vec(),
             interval: interval.max(1),
@@ -222,7 +226,11 @@ mod tests {
     fn gamma_never_decreases_along_a_sequence() {
         let d = Domain::new_2d(6, true, 20, false);
         let a = Diffeo::translation(d, 1, 1);
-        let b = Diffeo::from_parts(d, (0..d.len() as u32).rev().collect(), (0..d.len()).map(|i| (i % 5) as f32 * 0.1).collect());
+        let b = Diffeo::from_parts(
+            d,
+            (0..d.len() as u32).rev().collect(),
+            (0..d.len()).map(|i| (i % 5) as f32 * 0.1).collect(),
+        );
         let y = crate::synthetic::random_image(d, 9);
         let seq = [&a, &b, &a, &a, &b];
         let steps = predict(&y, &seq);

@@ -138,6 +138,19 @@ pub struct Single {
     pub method: Method,
     /// Expected structure (indices into the alphabet).
     pub expected: Structure,
+    /// Held-out prediction, if enabled.
+    pub prediction: Option<Prediction>,
+}
+
+/// Checked `[prediction]`.
+#[derive(Clone, Debug)]
+pub struct Prediction {
+    /// Held-out frames simulated after the training frames.
+    pub holdout_frames: u64,
+    /// Horizons in tuple intervals, ascending.
+    pub horizons: Vec<usize>,
+    /// Γ at or below which a cell is known (signal units).
+    pub known_below: f32,
 }
 
 /// A checked experiment: one run or several.
@@ -742,6 +755,55 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
             )
         })?,
     };
+    let pr = f.prediction.clone().unwrap_or(PredictionSection {
+        enabled: None,
+        holdout_s: None,
+        horizons: None,
+        known_below: None,
+    });
+    let prediction = if pr.enabled.unwrap_or(true) {
+        let holdout_s = pos(p, "prediction.holdout_s", pr.holdout_s.unwrap_or(240.0))?;
+        let mut horizons = Vec::new();
+        for (k, &h) in pr
+            .horizons
+            .clone()
+            .unwrap_or(vec![1, 2, 4, 8])
+            .iter()
+            .enumerate()
+        {
+            horizons.push(count(p, &format!("prediction.horizons[{k}]"), h, 1, 1000)?);
+        }
+        if horizons.is_empty() || horizons.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(invalid(
+                p,
+                "prediction.horizons",
+                format!("{horizons:?}"),
+                "give increasing horizons ≥ 1, e.g. [1, 2, 4, 8]",
+            ));
+        }
+        let kb = pos(p, "prediction.known_below", pr.known_below.unwrap_or(0.25))?;
+        let hold_s = (horizons[horizons.len() - 1] + 1) as f64 * interval_s;
+        if holdout_s < hold_s * alphabet.len() as f64 {
+            return Err(invalid(
+                p,
+                "prediction.holdout_s",
+                holdout_s,
+                format!(
+                    "too short: holding each of the {} commands for {hold_s} s (the longest horizon plus one interval) needs at least {} s",
+                    alphabet.len(),
+                    hold_s * alphabet.len() as f64
+                ),
+            ));
+        }
+        // the popcode's activations lie in [0, 1]
+        Some(Prediction {
+            holdout_frames: (holdout_s * scenario.rate_hz).round() as u64,
+            horizons,
+            known_below: kb as f32,
+        })
+    } else {
+        None
+    };
     let e = f.expected.clone().unwrap_or_default();
     let index = |key: String, u: &[f64; 2]| {
         alphabet
@@ -790,6 +852,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         alphabet,
         contrast,
         method,
+        prediction,
         expected: expected.canonical(),
         scenario,
     })

@@ -122,6 +122,23 @@ pub struct ExperimentFile {
     pub structure: Option<StructureSection>,
     /// Expected structure, for grading only.
     pub expected: Option<ExpectedSection>,
+    /// Held-out prediction.
+    pub prediction: Option<PredictionSection>,
+}
+
+/// `[prediction]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct PredictionSection {
+    /// Evaluate prediction on held-out data (default true).
+    pub enabled: Option<bool>,
+    /// Held-out seconds simulated after the training data.
+    pub holdout_s: Option<f64>,
+    /// Horizons, in tuple intervals.
+    pub horizons: Option<Vec<i64>>,
+    /// A cell is known when its predicted Γ is at most this fraction of the
+    /// signal's range.
+    pub known_below: Option<f64>,
 }
 
 /// `[policy]`

@@ -132,6 +132,23 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
         methods.insert(an.method.name().to_string(), m);
     }
     v["methods"] = Value::Object(methods);
+    if let Some(p) = &o.prediction {
+        v["prediction"] = json!(
+            p.stats
+                .iter()
+                .map(|st| json!({
+                    "command": cmd_json(&a[st.command]),
+                    "horizon": st.horizon,
+                    "error": r6(st.error),
+                    "baseline_error": r6(st.baseline_error),
+                    "certain_fraction": r6(st.certain_fraction),
+                    "samples": st.samples,
+                }))
+                .collect::<Vec<_>>()
+        );
+        v["prediction_holdout_frames"] = json!(p.frames);
+        v["prediction_known_below"] = json!(exp.prediction.as_ref().map(|p| p.known_below as f64));
+    }
     v
 }
 
@@ -299,6 +316,9 @@ pub fn write_single(
         exp.popcode.domain(),
         [exp.popcode.lo, exp.popcode.hi],
     )?;
+    if let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) {
+        write_prediction_plots(&plots, exp, o, p, cfg)?;
+    }
     plot::world_trajectory(
         &plots.join("world.png"),
         &format!(
@@ -310,6 +330,98 @@ pub fn write_single(
         &o.trajectory,
     )?;
     Ok(sum)
+}
+
+fn write_prediction_plots(
+    plots: &Path,
+    exp: &Single,
+    o: &Outcome,
+    p: &super::pipeline::PredictionOutcome,
+    cfg: &super::check::Prediction,
+) -> Result<(), OutputError> {
+    let ev = &p.evaluator;
+    let d = exp.popcode.domain();
+    let zeros = vec![0.0f32; d.len()];
+    let mut rows = Vec::new();
+    for (j, ex) in ev.examples().iter().enumerate() {
+        let Some(ex) = ex else { continue };
+        let steps = ev
+            .horizons()
+            .iter()
+            .zip(&ev.powers()[j])
+            .map(|(&h, m)| {
+                let (y, g) = m.apply_uncertain(&ex.start, &zeros);
+                (h, y, g)
+            })
+            .collect();
+        rows.push(plot::PredictionRow {
+            label: label(&exp.alphabet[j]),
+            start: ex.start.clone(),
+            steps,
+        });
+    }
+    if rows.is_empty() {
+        return Ok(());
+    }
+    plot::prediction_grid(
+        &plots.join("prediction.png"),
+        &format!(
+            "{}: held-out prediction with uncertainty (Fig. 3 layout)",
+            exp.name
+        ),
+        &rows,
+        d,
+        cfg.known_below,
+    )?;
+    // Fig. 4: the moving command that moves most, predicted over the
+    // longest horizon, back to ranges.
+    let best = (0..exp.alphabet.len())
+        .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
+        .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]));
+    if let Some(j) = best {
+        let ex = ev.examples()[j].as_ref().expect("filtered");
+        let last = ev.powers()[j].len() - 1;
+        let (y, g) = ev.powers()[j][last].apply_uncertain(&ex.start, &zeros);
+        let pc = &exp.popcode;
+        let cols = pc.cells;
+        let decoded = pc.decode(&y);
+        let predicted: Vec<Option<f32>> = decoded
+            .iter()
+            .enumerate()
+            .map(|(r, v)| {
+                let row_g = &g[r * cols..(r + 1) * cols];
+                let row_y = &y[r * cols..(r + 1) * cols];
+                let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
+                v.filter(|_| row_g[arg] <= cfg.known_below)
+            })
+            .collect();
+        let sensor = &exp.scenario.sensor;
+        let angles: Vec<f32> = (0..pc.rows())
+            .map(|r| {
+                let k = pc.group;
+                (r * k..(r + 1) * k)
+                    .map(|i| sensor.ray_angle(i))
+                    .sum::<f32>()
+                    / k as f32
+                    + sensor.mount[2]
+            })
+            .collect();
+        plot::scan_prediction(
+            &plots.join("scan_prediction.png"),
+            &format!(
+                "{}: {} held for {} steps, predicted vs true (Fig. 4)",
+                exp.name,
+                label(&exp.alphabet[j]),
+                ex.horizon
+            ),
+            &angles,
+            &pc.decode(&ex.start),
+            &predicted,
+            &pc.decode(&ex.truth),
+            pc.hi,
+        )?;
+    }
+    Ok(())
 }
 
 /// The report of one run.
@@ -401,6 +513,29 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
             s,
             "| {} | {:.3} | {:.3} | {} |",
             labels[j], o.tables.identity[j], o.tables.identity_raw[j], o.counts[j]
+        );
+    }
+    if let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) {
+        let _ = writeln!(
+            s,
+            "\n## Held-out prediction\n\n{} held-out frames, never learned; each command held in turn. A cell is known when its predicted Γ ≤ {}. Error: mean |prediction − truth| on known cells; baseline: \"nothing changes\" on the same cells.\n\n| command | horizon | error | baseline error | known fraction | samples |\n|---|---:|---:|---:|---:|---:|",
+            p.frames, cfg.known_below
+        );
+        for st in &p.stats {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.4} | {:.4} | {:.3} | {} |",
+                labels[st.command],
+                st.horizon,
+                st.error,
+                st.baseline_error,
+                st.certain_fraction,
+                st.samples
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\n![prediction](plots/prediction.png)\n\n![scan prediction](plots/scan_prediction.png)"
         );
     }
     let sc = &exp.scenario;

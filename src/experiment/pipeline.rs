@@ -5,7 +5,8 @@ use super::check::Single;
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;
-use crate::policy::{Policy, RandomHold};
+use crate::policy::{Cycle, Policy, RandomHold};
+use crate::predict::{Evaluator, PredictionStat};
 use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
 use crate::tuples::{TupleLearner, TupleStats};
@@ -46,8 +47,21 @@ pub struct Analysis {
     pub matches_expected: bool,
 }
 
+/// Held-out prediction results.
+pub struct PredictionOutcome {
+    /// Held-out frames seen.
+    pub frames: u64,
+    /// Per command and horizon.
+    pub stats: Vec<PredictionStat>,
+    /// The evaluator (powers of the maps, one example per command).
+    pub evaluator: Evaluator,
+}
+
 /// What a run produced.
 pub struct Outcome {
+    /// Held-out prediction, when the experiment asks for it and the data
+    /// has a held-out part.
+    pub prediction: Option<PredictionOutcome>,
     /// Learned maps, one per command.
     pub maps: Vec<Diffeo>,
     /// Inverses learned from the reversed tuples, one per command.
@@ -111,6 +125,7 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
 pub fn learn<I, E>(
     exp: &Single,
     frames: I,
+    holdout_from: Option<u64>,
     mut progress: impl FnMut(u64),
 ) -> Result<Outcome, RunError>
 where
@@ -132,19 +147,28 @@ where
     let mut sample = Vec::new();
     let mut contacts = 0;
     let mid = exp.frames / 2;
-    for (k, f) in frames.into_iter().enumerate() {
+    let code = tuples.code().clone();
+    let mut frames = frames.into_iter();
+    let mut first_held_out = None;
+    let mut k = 0u64;
+    while let Some(f) = frames.next() {
         let f = f.map_err(|e| RunError::Source(e.to_string()))?;
+        if holdout_from.is_some_and(|h| f.index >= h) {
+            first_held_out = Some(f);
+            break;
+        }
+        k += 1;
         tuples.push(&f.readings, f.command, f.contact, |u, y0, y1| {
             est.update(u, y0, y1);
             inv_est.update(u, y1, y0);
         });
         trajectory.push([f.pose.x as f32, f.pose.y as f32]);
         contacts += f.contact as u64;
-        if k as u64 == mid || sample.is_empty() {
+        if k == mid || sample.is_empty() {
             sample = f.readings.clone();
         }
         if k % 256 == 0 {
-            progress(k as u64);
+            progress(k);
         }
     }
     progress(tuples.stats().frames);
@@ -203,6 +227,34 @@ where
         })
         .collect();
     let structure_seconds = t1.elapsed().as_secs_f64();
+    // Held-out prediction: the frames after `holdout_from`, never learned.
+    let prediction = match (&exp.prediction, first_held_out) {
+        (Some(p), Some(first)) => {
+            let mut ev = Evaluator::new(&maps, &p.horizons, exp.interval_frames, p.known_below);
+            let mut held = 0u64;
+            let push = |f: Frame, ev: &mut Evaluator| {
+                let mut img = Vec::new();
+                code.encode(&f.readings, &mut img);
+                ev.push(img, f.readings, f.command, f.contact);
+            };
+            push(first, &mut ev);
+            held += 1;
+            for f in frames {
+                let f = f.map_err(|e| RunError::Source(e.to_string()))?;
+                push(f, &mut ev);
+                held += 1;
+                if held % 256 == 0 {
+                    progress(k + held);
+                }
+            }
+            Some(PredictionOutcome {
+                frames: held,
+                stats: ev.results(),
+                evaluator: ev,
+            })
+        }
+        _ => None,
+    };
     let chosen = analyses
         .iter()
         .find(|a| a.method == exp.method)
@@ -213,6 +265,7 @@ where
         structure: chosen.structure,
         tables: chosen.tables,
         analyses,
+        prediction,
         counts,
         maps,
         inverses,
@@ -227,10 +280,40 @@ where
     })
 }
 
+/// The first held-out frame of an experiment's simulation, if it has one.
+pub fn holdout_from(exp: &Single) -> Option<u64> {
+    exp.prediction.as_ref().map(|_| exp.frames)
+}
+
+/// Frames a simulation of the experiment produces: the training frames,
+/// then (with prediction) the held-out frames, in which every command is
+/// held in turn for the longest horizon plus one interval.
+pub fn total_frames(exp: &Single) -> u64 {
+    exp.frames + exp.prediction.as_ref().map_or(0, |p| p.holdout_frames)
+}
+
+/// The simulation of an experiment as a stream of frames (training, then
+/// held-out).
+pub fn simulated_frames(exp: &Single) -> Result<impl Iterator<Item = Frame>, SimError> {
+    let mut sim = simulator(exp)?;
+    let train = exp.frames;
+    let cycle = exp.prediction.as_ref().map(|p| Cycle {
+        n_commands: exp.alphabet.len(),
+        frames: (p.horizons[p.horizons.len() - 1] + 1) * exp.interval_frames,
+        queue: vec![],
+    });
+    Ok((0..total_frames(exp)).map(move |k| {
+        if k == train
+            && let Some(c) = &cycle
+        {
+            sim.set_policy(Policy::Cycle(c.clone()));
+        }
+        sim.next_frame()
+    }))
+}
+
 /// Simulate and learn at once.
 pub fn run(exp: &Single, progress: impl FnMut(u64)) -> Result<Outcome, RunError> {
-    let mut sim = simulator(exp)?;
-    let n = exp.frames;
-    let frames = (0..n).map(move |_| Ok::<Frame, std::convert::Infallible>(sim.next_frame()));
-    learn(exp, frames, progress)
+    let frames = simulated_frames(exp)?.map(Ok::<Frame, std::convert::Infallible>);
+    learn(exp, frames, holdout_from(exp), progress)
 }
