@@ -4,4 +4,7 @@
 # byte for byte from the seeds in the experiment files.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo run --release --quiet -- run experiments/all.toml --quiet
+cargo build --release --quiet
+for e in all camera field-sampler; do
+  ./target/release/diffeolab run "experiments/$e.toml" --quiet
+done

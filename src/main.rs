@@ -60,6 +60,29 @@ enum Command {
         #[command(flatten)]
         results: ResultArgs,
     },
+    /// Learn an experiment, then predict ahead from one of its held-out
+    /// observations under a command sequence, with uncertainty (Fig. 3).
+    /// Writes prediction.json and prediction.png.
+    Predict {
+        /// Experiment file (a single robot).
+        experiment: PathBuf,
+        /// The command sequence, first command first: "a,b a,b ...", each
+        /// command as values from the alphabet, e.g. "0,1 0,1 1,0".
+        #[arg(long)]
+        commands: String,
+        /// Which held-out frame to start from (0 = the first).
+        #[arg(long, default_value_t = 0)]
+        frame: u64,
+        /// Override the experiment's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output directory [default: results/<experiment name>/predict/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Measure speed (see `bench learn --help`).
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -152,6 +175,110 @@ fn single(e: Experiment, path: &Path) -> Result<Single> {
 
 fn dispatch(cli: Cli) -> Result<bool> {
     match cli.command {
+        Command::Predict {
+            experiment,
+            commands,
+            frame,
+            seed,
+            out,
+            quiet,
+        } => {
+            let exp = single(load(&experiment, seed)?, &experiment)?;
+            let mut seq = Vec::new();
+            for tok in commands.split_whitespace() {
+                let vals: Vec<f64> = tok
+                    .split(',')
+                    .map(|v| v.trim().parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| {
+                        anyhow::anyhow!(
+                            "--commands: \"{tok}\" is not a command \"a,b\" of two numbers"
+                        )
+                    })?;
+                let j = exp
+                    .alphabet
+                    .iter()
+                    .position(|u| vals.len() == 2 && u[0] == vals[0] && u[1] == vals[1])
+                    .ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "--commands: \"{tok}\" is not in the command alphabet {:?}",
+                            exp.alphabet
+                        )
+                    })?;
+                seq.push(j);
+            }
+            if seq.is_empty() {
+                bail!("--commands: give at least one command, e.g. --commands \"0,1 0,1\"");
+            }
+            let Some(pcfg) = exp.prediction.clone() else {
+                bail!(
+                    "{}: prediction is disabled ([prediction] enabled = false); predict needs held-out data",
+                    experiment.display()
+                );
+            };
+            if frame >= pcfg.holdout_frames {
+                bail!(
+                    "--frame {frame}: the experiment has {} held-out frames",
+                    pcfg.holdout_frames
+                );
+            }
+            let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
+            let o = pipeline::run(&exp, |k| pb.set_position(k))?;
+            pb.finish_and_clear();
+            let start = pipeline::simulated_frames(&exp)?
+                .nth((exp.frames + frame) as usize)
+                .expect("frame checked against the held-out length");
+            let mut y0 = Vec::new();
+            exp.encoding.encode(&start.readings, &mut y0);
+            let maps: Vec<&diffeolab::diffeo::Diffeo> = seq.iter().map(|&j| &o.maps[j]).collect();
+            let steps = diffeolab::predict::predict(&y0, &maps);
+            let dir =
+                out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
+            let tmp = output::begin(&dir)?;
+            let label = |u: &[f64; 2]| format!("({}, {})", u[0], u[1]);
+            let json = serde_json::json!({
+                "experiment": exp.name,
+                "seed": exp.seed,
+                "start_frame": exp.frames + frame,
+                "commands": seq.iter().map(|&j| exp.alphabet[j]).collect::<Vec<_>>(),
+                "known_per_step": pcfg.known_per_step,
+                "steps": steps.iter().enumerate().map(|(h, (_, g))| serde_json::json!({
+                    "step": h + 1,
+                    "command": exp.alphabet[seq[h]],
+                    "certain_fraction": g.iter().filter(|&&x| x <= (h + 1) as f32 * pcfg.known_per_step).count() as f64 / g.len() as f64,
+                    "mean_gamma": g.iter().map(|&x| x.min(1e6) as f64).sum::<f64>() / g.len() as f64,
+                })).collect::<Vec<_>>(),
+                "start": y0,
+                "predicted": steps.iter().map(|(y, _)| y).collect::<Vec<_>>(),
+                "gamma": steps.iter().map(|(_, g)| g).collect::<Vec<_>>(),
+            });
+            let jp = tmp.join("prediction.json");
+            std::fs::write(&jp, serde_json::to_string(&json)? + "\n")
+                .with_context(|| jp.display().to_string())?;
+            let row = diffeolab::plot::PredictionRow {
+                label: seq
+                    .iter()
+                    .map(|&j| label(&exp.alphabet[j]))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                start: y0.clone(),
+                steps: steps
+                    .iter()
+                    .enumerate()
+                    .map(|(h, (y, g))| (h + 1, y.clone(), g.clone()))
+                    .collect(),
+            };
+            diffeolab::plot::prediction_grid(
+                &tmp.join("prediction.png"),
+                &format!("{}: prediction from held-out frame {frame}", exp.name),
+                std::slice::from_ref(&row),
+                exp.encoding.domain(),
+                pcfg.known_per_step,
+            )?;
+            output::commit(&tmp, &dir)?;
+            eprintln!("prediction of {} steps in {}", seq.len(), dir.display());
+            Ok(true)
+        }
         Command::Bench(BenchCommand::Learn {
             height,
             width,
@@ -253,8 +380,8 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 robot: exp.scenario.robot.dynamics().name().into(),
                 frame_period_s: period,
                 alphabet: exp.alphabet.clone(),
-                readings: exp.scenario.sensor.rays,
-                range: [exp.scenario.sensor.min_range, exp.scenario.sensor.max_range],
+                readings: exp.scenario.sensor.readings(),
+                range: exp.scenario.sensor.range(),
                 arena: world.params().arena,
                 obstacles: world.obstacles().iter().map(|o| o.parts.clone()).collect(),
                 holdout_from: pipeline::holdout_from(&exp),
@@ -288,12 +415,12 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     exp.alphabet
                 );
             }
-            if h.readings != exp.scenario.sensor.rays {
+            if h.readings != exp.scenario.sensor.readings() {
                 bail!(
                     "{}: the log has {} readings per frame; the experiment's sensor has {}",
                     log.display(),
                     h.readings,
-                    exp.scenario.sensor.rays
+                    exp.scenario.sensor.readings()
                 );
             }
             let period = 1.0 / exp.scenario.rate_hz;

@@ -469,14 +469,14 @@ pub struct PredictionRow {
 }
 
 /// The layout of the paper's Fig. 3: for each command, the start and the
-/// prediction after each horizon; cells whose Γ exceeds `known_below` are
-/// drawn gray (blended in as Γ grows to twice that).
+/// prediction after each horizon `h`; cells whose Γ exceeds
+/// `h · known_per_step` are drawn gray.
 pub fn prediction_grid(
     path: &Path,
     title: &str,
     rows: &[PredictionRow],
     domain: Domain,
-    known_below: f32,
+    known_per_step: f32,
 ) -> Result<(), PlotError> {
     init_font();
     let e = perr(path);
@@ -501,7 +501,7 @@ pub fn prediction_grid(
     let small = ("sans-serif", 13).into_font();
     root.draw_text(
         &format!(
-            "gray: uncertain (predicted Γ > {known_below}); columns: start, then after h steps"
+            "gray: uncertain (predicted Γ > h × {known_per_step}); columns: start, then after h steps"
         ),
         &small.color(&BLACK),
         (10, 30),
@@ -516,23 +516,27 @@ pub fn prediction_grid(
         let y0 = top + ri as i32 * (ph + gap);
         root.draw_text(&row.label, &small.color(&BLACK), (8, y0 + ph / 2))
             .map_err(&e)?;
-        let mut panels: Vec<(String, &Vec<f32>, Option<&Vec<f32>>)> =
+        let mut panels: Vec<(String, &Vec<f32>, Option<(&Vec<f32>, f32)>)> =
             vec![("start".into(), &row.start, None)];
         for (hh, img, g) in &row.steps {
-            panels.push((format!("h = {hh}"), img, Some(g)));
+            panels.push((
+                format!("h = {hh}"),
+                img,
+                Some((g, *hh as f32 * known_per_step)),
+            ));
         }
         for (ci, (name, img, g)) in panels.iter().enumerate() {
             let x0 = left + ci as i32 * (pw + gap);
             for i in 0..domain.len() {
                 let (r, c) = domain.coords(i);
                 let mut col = viridis(img[i] as f64, 0.0, hi);
-                if let Some(g) = g {
+                if let Some((g, known_below)) = g {
                     let t = if g[i].is_finite() {
                         ((g[i] / known_below - 1.0).clamp(0.0, 1.0)) as f64
                     } else {
                         1.0
                     };
-                    let t = if g[i] > known_below { t.max(0.6) } else { 0.0 };
+                    let t = if g[i] > *known_below { t.max(0.6) } else { 0.0 };
                     let mix = |a: u8| ((a as f64) * (1.0 - t) + 150.0 * t) as u8;
                     col = RGBColor(mix(col.0), mix(col.1), mix(col.2));
                 }
@@ -623,6 +627,52 @@ pub fn scan_prediction(
         .border_style(BLACK)
         .draw()
         .map_err(&e)?;
+    root.present().map_err(&e)?;
+    Ok(())
+}
+
+/// An observation on its domain as an image (a 1D domain as a strip).
+pub fn observation(
+    path: &Path,
+    title: &str,
+    image: &[f32],
+    domain: Domain,
+) -> Result<(), PlotError> {
+    init_font();
+    let e = perr(path);
+    let (rows, cols) = (domain.rows.len, domain.cols.len);
+    let sx = (480 / cols).max(1) as i32;
+    let sy = if rows == 1 {
+        60
+    } else {
+        (480 / rows).max(1) as i32
+    };
+    let (w, h) = (cols as i32 * sx + 40, rows as i32 * sy + 80);
+    let root = BitMapBackend::new(path, (w.max(360) as u32, h as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
+    root.draw_text(
+        title,
+        &("sans-serif", 14).into_font().color(&BLACK),
+        (10, 10),
+    )
+    .map_err(&e)?;
+    let lo = image.iter().cloned().fold(f32::INFINITY, f32::min) as f64;
+    let hi = image.iter().cloned().fold(f32::NEG_INFINITY, f32::max) as f64;
+    for i in 0..domain.len() {
+        let (r, c) = domain.coords(i);
+        let (x, y) = (20 + c as i32 * sx, 40 + r as i32 * sy);
+        root.draw(&Rectangle::new(
+            [(x, y), (x + sx, y + sy)],
+            viridis(image[i] as f64, lo, hi).filled(),
+        ))
+        .map_err(&e)?;
+    }
+    root.draw_text(
+        &format!("colour: value, {lo:.2} (dark) to {hi:.2} (yellow)"),
+        &("sans-serif", 12).into_font().color(&BLACK),
+        (20, h - 24),
+    )
+    .map_err(&e)?;
     root.present().map_err(&e)?;
     Ok(())
 }

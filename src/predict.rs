@@ -4,8 +4,11 @@
 //! A command sequence is compressed into one supercommand by composition
 //! ([`Diffeo::then`], first command first); applying it to an observation
 //! with [`Diffeo::apply_uncertain`] gives the predicted observation and its
-//! Γ. A cell is *known* when its predicted Γ is at most `known_below` (in
-//! the signal's units); the evaluation reports the error on known cells,
+//! Γ. A cell is *known* after `h` steps when its predicted Γ is at most
+//! `h · known_per_step` (signal units): its uncertainty grew by at most
+//! `known_per_step` a step on average. In view, Γ grows by the noise level
+//! each step (diffusion); a cell that depends on what the sensor could not
+//! see jumps above it. The evaluation reports the error on known cells,
 //! the fraction of known cells, and the error of the baseline "the
 //! observation does not change" on the same cells.
 
@@ -87,7 +90,7 @@ pub struct Example {
 pub struct Evaluator {
     horizons: Vec<usize>,
     interval: usize,
-    known_below: f32,
+    known_per_step: f32,
     /// powers[j][k] = φ_j applied horizons[k] times.
     powers: Vec<Vec<Diffeo>>,
     window: VecDeque<(Vec<f32>, Vec<f32>, usize, bool)>,
@@ -97,9 +100,9 @@ pub struct Evaluator {
 
 impl Evaluator {
     /// An evaluator of `maps` (one per command) at `horizons` (in tuple
-    /// intervals of `interval` frames), counting a cell as known when its Γ
-    /// is at most `known_below`.
-    pub fn new(maps: &[Diffeo], horizons: &[usize], interval: usize, known_below: f32) -> Self {
+    /// intervals of `interval` frames), counting a cell as known after `h`
+    /// steps when its Γ is at most `h · known_per_step`.
+    pub fn new(maps: &[Diffeo], horizons: &[usize], interval: usize, known_per_step: f32) -> Self {
         let powers = maps
             .iter()
             .map(|m| horizons.iter().map(|&h| m.power(h)).collect())
@@ -107,7 +110,7 @@ impl Evaluator {
         Evaluator {
             horizons: horizons.to_vec(),
             interval: interval.max(1),
-            known_below,
+            known_per_step,
             powers,
             window: VecDeque::new(),
             acc: vec![vec![Acc::default(); horizons.len()]; maps.len()],
@@ -145,7 +148,7 @@ impl Evaluator {
             a.samples += 1;
             a.cells += start.len() as u64;
             for i in 0..start.len() {
-                if phi.gamma()[i] <= self.known_below {
+                if phi.gamma()[i] <= h as f32 * self.known_per_step {
                     a.known += 1;
                     a.err += (pred[i] - truth[i]).abs() as f64;
                     a.base += (start[i] - truth[i]).abs() as f64;

@@ -53,6 +53,8 @@ pub mod purpose {
     pub const NOISE: u64 = 3;
     /// Exploration policy.
     pub const POLICY: u64 = 4;
+    /// Camera textures and the scalar field of the world.
+    pub const APPEARANCE: u64 = 5;
 }
 
 /// A running simulation.

@@ -70,6 +70,8 @@ pub struct Hit {
     pub distance: f32,
     /// The obstacle hit, or `None` for an arena wall.
     pub obstacle: Option<usize>,
+    /// The surface hit: walls 0–3, obstacle `i` is `4 + i`.
+    pub surface: usize,
     /// The hit point, world coordinates.
     pub point: [f32; 2],
 }
@@ -166,6 +168,11 @@ impl World {
         &self.params
     }
 
+    /// Number of distinct surfaces (4 walls and the obstacles).
+    pub fn surfaces(&self) -> usize {
+        4 + self.obstacles.len()
+    }
+
     /// The placed obstacles.
     pub fn obstacles(&self) -> &[Obstacle] {
         &self.obstacles
@@ -192,6 +199,10 @@ impl World {
         Some(Hit {
             distance: hit.time_of_impact,
             obstacle: self.part_owner.get(part as usize).copied().flatten(),
+            surface: match self.part_owner.get(part as usize).copied().flatten() {
+                Some(i) => 4 + i,
+                None => (part as usize).min(3),
+            },
             point: [
                 origin[0] + dir[0] * hit.time_of_impact,
                 origin[1] + dir[1] * hit.time_of_impact,

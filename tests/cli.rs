@@ -366,3 +366,40 @@ fn numpy_baseline_runs_and_checks_its_result() {
         "{line}"
     );
 }
+
+#[test]
+fn predict_writes_a_sequence_with_uncertainty() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("p");
+    let exp = fixture("camera-small.toml");
+    ok([
+        "predict",
+        exp.to_str().unwrap(),
+        "--quiet",
+        "--commands",
+        "0,1 0,1 0,1 0,-1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let p = read_json(&dir.join("prediction.json"));
+    let steps = p["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 4);
+    let f: Vec<f64> = steps
+        .iter()
+        .map(|s| s["certain_fraction"].as_f64().unwrap())
+        .collect();
+    assert!(f[0] > f[2], "rotating on, less is known: {f:?}");
+    assert!(dir.join("prediction.png").is_file());
+    let st = bin()
+        .args([
+            "predict",
+            exp.to_str().unwrap(),
+            "--quiet",
+            "--commands",
+            "1,1",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("not in the command alphabet"));
+}

@@ -4,6 +4,7 @@
 
 use super::config::*;
 use crate::dynamics::{CarLike, DifferentialDrive, Dynamics, Pose, Unicycle};
+use crate::encoding::Encoding;
 use crate::estimator::{SearchWindow, check_window};
 use crate::popcode::PopCode;
 use crate::sensor::{Occlusion, RangeFinder};
@@ -80,6 +81,144 @@ impl RobotKind {
     }
 }
 
+/// A checked sensor. Camera textures and the scalar field belong to the
+/// world and are drawn from the experiment's seed when the sensor is built.
+#[derive(Clone, Debug)]
+pub enum SensorSpec {
+    /// A range-finder.
+    RangeFinder(RangeFinder),
+    /// A camera.
+    Camera {
+        /// Field of view, radians.
+        fov: f32,
+        /// Photoreceptors.
+        pixels: usize,
+        /// Longest ray, metres.
+        max_range: f32,
+        /// Noise σ.
+        noise_std: f32,
+        /// Mounting pose.
+        mount: [f32; 3],
+    },
+    /// A field sampler.
+    FieldSampler {
+        /// Grid rows.
+        rows: usize,
+        /// Grid columns.
+        cols: usize,
+        /// Sensel spacing, metres.
+        spacing: f32,
+        /// Noise σ.
+        noise_std: f32,
+        /// Bumps of the field.
+        bumps: usize,
+    },
+}
+
+impl SensorSpec {
+    /// Readings per frame.
+    pub fn readings(&self) -> usize {
+        match self {
+            SensorSpec::RangeFinder(r) => r.rays,
+            SensorSpec::Camera { pixels, .. } => *pixels,
+            SensorSpec::FieldSampler { rows, cols, .. } => rows * cols,
+        }
+    }
+
+    /// The range of the readings.
+    pub fn range(&self) -> [f32; 2] {
+        match self {
+            SensorSpec::RangeFinder(r) => [r.min_range, r.max_range],
+            _ => [0.0, 1.0],
+        }
+    }
+
+    /// The range-finder, if this is one.
+    pub fn range_finder(&self) -> Option<&RangeFinder> {
+        match self {
+            SensorSpec::RangeFinder(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// Build the sensor for a world; textures and field come from `seed`.
+    pub fn build(&self, world: &crate::world::World, seed: u64) -> Box<dyn crate::sensor::Sensor> {
+        let appearance = |bumps| {
+            std::sync::Arc::new(crate::sensor::Appearance::generate(
+                world.surfaces(),
+                world.params().arena,
+                bumps,
+                seed,
+            ))
+        };
+        match self {
+            SensorSpec::RangeFinder(r) => Box::new(r.clone()),
+            SensorSpec::Camera {
+                fov,
+                pixels,
+                max_range,
+                noise_std,
+                mount,
+            } => Box::new(crate::sensor::Camera {
+                fov: *fov,
+                pixels: *pixels,
+                max_range: *max_range,
+                noise_std: *noise_std,
+                mount: *mount,
+                appearance: appearance(0),
+            }),
+            SensorSpec::FieldSampler {
+                rows,
+                cols,
+                spacing,
+                noise_std,
+                bumps,
+            } => Box::new(crate::sensor::FieldSampler {
+                rows: *rows,
+                cols: *cols,
+                spacing: *spacing,
+                noise_std: *noise_std,
+                appearance: appearance(*bumps),
+            }),
+        }
+    }
+
+    /// A one-line description for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            SensorSpec::RangeFinder(r) => format!(
+                "range-finder: {} rays over {:.0}°, range [{}, {}] m, noise σ = {} m, {} occlusions",
+                r.rays,
+                r.fov.to_degrees(),
+                r.min_range,
+                r.max_range,
+                r.noise_std,
+                r.occlusions.len()
+            ),
+            SensorSpec::Camera {
+                fov,
+                pixels,
+                noise_std,
+                ..
+            } => {
+                format!(
+                    "camera: {pixels} photoreceptors over {:.0}°, luminance noise σ = {noise_std}",
+                    fov.to_degrees()
+                )
+            }
+            SensorSpec::FieldSampler {
+                rows,
+                cols,
+                spacing,
+                noise_std,
+                bumps,
+            } => format!(
+                "field sampler: {rows}×{cols} sensels {spacing} m apart, field of {bumps} bumps, noise σ = {noise_std}"
+            ),
+        }
+    }
+}
+
 /// A checked scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
@@ -95,8 +234,8 @@ pub struct Scenario {
     pub dt: f64,
     /// Fixed start pose, if any.
     pub start: Option<Pose>,
-    /// The range-finder.
-    pub sensor: RangeFinder,
+    /// The sensor.
+    pub sensor: SensorSpec,
     /// Frames per second.
     pub rate_hz: f64,
     /// Integration steps per frame.
@@ -122,8 +261,8 @@ pub struct Single {
     pub scenario: Scenario,
     /// Hold range in frames.
     pub hold_frames: (usize, usize),
-    /// Population code.
-    pub popcode: PopCode,
+    /// How readings become the learner's image.
+    pub encoding: Encoding,
     /// Search window.
     pub window: SearchWindow,
     /// Frames between the two observations of a tuple.
@@ -149,8 +288,8 @@ pub struct Prediction {
     pub holdout_frames: u64,
     /// Horizons in tuple intervals, ascending.
     pub horizons: Vec<usize>,
-    /// Γ at or below which a cell is known (signal units).
-    pub known_below: f32,
+    /// A cell is known after h steps when Γ ≤ h × this (signal units).
+    pub known_per_step: f32,
 }
 
 /// A checked experiment: one run or several.
@@ -167,6 +306,16 @@ pub enum Experiment {
         /// The parts.
         runs: Vec<Single>,
     },
+}
+
+impl Single {
+    /// The population code, for a range-finder experiment.
+    pub fn popcode(&self) -> Option<&PopCode> {
+        match &self.encoding {
+            Encoding::PopCode(p) => Some(p),
+            Encoding::Raw(_) => None,
+        }
+    }
 }
 
 impl Experiment {
@@ -241,6 +390,81 @@ fn count(file: &Path, key: &str, v: i64, min: i64, max: i64) -> Result<usize, Co
 
 fn fmt_cmd(c: &[f64; 2]) -> String {
     format!("[{}, {}]", c[0], c[1])
+}
+
+fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError> {
+    let mut sensor = match s.preset.as_deref() {
+        None | Some("360") => RangeFinder::full_circle(360),
+        Some("hokuyo-270") => RangeFinder::hokuyo(270),
+        Some(other) => {
+            return Err(invalid(
+                p,
+                "sensor.preset",
+                format!("\"{other}\""),
+                "valid presets are \"360\", \"hokuyo-270\"",
+            ));
+        }
+    };
+    if let Some(fov) = s.fov_deg {
+        if !(fov.is_finite() && fov > 0.0 && fov <= 360.0) {
+            return Err(invalid(
+                p,
+                "sensor.fov_deg",
+                fov,
+                "field of view must be in (0, 360] degrees",
+            ));
+        }
+        sensor.fov = if fov == 360.0 {
+            std::f32::consts::TAU
+        } else {
+            (fov as f32).to_radians()
+        };
+    }
+    if let Some(n) = s.rays {
+        sensor.rays = count(p, "sensor.rays", n, 1, 100_000)?;
+    }
+    if let Some(v) = s.min_range {
+        sensor.min_range = nonneg(p, "sensor.min_range", v)? as f32;
+    }
+    if let Some(v) = s.max_range {
+        sensor.max_range = pos(p, "sensor.max_range", v)? as f32;
+    }
+    if sensor.max_range <= sensor.min_range {
+        return Err(invalid(
+            p,
+            "sensor.max_range",
+            sensor.max_range,
+            format!("must exceed sensor.min_range ({})", sensor.min_range),
+        ));
+    }
+    if let Some(v) = s.noise_std {
+        sensor.noise_std = nonneg(p, "sensor.noise_std", v)? as f32;
+    }
+    if let Some([x, y, h]) = s.mount {
+        sensor.mount = [x as f32, y as f32, (h as f32).to_radians()];
+    }
+    if let Some(occ) = &s.occlusions {
+        sensor.occlusions = Vec::new();
+        for (k, o) in occ.iter().enumerate() {
+            let half = sensor.fov.to_degrees() as f64 / 2.0;
+            if !(o.from_deg < o.to_deg && o.from_deg >= -180.0 && o.to_deg <= 180.0) {
+                return Err(invalid(
+                    p,
+                    &format!("sensor.occlusions[{k}]"),
+                    format!("[{}, {}]", o.from_deg, o.to_deg),
+                    format!(
+                        "needs from_deg < to_deg within [-180, 180] (the field of view is ±{half} degrees)"
+                    ),
+                ));
+            }
+            sensor.occlusions.push(Occlusion {
+                from: (o.from_deg as f32).to_radians(),
+                to: (o.to_deg as f32).to_radians(),
+                range: pos(p, &format!("sensor.occlusions[{k}].range"), o.range)? as f32,
+            });
+        }
+    }
+    Ok(sensor)
 }
 
 /// Load and check a scenario file.
@@ -375,86 +599,99 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     });
 
     let s = &f.sensor;
-    if s.kind != "range-finder" {
-        return Err(invalid(
-            p,
-            "sensor.kind",
-            format!("\"{}\"", s.kind),
-            "valid kinds are \"range-finder\"",
-        ));
-    }
-    let mut sensor = match s.preset.as_deref() {
-        None | Some("360") => RangeFinder::full_circle(360),
-        Some("hokuyo-270") => RangeFinder::hokuyo(270),
-        Some(other) => {
+    let sensor_keys: &[&str] = match s.kind.as_str() {
+        "range-finder" => &[
+            "preset",
+            "fov_deg",
+            "rays",
+            "min_range",
+            "max_range",
+            "noise_std",
+            "mount",
+            "occlusions",
+        ],
+        "camera" => &["fov_deg", "pixels", "max_range", "noise_std", "mount"],
+        "field-sampler" => &["grid", "spacing", "noise_std", "field_bumps"],
+        other => {
             return Err(invalid(
                 p,
-                "sensor.preset",
+                "sensor.kind",
                 format!("\"{other}\""),
-                "valid presets are \"360\", \"hokuyo-270\"",
+                "valid kinds are \"range-finder\", \"camera\", \"field-sampler\"",
             ));
         }
     };
-    if let Some(fov) = s.fov_deg {
-        if !(fov.is_finite() && fov > 0.0 && fov <= 360.0) {
+    let given = [
+        ("preset", s.preset.is_some()),
+        ("fov_deg", s.fov_deg.is_some()),
+        ("rays", s.rays.is_some()),
+        ("min_range", s.min_range.is_some()),
+        ("max_range", s.max_range.is_some()),
+        ("noise_std", s.noise_std.is_some()),
+        ("mount", s.mount.is_some()),
+        ("occlusions", s.occlusions.is_some()),
+        ("pixels", s.pixels.is_some()),
+        ("grid", s.grid.is_some()),
+        ("spacing", s.spacing.is_some()),
+        ("field_bumps", s.field_bumps.is_some()),
+    ];
+    for (k, g) in given {
+        if g && !sensor_keys.contains(&k) {
             return Err(invalid(
                 p,
-                "sensor.fov_deg",
-                fov,
-                "field of view must be in (0, 360] degrees",
+                &format!("sensor.{k}"),
+                "(given)",
+                format!(
+                    "is not a parameter of a {}; its parameters are {}, rate_hz",
+                    s.kind,
+                    sensor_keys.join(", ")
+                ),
             ));
-        }
-        sensor.fov = if fov == 360.0 {
-            std::f32::consts::TAU
-        } else {
-            (fov as f32).to_radians()
-        };
-    }
-    if let Some(n) = s.rays {
-        sensor.rays = count(p, "sensor.rays", n, 1, 100_000)?;
-    }
-    if let Some(v) = s.min_range {
-        sensor.min_range = nonneg(p, "sensor.min_range", v)? as f32;
-    }
-    if let Some(v) = s.max_range {
-        sensor.max_range = pos(p, "sensor.max_range", v)? as f32;
-    }
-    if sensor.max_range <= sensor.min_range {
-        return Err(invalid(
-            p,
-            "sensor.max_range",
-            sensor.max_range,
-            format!("must exceed sensor.min_range ({})", sensor.min_range),
-        ));
-    }
-    if let Some(v) = s.noise_std {
-        sensor.noise_std = nonneg(p, "sensor.noise_std", v)? as f32;
-    }
-    if let Some([x, y, h]) = s.mount {
-        sensor.mount = [x as f32, y as f32, (h as f32).to_radians()];
-    }
-    if let Some(occ) = &s.occlusions {
-        sensor.occlusions = Vec::new();
-        for (k, o) in occ.iter().enumerate() {
-            let half = sensor.fov.to_degrees() as f64 / 2.0;
-            if !(o.from_deg < o.to_deg && o.from_deg >= -180.0 && o.to_deg <= 180.0) {
-                return Err(invalid(
-                    p,
-                    &format!("sensor.occlusions[{k}]"),
-                    format!("[{}, {}]", o.from_deg, o.to_deg),
-                    format!(
-                        "needs from_deg < to_deg within [-180, 180] (the field of view is ±{half} degrees)"
-                    ),
-                ));
-            }
-            sensor.occlusions.push(Occlusion {
-                from: (o.from_deg as f32).to_radians(),
-                to: (o.to_deg as f32).to_radians(),
-                range: pos(p, &format!("sensor.occlusions[{k}].range"), o.range)? as f32,
-            });
         }
     }
     let rate_hz = pos(p, "sensor.rate_hz", s.rate_hz.unwrap_or(10.0))?;
+    let sensor = match s.kind.as_str() {
+        "camera" => {
+            let fov = s.fov_deg.unwrap_or(70.0);
+            if !(fov.is_finite() && fov > 0.0 && fov < 360.0) {
+                return Err(invalid(
+                    p,
+                    "sensor.fov_deg",
+                    fov,
+                    "a camera's field of view must be in (0, 360) degrees",
+                ));
+            }
+            let mount = s.mount.unwrap_or([0.0; 3]);
+            SensorSpec::Camera {
+                fov: (fov as f32).to_radians(),
+                pixels: count(p, "sensor.pixels", s.pixels.unwrap_or(64), 2, 100_000)?,
+                max_range: pos(p, "sensor.max_range", s.max_range.unwrap_or(30.0))? as f32,
+                noise_std: nonneg(p, "sensor.noise_std", s.noise_std.unwrap_or(0.01))? as f32,
+                mount: [
+                    mount[0] as f32,
+                    mount[1] as f32,
+                    (mount[2] as f32).to_radians(),
+                ],
+            }
+        }
+        "field-sampler" => {
+            let [r, c] = s.grid.unwrap_or([12, 12]);
+            SensorSpec::FieldSampler {
+                rows: count(p, "sensor.grid[0]", r, 2, 10_000)?,
+                cols: count(p, "sensor.grid[1]", c, 2, 10_000)?,
+                spacing: pos(p, "sensor.spacing", s.spacing.unwrap_or(0.1))? as f32,
+                noise_std: nonneg(p, "sensor.noise_std", s.noise_std.unwrap_or(0.005))? as f32,
+                bumps: count(
+                    p,
+                    "sensor.field_bumps",
+                    s.field_bumps.unwrap_or(40),
+                    1,
+                    100_000,
+                )?,
+            }
+        }
+        _ => SensorSpec::RangeFinder(range_finder(p, s)?),
+    };
     let period = 1.0 / rate_hz;
     let steps = (period / dt).round();
     if steps < 1.0 || ((steps * dt) - period).abs() > 1e-9 * period.max(1.0) {
@@ -590,46 +827,65 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
     }
     let to_frames = |s: f64| ((s * scenario.rate_hz).round() as usize).max(1);
 
-    let pc = f.popcode.clone().unwrap_or(PopCodeSection {
-        rows: None,
-        cells: None,
-        sigma_fraction: None,
-    });
-    let rays = scenario.sensor.rays;
-    let rows = count(
-        p,
-        "popcode.rows",
-        pc.rows.unwrap_or(90.min(rays as i64)),
-        1,
-        rays as i64,
-    )?;
-    if rays % rows != 0 {
-        return Err(invalid(
-            p,
-            "popcode.rows",
-            rows,
-            format!(
-                "must divide the number of rays ({rays}) so each row groups the same number of rays"
-            ),
-        ));
-    }
-    let cells = count(p, "popcode.cells", pc.cells.unwrap_or(64), 1, 10_000)?;
-    let sigma_fraction = pos(
-        p,
-        "popcode.sigma_fraction",
-        pc.sigma_fraction.unwrap_or(0.01),
-    )?;
-    let [lo, hi] = [scenario.sensor.min_range, scenario.sensor.max_range];
-    let popcode = PopCode {
-        readings: rays,
-        group: rays / rows,
-        cells,
-        lo: 0.0f32.min(lo),
-        hi,
-        sigma: (sigma_fraction as f32) * (hi - 0.0f32.min(lo)),
-        wraps: scenario.sensor.is_full_circle(),
+    let encoding = match scenario.sensor.range_finder() {
+        Some(rf) => {
+            let pc = f.popcode.clone().unwrap_or(PopCodeSection {
+                rows: None,
+                cells: None,
+                sigma_fraction: None,
+            });
+            let rays = rf.rays;
+            let rows = count(
+                p,
+                "popcode.rows",
+                pc.rows.unwrap_or(90.min(rays as i64)),
+                1,
+                rays as i64,
+            )?;
+            if rays % rows != 0 {
+                return Err(invalid(
+                    p,
+                    "popcode.rows",
+                    rows,
+                    format!(
+                        "must divide the number of rays ({rays}) so each row groups the same number of rays"
+                    ),
+                ));
+            }
+            let cells = count(p, "popcode.cells", pc.cells.unwrap_or(64), 1, 10_000)?;
+            let sigma_fraction = pos(
+                p,
+                "popcode.sigma_fraction",
+                pc.sigma_fraction.unwrap_or(0.01),
+            )?;
+            let [lo, hi] = [rf.min_range, rf.max_range];
+            Encoding::PopCode(PopCode {
+                readings: rays,
+                group: rays / rows,
+                cells,
+                lo: 0.0f32.min(lo),
+                hi,
+                sigma: (sigma_fraction as f32) * (hi - 0.0f32.min(lo)),
+                wraps: rf.is_full_circle(),
+            })
+        }
+        None => {
+            if f.popcode.is_some() {
+                return Err(invalid(
+                    p,
+                    "popcode",
+                    "(given)",
+                    "the population code applies to range-finders only; a camera or field sampler is learned on its own readings",
+                ));
+            }
+            let sensor = scenario.sensor.build(
+                &crate::world::World::from_obstacles(scenario.world.clone(), vec![]),
+                0,
+            );
+            Encoding::Raw(sensor.domain())
+        }
     };
-    let domain = popcode.domain();
+    let domain = encoding.domain();
 
     let l = f.learner.clone().unwrap_or(LearnerSection {
         tuple_interval_s: None,
@@ -759,7 +1015,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         enabled: None,
         holdout_s: None,
         horizons: None,
-        known_below: None,
+        known_per_step: None,
     });
     let prediction = if pr.enabled.unwrap_or(true) {
         let holdout_s = pos(p, "prediction.holdout_s", pr.holdout_s.unwrap_or(240.0))?;
@@ -781,7 +1037,11 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
                 "give increasing horizons ≥ 1, e.g. [1, 2, 4, 8]",
             ));
         }
-        let kb = pos(p, "prediction.known_below", pr.known_below.unwrap_or(0.25))?;
+        let kb = pos(
+            p,
+            "prediction.known_per_step",
+            pr.known_per_step.unwrap_or(0.05),
+        )?;
         let hold_s = (horizons[horizons.len() - 1] + 1) as f64 * interval_s;
         if holdout_s < hold_s * alphabet.len() as f64 {
             return Err(invalid(
@@ -799,7 +1059,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         Some(Prediction {
             holdout_frames: (holdout_s * scenario.rate_hz).round() as u64,
             horizons,
-            known_below: kb as f32,
+            known_per_step: kb as f32,
         })
     } else {
         None
@@ -845,7 +1105,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         duration_s,
         frames,
         hold_frames: (to_frames(min_hold), to_frames(max_hold)),
-        popcode,
+        encoding,
         window,
         interval_frames,
         skip_contacts: l.skip_contacts.unwrap_or(true),

@@ -61,8 +61,16 @@ pub struct RobotSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSection {
-    /// "range-finder".
+    /// "range-finder", "camera" or "field-sampler".
     pub kind: String,
+    /// Camera: photoreceptors.
+    pub pixels: Option<i64>,
+    /// Field sampler: sensel grid `[rows, cols]`.
+    pub grid: Option<[i64; 2]>,
+    /// Field sampler: distance between sensels, metres.
+    pub spacing: Option<f64>,
+    /// Field sampler: Gaussian bumps of the world's scalar field.
+    pub field_bumps: Option<i64>,
     /// "360" or "hokuyo-270": defaults that the other keys override.
     pub preset: Option<String>,
     /// Field of view, degrees, in (0, 360].
@@ -136,9 +144,9 @@ pub struct PredictionSection {
     pub holdout_s: Option<f64>,
     /// Horizons, in tuple intervals.
     pub horizons: Option<Vec<i64>>,
-    /// A cell is known when its predicted Γ is at most this fraction of the
-    /// signal's range.
-    pub known_below: Option<f64>,
+    /// A cell is known after h steps when its predicted Γ is at most
+    /// h × this (signal units).
+    pub known_per_step: Option<f64>,
 }
 
 /// `[policy]`

@@ -94,7 +94,8 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
         "contact_frames": o.contacts,
         "duration_s": exp.duration_s,
         "tuple_interval_frames": exp.interval_frames,
-        "domain": {"rows": exp.popcode.rows(), "cols": exp.popcode.cells, "rows_wrap": exp.popcode.wraps},
+        "domain": {"rows": exp.encoding.domain().rows.len, "cols": exp.encoding.domain().cols.len, "rows_wrap": exp.encoding.domain().rows.wraps, "cols_wrap": exp.encoding.domain().cols.wraps},
+        "sensor": exp.scenario.sensor.describe(),
         "search_radius_cells": [exp.window.rows, exp.window.cols],
         "contrast": exp.contrast,
         "estimator_bytes": o.estimator_bytes,
@@ -147,7 +148,8 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
                 .collect::<Vec<_>>()
         );
         v["prediction_holdout_frames"] = json!(p.frames);
-        v["prediction_known_below"] = json!(exp.prediction.as_ref().map(|p| p.known_below as f64));
+        v["prediction_known_per_step"] =
+            json!(exp.prediction.as_ref().map(|p| p.known_per_step as f64));
     }
     v
 }
@@ -303,19 +305,32 @@ pub fn write_single(
         true,
     )?;
     let mut img = Vec::new();
-    exp.popcode.encode(&o.sample_readings, &mut img);
-    let angles: Vec<f32> = (0..exp.scenario.sensor.rays)
-        .map(|i| exp.scenario.sensor.ray_angle(i) + exp.scenario.sensor.mount[2])
-        .collect();
-    plot::scan_and_popcode(
-        &plots.join("scan_popcode.png"),
-        &exp.name,
-        &o.sample_readings,
-        &angles,
-        &img,
-        exp.popcode.domain(),
-        [exp.popcode.lo, exp.popcode.hi],
-    )?;
+    exp.encoding.encode(&o.sample_readings, &mut img);
+    if let (Some(rf), Some(pc)) = (exp.scenario.sensor.range_finder(), exp.popcode()) {
+        let angles: Vec<f32> = (0..rf.rays)
+            .map(|i| rf.ray_angle(i) + rf.mount[2])
+            .collect();
+        plot::scan_and_popcode(
+            &plots.join("scan_popcode.png"),
+            &exp.name,
+            &o.sample_readings,
+            &angles,
+            &img,
+            pc.domain(),
+            [pc.lo, pc.hi],
+        )?;
+    } else {
+        plot::observation(
+            &plots.join("observation.png"),
+            &format!(
+                "{}: a sample observation ({})",
+                exp.name,
+                exp.scenario.sensor.describe()
+            ),
+            &img,
+            exp.encoding.domain(),
+        )?;
+    }
     if let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) {
         write_prediction_plots(&plots, exp, o, p, cfg)?;
     }
@@ -340,7 +355,7 @@ fn write_prediction_plots(
     cfg: &super::check::Prediction,
 ) -> Result<(), OutputError> {
     let ev = &p.evaluator;
-    let d = exp.popcode.domain();
+    let d = exp.encoding.domain();
     let zeros = vec![0.0f32; d.len()];
     let mut rows = Vec::new();
     for (j, ex) in ev.examples().iter().enumerate() {
@@ -371,18 +386,19 @@ fn write_prediction_plots(
         ),
         &rows,
         d,
-        cfg.known_below,
+        cfg.known_per_step,
     )?;
     // Fig. 4: the moving command that moves most, predicted over the
     // longest horizon, back to ranges.
     let best = (0..exp.alphabet.len())
         .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
         .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]));
-    if let Some(j) = best {
+    if let (Some(j), Some(pc), Some(sensor)) =
+        (best, exp.popcode(), exp.scenario.sensor.range_finder())
+    {
         let ex = ev.examples()[j].as_ref().expect("filtered");
         let last = ev.powers()[j].len() - 1;
         let (y, g) = ev.powers()[j][last].apply_uncertain(&ex.start, &zeros);
-        let pc = &exp.popcode;
         let cols = pc.cells;
         let decoded = pc.decode(&y);
         let predicted: Vec<Option<f32>> = decoded
@@ -392,10 +408,9 @@ fn write_prediction_plots(
                 let row_g = &g[r * cols..(r + 1) * cols];
                 let row_y = &y[r * cols..(r + 1) * cols];
                 let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
-                v.filter(|_| row_g[arg] <= cfg.known_below)
+                v.filter(|_| row_g[arg] <= ex.horizon as f32 * cfg.known_per_step)
             })
             .collect();
-        let sensor = &exp.scenario.sensor;
         let angles: Vec<f32> = (0..pc.rows())
             .map(|r| {
                 let k = pc.group;
@@ -518,8 +533,8 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     if let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) {
         let _ = writeln!(
             s,
-            "\n## Held-out prediction\n\n{} held-out frames, never learned; each command held in turn. A cell is known when its predicted Γ ≤ {}. Error: mean |prediction − truth| on known cells; baseline: \"nothing changes\" on the same cells.\n\n| command | horizon | error | baseline error | known fraction | samples |\n|---|---:|---:|---:|---:|---:|",
-            p.frames, cfg.known_below
+            "\n## Held-out prediction\n\n{} held-out frames, never learned; each command held in turn. A cell is known after h steps when its predicted Γ ≤ h × {}. Error: mean |prediction − truth| on known cells; baseline: \"nothing changes\" on the same cells.\n\n| command | horizon | error | baseline error | known fraction | samples |\n|---|---:|---:|---:|---:|---:|",
+            p.frames, cfg.known_per_step
         );
         for st in &p.stats {
             let _ = writeln!(
@@ -552,24 +567,27 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
         o.tuple_stats.dropped_contact,
         o.contacts
     );
-    let _ = writeln!(
-        s,
-        "- sensor: {} rays over {:.0}°, range [{}, {}] m, noise σ = {} m, {} occlusions",
-        sc.sensor.rays,
-        sc.sensor.fov.to_degrees(),
-        sc.sensor.min_range,
-        sc.sensor.max_range,
-        sc.sensor.noise_std,
-        sc.sensor.occlusions.len()
-    );
-    let _ = writeln!(
-        s,
-        "- population code: {} rows × {} cells, σ = {:.3} m; rows wrap: {}",
-        exp.popcode.rows(),
-        exp.popcode.cells,
-        exp.popcode.sigma,
-        exp.popcode.wraps
-    );
+    let _ = writeln!(s, "- sensor: {}", sc.sensor.describe());
+    match exp.popcode() {
+        Some(pc) => {
+            let _ = writeln!(
+                s,
+                "- population code: {} rows × {} cells, σ = {:.3} m; rows wrap: {}",
+                pc.rows(),
+                pc.cells,
+                pc.sigma,
+                pc.wraps
+            );
+        }
+        None => {
+            let d = exp.encoding.domain();
+            let _ = writeln!(
+                s,
+                "- learned on the raw readings: {}×{} domain",
+                d.rows.len, d.cols.len
+            );
+        }
+    }
     let _ = writeln!(
         s,
         "- learner: tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB",

@@ -3,7 +3,6 @@
 
 use super::check::Single;
 use crate::diffeo::Diffeo;
-use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;
 use crate::policy::{Cycle, Policy, RandomHold};
 use crate::predict::{Evaluator, PredictionStat};
@@ -102,12 +101,16 @@ pub fn world_of(exp: &Single) -> World {
 /// A simulator for an experiment.
 pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
     let sc = &exp.scenario;
+    let world = world_of(exp);
+    let sensor = sc
+        .sensor
+        .build(&world, derive_seed(exp.seed, purpose::APPEARANCE));
     Simulator::new(SimSetup {
-        world: world_of(exp),
+        world,
         dynamics: sc.robot.dynamics(),
         radius: sc.radius,
         alphabet: exp.alphabet.clone(),
-        sensor: Box::new(sc.sensor.clone()),
+        sensor,
         policy: Policy::RandomHold(RandomHold {
             n_commands: exp.alphabet.len(),
             min_frames: exp.hold_frames.0,
@@ -133,16 +136,13 @@ where
     E: std::fmt::Display,
 {
     let t0 = Instant::now();
-    let domain = exp.popcode.domain();
+    let domain = exp.encoding.domain();
     let mut est = DdsEstimator::new(domain, exp.window, exp.alphabet.len())
         .expect("window checked against the domain at load time");
     // The same learner on the reversed tuples estimates the inverses.
     let mut inv_est = est.clone();
-    let mut tuples = TupleLearner::new(
-        Encoding::PopCode(exp.popcode.clone()),
-        exp.interval_frames,
-        exp.skip_contacts,
-    );
+    let mut tuples =
+        TupleLearner::new(exp.encoding.clone(), exp.interval_frames, exp.skip_contacts);
     let mut trajectory = Vec::new();
     let mut sample = Vec::new();
     let mut contacts = 0;
@@ -230,7 +230,7 @@ where
     // Held-out prediction: the frames after `holdout_from`, never learned.
     let prediction = match (&exp.prediction, first_held_out) {
         (Some(p), Some(first)) => {
-            let mut ev = Evaluator::new(&maps, &p.horizons, exp.interval_frames, p.known_below);
+            let mut ev = Evaluator::new(&maps, &p.horizons, exp.interval_frames, p.known_per_step);
             let mut held = 0u64;
             let push = |f: Frame, ev: &mut Evaluator| {
                 let mut img = Vec::new();

@@ -3,11 +3,18 @@
 //! A sensor does no I/O; its noise comes from the caller's seeded RNG, drawn
 //! sequentially so results do not depend on the thread count.
 
+mod camera;
+mod field_sampler;
 mod range_finder;
+mod texture;
 
+pub use camera::Camera;
+pub use field_sampler::FieldSampler;
 pub use range_finder::{Occlusion, RangeFinder};
+pub use texture::Appearance;
 
 use crate::dynamics::Pose;
+
 use crate::world::World;
 
 /// The RNG type of the simulation (seeded, reproducible across platforms).
@@ -27,4 +34,6 @@ pub trait Sensor: Send + Sync {
     fn wraps(&self) -> bool;
     /// The valid range of readings `[lo, hi]`.
     fn range(&self) -> [f32; 2];
+    /// The readings' own domain (1D for a ring of sensels, 2D for a grid).
+    fn domain(&self) -> crate::domain::Domain;
 }

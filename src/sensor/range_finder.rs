@@ -104,6 +104,10 @@ impl Sensor for RangeFinder {
         [self.min_range, self.max_range]
     }
 
+    fn domain(&self) -> crate::domain::Domain {
+        crate::domain::Domain::new_1d(self.rays, self.is_full_circle())
+    }
+
     fn observe(&self, world: &World, robot: &Pose, rng: &mut SimRng, out: &mut Vec<f32>) {
         let (s, c) = (robot.theta.sin() as f32, robot.theta.cos() as f32);
         let [mx, my, mt] = self.mount;
