@@ -481,8 +481,14 @@ pub fn prediction_grid(
     init_font();
     let e = perr(path);
     let (dr, dc) = (domain.rows.len, domain.cols.len);
-    let scale = (160 / dr.max(dc)).max(1) as i32;
-    let (pw, ph) = (dc as i32 * scale, dr as i32 * scale);
+    // a 1D domain is drawn as a strip 28 pixels high
+    let (sx, sy) = if dr == 1 {
+        ((240 / dc).max(1) as i32, 28)
+    } else {
+        let s = (160 / dr.max(dc)).max(1) as i32;
+        (s, s)
+    };
+    let (pw, ph) = (dc as i32 * sx, dr as i32 * sy);
     let ncol = 1 + rows.first().map_or(0, |r| r.steps.len()) as i32;
     let (left, top, gap) = (90, 60, 24);
     let w = left + ncol * (pw + gap) + 10;
@@ -540,12 +546,9 @@ pub fn prediction_grid(
                     let mix = |a: u8| ((a as f64) * (1.0 - t) + 150.0 * t) as u8;
                     col = RGBColor(mix(col.0), mix(col.1), mix(col.2));
                 }
-                let (x, y) = (x0 + c as i32 * scale, y0 + r as i32 * scale);
-                root.draw(&Rectangle::new(
-                    [(x, y), (x + scale, y + scale)],
-                    col.filled(),
-                ))
-                .map_err(&e)?;
+                let (x, y) = (x0 + c as i32 * sx, y0 + r as i32 * sy);
+                root.draw(&Rectangle::new([(x, y), (x + sx, y + sy)], col.filled()))
+                    .map_err(&e)?;
             }
             if ri == 0 {
                 root.draw_text(name, &small.color(&BLACK), (x0, top - 16))
