@@ -312,16 +312,6 @@ impl Diffeo {
             .sum();
         total / self.map.len() as f64
     }
-
-    /// The mean displacement field, for plotting: per cell, (dr, dc) from
-    /// the cell to its source.
-    pub fn displacements(&self) -> Vec<(i32, i32)> {
-        self.map
-            .iter()
-            .enumerate()
-            .map(|(i, &a)| self.domain.displacement(i, a as usize))
-            .collect()
-    }
 }
 
 #[cfg(test)]

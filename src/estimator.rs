@@ -434,23 +434,6 @@ impl DdsEstimator {
             .sum();
         Some(total / (s.count as f64 * self.domain.len() as f64))
     }
-
-    /// The mean cost of every candidate offset at cell `i` for `command`, as
-    /// `(dr, dc, cost)`; invalid offsets are left out. For diagnostics.
-    pub fn costs_at(&mut self, command: usize, i: usize) -> Vec<(i32, i32, f32)> {
-        self.flush_command(command);
-        let s = &self.stats[command];
-        let inv = 1.0 / s.count.max(1) as f32;
-        self.geom
-            .priority
-            .iter()
-            .filter(|&&o| self.source(o, i).is_some())
-            .map(|&o| {
-                let (dr, dc) = self.geom.offset(o);
-                (dr, dc, s.acc[self.acc_index(o, i)] * inv)
-            })
-            .collect()
-    }
 }
 
 /// The accumulation kernels. A flush is split by domain row; within a row,

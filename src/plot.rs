@@ -40,6 +40,23 @@ fn perr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
     }
 }
 
+/// A bold title at `pos`.
+fn draw_title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    size: u32,
+    pos: (i32, i32),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.draw_text(
+        title,
+        &("sans-serif", size)
+            .into_font()
+            .style(FontStyle::Bold)
+            .color(&BLACK),
+        pos,
+    )
+}
+
 fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {
     let t = if hi > lo {
         ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
@@ -74,15 +91,7 @@ pub fn heatmap(
         .collect();
     let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min).min(0.0);
     let hi = vals.iter().cloned().fold(0.0, f64::max);
-    root.draw_text(
-        title,
-        &("sans-serif", 22)
-            .into_font()
-            .style(FontStyle::Bold)
-            .color(&BLACK),
-        (10, 12),
-    )
-    .map_err(&e)?;
+    draw_title(&root, title, 22, (10, 12)).map_err(&e)?;
     let small = ("sans-serif", 14).into_font();
     for j in 0..n {
         for k in 0..n {
@@ -217,15 +226,7 @@ pub fn diffeo_grid(
     let h = top + 3 * (ph + gap) + 50;
     let root = BitMapBackend::new(path, (w as u32, h as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
-    root.draw_text(
-        title,
-        &("sans-serif", 20)
-            .into_font()
-            .style(FontStyle::Bold)
-            .color(&BLACK),
-        (10, 10),
-    )
-    .map_err(&e)?;
+    draw_title(&root, title, 20, (10, 10)).map_err(&e)?;
     let small = ("sans-serif", 13).into_font();
     root.draw_text(
         &format!(
@@ -495,15 +496,7 @@ pub fn prediction_grid(
     let h = top + rows.len() as i32 * (ph + gap) + 30;
     let root = BitMapBackend::new(path, (w as u32, h as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
-    root.draw_text(
-        title,
-        &("sans-serif", 18)
-            .into_font()
-            .style(FontStyle::Bold)
-            .color(&BLACK),
-        (10, 8),
-    )
-    .map_err(&e)?;
+    draw_title(&root, title, 18, (10, 8)).map_err(&e)?;
     let small = ("sans-serif", 13).into_font();
     root.draw_text(
         &format!(
