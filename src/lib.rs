@@ -20,6 +20,7 @@ pub mod plot;
 pub mod policy;
 pub mod popcode;
 pub mod predict;
+pub mod reallog;
 pub mod sensor;
 pub mod sim;
 pub mod structure;

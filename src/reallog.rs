@@ -1,0 +1,332 @@
+//! Readers for real robot logs, streamed line by line in constant memory:
+//! CARMEN (`FLASER`, `ROBOTLASER1`, `ODOM`) and the BreezySLAM `.dat`
+//! format. Every malformed line is an error that names the file and the
+//! line: a wrong beam count, a non-numeric field, a truncated line.
+//!
+//! # Invalid readings
+//! A reading that is not a finite number, is ≤ 0, or is at least
+//! `no_return_at` is *invalid* and becomes `NaN`. The population code gives
+//! an invalid reading no activation at all, so a no-return beam never looks
+//! like an obstacle at maximum range.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+
+/// Odometry attached to a scan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Odometry {
+    /// A pose (x, y in metres, heading in radians).
+    Pose([f64; 3]),
+    /// Cumulative wheel ticks (left, right).
+    Ticks([f64; 2]),
+}
+
+/// One scan of a real log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scan {
+    /// 1-based line number.
+    pub line: u64,
+    /// Time, seconds.
+    pub t: f64,
+    /// Ranges in metres; invalid readings are NaN.
+    pub ranges: Vec<f32>,
+    /// Odometry at the scan.
+    pub odometry: Odometry,
+}
+
+/// A log format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// CARMEN text log.
+    Carmen,
+    /// BreezySLAM `.dat`: `timestamp_us unused left_ticks right_ticks
+    /// <20 unused> r_1 .. r_n` (millimetres).
+    BreezySlam,
+}
+
+/// A log reading error: the file, the line, what is wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// I/O.
+    #[error("{file}: {source}")]
+    Io {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// A malformed line.
+    #[error("{file}:{line}: {message}")]
+    Line {
+        /// File.
+        file: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Streams the scans of a log.
+pub struct Reader<R: BufRead> {
+    file: PathBuf,
+    lines: std::io::Lines<R>,
+    format: Format,
+    beams: Option<usize>,
+    no_return_at: f32,
+    line: u64,
+    done: bool,
+}
+
+impl Reader<BufReader<std::fs::File>> {
+    /// Open a log file.
+    pub fn open(path: &Path, format: Format, beams: Option<usize>, no_return_at: f32) -> Result<Self, ReadError> {
+        let f = std::fs::File::open(path).map_err(|source| ReadError::Io { file: path.to_path_buf(), source })?;
+        Ok(Reader::new(path, BufReader::new(f), format, beams, no_return_at))
+    }
+}
+
+impl<R: BufRead> Reader<R> {
+    /// Read from any buffered source; `file` names it in errors. `beams`,
+    /// if given, is the beam count every scan must have (else the first
+    /// scan sets it).
+    pub fn new(file: &Path, r: R, format: Format, beams: Option<usize>, no_return_at: f32) -> Self {
+        Reader { file: file.to_path_buf(), lines: r.lines(), format, beams, no_return_at, line: 0, done: false }
+    }
+
+    fn err(&self, message: String) -> ReadError {
+        ReadError::Line { file: self.file.clone(), line: self.line, message }
+    }
+
+    fn num(&self, tok: Option<&str>, what: &str) -> Result<f64, ReadError> {
+        let tok = tok.ok_or_else(|| self.err(format!("line ends before {what} (truncated?)")))?;
+        tok.parse::<f64>().map_err(|_| self.err(format!("{what}: \"{tok}\" is not a number")))
+    }
+
+    fn check_beams(&mut self, n: usize) -> Result<(), ReadError> {
+        match self.beams {
+            Some(b) if b != n => Err(self.err(format!("{n} beams where the log has {b}"))),
+            Some(_) => Ok(()),
+            None => {
+                self.beams = Some(n);
+                Ok(())
+            }
+        }
+    }
+
+    fn range(&self, v: f64, scale: f64) -> f32 {
+        let r = (v * scale) as f32;
+        if r.is_finite() && r > 0.0 && r < self.no_return_at { r } else { f32::NAN }
+    }
+
+    fn parse_carmen(&mut self, text: &str) -> Result<Option<Scan>, ReadError> {
+        let mut it = text.split_whitespace();
+        let Some(kind) = it.next() else { return Ok(None) };
+        match kind {
+            "FLASER" => {
+                let n = self.num(it.next(), "beam count")?;
+                if !(n >= 1.0 && n.fract() == 0.0 && n <= 100_000.0) {
+                    return Err(self.err(format!("beam count {n} is not a positive integer")));
+                }
+                let n = n as usize;
+                self.check_beams(n)?;
+                let mut ranges = Vec::with_capacity(n);
+                for i in 0..n {
+                    let v = self.num(it.next(), &format!("range {i}"))?;
+                    ranges.push(self.range(v, 1.0));
+                }
+                let x = self.num(it.next(), "x")?;
+                let y = self.num(it.next(), "y")?;
+                let th = self.num(it.next(), "theta")?;
+                for w in ["odom_x", "odom_y", "odom_theta"] {
+                    self.num(it.next(), w)?;
+                }
+                let t = self.num(it.next(), "ipc_timestamp")?;
+                if it.next().is_none() || it.next().is_none() {
+                    return Err(self.err("line ends before host and logger_timestamp (truncated?)".into()));
+                }
+                if it.next().is_some() {
+                    return Err(self.err(format!("more fields than a FLASER line with {n} beams has")));
+                }
+                if !(x.is_finite() && y.is_finite() && th.is_finite() && t.is_finite()) {
+                    return Err(self.err("pose or time is not finite".into()));
+                }
+                Ok(Some(Scan { line: self.line, t, ranges, odometry: Odometry::Pose([x, y, th]) }))
+            }
+            "ROBOTLASER1" => {
+                // laser_type start_angle fov resolution max_range accuracy
+                // remission_mode num_readings [ranges] num_remissions
+                // [remissions] laser_pose(3) robot_pose(3) tv rv fwd side
+                // turn timestamp host logger_timestamp
+                for w in ["laser_type", "start_angle", "field_of_view", "angular_resolution", "maximum_range", "accuracy", "remission_mode"] {
+                    self.num(it.next(), w)?;
+                }
+                let n = self.num(it.next(), "num_readings")?;
+                if !(n >= 1.0 && n.fract() == 0.0 && n <= 100_000.0) {
+                    return Err(self.err(format!("num_readings {n} is not a positive integer")));
+                }
+                let n = n as usize;
+                self.check_beams(n)?;
+                let mut ranges = Vec::with_capacity(n);
+                for i in 0..n {
+                    let v = self.num(it.next(), &format!("range {i}"))?;
+                    ranges.push(self.range(v, 1.0));
+                }
+                let m = self.num(it.next(), "num_remissions")?;
+                if !(m >= 0.0 && m.fract() == 0.0 && m <= 100_000.0) {
+                    return Err(self.err(format!("num_remissions {m} is not an integer")));
+                }
+                for i in 0..m as usize {
+                    self.num(it.next(), &format!("remission {i}"))?;
+                }
+                for w in ["laser_x", "laser_y", "laser_theta"] {
+                    self.num(it.next(), w)?;
+                }
+                let x = self.num(it.next(), "robot_x")?;
+                let y = self.num(it.next(), "robot_y")?;
+                let th = self.num(it.next(), "robot_theta")?;
+                for w in ["tv", "rv", "forward_safety_dist", "side_safety_dist", "turn_axis"] {
+                    self.num(it.next(), w)?;
+                }
+                let t = self.num(it.next(), "timestamp")?;
+                if it.next().is_none() || it.next().is_none() {
+                    return Err(self.err("line ends before host and logger_timestamp (truncated?)".into()));
+                }
+                Ok(Some(Scan { line: self.line, t, ranges, odometry: Odometry::Pose([x, y, th]) }))
+            }
+            "ODOM" => {
+                for w in ["x", "y", "theta", "tv", "rv", "accel", "timestamp"] {
+                    self.num(it.next(), w)?;
+                }
+                if it.next().is_none() || it.next().is_none() {
+                    return Err(self.err("line ends before host and logger_timestamp (truncated?)".into()));
+                }
+                Ok(None)
+            }
+            k if k.starts_with('#') => Ok(None),
+            "PARAM" | "SYNC" | "RAWLASER1" | "RAWLASER2" | "RAWLASER3" | "RAWLASER4" | "ROBOTLASER0"
+            | "ROBOTLASER2" | "RLASER" | "LASER3" | "LASER4" | "TRUEPOS" | "NMEAGGA" | "NMEARMC" => Ok(None),
+            other => Err(self.err(format!("unknown message \"{}\"", other.chars().take(20).collect::<String>()))),
+        }
+    }
+
+    fn parse_breezy(&mut self, text: &str) -> Result<Option<Scan>, ReadError> {
+        let toks: Vec<&str> = text.split_whitespace().collect();
+        if toks.is_empty() {
+            return Ok(None);
+        }
+        const FIRST_RANGE: usize = 24;
+        let beams = match self.beams {
+            Some(b) => b,
+            None => toks.len().saturating_sub(FIRST_RANGE),
+        };
+        if beams == 0 || toks.len() != FIRST_RANGE + beams {
+            return Err(self.err(format!(
+                "{} fields where a scan of {beams} beams has {} (timestamp, 23 fields, ranges)",
+                toks.len(),
+                FIRST_RANGE + beams
+            )));
+        }
+        self.check_beams(beams)?;
+        let t_us = self.num(Some(toks[0]), "timestamp_us")?;
+        let left = self.num(Some(toks[2]), "left_ticks")?;
+        let right = self.num(Some(toks[3]), "right_ticks")?;
+        for (i, tok) in toks[4..FIRST_RANGE].iter().enumerate() {
+            self.num(Some(tok), &format!("field {}", i + 4))?;
+        }
+        let mut ranges = Vec::with_capacity(beams);
+        for (i, tok) in toks[FIRST_RANGE..].iter().enumerate() {
+            let v = self.num(Some(tok), &format!("range {i}"))?;
+            ranges.push(self.range(v, 0.001));
+        }
+        Ok(Some(Scan { line: self.line, t: t_us * 1e-6, ranges, odometry: Odometry::Ticks([left, right]) }))
+    }
+}
+
+impl<R: BufRead> Iterator for Reader<R> {
+    type Item = Result<Scan, ReadError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        loop {
+            let text = match self.lines.next()? {
+                Ok(t) => t,
+                Err(source) => {
+                    self.done = true;
+                    return Some(Err(ReadError::Io { file: self.file.clone(), source }));
+                }
+            };
+            self.line += 1;
+            let r = match self.format {
+                Format::Carmen => self.parse_carmen(&text),
+                Format::BreezySlam => self.parse_breezy(&text),
+            };
+            match r {
+                Ok(Some(s)) => return Some(Ok(s)),
+                Ok(None) => continue,
+                Err(e) => {
+                    self.done = true;
+                    return Some(Err(e));
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flaser(n: usize) -> String {
+        let r: Vec<String> = (0..n).map(|i| format!("{:.2}", 1.0 + i as f64 * 0.1)).collect();
+        format!("FLASER {n} {} 1.0 2.0 0.5 1.0 2.0 0.5 100.25 host 100.3", r.join(" "))
+    }
+
+    fn read(text: &str, f: Format) -> Vec<Result<Scan, ReadError>> {
+        Reader::new(Path::new("t.log"), text.as_bytes(), f, None, 80.0).collect()
+    }
+
+    #[test]
+    fn reads_flaser_and_marks_no_return() {
+        let text = format!("# comment\n{}\nODOM 1 2 0.5 0 0 0 100.2 host 100.2\n{}\n", flaser(3), flaser(3).replace("1.10", "81.91"));
+        let scans: Vec<Scan> = read(&text, Format::Carmen).into_iter().map(|s| s.unwrap()).collect();
+        assert_eq!(scans.len(), 2);
+        assert_eq!(scans[0].ranges, vec![1.0, 1.1, 1.2]);
+        assert!(scans[1].ranges[1].is_nan());
+        assert_eq!(scans[0].odometry, Odometry::Pose([1.0, 2.0, 0.5]));
+        assert_eq!(scans[1].line, 4);
+        assert_eq!(scans[0].t, 100.25);
+    }
+
+    #[test]
+    fn reads_breezyslam() {
+        let fields: Vec<String> = (0..24).map(|i| i.to_string()).collect();
+        let line = format!("5000000 1 {} 0 1500 0 2500", fields[3..24].join(" ")).replacen(" 3 ", " 9 ", 1);
+        let scans: Vec<Scan> = read(&format!("{line}\n{line}\n"), Format::BreezySlam).into_iter().map(|s| s.unwrap()).collect();
+        assert_eq!(scans.len(), 2);
+        assert_eq!(scans[0].t, 5.0);
+        // fields 24.. are the ranges in mm: 1500 0 2500
+        assert_eq!(scans[0].ranges.len(), 3);
+        assert_eq!(scans[0].ranges[0], 1.5);
+        assert!(scans[0].ranges[1].is_nan());
+        assert_eq!(scans[0].odometry, Odometry::Ticks([9.0, 4.0]));
+    }
+
+    #[test]
+    fn malformed_lines_name_the_line() {
+        let good = flaser(4);
+        let cases = [
+            (format!("{good}\n{}\n", good.replacen("FLASER 4", "FLASER 5", 1)), 2, "5 beams"),
+            (format!("{good}\n{}\n", good.replacen("1.20", "x1.2", 1)), 2, "not a number"),
+            (format!("{good}\n{}\n", &good[..good.len() - 20]), 2, "truncated"),
+            (format!("{}\n", good.replacen("FLASER", "BOGUS", 1)), 1, "unknown message"),
+        ];
+        for (text, line, what) in cases {
+            let e = read(&text, Format::Carmen).into_iter().find_map(|r| r.err()).expect("an error");
+            let msg = e.to_string();
+            assert!(msg.contains(&format!("t.log:{line}:")) && msg.contains(what), "{msg}");
+        }
+    }
+}
