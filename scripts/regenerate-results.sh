@@ -5,6 +5,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
-for e in all camera field-sampler; do
+for e in all camera field-sampler real-mit-csail real-breezyslam; do
   ./target/release/diffeolab run "experiments/$e.toml" --quiet
 done

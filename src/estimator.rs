@@ -197,6 +197,9 @@ pub struct DdsEstimator {
     geom: Geometry,
     stats: Vec<CommandStats>,
     batch: usize,
+    /// A displacement must beat staying put by this fraction of the
+    /// zero-displacement cost (0: the paper's plain argmin).
+    still_preference: f32,
 }
 
 /// Accumulator bytes per cell per window cell (one f32 sum).
@@ -262,7 +265,18 @@ impl DdsEstimator {
             geom,
             stats,
             batch,
+            still_preference: 0.0,
         })
+    }
+
+    /// Prefer zero displacement: a cell moves only if the best cost is
+    /// below `(1 − p)` times the cost of staying put (`0 ≤ p < 1`). With
+    /// `p = 0` (the default) this is the paper's plain argmin. A small `p`
+    /// keeps cells whose few samples only fit noise (a real log's rare or
+    /// still commands) from moving at random.
+    pub fn with_still_preference(mut self, p: f32) -> Self {
+        self.still_preference = p.clamp(0.0, 0.999);
+        self
     }
 
     /// The domain learned on.
@@ -380,6 +394,7 @@ impl DdsEstimator {
         let n = self.domain.len();
         let inv = 1.0 / s.count as f32;
         let d = self.domain;
+        let o0 = self.geom.radius.0 * (2 * self.geom.radius.1 + 1) + self.geom.radius.1;
         let results: Vec<(u32, f32, f32)> = (0..n)
             .into_par_iter()
             .map(|i| {
@@ -397,6 +412,14 @@ impl DdsEstimator {
                         best_src = Some(src);
                     } else if v < second {
                         second = v;
+                    }
+                }
+                if self.still_preference > 0.0 {
+                    let v0 = s.acc[self.acc_index(o0, i)];
+                    if best >= (1.0 - self.still_preference) * v0 {
+                        // staying put is as good, within the preference; the
+                        // data do not single out a displacement: margin 0
+                        return (i as u32, v0 * inv, 0.0);
                     }
                 }
                 match best_src {

@@ -33,6 +33,10 @@ enum Command {
         /// Override the experiment's seed (world, noise and policy).
         #[arg(long)]
         seed: Option<u64>,
+        /// For an experiment on a real robot log: the log file, instead of
+        /// the experiment's `log.path`.
+        #[arg(long)]
+        log: Option<PathBuf>,
         #[command(flatten)]
         results: ResultArgs,
     },
@@ -156,7 +160,11 @@ fn bar(total: u64, quiet: bool, what: &str) -> ProgressBar {
 }
 
 fn load(path: &Path, seed: Option<u64>) -> Result<Experiment> {
-    let mut e = check::load_experiment(path)?;
+    load_with(path, seed, None)
+}
+
+fn load_with(path: &Path, seed: Option<u64>, log: Option<&Path>) -> Result<Experiment> {
+    let mut e = check::load_experiment_with(path, log)?;
     if let Some(s) = seed {
         e.set_seed(s);
     }
@@ -309,9 +317,10 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Run {
             experiment,
             seed,
+            log,
             results: ResultArgs { out, quiet, check },
         } => {
-            let exp = load(&experiment, seed)?;
+            let exp = load_with(&experiment, seed, log.as_deref())?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
             let ok = match exp {
                 Experiment::Single(s) => {
@@ -443,7 +452,13 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 arena: h.arena,
                 obstacles: &h.obstacles,
             };
-            let ok = finish_single(&exp, &o, &view, &format!("log `{}`", log.display()), &tmp)?;
+            let ok = finish_single(
+                &exp,
+                &o,
+                Some(&view),
+                &format!("log `{}`", log.display()),
+                &tmp,
+            )?;
             output::commit(&tmp, &dir)?;
             eprintln!("results in {}", dir.display());
             Ok(ok || !check)
@@ -453,6 +468,15 @@ fn dispatch(cli: Cli) -> Result<bool> {
 
 fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json::Value)> {
     let pb = bar(pipeline::total_frames(exp), quiet, &exp.name);
+    if let Some(real) = &exp.real {
+        let frames = diffeolab::experiment::real::frames(real)?;
+        let o = pipeline::learn(exp, frames, Some(real.holdout_from), |k| pb.set_position(k))?;
+        pb.finish_and_clear();
+        let source = format!("real log `{}`", real.path.display());
+        let ok = finish_single(exp, &o, None, &source, dir)?;
+        let sum = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)?;
+        return Ok((ok, sum));
+    }
     let o = pipeline::run(exp, |k| pb.set_position(k))?;
     pb.finish_and_clear();
     let world = pipeline::world_of(exp);
@@ -461,7 +485,7 @@ fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json
         arena: world.params().arena,
         obstacles: &obstacles,
     };
-    let ok = finish_single(exp, &o, &view, "simulation", dir)?;
+    let ok = finish_single(exp, &o, Some(&view), "simulation", dir)?;
     let sum = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)?;
     Ok((ok, sum))
 }
@@ -469,7 +493,7 @@ fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json
 fn finish_single(
     exp: &Single,
     o: &Outcome,
-    view: &WorldView,
+    view: Option<&WorldView>,
     source: &str,
     dir: &Path,
 ) -> Result<bool> {

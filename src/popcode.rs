@@ -1,21 +1,29 @@
 //! The population code (paper Section V, Fig. 4c): a 1D vector of readings
-//! becomes a 2D image. Each reading (or group of `group` consecutive
-//! readings) is a row; each of the `cells` columns has a centre `c_j` spread
-//! uniformly over the readings' range `[lo, hi]`; a cell's activation is
-//! `exp(-(y − c_j)² / 2σ²)`, with σ = 1% of the range by default. A row
-//! built from a group of readings is the mean of their activations.
+//! becomes a 2D image. The readings are split into `rows` consecutive
+//! groups (reading `i` goes to row `i · rows / readings`), one row each;
+//! each of the `cells` columns has a centre `c_j` spread uniformly over the
+//! readings' range `[lo, hi]`; a cell's activation is
+//! `exp(-(y − c_j)² / 2σ²)`, with σ = 1% of the range by default. A row is
+//! the mean of its readings' activations. The kernel is cut at 3σ.
+//!
+//! A reading that is not finite (an invalid or no-return reading of a real
+//! log, see [`crate::reallog`]) or lies outside `[lo, hi]` activates
+//! nothing: it never looks like an obstacle at the edge of the range.
 
 use crate::domain::Domain;
 use serde::Serialize;
 
+/// Where the Gaussian kernel is cut, in σ.
+pub const TRUNCATE: f32 = 3.0;
+
 /// Population-code parameters (checked at the edge: `cells ≥ 1`,
-/// `group ≥ 1` dividing the number of readings, `hi > lo`, `sigma > 0`).
+/// `1 ≤ rows ≤ readings`, `hi > lo`, `sigma > 0`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PopCode {
     /// Number of readings in an observation.
     pub readings: usize,
-    /// Readings per row.
-    pub group: usize,
+    /// Rows of the image (groups of consecutive readings).
+    pub rows: usize,
     /// Cells per row (resolution over the range).
     pub cells: usize,
     /// Lower end of the range.
@@ -31,13 +39,25 @@ pub struct PopCode {
 impl PopCode {
     /// Number of rows.
     pub fn rows(&self) -> usize {
-        self.readings / self.group
+        self.rows
     }
 
     /// The 2D domain of the code: rows (wrapping like the readings) ×
     /// cells (bounded).
     pub fn domain(&self) -> Domain {
         Domain::new_2d(self.rows(), self.wraps, self.cells, false)
+    }
+
+    /// The row of reading `i`.
+    pub fn row_of(&self, i: usize) -> usize {
+        i * self.rows / self.readings
+    }
+
+    /// The readings of row `r`, as a range of indices.
+    pub fn readings_of(&self, r: usize) -> std::ops::Range<usize> {
+        let start = (r * self.readings).div_ceil(self.rows);
+        let end = ((r + 1) * self.readings).div_ceil(self.rows);
+        start..end
     }
 
     /// Centre of cell `j`.
@@ -49,7 +69,7 @@ impl PopCode {
     ///
     /// ```
     /// use diffeolab::popcode::PopCode;
-    /// let pc = PopCode { readings: 2, group: 1, cells: 10, lo: 0.0, hi: 10.0, sigma: 0.1, wraps: false };
+    /// let pc = PopCode { readings: 2, rows: 2, cells: 10, lo: 0.0, hi: 10.0, sigma: 0.1, wraps: false };
     /// let mut img = vec![];
     /// pc.encode(&[2.5, 7.5], &mut img);
     /// let peak = |r: usize| (0..10).max_by(|&a, &b| img[r * 10 + a].total_cmp(&img[r * 10 + b])).unwrap();
@@ -60,17 +80,27 @@ impl PopCode {
         out.clear();
         out.resize(self.rows() * self.cells, 0.0);
         let width = (self.hi - self.lo) / self.cells as f32;
-        let reach = (7.0 * self.sigma / width).ceil() as i64 + 1;
+        // The kernel is cut at TRUNCATE σ: beyond it a cell reads exactly 0,
+        // so cells far from every reading carry no information (all costs
+        // tie, and the learner leaves them in place) instead of 1e-10 tails
+        // whose noise the argmin would fit.
+        let reach = (TRUNCATE * self.sigma / width).ceil() as i64 + 1;
         let k = -0.5 / (self.sigma * self.sigma);
-        let w = 1.0 / self.group as f32;
         for (idx, &v) in y.iter().enumerate() {
-            let row = idx / self.group;
+            if !(v.is_finite() && v >= self.lo && v <= self.hi) {
+                continue;
+            }
+            let row = self.row_of(idx);
+            let w = 1.0 / self.readings_of(row).len() as f32;
             let base = row * self.cells;
             let centre = ((v - self.lo) / width - 0.5).round() as i64;
             let lo = (centre - reach).max(0);
             let hi = (centre + reach).min(self.cells as i64 - 1);
             for j in lo..=hi {
                 let d = v - self.center(j as usize);
+                if d.abs() > TRUNCATE * self.sigma {
+                    continue;
+                }
                 out[base + j as usize] += w * (k * d * d).exp();
             }
         }
@@ -100,7 +130,7 @@ mod tests {
     fn peak_at_the_right_cell() {
         let pc = PopCode {
             readings: 8,
-            group: 1,
+            rows: 8,
             cells: 64,
             lo: 0.0,
             hi: 8.0,
@@ -123,10 +153,37 @@ mod tests {
     }
 
     #[test]
+    fn invalid_readings_activate_nothing_and_rows_need_not_divide() {
+        let pc = PopCode {
+            readings: 5,
+            rows: 2,
+            cells: 10,
+            lo: 0.0,
+            hi: 10.0,
+            sigma: 0.1,
+            wraps: false,
+        };
+        assert_eq!(
+            (0..5).map(|i| pc.row_of(i)).collect::<Vec<_>>(),
+            vec![0, 0, 0, 1, 1]
+        );
+        assert_eq!(pc.readings_of(0), 0..3);
+        assert_eq!(pc.readings_of(1), 3..5);
+        let mut img = vec![];
+        pc.encode(&[f32::NAN, 12.0, 0.5, 9.5, f32::INFINITY], &mut img);
+        assert!(
+            (img[0] - 1.0 / 3.0).abs() < 1e-6,
+            "one valid reading of three"
+        );
+        assert!((img[10 + 9] - 0.5).abs() < 1e-6);
+        assert_eq!(img.iter().filter(|&&v| v > 1e-3).count(), 2);
+    }
+
+    #[test]
     fn grouped_rows_average_activations() {
         let pc = PopCode {
             readings: 4,
-            group: 2,
+            rows: 2,
             cells: 10,
             lo: 0.0,
             hi: 10.0,

@@ -80,9 +80,23 @@ pub struct Reader<R: BufRead> {
 
 impl Reader<BufReader<std::fs::File>> {
     /// Open a log file.
-    pub fn open(path: &Path, format: Format, beams: Option<usize>, no_return_at: f32) -> Result<Self, ReadError> {
-        let f = std::fs::File::open(path).map_err(|source| ReadError::Io { file: path.to_path_buf(), source })?;
-        Ok(Reader::new(path, BufReader::new(f), format, beams, no_return_at))
+    pub fn open(
+        path: &Path,
+        format: Format,
+        beams: Option<usize>,
+        no_return_at: f32,
+    ) -> Result<Self, ReadError> {
+        let f = std::fs::File::open(path).map_err(|source| ReadError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Ok(Reader::new(
+            path,
+            BufReader::new(f),
+            format,
+            beams,
+            no_return_at,
+        ))
     }
 }
 
@@ -91,16 +105,29 @@ impl<R: BufRead> Reader<R> {
     /// if given, is the beam count every scan must have (else the first
     /// scan sets it).
     pub fn new(file: &Path, r: R, format: Format, beams: Option<usize>, no_return_at: f32) -> Self {
-        Reader { file: file.to_path_buf(), lines: r.lines(), format, beams, no_return_at, line: 0, done: false }
+        Reader {
+            file: file.to_path_buf(),
+            lines: r.lines(),
+            format,
+            beams,
+            no_return_at,
+            line: 0,
+            done: false,
+        }
     }
 
     fn err(&self, message: String) -> ReadError {
-        ReadError::Line { file: self.file.clone(), line: self.line, message }
+        ReadError::Line {
+            file: self.file.clone(),
+            line: self.line,
+            message,
+        }
     }
 
     fn num(&self, tok: Option<&str>, what: &str) -> Result<f64, ReadError> {
         let tok = tok.ok_or_else(|| self.err(format!("line ends before {what} (truncated?)")))?;
-        tok.parse::<f64>().map_err(|_| self.err(format!("{what}: \"{tok}\" is not a number")))
+        tok.parse::<f64>()
+            .map_err(|_| self.err(format!("{what}: \"{tok}\" is not a number")))
     }
 
     fn check_beams(&mut self, n: usize) -> Result<(), ReadError> {
@@ -116,12 +143,18 @@ impl<R: BufRead> Reader<R> {
 
     fn range(&self, v: f64, scale: f64) -> f32 {
         let r = (v * scale) as f32;
-        if r.is_finite() && r > 0.0 && r < self.no_return_at { r } else { f32::NAN }
+        if r.is_finite() && r > 0.0 && r < self.no_return_at {
+            r
+        } else {
+            f32::NAN
+        }
     }
 
     fn parse_carmen(&mut self, text: &str) -> Result<Option<Scan>, ReadError> {
         let mut it = text.split_whitespace();
-        let Some(kind) = it.next() else { return Ok(None) };
+        let Some(kind) = it.next() else {
+            return Ok(None);
+        };
         match kind {
             "FLASER" => {
                 let n = self.num(it.next(), "beam count")?;
@@ -143,22 +176,39 @@ impl<R: BufRead> Reader<R> {
                 }
                 let t = self.num(it.next(), "ipc_timestamp")?;
                 if it.next().is_none() || it.next().is_none() {
-                    return Err(self.err("line ends before host and logger_timestamp (truncated?)".into()));
+                    return Err(
+                        self.err("line ends before host and logger_timestamp (truncated?)".into())
+                    );
                 }
                 if it.next().is_some() {
-                    return Err(self.err(format!("more fields than a FLASER line with {n} beams has")));
+                    return Err(
+                        self.err(format!("more fields than a FLASER line with {n} beams has"))
+                    );
                 }
                 if !(x.is_finite() && y.is_finite() && th.is_finite() && t.is_finite()) {
                     return Err(self.err("pose or time is not finite".into()));
                 }
-                Ok(Some(Scan { line: self.line, t, ranges, odometry: Odometry::Pose([x, y, th]) }))
+                Ok(Some(Scan {
+                    line: self.line,
+                    t,
+                    ranges,
+                    odometry: Odometry::Pose([x, y, th]),
+                }))
             }
             "ROBOTLASER1" => {
                 // laser_type start_angle fov resolution max_range accuracy
                 // remission_mode num_readings [ranges] num_remissions
                 // [remissions] laser_pose(3) robot_pose(3) tv rv fwd side
                 // turn timestamp host logger_timestamp
-                for w in ["laser_type", "start_angle", "field_of_view", "angular_resolution", "maximum_range", "accuracy", "remission_mode"] {
+                for w in [
+                    "laser_type",
+                    "start_angle",
+                    "field_of_view",
+                    "angular_resolution",
+                    "maximum_range",
+                    "accuracy",
+                    "remission_mode",
+                ] {
                     self.num(it.next(), w)?;
                 }
                 let n = self.num(it.next(), "num_readings")?;
@@ -185,28 +235,47 @@ impl<R: BufRead> Reader<R> {
                 let x = self.num(it.next(), "robot_x")?;
                 let y = self.num(it.next(), "robot_y")?;
                 let th = self.num(it.next(), "robot_theta")?;
-                for w in ["tv", "rv", "forward_safety_dist", "side_safety_dist", "turn_axis"] {
+                for w in [
+                    "tv",
+                    "rv",
+                    "forward_safety_dist",
+                    "side_safety_dist",
+                    "turn_axis",
+                ] {
                     self.num(it.next(), w)?;
                 }
                 let t = self.num(it.next(), "timestamp")?;
                 if it.next().is_none() || it.next().is_none() {
-                    return Err(self.err("line ends before host and logger_timestamp (truncated?)".into()));
+                    return Err(
+                        self.err("line ends before host and logger_timestamp (truncated?)".into())
+                    );
                 }
-                Ok(Some(Scan { line: self.line, t, ranges, odometry: Odometry::Pose([x, y, th]) }))
+                Ok(Some(Scan {
+                    line: self.line,
+                    t,
+                    ranges,
+                    odometry: Odometry::Pose([x, y, th]),
+                }))
             }
             "ODOM" => {
                 for w in ["x", "y", "theta", "tv", "rv", "accel", "timestamp"] {
                     self.num(it.next(), w)?;
                 }
                 if it.next().is_none() || it.next().is_none() {
-                    return Err(self.err("line ends before host and logger_timestamp (truncated?)".into()));
+                    return Err(
+                        self.err("line ends before host and logger_timestamp (truncated?)".into())
+                    );
                 }
                 Ok(None)
             }
             k if k.starts_with('#') => Ok(None),
-            "PARAM" | "SYNC" | "RAWLASER1" | "RAWLASER2" | "RAWLASER3" | "RAWLASER4" | "ROBOTLASER0"
-            | "ROBOTLASER2" | "RLASER" | "LASER3" | "LASER4" | "TRUEPOS" | "NMEAGGA" | "NMEARMC" => Ok(None),
-            other => Err(self.err(format!("unknown message \"{}\"", other.chars().take(20).collect::<String>()))),
+            "PARAM" | "SYNC" | "RAWLASER1" | "RAWLASER2" | "RAWLASER3" | "RAWLASER4"
+            | "ROBOTLASER0" | "ROBOTLASER2" | "RLASER" | "LASER3" | "LASER4" | "TRUEPOS"
+            | "NMEAGGA" | "NMEARMC" => Ok(None),
+            other => Err(self.err(format!(
+                "unknown message \"{}\"",
+                other.chars().take(20).collect::<String>()
+            ))),
         }
     }
 
@@ -229,6 +298,7 @@ impl<R: BufRead> Reader<R> {
         }
         self.check_beams(beams)?;
         let t_us = self.num(Some(toks[0]), "timestamp_us")?;
+        self.num(Some(toks[1]), "field 1")?;
         let left = self.num(Some(toks[2]), "left_ticks")?;
         let right = self.num(Some(toks[3]), "right_ticks")?;
         for (i, tok) in toks[4..FIRST_RANGE].iter().enumerate() {
@@ -239,7 +309,12 @@ impl<R: BufRead> Reader<R> {
             let v = self.num(Some(tok), &format!("range {i}"))?;
             ranges.push(self.range(v, 0.001));
         }
-        Ok(Some(Scan { line: self.line, t: t_us * 1e-6, ranges, odometry: Odometry::Ticks([left, right]) }))
+        Ok(Some(Scan {
+            line: self.line,
+            t: t_us * 1e-6,
+            ranges,
+            odometry: Odometry::Ticks([left, right]),
+        }))
     }
 }
 
@@ -255,7 +330,10 @@ impl<R: BufRead> Iterator for Reader<R> {
                 Ok(t) => t,
                 Err(source) => {
                     self.done = true;
-                    return Some(Err(ReadError::Io { file: self.file.clone(), source }));
+                    return Some(Err(ReadError::Io {
+                        file: self.file.clone(),
+                        source,
+                    }));
                 }
             };
             self.line += 1;
@@ -280,8 +358,13 @@ mod tests {
     use super::*;
 
     fn flaser(n: usize) -> String {
-        let r: Vec<String> = (0..n).map(|i| format!("{:.2}", 1.0 + i as f64 * 0.1)).collect();
-        format!("FLASER {n} {} 1.0 2.0 0.5 1.0 2.0 0.5 100.25 host 100.3", r.join(" "))
+        let r: Vec<String> = (0..n)
+            .map(|i| format!("{:.2}", 1.0 + i as f64 * 0.1))
+            .collect();
+        format!(
+            "FLASER {n} {} 1.0 2.0 0.5 1.0 2.0 0.5 100.25 host 100.3",
+            r.join(" ")
+        )
     }
 
     fn read(text: &str, f: Format) -> Vec<Result<Scan, ReadError>> {
@@ -290,8 +373,15 @@ mod tests {
 
     #[test]
     fn reads_flaser_and_marks_no_return() {
-        let text = format!("# comment\n{}\nODOM 1 2 0.5 0 0 0 100.2 host 100.2\n{}\n", flaser(3), flaser(3).replace("1.10", "81.91"));
-        let scans: Vec<Scan> = read(&text, Format::Carmen).into_iter().map(|s| s.unwrap()).collect();
+        let text = format!(
+            "# comment\n{}\nODOM 1 2 0.5 0 0 0 100.2 host 100.2\n{}\n",
+            flaser(3),
+            flaser(3).replace("1.10", "81.91")
+        );
+        let scans: Vec<Scan> = read(&text, Format::Carmen)
+            .into_iter()
+            .map(|s| s.unwrap())
+            .collect();
         assert_eq!(scans.len(), 2);
         assert_eq!(scans[0].ranges, vec![1.0, 1.1, 1.2]);
         assert!(scans[1].ranges[1].is_nan());
@@ -303,8 +393,12 @@ mod tests {
     #[test]
     fn reads_breezyslam() {
         let fields: Vec<String> = (0..24).map(|i| i.to_string()).collect();
-        let line = format!("5000000 1 {} 0 1500 0 2500", fields[3..24].join(" ")).replacen(" 3 ", " 9 ", 1);
-        let scans: Vec<Scan> = read(&format!("{line}\n{line}\n"), Format::BreezySlam).into_iter().map(|s| s.unwrap()).collect();
+        let line = format!("5000000 1 {} 0 1500 0 2500", fields[3..24].join(" "))
+            .replacen(" 3 ", " 9 ", 1);
+        let scans: Vec<Scan> = read(&format!("{line}\n{line}\n"), Format::BreezySlam)
+            .into_iter()
+            .map(|s| s.unwrap())
+            .collect();
         assert_eq!(scans.len(), 2);
         assert_eq!(scans[0].t, 5.0);
         // fields 24.. are the ranges in mm: 1500 0 2500
@@ -318,15 +412,37 @@ mod tests {
     fn malformed_lines_name_the_line() {
         let good = flaser(4);
         let cases = [
-            (format!("{good}\n{}\n", good.replacen("FLASER 4", "FLASER 5", 1)), 2, "5 beams"),
-            (format!("{good}\n{}\n", good.replacen("1.20", "x1.2", 1)), 2, "not a number"),
-            (format!("{good}\n{}\n", &good[..good.len() - 20]), 2, "truncated"),
-            (format!("{}\n", good.replacen("FLASER", "BOGUS", 1)), 1, "unknown message"),
+            (
+                format!("{good}\n{}\n", good.replacen("FLASER 4", "FLASER 5", 1)),
+                2,
+                "5 beams",
+            ),
+            (
+                format!("{good}\n{}\n", good.replacen("1.20", "x1.2", 1)),
+                2,
+                "not a number",
+            ),
+            (
+                format!("{good}\n{}\n", &good[..good.len() - 20]),
+                2,
+                "truncated",
+            ),
+            (
+                format!("{}\n", good.replacen("FLASER", "BOGUS", 1)),
+                1,
+                "unknown message",
+            ),
         ];
         for (text, line, what) in cases {
-            let e = read(&text, Format::Carmen).into_iter().find_map(|r| r.err()).expect("an error");
+            let e = read(&text, Format::Carmen)
+                .into_iter()
+                .find_map(|r| r.err())
+                .expect("an error");
             let msg = e.to_string();
-            assert!(msg.contains(&format!("t.log:{line}:")) && msg.contains(what), "{msg}");
+            assert!(
+                msg.contains(&format!("t.log:{line}:")) && msg.contains(what),
+                "{msg}"
+            );
         }
     }
 }

@@ -269,6 +269,8 @@ pub struct Single {
     pub interval_frames: usize,
     /// Drop tuples with contacts.
     pub skip_contacts: bool,
+    /// The learner's preference for zero displacement.
+    pub still_preference: f32,
     /// Command alphabet.
     pub alphabet: Vec<[f64; 2]>,
     /// Decision-rule contrast.
@@ -279,6 +281,8 @@ pub struct Single {
     pub expected: Structure,
     /// Held-out prediction, if enabled.
     pub prediction: Option<Prediction>,
+    /// The real log this experiment learns from, if it is not simulated.
+    pub real: Option<super::real::RealLog>,
 }
 
 /// Checked `[prediction]`.
@@ -719,6 +723,12 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
 
 /// Load and check an experiment file (and its scenario, or its parts).
 pub fn load_experiment(path: &Path) -> Result<Experiment, ConfigError> {
+    load_experiment_with(path, None)
+}
+
+/// Load and check an experiment; for a real-log experiment, `log`
+/// overrides the file's `log.path`.
+pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experiment, ConfigError> {
     let f: ExperimentFile = read_toml(path)?;
     if f.name.is_empty() || f.name.contains(['/', '\\']) || f.name.starts_with('.') {
         return Err(invalid(
@@ -776,6 +786,27 @@ pub fn load_experiment(path: &Path) -> Result<Experiment, ConfigError> {
             runs: parts,
         });
     }
+    if f.log.is_some() {
+        if f.scenario.is_some() {
+            return Err(invalid(
+                path,
+                "scenario",
+                "(given)",
+                "an experiment has either a scenario or a [log], not both",
+            ));
+        }
+        let (scenario, real) = super::real::prepare(path, &f, log)?;
+        return check_single(path, &f, scenario, Some(real))
+            .map(|s| Experiment::Single(Box::new(s)));
+    }
+    if log.is_some() {
+        return Err(invalid(
+            path,
+            "log",
+            "(missing)",
+            "--log applies to experiments with a [log] section",
+        ));
+    }
     let scenario_rel = f.scenario.as_ref().ok_or_else(|| {
         invalid(
             path,
@@ -785,15 +816,31 @@ pub fn load_experiment(path: &Path) -> Result<Experiment, ConfigError> {
         )
     })?;
     let scenario = load_scenario(&dir.join(scenario_rel))?;
-    check_single(path, &f, scenario).map(|s| Experiment::Single(Box::new(s)))
+    check_single(path, &f, scenario, None).map(|s| Experiment::Single(Box::new(s)))
 }
 
-fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Single, ConfigError> {
+fn check_single(
+    p: &Path,
+    f: &ExperimentFile,
+    scenario: Scenario,
+    real: Option<super::real::RealLog>,
+) -> Result<Single, ConfigError> {
     let seed = f.seed.unwrap_or(1);
     if seed < 0 {
         return Err(invalid(p, "seed", seed, "must be an integer ≥ 0"));
     }
-    let duration_s = f.duration_s.unwrap_or(1200.0);
+    if real.is_some() && f.duration_s.is_some() {
+        return Err(invalid(
+            p,
+            "duration_s",
+            "(given)",
+            "a real log's duration is the log's; hold out a part with log.holdout_fraction",
+        ));
+    }
+    let duration_s = match &real {
+        Some(r) => (r.holdout_from as f64 / scenario.rate_hz).max(1.0),
+        None => f.duration_s.unwrap_or(1200.0),
+    };
     if !(duration_s.is_finite() && duration_s > 0.0) {
         return Err(invalid(
             p,
@@ -802,7 +849,10 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
             "must be a positive number of seconds",
         ));
     }
-    let frames = (duration_s * scenario.rate_hz).round() as u64;
+    let frames = match &real {
+        Some(r) => r.holdout_from,
+        None => (duration_s * scenario.rate_hz).round() as u64,
+    };
     if frames < 2 {
         return Err(invalid(
             p,
@@ -833,6 +883,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
                 rows: None,
                 cells: None,
                 sigma_fraction: None,
+                max_range: None,
             });
             let rays = rf.rays;
             let rows = count(
@@ -842,7 +893,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
                 1,
                 rays as i64,
             )?;
-            if rays % rows != 0 {
+            if real.is_none() && rays % rows != 0 {
                 return Err(invalid(
                     p,
                     "popcode.rows",
@@ -861,7 +912,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
             let [lo, hi] = [rf.min_range, rf.max_range];
             Encoding::PopCode(PopCode {
                 readings: rays,
-                group: rays / rows,
+                rows,
                 cells,
                 lo: 0.0f32.min(lo),
                 hi,
@@ -892,16 +943,22 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         search_radius_cells: None,
         search_radius_fraction: None,
         skip_contacts: None,
+        still_preference: None,
         commands: None,
     });
     let interval_s = pos(
         p,
         "learner.tuple_interval_s",
-        l.tuple_interval_s.unwrap_or(1.0),
+        l.tuple_interval_s.unwrap_or(if real.is_some() {
+            1.0 / scenario.rate_hz
+        } else {
+            1.0
+        }),
     )?;
     let interval_frames = (interval_s * scenario.rate_hz).round() as usize;
     if interval_frames < 1
-        || ((interval_frames as f64 / scenario.rate_hz) - interval_s).abs() > 1e-6
+        || (real.is_none()
+            && ((interval_frames as f64 / scenario.rate_hz) - interval_s).abs() > 1e-6)
     {
         return Err(invalid(
             p,
@@ -955,37 +1012,48 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
             format!("{e} (domain {}×{})", domain.rows.len, domain.cols.len),
         ));
     }
-    let alphabet = match &l.commands {
-        None => canonical_commands(),
-        Some(c) => {
-            for (k, u) in c.iter().enumerate() {
-                if !u.iter().all(|v| v.is_finite() && (-1.0..=1.0).contains(v)) {
-                    return Err(invalid(
-                        p,
-                        &format!("learner.commands[{k}]"),
-                        fmt_cmd(u),
-                        "commands are normalised to [-1, 1]²",
-                    ));
-                }
-                if c[..k].contains(u) {
-                    return Err(invalid(
-                        p,
-                        &format!("learner.commands[{k}]"),
-                        fmt_cmd(u),
-                        "appears twice",
-                    ));
-                }
-            }
-            if c.len() < 2 {
-                return Err(invalid(
-                    p,
-                    "learner.commands",
-                    c.len(),
-                    "needs at least 2 commands",
-                ));
-            }
-            c.clone()
+    let alphabet = match (&real, &l.commands) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                p,
+                "learner.commands",
+                "(given)",
+                "a real log's commands come from its odometry ([odometry] deadband, min_pairs)",
+            ));
         }
+        (Some(r), None) => r.alphabet.clone(),
+        (None, c) => match c {
+            None => canonical_commands(),
+            Some(c) => {
+                for (k, u) in c.iter().enumerate() {
+                    if !u.iter().all(|v| v.is_finite() && (-1.0..=1.0).contains(v)) {
+                        return Err(invalid(
+                            p,
+                            &format!("learner.commands[{k}]"),
+                            fmt_cmd(u),
+                            "commands are normalised to [-1, 1]²",
+                        ));
+                    }
+                    if c[..k].contains(u) {
+                        return Err(invalid(
+                            p,
+                            &format!("learner.commands[{k}]"),
+                            fmt_cmd(u),
+                            "appears twice",
+                        ));
+                    }
+                }
+                if c.len() < 2 {
+                    return Err(invalid(
+                        p,
+                        "learner.commands",
+                        c.len(),
+                        "needs at least 2 commands",
+                    ));
+                }
+                c.clone()
+            }
+        },
     };
     let contrast = f.structure.as_ref().and_then(|s| s.contrast).unwrap_or(4.0);
     if !(contrast.is_finite() && contrast > 1.0) {
@@ -1043,7 +1111,7 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
             pr.known_per_step.unwrap_or(0.05),
         )?;
         let hold_s = (horizons[horizons.len() - 1] + 1) as f64 * interval_s;
-        if holdout_s < hold_s * alphabet.len() as f64 {
+        if real.is_none() && holdout_s < hold_s * alphabet.len() as f64 {
             return Err(invalid(
                 p,
                 "prediction.holdout_s",
@@ -1065,6 +1133,16 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         None
     };
     let e = f.expected.clone().unwrap_or_default();
+    // In a real log, an expected command that was not seen often enough
+    // drops out of the grading (the report lists the commands learned).
+    let mut e = e;
+    if real.is_some() {
+        let seen = |u: &[f64; 2]| alphabet.contains(u);
+        e.null_commands.retain(seen);
+        e.redundant_groups.iter_mut().for_each(|g| g.retain(seen));
+        e.redundant_groups.retain(|g| g.len() >= 2);
+        e.reversible_pairs.retain(|[a, b]| seen(a) && seen(b));
+    }
     let index = |key: String, u: &[f64; 2]| {
         alphabet
             .iter()
@@ -1109,10 +1187,29 @@ fn check_single(p: &Path, f: &ExperimentFile, scenario: Scenario) -> Result<Sing
         window,
         interval_frames,
         skip_contacts: l.skip_contacts.unwrap_or(true),
+        still_preference: {
+            let v = l.still_preference.unwrap_or(0.0);
+            if !(0.0..1.0).contains(&v) {
+                return Err(invalid(
+                    p,
+                    "learner.still_preference",
+                    v,
+                    "must be in [0, 1)",
+                ));
+            }
+            v as f32
+        },
         alphabet,
         contrast,
         method,
-        prediction,
+        prediction: match (prediction, &real) {
+            (Some(mut pr), Some(r)) => {
+                pr.holdout_frames = r.stats.scans - r.holdout_from;
+                Some(pr)
+            }
+            (pr, _) => pr,
+        },
+        real,
         expected: expected.canonical(),
         scenario,
     })

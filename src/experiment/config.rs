@@ -132,6 +132,47 @@ pub struct ExperimentFile {
     pub expected: Option<ExpectedSection>,
     /// Held-out prediction.
     pub prediction: Option<PredictionSection>,
+    /// A real robot log to learn from, instead of a scenario.
+    pub log: Option<LogSection>,
+    /// How the log's odometry becomes commands.
+    pub odometry: Option<OdometrySection>,
+}
+
+/// `[log]`: a real robot log.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct LogSection {
+    /// "carmen" or "breezyslam".
+    pub format: String,
+    /// Path, relative to the experiment file (overridable with `--log`).
+    pub path: String,
+    /// Field of view of the scans, degrees.
+    pub fov_deg: f64,
+    /// Beams per scan; every line must have them (default: the first
+    /// scan's count).
+    pub beams: Option<i64>,
+    /// Readings at or beyond this range (metres) are "no return".
+    pub no_return_at: Option<f64>,
+    /// The last fraction of the log (in time) is held out for testing.
+    pub holdout_fraction: Option<f64>,
+    /// A pair of scans further apart than this many median periods is dropped.
+    pub max_gap_factor: Option<f64>,
+}
+
+/// `[odometry]`
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct OdometrySection {
+    /// "unicycle" (v, ω from poses) or "differential-drive" (wheel ticks).
+    pub model: String,
+    /// Deadbands of the two components; default: from the data.
+    pub deadband: Option<[f64; 2]>,
+    /// Differential drive: ticks per wheel turn.
+    pub ticks_per_turn: Option<f64>,
+    /// Differential drive: wheel radius, metres.
+    pub wheel_radius: Option<f64>,
+    /// Commands with fewer training pairs are left out of the alphabet.
+    pub min_pairs: Option<i64>,
 }
 
 /// `[prediction]`
@@ -163,12 +204,14 @@ pub struct PolicySection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct PopCodeSection {
-    /// Rows of the image; the rays are grouped evenly into rows.
+    /// Rows of the image; consecutive rays are grouped into rows.
     pub rows: Option<i64>,
     /// Cells per row over the range.
     pub cells: Option<i64>,
     /// Kernel σ as a fraction of the range.
     pub sigma_fraction: Option<f64>,
+    /// Real logs: the upper end of the code's range, metres.
+    pub max_range: Option<f64>,
 }
 
 /// `[learner]`
@@ -183,6 +226,9 @@ pub struct LearnerSection {
     pub search_radius_fraction: Option<f64>,
     /// Drop tuples with a contact inside.
     pub skip_contacts: Option<bool>,
+    /// A cell moves only if its best cost beats staying put by this
+    /// fraction (0, the default, is the paper's plain argmin).
+    pub still_preference: Option<f64>,
     /// Command alphabet: list of `[a, b]`; default: the 9 canonical commands.
     pub commands: Option<Vec<[f64; 2]>>,
 }

@@ -5,3 +5,4 @@ pub mod check;
 pub mod config;
 pub mod output;
 pub mod pipeline;
+pub mod real;

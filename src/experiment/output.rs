@@ -253,7 +253,7 @@ pub fn write_single(
     dir: &Path,
     exp: &Single,
     o: &Outcome,
-    world: &WorldView,
+    world: Option<&WorldView>,
 ) -> Result<Value, OutputError> {
     let labels: Vec<String> = exp.alphabet.iter().map(label).collect();
     write_matrix_csv(&dir.join("distance.csv"), &labels, &o.tables.distance)?;
@@ -334,16 +334,18 @@ pub fn write_single(
     if let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) {
         write_prediction_plots(&plots, exp, o, p, cfg)?;
     }
-    plot::world_trajectory(
-        &plots.join("world.png"),
-        &format!(
-            "{}: world and trajectory ({} frames)",
-            exp.name, o.tuple_stats.frames
-        ),
-        world.arena,
-        world.obstacles,
-        &o.trajectory,
-    )?;
+    if let Some(world) = world {
+        plot::world_trajectory(
+            &plots.join("world.png"),
+            &format!(
+                "{}: world and trajectory ({} frames)",
+                exp.name, o.tuple_stats.frames
+            ),
+            world.arena,
+            world.obstacles,
+            &o.trajectory,
+        )?;
+    }
     Ok(sum)
 }
 
@@ -413,11 +415,8 @@ fn write_prediction_plots(
             .collect();
         let angles: Vec<f32> = (0..pc.rows())
             .map(|r| {
-                let k = pc.group;
-                (r * k..(r + 1) * k)
-                    .map(|i| sensor.ray_angle(i))
-                    .sum::<f32>()
-                    / k as f32
+                let k = pc.readings_of(r).len();
+                pc.readings_of(r).map(|i| sensor.ray_angle(i)).sum::<f32>() / k as f32
                     + sensor.mount[2]
             })
             .collect();

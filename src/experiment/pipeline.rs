@@ -138,7 +138,8 @@ where
     let t0 = Instant::now();
     let domain = exp.encoding.domain();
     let mut est = DdsEstimator::new(domain, exp.window, exp.alphabet.len())
-        .expect("window checked against the domain at load time");
+        .expect("window checked against the domain at load time")
+        .with_still_preference(exp.still_preference);
     // The same learner on the reversed tuples estimates the inverses.
     let mut inv_est = est.clone();
     let mut tuples =

@@ -1,0 +1,431 @@
+//! Experiments on real robot logs: a first pass over the log measures it
+//! (beams, rate, velocity statistics for the deadbands, the time split, the
+//! commands seen); the run then streams it a second time as frames.
+//!
+//! A pair of consecutive scans becomes a training tuple with the command
+//! discretised from the odometry between them. A pair is dropped (and
+//! counted) when the scans are further apart in time than
+//! `max_gap_factor` median periods, or when its command is not in the
+//! alphabet (seen fewer than `min_pairs` times in the training part).
+
+use super::check::{ConfigError, RobotKind, Scenario, SensorSpec};
+use super::config::{ExperimentFile, LogSection, OdometrySection};
+use crate::dynamics::{DifferentialDrive, Pose, Unicycle};
+use crate::odometry::{CommandModel, auto_deadband, discretize, velocity};
+use crate::reallog::{Format, ReadError, Reader, Scan};
+use crate::sensor::RangeFinder;
+use crate::sim::Frame;
+use crate::world::WorldParams;
+use std::path::{Path, PathBuf};
+
+/// A measured real log, ready to run.
+#[derive(Clone, Debug)]
+pub struct RealLog {
+    /// The log file.
+    pub path: PathBuf,
+    /// Its format.
+    pub format: Format,
+    /// Readings at or beyond this are invalid.
+    pub no_return_at: f32,
+    /// Velocities from odometry.
+    pub model: CommandModel,
+    /// Deadbands used.
+    pub deadband: [f64; 2],
+    /// Whether they came from the data.
+    pub deadband_from_data: bool,
+    /// Pairs further apart than this (seconds) are dropped.
+    pub max_gap_s: f64,
+    /// Commands with at least `min_pairs` training pairs, canonical order.
+    pub alphabet: Vec<[f64; 2]>,
+    /// First held-out scan.
+    pub holdout_from: u64,
+    /// What the first pass measured.
+    pub stats: LogStats,
+}
+
+/// What the first pass measured.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct LogStats {
+    /// Scans.
+    pub scans: u64,
+    /// Beams per scan.
+    pub beams: usize,
+    /// Seconds from the first to the last scan.
+    pub duration_s: f64,
+    /// Median time between scans.
+    pub median_period_s: f64,
+    /// Fraction of invalid readings.
+    pub invalid_fraction: f64,
+    /// Pairs dropped for a time gap.
+    pub dropped_gap: u64,
+    /// Pairs dropped because their command is too rare (not in the alphabet).
+    pub dropped_rare_command: u64,
+    /// Per canonical command: (command, training pairs, held-out pairs).
+    pub pairs_per_command: Vec<([f64; 2], u64, u64)>,
+    /// The minimum training pairs for a command to be learned.
+    pub min_pairs: u64,
+}
+
+fn invalid(
+    file: &Path,
+    key: &str,
+    value: impl std::fmt::Display,
+    message: impl Into<String>,
+) -> ConfigError {
+    ConfigError::Invalid {
+        file: file.to_path_buf(),
+        key: key.into(),
+        value: value.to_string(),
+        message: message.into(),
+    }
+}
+
+fn read_err(e: ReadError) -> ConfigError {
+    match e {
+        ReadError::Io { file, source } => ConfigError::Read { file, source },
+        ReadError::Line {
+            file,
+            line,
+            message,
+        } => ConfigError::Parse {
+            file,
+            message: format!("line {line}: {message}"),
+        },
+    }
+}
+
+/// Measure a real log and build the scenario that describes it.
+pub fn prepare(
+    p: &Path,
+    f: &ExperimentFile,
+    log_override: Option<&Path>,
+) -> Result<(Scenario, RealLog), ConfigError> {
+    let l: &LogSection = f.log.as_ref().expect("called for [log] experiments");
+    let o: OdometrySection = f.odometry.clone().ok_or_else(|| {
+        invalid(
+            p,
+            "odometry",
+            "(missing)",
+            "a [log] experiment needs [odometry] model = \"unicycle\" or \"differential-drive\"",
+        )
+    })?;
+    let format = match l.format.as_str() {
+        "carmen" => Format::Carmen,
+        "breezyslam" => Format::BreezySlam,
+        other => {
+            return Err(invalid(
+                p,
+                "log.format",
+                format!("\"{other}\""),
+                "valid formats are \"carmen\", \"breezyslam\"",
+            ));
+        }
+    };
+    let model = match o.model.as_str() {
+        "unicycle" => CommandModel::Unicycle,
+        "differential-drive" => CommandModel::DifferentialDrive {
+            ticks_per_turn: o.ticks_per_turn.ok_or_else(|| {
+                invalid(
+                    p,
+                    "odometry.ticks_per_turn",
+                    "(missing)",
+                    "a differential drive needs ticks_per_turn",
+                )
+            })?,
+            wheel_radius: o.wheel_radius.ok_or_else(|| {
+                invalid(
+                    p,
+                    "odometry.wheel_radius",
+                    "(missing)",
+                    "a differential drive needs wheel_radius (m)",
+                )
+            })?,
+        },
+        other => {
+            return Err(invalid(
+                p,
+                "odometry.model",
+                format!("\"{other}\""),
+                "valid models are \"unicycle\", \"differential-drive\"",
+            ));
+        }
+    };
+    if !(l.fov_deg > 0.0 && l.fov_deg <= 360.0) {
+        return Err(invalid(p, "log.fov_deg", l.fov_deg, "must be in (0, 360]"));
+    }
+    let no_return_at = l.no_return_at.unwrap_or(f64::INFINITY);
+    if !(no_return_at > 0.0) {
+        return Err(invalid(
+            p,
+            "log.no_return_at",
+            no_return_at,
+            "must be a positive range in metres",
+        ));
+    }
+    let hf = l.holdout_fraction.unwrap_or(0.25);
+    if !(hf > 0.0 && hf < 1.0) {
+        return Err(invalid(p, "log.holdout_fraction", hf, "must be in (0, 1)"));
+    }
+    let gap_factor = l.max_gap_factor.unwrap_or(3.0);
+    if !(gap_factor >= 1.0) {
+        return Err(invalid(p, "log.max_gap_factor", gap_factor, "must be ≥ 1"));
+    }
+    let min_pairs = o.min_pairs.unwrap_or(20);
+    if min_pairs < 1 {
+        return Err(invalid(p, "odometry.min_pairs", min_pairs, "must be ≥ 1"));
+    }
+    let path = match log_override {
+        Some(x) => x.to_path_buf(),
+        None => p.parent().unwrap_or(Path::new(".")).join(&l.path),
+    };
+
+    // Pass 1: times, velocities, beams.
+    let mut times = Vec::new();
+    let mut vels: Vec<Option<[f64; 2]>> = Vec::new();
+    let mut beams = 0;
+    let (mut invalid_n, mut total_n) = (0u64, 0u64);
+    let mut prev: Option<Scan> = None;
+    let want = match l.beams {
+        Some(b) if b >= 1 => Some(b as usize),
+        Some(b) => return Err(invalid(p, "log.beams", b, "must be ≥ 1")),
+        None => None,
+    };
+    for s in Reader::open(&path, format, want, no_return_at as f32).map_err(read_err)? {
+        let s = s.map_err(read_err)?;
+        beams = s.ranges.len();
+        invalid_n += s.ranges.iter().filter(|r| r.is_nan()).count() as u64;
+        total_n += s.ranges.len() as u64;
+        if let Some(a) = &prev {
+            let v = velocity(model, a, &s);
+            if v.is_none() && s.t > a.t {
+                return Err(invalid(
+                    &path,
+                    "odometry.model",
+                    format!("\"{}\"", o.model),
+                    format!(
+                        "line {}: the log's odometry does not fit this model (poses for \"unicycle\", wheel ticks for \"differential-drive\")",
+                        s.line
+                    ),
+                ));
+            }
+            vels.push(v);
+        }
+        times.push(s.t);
+        prev = Some(s);
+    }
+    if times.len() < 10 {
+        return Err(invalid(
+            &path,
+            "log.path",
+            path.display(),
+            format!("only {} scans; a log needs at least 10", times.len()),
+        ));
+    }
+    let mut dts: Vec<f64> = times
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| *d > 0.0)
+        .collect();
+    dts.sort_by(f64::total_cmp);
+    let median = dts[dts.len() / 2];
+    let max_gap_s = gap_factor * median;
+    let (t0, t1) = (times[0], times[times.len() - 1]);
+    let split = t0 + (1.0 - hf) * (t1 - t0);
+    let holdout_from = times
+        .iter()
+        .position(|&t| t >= split)
+        .unwrap_or(times.len()) as u64;
+    let ok_pair = |k: usize| {
+        let dt = times[k + 1] - times[k];
+        dt > 0.0 && dt <= max_gap_s && vels[k].is_some()
+    };
+    let train: Vec<[f64; 2]> = (0..vels.len())
+        .filter(|&k| (k as u64) < holdout_from && ok_pair(k))
+        .filter_map(|k| vels[k])
+        .collect();
+    let (deadband, from_data) = match o.deadband {
+        Some(d) => {
+            if !(d[0] >= 0.0 && d[1] >= 0.0) {
+                return Err(invalid(
+                    p,
+                    "odometry.deadband",
+                    format!("[{}, {}]", d[0], d[1]),
+                    "deadbands are ≥ 0",
+                ));
+            }
+            (d, false)
+        }
+        None => (auto_deadband(&train), true),
+    };
+    let canon = super::check::canonical_commands();
+    let mut per = vec![(0u64, 0u64); canon.len()];
+    let mut gaps = 0;
+    for k in 0..vels.len() {
+        if !ok_pair(k) {
+            gaps += 1;
+            continue;
+        }
+        let u = discretize(vels[k].expect("ok pair"), deadband);
+        let j = canon.iter().position(|c| *c == u).expect("canonical");
+        if (k as u64) < holdout_from {
+            per[j].0 += 1;
+        } else {
+            per[j].1 += 1;
+        }
+    }
+    let alphabet: Vec<[f64; 2]> = canon
+        .iter()
+        .zip(&per)
+        .filter(|(_, c)| c.0 >= min_pairs as u64)
+        .map(|(u, _)| *u)
+        .collect();
+    if alphabet.len() < 2 {
+        return Err(invalid(
+            p,
+            "odometry.min_pairs",
+            min_pairs,
+            format!("fewer than 2 commands have that many training pairs ({per:?})"),
+        ));
+    }
+    let rare: u64 = canon
+        .iter()
+        .zip(&per)
+        .filter(|(u, _)| !alphabet.contains(u))
+        .map(|(_, c)| c.0 + c.1)
+        .sum();
+    let stats = LogStats {
+        scans: times.len() as u64,
+        beams,
+        duration_s: t1 - t0,
+        median_period_s: median,
+        invalid_fraction: invalid_n as f64 / total_n.max(1) as f64,
+        dropped_gap: gaps,
+        dropped_rare_command: rare,
+        pairs_per_command: canon
+            .iter()
+            .zip(&per)
+            .map(|(u, c)| (*u, c.0, c.1))
+            .collect(),
+        min_pairs: min_pairs as u64,
+    };
+    let max_range = f.popcode.as_ref().and_then(|x| x.max_range).unwrap_or(10.0);
+    let fov = if l.fov_deg == 360.0 {
+        std::f32::consts::TAU
+    } else {
+        (l.fov_deg as f32).to_radians()
+    };
+    let robot = match model {
+        CommandModel::Unicycle => RobotKind::Unicycle(Unicycle {
+            max_linear: 1.0,
+            max_angular: 1.0,
+        }),
+        CommandModel::DifferentialDrive { .. } => RobotKind::DifferentialDrive(DifferentialDrive {
+            max_wheel: 1.0,
+            axle: 1.0,
+        }),
+    };
+    let scenario = Scenario {
+        path: path.clone(),
+        world: WorldParams::default(),
+        robot,
+        radius: 0.2,
+        dt: median,
+        start: Some(Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        }),
+        sensor: SensorSpec::RangeFinder(RangeFinder {
+            fov,
+            rays: beams,
+            min_range: 0.0,
+            max_range: max_range as f32,
+            noise_std: 0.0,
+            mount: [0.0; 3],
+            occlusions: vec![],
+        }),
+        rate_hz: 1.0 / median,
+        steps_per_frame: 1,
+    };
+    let real = RealLog {
+        path,
+        format,
+        no_return_at: no_return_at as f32,
+        model,
+        deadband,
+        deadband_from_data: from_data,
+        max_gap_s,
+        alphabet,
+        holdout_from,
+        stats,
+    };
+    Ok((scenario, real))
+}
+
+/// Stream the log as frames: frame k carries scan k and the command of the
+/// pair (k, k + 1); a dropped pair marks frame k + 1 as arrived "with a
+/// contact", so no tuple or prediction spans it.
+pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadError>>, ReadError> {
+    let reader = Reader::open(
+        &real.path,
+        real.format,
+        Some(real.stats.beams),
+        real.no_return_at,
+    )?;
+    let r = real.clone();
+    let mut prev: Option<(Scan, bool)> = None;
+    let mut index = 0u64;
+    let mut reader = reader.fuse();
+    let mut finished = false;
+    Ok(std::iter::from_fn(move || {
+        if finished {
+            return None;
+        }
+        loop {
+            match reader.next() {
+                Some(Err(e)) => {
+                    finished = true;
+                    return Some(Err(e));
+                }
+                Some(Ok(s)) => {
+                    let Some((a, arrived_bad)) = prev.take() else {
+                        prev = Some((s, false));
+                        continue;
+                    };
+                    let dt = s.t - a.t;
+                    let cmd = velocity(r.model, &a, &s)
+                        .filter(|_| dt > 0.0 && dt <= r.max_gap_s)
+                        .map(|v| discretize(v, r.deadband))
+                        .and_then(|u| r.alphabet.iter().position(|c| *c == u));
+                    let frame = to_frame(&a, index, cmd.unwrap_or(0), arrived_bad);
+                    index += 1;
+                    prev = Some((s, cmd.is_none()));
+                    return Some(Ok(frame));
+                }
+                None => {
+                    finished = true;
+                    return prev.take().map(|(a, bad)| Ok(to_frame(&a, index, 0, bad)));
+                }
+            }
+        }
+    }))
+}
+
+fn to_frame(s: &Scan, index: u64, command: usize, arrived_bad: bool) -> Frame {
+    let pose = match s.odometry {
+        crate::reallog::Odometry::Pose([x, y, theta]) => Pose { x, y, theta },
+        crate::reallog::Odometry::Ticks(_) => Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        },
+    };
+    Frame {
+        index,
+        t: s.t,
+        pose,
+        command,
+        contact: arrived_bad,
+        readings: s.ranges.clone(),
+    }
+}

@@ -1,0 +1,154 @@
+//! From odometry to a discrete command alphabet.
+//!
+//! Between two consecutive scans the robot's velocities are measured from
+//! the odometry: `(v, ω)` from two poses (the displacement expressed in the
+//! first pose's frame, over the time between the scans), or the left and
+//! right wheel rim speeds from wheel-tick increments. Each component is
+//! then discretised by its sign with a deadband: `|x| ≤ deadband` is 0, so
+//! the commands are the 9 canonical `(a, b)`, `a, b ∈ {−1, 0, 1}`.
+
+use crate::reallog::{Odometry, Scan};
+
+/// How velocities are measured from odometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CommandModel {
+    /// `(v, ω)` from poses: forward velocity (m/s), angular velocity (rad/s).
+    Unicycle,
+    /// `(v_left, v_right)` from wheel ticks (m/s).
+    DifferentialDrive {
+        /// Ticks per wheel turn.
+        ticks_per_turn: f64,
+        /// Wheel radius, metres.
+        wheel_radius: f64,
+    },
+}
+
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let mut a = a.rem_euclid(t);
+    if a > std::f64::consts::PI {
+        a -= t;
+    }
+    a
+}
+
+/// The two velocity components between scans `a` and `b`, or `None` when
+/// the time step is not positive or the odometry does not fit the model.
+pub fn velocity(model: CommandModel, a: &Scan, b: &Scan) -> Option<[f64; 2]> {
+    let dt = b.t - a.t;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return None;
+    }
+    match (model, a.odometry, b.odometry) {
+        (CommandModel::Unicycle, Odometry::Pose([x0, y0, t0]), Odometry::Pose([x1, y1, t1])) => {
+            let (dx, dy) = (x1 - x0, y1 - y0);
+            let forward = dx * t0.cos() + dy * t0.sin();
+            Some([forward / dt, wrap(t1 - t0) / dt])
+        }
+        (
+            CommandModel::DifferentialDrive {
+                ticks_per_turn,
+                wheel_radius,
+            },
+            Odometry::Ticks([l0, r0]),
+            Odometry::Ticks([l1, r1]),
+        ) => {
+            let k = std::f64::consts::TAU * wheel_radius / ticks_per_turn / dt;
+            Some([(l1 - l0) * k, (r1 - r0) * k])
+        }
+        _ => None,
+    }
+}
+
+/// The sign of each component, 0 inside the deadband.
+///
+/// ```
+/// use diffeolab::odometry::discretize;
+/// assert_eq!(discretize([0.5, -0.01], [0.1, 0.05]), [1.0, 0.0]);
+/// assert_eq!(discretize([-0.2, 0.3], [0.1, 0.05]), [-1.0, 1.0]);
+/// ```
+pub fn discretize(v: [f64; 2], deadband: [f64; 2]) -> [f64; 2] {
+    let s = |x: f64, d: f64| {
+        if x > d {
+            1.0
+        } else if x < -d {
+            -1.0
+        } else {
+            0.0
+        }
+    };
+    [s(v[0], deadband[0]), s(v[1], deadband[1])]
+}
+
+/// The default deadbands from the data: a tenth of the 90th percentile of
+/// each component's magnitude, so that "still" is small compared with the
+/// robot's typical motion whatever its units and speed.
+pub fn auto_deadband(samples: &[[f64; 2]]) -> [f64; 2] {
+    let q = |k: usize| {
+        let mut v: Vec<f64> = samples
+            .iter()
+            .map(|s| s[k].abs())
+            .filter(|x| x.is_finite())
+            .collect();
+        if v.is_empty() {
+            return 0.0;
+        }
+        v.sort_by(f64::total_cmp);
+        0.1 * v[((v.len() - 1) as f64 * 0.9).round() as usize]
+    };
+    [q(0), q(1)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scan(t: f64, odometry: Odometry) -> Scan {
+        Scan {
+            line: 1,
+            t,
+            ranges: vec![],
+            odometry,
+        }
+    }
+
+    #[test]
+    fn velocities_from_poses_and_ticks() {
+        let a = scan(0.0, Odometry::Pose([1.0, 1.0, std::f64::consts::FRAC_PI_2]));
+        let b = scan(
+            0.5,
+            Odometry::Pose([1.0, 1.2, std::f64::consts::FRAC_PI_2 + 0.1]),
+        );
+        let v = velocity(CommandModel::Unicycle, &a, &b).unwrap();
+        assert!((v[0] - 0.4).abs() < 1e-9 && (v[1] - 0.2).abs() < 1e-9);
+        // backwards is negative
+        let v = velocity(
+            CommandModel::Unicycle,
+            &b,
+            &scan(1.0, Odometry::Pose([1.0, 1.0, 1.6708])),
+        )
+        .unwrap();
+        assert!(v[0] < 0.0);
+        let m = CommandModel::DifferentialDrive {
+            ticks_per_turn: 2000.0,
+            wheel_radius: 0.077,
+        };
+        let v = velocity(
+            m,
+            &scan(0.0, Odometry::Ticks([0.0, 0.0])),
+            &scan(0.1, Odometry::Ticks([100.0, -50.0])),
+        )
+        .unwrap();
+        assert!((v[0] - 100.0 * std::f64::consts::TAU * 0.077 / 2000.0 / 0.1).abs() < 1e-9);
+        assert!(v[1] < 0.0);
+        assert_eq!(velocity(m, &a, &b), None);
+        assert_eq!(velocity(CommandModel::Unicycle, &b, &a), None);
+    }
+
+    #[test]
+    fn deadband_scales_with_the_data() {
+        let s: Vec<[f64; 2]> = (0..100).map(|i| [i as f64 * 0.01, -(i as f64)]).collect();
+        let d = auto_deadband(&s);
+        assert!((d[0] - 0.1 * 0.89).abs() < 1e-9 && (d[1] - 8.9).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,100 @@
+//! The real-log readers on the logs in `../shared/data/` (beside the
+//! checkout): they read whole, and random truncations and corruptions of
+//! valid lines never panic and always give an error naming the line.
+//! With CI=true a missing log is a failure, not a skip.
+
+use diffeolab::reallog::{Format, Reader};
+use proptest::prelude::*;
+use std::path::{Path, PathBuf};
+
+fn data(name: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(name);
+    if p.is_file() {
+        Some(p)
+    } else {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI needs the real logs: {} is missing",
+            p.display()
+        );
+        eprintln!("{} missing: test not run", p.display());
+        None
+    }
+}
+
+fn head(p: &Path, n: usize) -> Vec<String> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .take(n)
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn whole_logs_read_without_error() {
+    for (name, fmt, beams) in [
+        ("mit-csail.clf", Format::Carmen, 361),
+        ("breezyslam_exp1.dat", Format::BreezySlam, 683),
+    ] {
+        let Some(p) = data(name) else { continue };
+        let scans: Vec<_> = Reader::open(&p, fmt, None, 80.0)
+            .unwrap()
+            .map(|s| s.unwrap())
+            .collect();
+        assert!(scans.len() > 700, "{name}: {} scans", scans.len());
+        assert!(scans.iter().all(|s| s.ranges.len() == beams), "{name}");
+        let invalid = scans
+            .iter()
+            .flat_map(|s| &s.ranges)
+            .filter(|r| r.is_nan())
+            .count();
+        assert!(invalid > 0, "{name}: no-return readings are marked invalid");
+    }
+}
+
+fn corrupt(lines: &[String], which: usize, cut: usize, junk: &str, mode: u8) -> (String, u64) {
+    let mut v = lines.to_vec();
+    let line = &mut v[which];
+    let cut = cut % line.len().max(1);
+    match mode {
+        0 => line.truncate(cut.max(1)),  // truncated line
+        1 => line.insert_str(cut, junk), // junk inside a field
+        _ => *line = line.replacen(' ', &format!(" {junk} "), 1), // an extra field
+    }
+    (v.join("\n") + "\n", which as u64 + 1)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+
+    #[test]
+    fn corrupted_carmen_lines_are_rejected_with_their_line(which in 3usize..12, cut in 0usize..4000, mode in 0u8..3, junk in "[#%@xz]{1,4}") {
+        let Some(p) = data("mit-csail.clf") else { return Ok(()) };
+        let lines = head(&p, 12);
+        let (text, line) = corrupt(&lines, which, cut, &junk, mode);
+        let r: Vec<_> = Reader::new(&p, text.as_bytes(), Format::Carmen, Some(361), 80.0).collect();
+        if let Some(e) = r.iter().find_map(|s| s.as_ref().err()) {
+            let msg = e.to_string();
+            prop_assert!(msg.contains(&format!(":{line}:")), "{msg}");
+        } else {
+            // a cut that happens to leave a valid line (e.g. at a field
+            // boundary followed by a complete message) must still be whole
+            prop_assert_eq!(r.len(), 9);
+        }
+    }
+
+    #[test]
+    fn corrupted_breezyslam_lines_are_rejected_with_their_line(which in 0usize..8, cut in 0usize..4000, mode in 0u8..3, junk in "[#%@xz]{1,4}") {
+        let Some(p) = data("breezyslam_exp1.dat") else { return Ok(()) };
+        let lines = head(&p, 8);
+        let (text, line) = corrupt(&lines, which, cut, &junk, mode);
+        let r: Vec<_> = Reader::new(&p, text.as_bytes(), Format::BreezySlam, Some(683), 80.0).collect();
+        let e = r.iter().find_map(|s| s.as_ref().err());
+        prop_assert!(e.is_some(), "a corrupted line must be rejected");
+        let msg = e.unwrap().to_string();
+        prop_assert!(msg.contains(&format!(":{line}:")), "{msg}");
+    }
+}
