@@ -141,6 +141,26 @@ impl<R: BufRead> Reader<R> {
         }
     }
 
+    /// A beam count (named `what`) followed by that many ranges in metres.
+    fn counted_ranges<'a>(
+        &mut self,
+        it: &mut impl Iterator<Item = &'a str>,
+        what: &str,
+    ) -> Result<(usize, Vec<f32>), ReadError> {
+        let n = self.num(it.next(), what)?;
+        if !(n >= 1.0 && n.fract() == 0.0 && n <= 100_000.0) {
+            return Err(self.err(format!("{what} {n} is not a positive integer")));
+        }
+        let n = n as usize;
+        self.check_beams(n)?;
+        let mut ranges = Vec::with_capacity(n);
+        for i in 0..n {
+            let v = self.num(it.next(), &format!("range {i}"))?;
+            ranges.push(self.range(v, 1.0));
+        }
+        Ok((n, ranges))
+    }
+
     fn range(&self, v: f64, scale: f64) -> f32 {
         let r = (v * scale) as f32;
         if r.is_finite() && r > 0.0 && r < self.no_return_at {
@@ -157,17 +177,7 @@ impl<R: BufRead> Reader<R> {
         };
         match kind {
             "FLASER" => {
-                let n = self.num(it.next(), "beam count")?;
-                if !(n >= 1.0 && n.fract() == 0.0 && n <= 100_000.0) {
-                    return Err(self.err(format!("beam count {n} is not a positive integer")));
-                }
-                let n = n as usize;
-                self.check_beams(n)?;
-                let mut ranges = Vec::with_capacity(n);
-                for i in 0..n {
-                    let v = self.num(it.next(), &format!("range {i}"))?;
-                    ranges.push(self.range(v, 1.0));
-                }
+                let (n, ranges) = self.counted_ranges(&mut it, "beam count")?;
                 let x = self.num(it.next(), "x")?;
                 let y = self.num(it.next(), "y")?;
                 let th = self.num(it.next(), "theta")?;
@@ -211,17 +221,7 @@ impl<R: BufRead> Reader<R> {
                 ] {
                     self.num(it.next(), w)?;
                 }
-                let n = self.num(it.next(), "num_readings")?;
-                if !(n >= 1.0 && n.fract() == 0.0 && n <= 100_000.0) {
-                    return Err(self.err(format!("num_readings {n} is not a positive integer")));
-                }
-                let n = n as usize;
-                self.check_beams(n)?;
-                let mut ranges = Vec::with_capacity(n);
-                for i in 0..n {
-                    let v = self.num(it.next(), &format!("range {i}"))?;
-                    ranges.push(self.range(v, 1.0));
-                }
+                let (_, ranges) = self.counted_ranges(&mut it, "num_readings")?;
                 let m = self.num(it.next(), "num_remissions")?;
                 if !(m >= 0.0 && m.fract() == 0.0 && m <= 100_000.0) {
                     return Err(self.err(format!("num_remissions {m} is not an integer")));

@@ -45,7 +45,7 @@ pub enum ConfigError {
     },
 }
 
-fn invalid(
+pub(super) fn invalid(
     file: &Path,
     key: &str,
     value: impl std::fmt::Display,

@@ -8,7 +8,7 @@
 //! `max_gap_factor` median periods, or when its command is not in the
 //! alphabet (seen fewer than `min_pairs` times in the training part).
 
-use super::check::{ConfigError, RobotKind, Scenario, SensorSpec};
+use super::check::{ConfigError, RobotKind, Scenario, SensorSpec, invalid};
 use super::config::{ExperimentFile, LogSection, OdometrySection};
 use crate::dynamics::{DifferentialDrive, Pose, Unicycle};
 use crate::odometry::{CommandModel, auto_deadband, discretize, velocity};
@@ -64,20 +64,6 @@ pub struct LogStats {
     pub pairs_per_command: Vec<([f64; 2], u64, u64)>,
     /// The minimum training pairs for a command to be learned.
     pub min_pairs: u64,
-}
-
-fn invalid(
-    file: &Path,
-    key: &str,
-    value: impl std::fmt::Display,
-    message: impl Into<String>,
-) -> ConfigError {
-    ConfigError::Invalid {
-        file: file.to_path_buf(),
-        key: key.into(),
-        value: value.to_string(),
-        message: message.into(),
-    }
 }
 
 fn read_err(e: ReadError) -> ConfigError {
