@@ -133,6 +133,19 @@ impl SensorSpec {
         }
     }
 
+    /// The readings' own domain (what a camera or field sampler is
+    /// learned on).
+    pub fn domain(&self) -> crate::domain::Domain {
+        use crate::domain::Domain;
+        match self {
+            SensorSpec::RangeFinder(r) => Domain::new_1d(r.rays, r.is_full_circle()),
+            SensorSpec::Camera { pixels, .. } => Domain::new_1d(*pixels, false),
+            SensorSpec::FieldSampler { rows, cols, .. } => {
+                Domain::new_2d(*rows, false, *cols, false)
+            }
+        }
+    }
+
     /// The range-finder, if this is one.
     pub fn range_finder(&self) -> Option<&RangeFinder> {
         match self {
@@ -363,6 +376,28 @@ fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigErr
     })
 }
 
+/// Reject a key that was given but is not a parameter of this kind.
+fn only_keys_of(
+    file: &Path,
+    section: &str,
+    kind: &str,
+    given: &[(&str, bool)],
+    allowed: &[&str],
+) -> Result<(), ConfigError> {
+    match given.iter().find(|(k, g)| *g && !allowed.contains(k)) {
+        Some((k, _)) => Err(invalid(
+            file,
+            &format!("{section}.{k}"),
+            "(given)",
+            format!(
+                "is not a parameter of a {kind}; its parameters are {}",
+                allowed.join(", ")
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn pos(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -550,20 +585,7 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
         ("max_wheel", r.max_wheel.is_some()),
         ("axle", r.axle.is_some()),
     ];
-    for (k, g) in given {
-        if g && !allowed.contains(&k) {
-            return Err(invalid(
-                p,
-                &format!("robot.{k}"),
-                "(given)",
-                format!(
-                    "is not a parameter of a {} robot; its parameters are {}",
-                    r.kind,
-                    allowed.join(", ")
-                ),
-            ));
-        }
-    }
+    only_keys_of(p, "robot", &format!("{} robot", r.kind), &given, allowed)?;
     let robot = match r.kind.as_str() {
         "unicycle" => RobotKind::Unicycle(Unicycle {
             max_linear: pos(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
@@ -639,20 +661,9 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
         ("spacing", s.spacing.is_some()),
         ("field_bumps", s.field_bumps.is_some()),
     ];
-    for (k, g) in given {
-        if g && !sensor_keys.contains(&k) {
-            return Err(invalid(
-                p,
-                &format!("sensor.{k}"),
-                "(given)",
-                format!(
-                    "is not a parameter of a {}; its parameters are {}, rate_hz",
-                    s.kind,
-                    sensor_keys.join(", ")
-                ),
-            ));
-        }
-    }
+    let mut sensor_all = sensor_keys.to_vec();
+    sensor_all.push("rate_hz");
+    only_keys_of(p, "sensor", &s.kind, &given, &sensor_all)?;
     let rate_hz = pos(p, "sensor.rate_hz", s.rate_hz.unwrap_or(10.0))?;
     let sensor = match s.kind.as_str() {
         "camera" => {
@@ -929,11 +940,7 @@ fn check_single(
                     "the population code applies to range-finders only; a camera or field sampler is learned on its own readings",
                 ));
             }
-            let sensor = scenario.sensor.build(
-                &crate::world::World::from_obstacles(scenario.world.clone(), vec![]),
-                0,
-            );
-            Encoding::Raw(sensor.domain())
+            Encoding::Raw(scenario.sensor.domain())
         }
     };
     let domain = encoding.domain();
