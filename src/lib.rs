@@ -16,6 +16,7 @@ pub mod encoding;
 pub mod estimator;
 pub mod experiment;
 pub mod logfile;
+pub mod nuisance;
 pub mod odometry;
 pub mod plot;
 pub mod policy;

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 use diffeolab::experiment::check::{self, Experiment, Single};
 use diffeolab::experiment::output::{self, Timings, WorldView};
 use diffeolab::experiment::pipeline::{self, Outcome};
+use diffeolab::experiment::{sweep, sweep_output};
 use diffeolab::logfile::{Header, LogReader, LogWriter};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -86,6 +87,33 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Rerun an experiment under reparametrisations of its commands,
+    /// observations and sensel domain, and under negative controls (paper
+    /// Section VI); write sweep.md, sweep.csv, sweep.json and sweep.png.
+    ///
+    /// A sweep file (experiments/invariance-*.toml) names a base experiment
+    /// and lists [[variant]]s, each with one nuisance:
+    /// `commands = { permute = "random" | per_axis = [..] | linear = [[..],[..]] }`,
+    /// `observations = { map = "log" | "sqrt" | "square" | "nearness" | "affine" | "fold" | "sine", .. }`,
+    /// `domain = { beam_warp = w | permute = "random" }`.
+    /// A variant is preserved when the structure it finds equals the base's
+    /// expected structure mapped through the nuisance.
+    Sweep {
+        /// Sweep file.
+        sweep: PathBuf,
+        /// Output directory [default: results/<sweep name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the seed (of the base run and of the random nuisances).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Exit with status 3 unless every nuisance (controls aside) preserves the structure.
+        #[arg(long)]
+        check: bool,
     },
     /// Measure speed (see `bench learn --help`).
     #[command(subcommand)]
@@ -237,7 +265,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 .nth((exp.frames + frame) as usize)
                 .expect("frame checked against the held-out length");
             let mut y0 = Vec::new();
-            exp.encoding.encode(&start.readings, &mut y0);
+            o.encoding.encode(&start.readings, &mut y0);
             let maps: Vec<&diffeolab::diffeo::Diffeo> = seq.iter().map(|&j| &o.maps[j]).collect();
             let steps = diffeolab::predict::predict(&y0, &maps);
             let dir =
@@ -314,12 +342,58 @@ fn dispatch(cli: Cli) -> Result<bool> {
             println!("{r}");
             Ok(r.check_ok)
         }
+        Command::Sweep {
+            sweep,
+            out,
+            seed,
+            quiet,
+            check,
+        } => {
+            let sw = sweep::load_sweep(&sweep, seed)?;
+            let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&sw.name));
+            let pb = bar(sweep::total_frames(&sw), quiet, &sw.name);
+            let t = Instant::now();
+            let o = sweep::run(&sw, &|k| pb.inc(k))?;
+            pb.finish_and_clear();
+            let tmp = output::begin(&dir)?;
+            sweep_output::write(&tmp, &sw, &o)?;
+            output::commit(&tmp, &dir)?;
+            let ok = sweep_output::all_nuisances_preserved(&o);
+            for r in &o.variants {
+                eprintln!(
+                    "  {:<24} {:<12} preserved: {}",
+                    r.variant.name,
+                    r.variant.kind.name(),
+                    r.preserved
+                );
+            }
+            eprintln!(
+                "{}: {} ({} variants, {:.1} s); results in {}",
+                sw.name,
+                if ok {
+                    "every nuisance preserves the structure"
+                } else {
+                    "some nuisance does NOT preserve the structure"
+                },
+                o.variants.len(),
+                t.elapsed().as_secs_f64(),
+                dir.display()
+            );
+            Ok(ok || !check)
+        }
         Command::Run {
             experiment,
             seed,
             log,
             results: ResultArgs { out, quiet, check },
         } => {
+            if sweep::is_sweep_file(&experiment) {
+                bail!(
+                    "{} is a sweep file (it has [[variant]]s); run it with `diffeolab sweep {}`",
+                    experiment.display(),
+                    experiment.display()
+                );
+            }
             let exp = load_with(&experiment, seed, log.as_deref())?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
             let ok = match exp {

@@ -6,6 +6,17 @@
 //! `exp(-(y − c_j)² / 2σ²)`, with σ = 1% of the range by default. A row is
 //! the mean of its readings' activations. The kernel is cut at 3σ.
 //!
+//! **Adaptive centres.** With [`Centres::Quantiles`] the cells are spread
+//! uniformly over the empirical distribution of the readings instead of
+//! their units: a reading `v` is first mapped to `F(v) ∈ [0, 1]`, `F` the
+//! piecewise-linear CDF through quantile knots calibrated on data
+//! ([`PopCode::calibrated`]), and `lo = 0`, `hi = 1`, σ are in those units.
+//! A monotone change of units `g` then changes nothing: the knots of `g(ρ)`
+//! are `g` of the knots of `ρ`, so `F_g(g(ρ)) = F(ρ)` (or `1 − F(ρ)`, a
+//! mirrored code, for a decreasing `g`), up to interpolation inside one
+//! knot interval. A value carried by many readings (a clamp at the maximum
+//! range, an occluded beam) maps to the middle of its quantile levels.
+//!
 //! A reading that is not finite (an invalid or no-return reading of a real
 //! log, see [`crate::reallog`]) or lies outside `[lo, hi]` activates
 //! nothing: it never looks like an obstacle at the edge of the range.
@@ -34,7 +45,22 @@ pub struct PopCode {
     pub sigma: f32,
     /// Whether the readings' index wraps (360° scan): then rows wrap.
     pub wraps: bool,
+    /// Where the cells' centres lie.
+    pub centres: Centres,
 }
+
+/// Where a population code's cells lie.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum Centres {
+    /// Uniformly over `[lo, hi]` in the readings' units (the paper).
+    Uniform,
+    /// Uniformly over the readings' empirical CDF, given by its knots: the
+    /// sorted values at the quantile levels `k / K`, `k = 0..=K`.
+    Quantiles(Vec<f32>),
+}
+
+/// Quantile levels of a calibrated code.
+pub const QUANTILE_LEVELS: usize = 4096;
 
 impl PopCode {
     /// Number of rows.
@@ -60,16 +86,78 @@ impl PopCode {
         start..end
     }
 
-    /// Centre of cell `j`.
+    /// Centre of cell `j`, in code units (the readings' units for uniform
+    /// centres, CDF levels for quantiles).
     pub fn center(&self, j: usize) -> f32 {
         self.lo + (j as f32 + 0.5) * (self.hi - self.lo) / self.cells as f32
+    }
+
+    /// A reading in code units: itself, or its CDF level for quantile
+    /// centres (clamped to [0, 1]).
+    pub fn coordinate(&self, v: f32) -> f32 {
+        let Centres::Quantiles(q) = &self.centres else {
+            return v;
+        };
+        if !v.is_finite() {
+            return v;
+        }
+        let k = (q.len() - 1) as f32;
+        let below = q.partition_point(|&x| x < v);
+        let upto = q.partition_point(|&x| x <= v);
+        if upto > below {
+            // v is a knot (maybe of an atom): the middle of its levels
+            return (below + upto - 1) as f32 / 2.0 / k;
+        }
+        if below == 0 {
+            return 0.0;
+        }
+        if below == q.len() {
+            return 1.0;
+        }
+        let (a, b) = (q[below - 1], q[below]);
+        ((below - 1) as f32 + (v - a) / (b - a)) / k
+    }
+
+    /// A code coordinate back to the readings' units.
+    pub fn reading(&self, t: f32) -> f32 {
+        let Centres::Quantiles(q) = &self.centres else {
+            return t;
+        };
+        let x = t.clamp(0.0, 1.0) * (q.len() - 1) as f32;
+        let i = (x.floor() as usize).min(q.len() - 2);
+        let f = x - i as f32;
+        q[i] + f * (q[i + 1] - q[i])
+    }
+
+    /// This code with quantile centres calibrated on `samples` (non-finite
+    /// values ignored): `lo = 0`, `hi = 1`, σ the same fraction of the
+    /// range as before. `None` with fewer than two finite samples.
+    pub fn calibrated(&self, samples: impl IntoIterator<Item = f32>) -> Option<PopCode> {
+        let mut s: Vec<f32> = samples.into_iter().filter(|v| v.is_finite()).collect();
+        if s.len() < 2 {
+            return None;
+        }
+        s.sort_unstable_by(f32::total_cmp);
+        let n = s.len() - 1;
+        let k = QUANTILE_LEVELS;
+        let knots = (0..=k)
+            .map(|i| s[((i as u64 * n as u64 + k as u64 / 2) / k as u64) as usize])
+            .collect();
+        let fraction = self.sigma / (self.hi - self.lo);
+        Some(PopCode {
+            lo: 0.0,
+            hi: 1.0,
+            sigma: fraction,
+            centres: Centres::Quantiles(knots),
+            ..self.clone()
+        })
     }
 
     /// Encode readings into an image (`rows × cells`, row-major) in `out`.
     ///
     /// ```
-    /// use diffeolab::popcode::PopCode;
-    /// let pc = PopCode { readings: 2, rows: 2, cells: 10, lo: 0.0, hi: 10.0, sigma: 0.1, wraps: false };
+    /// use diffeolab::popcode::{Centres, PopCode};
+    /// let pc = PopCode { readings: 2, rows: 2, cells: 10, lo: 0.0, hi: 10.0, sigma: 0.1, wraps: false, centres: Centres::Uniform };
     /// let mut img = vec![];
     /// pc.encode(&[2.5, 7.5], &mut img);
     /// let peak = |r: usize| (0..10).max_by(|&a, &b| img[r * 10 + a].total_cmp(&img[r * 10 + b])).unwrap();
@@ -87,6 +175,7 @@ impl PopCode {
         let reach = (TRUNCATE * self.sigma / width).ceil() as i64 + 1;
         let k = -0.5 / (self.sigma * self.sigma);
         for (idx, &v) in y.iter().enumerate() {
+            let v = self.coordinate(v);
             if !(v.is_finite() && v >= self.lo && v <= self.hi) {
                 continue;
             }
@@ -107,7 +196,8 @@ impl PopCode {
     }
 
     /// Decode an image back to one reading per row: the centre of the most
-    /// active cell, or `None` for a row with no activation.
+    /// active cell (in the readings' units), or `None` for a row with no
+    /// activation.
     pub fn decode(&self, img: &[f32]) -> Vec<Option<f32>> {
         (0..self.rows())
             .map(|r| {
@@ -116,7 +206,7 @@ impl PopCode {
                     .iter()
                     .enumerate()
                     .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))?;
-                (m > 0.0).then(|| self.center(j))
+                (m > 0.0).then(|| self.reading(self.center(j)))
             })
             .collect()
     }
@@ -136,6 +226,7 @@ mod tests {
             hi: 8.0,
             sigma: 0.08,
             wraps: true,
+            centres: Centres::Uniform,
         };
         let y: Vec<f32> = (0..8).map(|i| 0.3 + i as f32 * 0.95).collect();
         let mut img = vec![];
@@ -162,6 +253,7 @@ mod tests {
             hi: 10.0,
             sigma: 0.1,
             wraps: false,
+            centres: Centres::Uniform,
         };
         assert_eq!(
             (0..5).map(|i| pc.row_of(i)).collect::<Vec<_>>(),
@@ -189,6 +281,7 @@ mod tests {
             hi: 10.0,
             sigma: 0.1,
             wraps: false,
+            centres: Centres::Uniform,
         };
         let mut img = vec![];
         pc.encode(&[0.5, 0.5, 3.5, 8.5], &mut img);
@@ -196,5 +289,56 @@ mod tests {
         assert!((img[0] - 1.0).abs() < 1e-6);
         assert!((img[10 + 3] - 0.5).abs() < 1e-6);
         assert!((img[10 + 8] - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn quantile_code_is_invariant_to_monotone_maps() {
+        let uniform = PopCode {
+            readings: 6,
+            rows: 6,
+            cells: 32,
+            lo: 0.0,
+            hi: 8.0,
+            sigma: 0.08,
+            wraps: true,
+            centres: Centres::Uniform,
+        };
+        // a skewed sample with an atom at the maximum range
+        let samples: Vec<f32> = (0..5000)
+            .map(|i| {
+                let t = i as f32 / 5000.0;
+                if i % 5 == 0 { 8.0 } else { 0.2 + 6.0 * t * t }
+            })
+            .collect();
+        let pc = uniform.calibrated(samples.iter().copied()).unwrap();
+        let y = [0.3f32, 1.0, 2.5, 4.0, 5.9, 8.0];
+        let mut base = vec![];
+        pc.encode(&y, &mut base);
+        // the atom sits in the middle of its levels (the top 20 %)
+        assert!(
+            (pc.coordinate(8.0) - 0.9).abs() < 0.01,
+            "{}",
+            pc.coordinate(8.0)
+        );
+        for (g, flip) in [
+            (Box::new(|v: f32| v.ln()) as Box<dyn Fn(f32) -> f32>, false),
+            (Box::new(|v: f32| v * v), false),
+            (Box::new(|v: f32| 1.0 / v), true),
+        ] {
+            let pg = uniform.calibrated(samples.iter().map(|&v| g(v))).unwrap();
+            let yg: Vec<f32> = y.iter().map(|&v| g(v)).collect();
+            let mut img = vec![];
+            pg.encode(&yg, &mut img);
+            for r in 0..6 {
+                for j in 0..32 {
+                    let jj = if flip { 31 - j } else { j };
+                    let (a, b) = (base[r * 32 + j], img[r * 32 + jj]);
+                    assert!((a - b).abs() < 0.02, "row {r} cell {j}: {a} vs {b}");
+                }
+            }
+            // and decoding returns the reading in g's units
+            let back = pg.decode(&img);
+            assert!((back[2].unwrap() - g(2.5)).abs() < 0.05 * g(2.5).abs().max(0.1));
+        }
     }
 }

@@ -55,6 +55,8 @@ pub mod purpose {
     pub const POLICY: u64 = 4;
     /// Camera textures and the scalar field of the world.
     pub const APPEARANCE: u64 = 5;
+    /// Random nuisances of a sweep (permutations of labels or sensels).
+    pub const NUISANCE: u64 = 6;
 }
 
 /// A running simulation.

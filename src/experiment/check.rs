@@ -6,7 +6,7 @@ use super::config::*;
 use crate::dynamics::{CarLike, DifferentialDrive, Dynamics, Pose, Unicycle};
 use crate::encoding::Encoding;
 use crate::estimator::{SearchWindow, check_window};
-use crate::popcode::PopCode;
+use crate::popcode::{Centres, PopCode};
 use crate::sensor::{Occlusion, RangeFinder};
 use crate::structure::{Method, Structure};
 use crate::world::WorldParams;
@@ -276,6 +276,9 @@ pub struct Single {
     pub hold_frames: (usize, usize),
     /// How readings become the learner's image.
     pub encoding: Encoding,
+    /// Quantile population code: calibrate its centres on this many first
+    /// training frames (the learner then uses the calibrated code).
+    pub calibration_frames: Option<u64>,
     /// Search window.
     pub window: SearchWindow,
     /// Frames between the two observations of a tuple.
@@ -365,7 +368,7 @@ pub fn canonical_commands() -> Vec<[f64; 2]> {
     v
 }
 
-fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
+pub(super) fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
     let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
         file: path.to_path_buf(),
         source,
@@ -377,7 +380,7 @@ fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigErr
 }
 
 /// Reject a key that was given but is not a parameter of this kind.
-fn only_keys_of(
+pub(super) fn only_keys_of(
     file: &Path,
     section: &str,
     kind: &str,
@@ -888,6 +891,7 @@ fn check_single(
     }
     let to_frames = |s: f64| ((s * scenario.rate_hz).round() as usize).max(1);
 
+    let mut calibration_frames = None;
     let encoding = match scenario.sensor.range_finder() {
         Some(rf) => {
             let pc = f.popcode.clone().unwrap_or(PopCodeSection {
@@ -895,6 +899,8 @@ fn check_single(
                 cells: None,
                 sigma_fraction: None,
                 max_range: None,
+                centres: None,
+                calibration_s: None,
             });
             let rays = rf.rays;
             let rows = count(
@@ -920,6 +926,34 @@ fn check_single(
                 "popcode.sigma_fraction",
                 pc.sigma_fraction.unwrap_or(0.01),
             )?;
+            match pc.centres.as_deref().unwrap_or("uniform") {
+                "uniform" => {
+                    if pc.calibration_s.is_some() {
+                        return Err(invalid(
+                            p,
+                            "popcode.calibration_s",
+                            "(given)",
+                            "applies to popcode.centres = \"quantiles\" only",
+                        ));
+                    }
+                }
+                "quantiles" => {
+                    let s = pos(
+                        p,
+                        "popcode.calibration_s",
+                        pc.calibration_s.unwrap_or(120.0),
+                    )?;
+                    calibration_frames = Some(((s * scenario.rate_hz).round() as u64).max(1));
+                }
+                other => {
+                    return Err(invalid(
+                        p,
+                        "popcode.centres",
+                        format!("\"{other}\""),
+                        "must be \"uniform\" (cells uniform in metres, the paper) or \"quantiles\" (uniform over the readings' distribution)",
+                    ));
+                }
+            }
             let [lo, hi] = [rf.min_range, rf.max_range];
             Encoding::PopCode(PopCode {
                 readings: rays,
@@ -929,6 +963,7 @@ fn check_single(
                 hi,
                 sigma: (sigma_fraction as f32) * (hi - 0.0f32.min(lo)),
                 wraps: rf.is_full_circle(),
+                centres: Centres::Uniform,
             })
         }
         None => {
@@ -1191,6 +1226,7 @@ fn check_single(
         frames,
         hold_frames: (to_frames(min_hold), to_frames(max_hold)),
         encoding,
+        calibration_frames,
         window,
         interval_frames,
         skip_contacts: l.skip_contacts.unwrap_or(true),

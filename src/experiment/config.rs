@@ -212,6 +212,11 @@ pub struct PopCodeSection {
     pub sigma_fraction: Option<f64>,
     /// Real logs: the upper end of the code's range, metres.
     pub max_range: Option<f64>,
+    /// "uniform" (the paper: cells uniform in metres) or "quantiles"
+    /// (cells uniform over the readings' distribution, calibrated on data).
+    pub centres: Option<String>,
+    /// Quantile centres: seconds of training data they are calibrated on.
+    pub calibration_s: Option<f64>,
 }
 
 /// `[learner]`
@@ -256,4 +261,80 @@ pub struct ExpectedSection {
     /// Reversible pairs.
     #[serde(default)]
     pub reversible_pairs: Vec<[[f64; 2]; 2]>,
+}
+
+/// A sweep file (`experiments/invariance-*.toml`): a base experiment rerun
+/// under reparametrisations of its commands, observations and domain.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Name (the default output directory is `results/<name>/`).
+    pub name: String,
+    /// One line for reports.
+    pub description: Option<String>,
+    /// The base experiment file, relative to this file.
+    pub experiment: String,
+    /// Seed of the base run and of the random nuisances (default: the
+    /// base experiment's seed).
+    pub seed: Option<i64>,
+    /// Override the base's `popcode.centres`: "uniform" or "quantiles".
+    pub popcode_centres: Option<String>,
+    /// With quantile centres: seconds of data they are calibrated on
+    /// (default 120).
+    pub calibration_s: Option<f64>,
+    /// The variants, `[[variant]]`.
+    #[serde(default)]
+    pub variant: Vec<VariantSection>,
+}
+
+/// `[[variant]]`: a name and exactly one nuisance.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct VariantSection {
+    /// Name, unique in the sweep.
+    pub name: String,
+    /// A map of the command values.
+    pub commands: Option<CommandsSection>,
+    /// A map of the observation values.
+    pub observations: Option<ObservationsSection>,
+    /// A map of the sensel domain.
+    pub domain: Option<DomainSection>,
+}
+
+/// `commands = { ... }`: exactly one of the keys.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct CommandsSection {
+    /// `"random"`: a random permutation of the labels.
+    pub permute: Option<String>,
+    /// One axis map per axis: "identity", "exp", "quadratic", "cube".
+    pub per_axis: Option<Vec<String>>,
+    /// A 2×2 matrix `M`, `u' = M u`.
+    pub linear: Option<[[f64; 2]; 2]>,
+}
+
+/// `observations = { map = ..., ... }`.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ObservationsSection {
+    /// "log", "sqrt", "square", "nearness", "affine", "fold", "sine".
+    pub map: String,
+    /// affine: scale.
+    pub scale: Option<f64>,
+    /// affine: offset.
+    pub offset: Option<f64>,
+    /// fold: the fold point.
+    pub at: Option<f64>,
+    /// sine: the period.
+    pub period: Option<f64>,
+}
+
+/// `domain = { ... }`: exactly one of the keys.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSection {
+    /// Beam-direction warp amplitude, in (-1, 1).
+    pub beam_warp: Option<f64>,
+    /// `"random"`: a random permutation of the sensels.
+    pub permute: Option<String>,
 }

@@ -6,3 +6,5 @@ pub mod config;
 pub mod output;
 pub mod pipeline;
 pub mod real;
+pub mod sweep;
+pub mod sweep_output;

@@ -6,7 +6,9 @@
 
 use super::check::Single;
 use super::pipeline::Outcome;
+use crate::encoding::Encoding;
 use crate::plot;
+use crate::popcode::Centres;
 use crate::structure::{Method, Structure};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
@@ -36,7 +38,7 @@ pub enum OutputError {
     },
 }
 
-fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+pub(super) fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io {
         file: file.to_path_buf(),
         source,
@@ -48,7 +50,7 @@ pub fn label(u: &[f64; 2]) -> String {
     format!("({}, {})", u[0], u[1])
 }
 
-fn cmd_json(u: &[f64; 2]) -> Value {
+pub(super) fn cmd_json(u: &[f64; 2]) -> Value {
     let num = |v: f64| {
         if v.fract() == 0.0 && v.abs() < 1e15 {
             json!(v as i64)
@@ -59,7 +61,7 @@ fn cmd_json(u: &[f64; 2]) -> Value {
     json!([num(u[0]), num(u[1])])
 }
 
-fn structure_json(s: &Structure, a: &[[f64; 2]]) -> Value {
+pub(super) fn structure_json(s: &Structure, a: &[[f64; 2]]) -> Value {
     json!({
         "null_commands": s.null_commands.iter().map(|&j| cmd_json(&a[j])).collect::<Vec<_>>(),
         "redundant_groups": s.redundant_groups.iter().map(|g| g.iter().map(|&j| cmd_json(&a[j])).collect::<Vec<_>>()).collect::<Vec<_>>(),
@@ -68,7 +70,7 @@ fn structure_json(s: &Structure, a: &[[f64; 2]]) -> Value {
 }
 
 /// Round for reports: 6 significant decimals keep files readable and stable.
-fn r6(v: f64) -> f64 {
+pub(super) fn r6(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
 }
 
@@ -199,7 +201,7 @@ fn md_table(labels: &[String], m: &[Vec<f64>]) -> String {
     s
 }
 
-fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
+pub(super) fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
     let set = |v: Vec<String>| {
         if v.is_empty() {
             "none".to_string()
@@ -305,8 +307,8 @@ pub fn write_single(
         true,
     )?;
     let mut img = Vec::new();
-    exp.encoding.encode(&o.sample_readings, &mut img);
-    if let (Some(rf), Some(pc)) = (exp.scenario.sensor.range_finder(), exp.popcode()) {
+    o.encoding.encode(&o.sample_readings, &mut img);
+    if let (Some(rf), Encoding::PopCode(pc)) = (exp.scenario.sensor.range_finder(), &o.encoding) {
         let angles: Vec<f32> = (0..rf.rays)
             .map(|i| rf.ray_angle(i) + rf.mount[2])
             .collect();
@@ -318,6 +320,11 @@ pub fn write_single(
             &img,
             pc.domain(),
             [pc.lo, pc.hi],
+            rf.max_range,
+            match pc.centres {
+                Centres::Uniform => "range cell centre (m)",
+                Centres::Quantiles(_) => "range cell centre (quantile of the readings)",
+            },
         )?;
     } else {
         plot::observation(
@@ -396,7 +403,7 @@ fn write_prediction_plots(
         .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
         .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]));
     if let (Some(j), Some(pc), Some(sensor)) =
-        (best, exp.popcode(), exp.scenario.sensor.range_finder())
+        (best, o.popcode(), exp.scenario.sensor.range_finder())
     {
         let ex = ev.examples()[j].as_ref().expect("filtered");
         let last = ev.powers()[j].len() - 1;
@@ -432,7 +439,7 @@ fn write_prediction_plots(
             &pc.decode(&ex.start),
             &predicted,
             &pc.decode(&ex.truth),
-            pc.hi,
+            pc.reading(pc.hi),
         )?;
     }
     Ok(())
@@ -567,14 +574,23 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
         o.contacts
     );
     let _ = writeln!(s, "- sensor: {}", sc.sensor.describe());
-    match exp.popcode() {
+    match o.popcode() {
         Some(pc) => {
+            let centres = match &pc.centres {
+                Centres::Uniform => format!("σ = {:.3} m", pc.sigma),
+                Centres::Quantiles(q) => format!(
+                    "centres at the quantiles of the readings ({} knots from {} to {} m), σ = {:.3} of the distribution",
+                    q.len(),
+                    q[0],
+                    q[q.len() - 1],
+                    pc.sigma
+                ),
+            };
             let _ = writeln!(
                 s,
-                "- population code: {} rows × {} cells, σ = {:.3} m; rows wrap: {}",
+                "- population code: {} rows × {} cells, {centres}; rows wrap: {}",
                 pc.rows(),
                 pc.cells,
-                pc.sigma,
                 pc.wraps
             );
         }

@@ -3,6 +3,7 @@
 
 use super::check::Single;
 use crate::diffeo::Diffeo;
+use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;
 use crate::policy::{Cycle, Policy, RandomHold};
 use crate::predict::{Evaluator, PredictionStat};
@@ -61,6 +62,8 @@ pub struct Outcome {
     /// Held-out prediction, when the experiment asks for it and the data
     /// has a held-out part.
     pub prediction: Option<PredictionOutcome>,
+    /// The encoding learned with (a quantile population code calibrated).
+    pub encoding: Encoding,
     /// Learned maps, one per command.
     pub maps: Vec<Diffeo>,
     /// Inverses learned from the reversed tuples, one per command.
@@ -91,6 +94,16 @@ pub struct Outcome {
     pub learn_seconds: f64,
     /// Seconds spent on tables and structure.
     pub structure_seconds: f64,
+}
+
+impl Outcome {
+    /// The population code learned with, if any.
+    pub fn popcode(&self) -> Option<&crate::popcode::PopCode> {
+        match &self.encoding {
+            Encoding::PopCode(p) => Some(p),
+            Encoding::Raw(_) => None,
+        }
+    }
 }
 
 /// The world of an experiment (same seed, same world).
@@ -136,14 +149,41 @@ where
     E: std::fmt::Display,
 {
     let t0 = Instant::now();
-    let domain = exp.encoding.domain();
+    let mut frames = frames.into_iter().peekable();
+    // A quantile population code is calibrated on the first training
+    // frames, which are then learned from like the others.
+    let mut buffered = Vec::new();
+    let encoding = match (&exp.encoding, exp.calibration_frames) {
+        (Encoding::PopCode(pc), Some(n)) => {
+            while (buffered.len() as u64) < n {
+                match frames.next_if(|f| {
+                    f.as_ref()
+                        .map_or(true, |f| holdout_from.is_none_or(|h| f.index < h))
+                }) {
+                    Some(f) => buffered.push(f.map_err(|e| RunError::Source(e.to_string()))?),
+                    None => break,
+                }
+            }
+            let samples = buffered
+                .iter()
+                .flat_map(|f: &Frame| f.readings.iter().copied());
+            Encoding::PopCode(pc.calibrated(samples).ok_or_else(|| {
+                RunError::Source(format!(
+                    "the first {} frames have fewer than two valid readings to calibrate the population code's quantile centres on",
+                    buffered.len()
+                ))
+            })?)
+        }
+        (e, _) => e.clone(),
+    };
+    let frames = buffered.into_iter().map(Ok).chain(frames);
+    let domain = encoding.domain();
     let mut est = DdsEstimator::new(domain, exp.window, exp.alphabet.len())
         .expect("window checked against the domain at load time")
         .with_still_preference(exp.still_preference);
     // The same learner on the reversed tuples estimates the inverses.
     let mut inv_est = est.clone();
-    let mut tuples =
-        TupleLearner::new(exp.encoding.clone(), exp.interval_frames, exp.skip_contacts);
+    let mut tuples = TupleLearner::new(encoding.clone(), exp.interval_frames, exp.skip_contacts);
     let mut trajectory = Vec::new();
     let mut sample = Vec::new();
     let mut contacts = 0;
@@ -268,6 +308,7 @@ where
         analyses,
         prediction,
         counts,
+        encoding,
         maps,
         inverses,
         tau,

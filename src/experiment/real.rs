@@ -329,6 +329,7 @@ pub fn prepare(
             noise_std: 0.0,
             mount: [0.0; 3],
             occlusions: vec![],
+            beam_warp: 0.0,
         }),
         rate_hz: 1.0 / median,
         steps_per_frame: 1,

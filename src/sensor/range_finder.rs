@@ -18,8 +18,13 @@ pub struct Occlusion {
 
 /// A planar range-finder.
 ///
-/// Ray `i` of `n` points at `-fov/2 + (i + ½)·fov/n` in the sensor frame
-/// (counter-clockwise, 0 = straight ahead). A ray with no return reads
+/// Ray `i` of `n` points at `α(θ_i)`, `θ_i = -fov/2 + (i + ½)·fov/n`, in the
+/// sensor frame (counter-clockwise, 0 = straight ahead). The beam spacing is
+/// uniform unless `beam_warp` = `w` ≠ 0: then
+/// `α(θ) = θ + w·(fov/2π)·sin(2πθ/fov)`, a smooth monotone warp (|w| < 1)
+/// that fixes the ends of the field of view (and is a circle diffeomorphism
+/// for a full circle); beams are denser where `α' = 1 + w·cos(2πθ/fov)` is
+/// small. A ray with no return reads
 /// `max_range`; readings get additive Gaussian noise and are clamped to
 /// `[min_range, max_range]`; occluded rays read their occlusion's range.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -38,12 +43,19 @@ pub struct RangeFinder {
     pub mount: [f32; 3],
     /// Blocked angular intervals.
     pub occlusions: Vec<Occlusion>,
+    /// Non-uniform beam spacing, in (-1, 1); 0 = uniform (see above).
+    pub beam_warp: f32,
 }
 
 impl RangeFinder {
     /// The direction of ray `i` in the sensor frame, radians.
     pub fn ray_angle(&self, i: usize) -> f32 {
-        -self.fov / 2.0 + (i as f32 + 0.5) * self.fov / self.rays as f32
+        let t = -self.fov / 2.0 + (i as f32 + 0.5) * self.fov / self.rays as f32;
+        if self.beam_warp == 0.0 {
+            return t;
+        }
+        let k = std::f32::consts::TAU / self.fov;
+        t + self.beam_warp * (k * t).sin() / k
     }
 
     /// Whether this is a full circle.
@@ -61,6 +73,7 @@ impl RangeFinder {
             noise_std: 0.01,
             mount: [0.0; 3],
             occlusions: vec![],
+            beam_warp: 0.0,
         }
     }
 
@@ -87,6 +100,7 @@ impl RangeFinder {
                     range: 0.1,
                 },
             ],
+            beam_warp: 0.0,
         }
     }
 }
@@ -164,6 +178,16 @@ mod tests {
         assert_eq!(out.len(), 270);
         // ray 135 points at +0.5°: wall at 5 m
         assert!((out[135] - 5.0).abs() < 0.01);
+        // a warped fan keeps its ends and its order, and is denser ahead
+        let mut warped = rf.clone();
+        warped.beam_warp = -0.5;
+        let a: Vec<f32> = (0..270).map(|i| warped.ray_angle(i)).collect();
+        assert!(a.windows(2).all(|w| w[1] > w[0]));
+        assert!((a[0] - rf.ray_angle(0)).abs() < 0.01);
+        assert!((a[269] - rf.ray_angle(269)).abs() < 0.01);
+        let mid = a[136] - a[134];
+        let end = a[2] - a[0];
+        assert!(mid < 0.6 * end, "{mid} {end}");
         // ray at +30°: antenna
         let i = (0..270)
             .find(|&i| (rf.ray_angle(i).to_degrees() - 30.5).abs() < 0.01)

@@ -1,0 +1,319 @@
+//! The results of a sweep: `sweep.md` (the table, for people), `sweep.csv`
+//! (the same table), `sweep.json` (machine-readable) and `sweep.png`. Every
+//! file is reproducible byte for byte (no timings).
+
+use super::output::{OutputError, cmd_json, io, r6, structure_json};
+use super::sweep::{Sweep, SweepOutcome, VariantResult};
+use crate::nuisance::Kind;
+use crate::plot;
+use crate::structure::Structure;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn num(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// A command for tables: `(a, b)`, values to 3 decimals.
+pub fn short(u: &[f64; 2]) -> String {
+    format!("({}, {})", num(u[0]), num(u[1]))
+}
+
+/// A structure on one line.
+pub fn one_line(s: &Structure, a: &[[f64; 2]]) -> String {
+    let set = |v: Vec<String>| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(" ")
+        }
+    };
+    format!(
+        "null {}; redundant {}; reversible {}",
+        set(s.null_commands.iter().map(|&j| short(&a[j])).collect()),
+        set(s
+            .redundant_groups
+            .iter()
+            .map(|g| format!(
+                "{{{}}}",
+                g.iter()
+                    .map(|&j| short(&a[j]))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ))
+            .collect()),
+        set(s
+            .reversible_pairs
+            .iter()
+            .map(|&(j, k)| format!("⟨{} {}⟩", short(&a[j]), short(&a[k])))
+            .collect()),
+    )
+}
+
+/// How `found` differs from `expected`: "as expected", or what is missing
+/// and what is extra.
+pub fn difference(found: &Structure, expected: &Structure, a: &[[f64; 2]]) -> String {
+    if found == expected {
+        return "as expected".into();
+    }
+    let mut out = Vec::new();
+    let mut side = |what: &str, f: Vec<String>, e: Vec<String>| {
+        let missing: Vec<&String> = e.iter().filter(|x| !f.contains(x)).collect();
+        let extra: Vec<&String> = f.iter().filter(|x| !e.contains(x)).collect();
+        if !missing.is_empty() {
+            out.push(format!(
+                "missing {what} {}",
+                missing
+                    .iter()
+                    .map(|s| s.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ));
+        }
+        if !extra.is_empty() {
+            out.push(format!(
+                "extra {what} {}",
+                extra
+                    .iter()
+                    .map(|s| s.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ));
+        }
+    };
+    let nulls = |s: &Structure| s.null_commands.iter().map(|&j| short(&a[j])).collect();
+    let groups = |s: &Structure| {
+        s.redundant_groups
+            .iter()
+            .map(|g| {
+                format!(
+                    "{{{}}}",
+                    g.iter()
+                        .map(|&j| short(&a[j]))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                )
+            })
+            .collect()
+    };
+    let pairs = |s: &Structure| {
+        s.reversible_pairs
+            .iter()
+            .map(|&(j, k)| format!("⟨{} {}⟩", short(&a[j]), short(&a[k])))
+            .collect()
+    };
+    side("null", nulls(found), nulls(expected));
+    side("group", groups(found), groups(expected));
+    side("pair", pairs(found), pairs(expected));
+    out.join("; ")
+}
+
+fn rho(v: Option<f64>) -> String {
+    v.map_or("–".into(), |x| format!("{x:.2}"))
+}
+
+fn verdict(r: &VariantResult) -> &'static str {
+    match (r.variant.kind, r.preserved) {
+        (Kind::Control, true) => "preserved (control did not break)",
+        (Kind::Control, false) => "broken (control, as it should)",
+        (_, true) => "preserved",
+        (_, false) => "BROKEN",
+    }
+}
+
+/// Whether every nuisance (not the controls) preserved the structure.
+pub fn all_nuisances_preserved(o: &SweepOutcome) -> bool {
+    o.variants
+        .iter()
+        .filter(|r| r.variant.kind != Kind::Control)
+        .all(|r| r.preserved)
+}
+
+/// The machine-readable summary.
+pub fn summary(s: &Sweep, o: &SweepOutcome) -> Value {
+    let b = &s.base;
+    json!({
+        "sweep": s.name,
+        "description": s.description,
+        "experiment": b.name,
+        "seed": b.seed,
+        "method": b.method.name(),
+        "frames": b.frames,
+        "base": {
+            "commands": b.alphabet.iter().map(cmd_json).collect::<Vec<_>>(),
+            "structure": structure_json(&o.base.structure, &b.alphabet),
+            "expected": structure_json(&b.expected, &b.alphabet),
+            "matches_expected": o.base.matches_expected,
+        },
+        "all_nuisances_preserved": all_nuisances_preserved(o),
+        "variants": o.variants.iter().map(|r| {
+            let a = &r.exp.alphabet;
+            json!({
+                "name": r.variant.name,
+                "kind": r.variant.kind.name(),
+                "nuisance": r.variant.description,
+                "preserved": r.preserved,
+                "structure": structure_json(&r.outcome.structure, a),
+                "expected": structure_json(&r.exp.expected, a),
+                "same_as_base": r.same_as_base,
+                "rank_correlation_distance": r.rank_distance.map(r6),
+                "rank_correlation_anti_distance": r.rank_anti_distance.map(r6),
+                "commands": b.alphabet.iter().enumerate().map(|(j, u)| json!({
+                    "base": cmd_json(u),
+                    "variant": cmd_json(&a[r.relabel.index[j]]),
+                })).collect::<Vec<_>>(),
+                "tuples": r.outcome.tuple_stats.tuples,
+            })
+        }).collect::<Vec<_>>(),
+    })
+}
+
+/// The Markdown report: the table, how to read it, and the details.
+pub fn report(s: &Sweep, o: &SweepOutcome) -> String {
+    let b = &s.base;
+    let mut m = String::new();
+    let _ = writeln!(m, "# Sweep `{}`\n", s.name);
+    if !s.description.is_empty() {
+        let _ = writeln!(m, "{}\n", s.description);
+    }
+    let _ = writeln!(
+        m,
+        "Base experiment `{}` (seed {}, {} frames, tables by the `{}` method): structure found {} the expected one.\n\n- found: {}\n- expected: {}\n",
+        b.name,
+        b.seed,
+        b.frames,
+        b.method.name(),
+        if o.base.matches_expected {
+            "matches"
+        } else {
+            "does NOT match"
+        },
+        one_line(&o.base.structure, &b.alphabet),
+        one_line(&b.expected, &b.alphabet),
+    );
+    let _ = writeln!(
+        m,
+        "| variant | kind | nuisance | verdict | found vs expected | ρ(D_cmd) | ρ(A_cmd) | same as base |\n|---|---|---|---|---|---|---|---|"
+    );
+    let cell = |t: &str| t.replace('|', "\\|");
+    for r in &o.variants {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.variant.name,
+            r.variant.kind.name(),
+            cell(&r.variant.description),
+            verdict(r),
+            difference(&r.outcome.structure, &r.exp.expected, &r.exp.alphabet),
+            rho(r.rank_distance),
+            rho(r.rank_anti_distance),
+            if r.same_as_base { "yes" } else { "no" },
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\n**Reading the table.** Each variant reruns the base experiment on the same trajectory with one change of representation. *found vs expected* compares the structure the learner found with the base's expected structure mapped through the change (a command nuisance relabels it; the others leave it as is). ρ are Spearman rank correlations of the variant's D_cmd and A_cmd entries with the base run's, command pairs matched through the change: 1 means the same ordering of distances. *same as base* says whether the variant found exactly what the base run found. Rows of kind `control` are negative controls, changes the model class is not invariant to; a control that does not break is reported as such.\n"
+    );
+    let _ = writeln!(
+        m,
+        "\nAll nuisances preserved: **{}**.\n",
+        all_nuisances_preserved(o)
+    );
+    let _ = writeln!(m, "## Variants\n");
+    for r in &o.variants {
+        let a = &r.exp.alphabet;
+        let _ = writeln!(
+            m,
+            "### {}\n\n{} ({}), {} tuples.\n\n- found: {}\n- expected: {}",
+            r.variant.name,
+            r.variant.description,
+            r.variant.kind.name(),
+            r.outcome.tuple_stats.tuples,
+            one_line(&r.outcome.structure, a),
+            one_line(&r.exp.expected, a),
+        );
+        if matches!(r.variant.nuisance, crate::nuisance::Nuisance::Commands(_)) {
+            let map: Vec<String> = b
+                .alphabet
+                .iter()
+                .enumerate()
+                .map(|(j, u)| format!("{} → {}", short(u), short(&a[r.relabel.index[j]])))
+                .collect();
+            let _ = writeln!(m, "- commands: {}", map.join(", "));
+        }
+        let _ = writeln!(m);
+    }
+    m
+}
+
+fn csv_table(path: &Path, o: &SweepOutcome) -> Result<(), OutputError> {
+    let cerr = |e: csv::Error| OutputError::Csv {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut w = csv::Writer::from_path(path).map_err(cerr)?;
+    w.write_record([
+        "variant",
+        "kind",
+        "nuisance",
+        "structure_found",
+        "structure_expected",
+        "preserved",
+        "same_as_base",
+        "rank_correlation_distance",
+        "rank_correlation_anti_distance",
+    ])
+    .map_err(cerr)?;
+    for r in &o.variants {
+        let a = &r.exp.alphabet;
+        w.write_record([
+            r.variant.name.clone(),
+            r.variant.kind.name().to_string(),
+            r.variant.description.clone(),
+            one_line(&r.outcome.structure, a),
+            one_line(&r.exp.expected, a),
+            r.preserved.to_string(),
+            r.same_as_base.to_string(),
+            r.rank_distance.map_or(String::new(), |x| format!("{x:.6}")),
+            r.rank_anti_distance
+                .map_or(String::new(), |x| format!("{x:.6}")),
+        ])
+        .map_err(cerr)?;
+    }
+    w.flush().map_err(|e| io(path)(e))?;
+    Ok(())
+}
+
+/// Write every result file of a sweep into `dir` (which must exist).
+pub fn write(dir: &Path, s: &Sweep, o: &SweepOutcome) -> Result<Value, OutputError> {
+    csv_table(&dir.join("sweep.csv"), o)?;
+    let md = dir.join("sweep.md");
+    std::fs::write(&md, report(s, o)).map_err(io(&md))?;
+    let rows: Vec<plot::SweepRow> = o
+        .variants
+        .iter()
+        .map(|r| plot::SweepRow {
+            label: r.variant.name.clone(),
+            rank_distance: r.rank_distance,
+            rank_anti_distance: r.rank_anti_distance,
+            preserved: r.preserved,
+            control: r.variant.kind == Kind::Control,
+        })
+        .collect();
+    plot::sweep_bars(
+        &dir.join("sweep.png"),
+        &format!("{}: tables vs the base run (Spearman ρ)", s.name),
+        &rows,
+    )?;
+    let v = summary(s, o);
+    let js = dir.join("sweep.json");
+    let text = serde_json::to_string_pretty(&v).expect("JSON values serialise");
+    std::fs::write(&js, text + "\n").map_err(io(&js))?;
+    Ok(v)
+}
