@@ -336,9 +336,10 @@ mod tests {
                     assert!((a - b).abs() < 0.02, "row {r} cell {j}: {a} vs {b}");
                 }
             }
-            // and decoding returns the reading in g's units
-            let back = pg.decode(&img);
-            assert!((back[2].unwrap() - g(2.5)).abs() < 0.05 * g(2.5).abs().max(0.1));
+            // and decoding returns the reading in g's units, within half a cell
+            let back = pg.decode(&img)[2].unwrap();
+            let off = pg.coordinate(back) - pg.coordinate(g(2.5));
+            assert!(off.abs() <= 0.5 / 32.0 + 1e-4, "{back} vs {}", g(2.5));
         }
     }
 }

@@ -292,7 +292,12 @@ fn shipped_experiments_load() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
     for e in std::fs::read_dir(root).unwrap() {
         let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "toml") {
+        if !p.extension().is_some_and(|x| x == "toml") {
+            continue;
+        }
+        if diffeolab::experiment::sweep::is_sweep_file(&p) {
+            diffeolab::experiment::sweep::load_sweep(&p, None).unwrap_or_else(|e| panic!("{e}"));
+        } else {
             diffeolab::experiment::check::load_experiment(&p).unwrap_or_else(|e| panic!("{e}"));
         }
     }

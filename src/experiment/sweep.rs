@@ -505,7 +505,7 @@ pub fn variant_experiment(base: &Single, v: &Variant) -> (Single, Relabeling, bo
 }
 
 /// A frame as the variant's learner sees it.
-fn transform(n: &Nuisance, relabel: &Relabeling, f: &Frame) -> Frame {
+pub fn variant_frame(n: &Nuisance, relabel: &Relabeling, f: &Frame) -> Frame {
     let readings = match n {
         Nuisance::Observations(g) => f.readings.iter().map(|&r| g.apply(r)).collect(),
         Nuisance::Domain(d) => d.apply(&f.readings),
@@ -594,12 +594,12 @@ pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, R
                 let (exp, relabel, own) = variant_experiment(base, v);
                 let o = if own {
                     let fr = pipeline::simulated_frames(&exp)?.map(|f| {
-                        Ok::<_, std::convert::Infallible>(transform(&v.nuisance, &relabel, &f))
+                        Ok::<_, std::convert::Infallible>(variant_frame(&v.nuisance, &relabel, &f))
                     });
                     pipeline::learn(&exp, fr, holdout, counter(0))?
                 } else {
                     let fr = frames.iter().map(|f| {
-                        Ok::<_, std::convert::Infallible>(transform(&v.nuisance, &relabel, f))
+                        Ok::<_, std::convert::Infallible>(variant_frame(&v.nuisance, &relabel, f))
                     });
                     pipeline::learn(&exp, fr, holdout, counter(0))?
                 };

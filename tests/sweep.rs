@@ -1,0 +1,238 @@
+//! The `sweep` command end to end: files, contract fields, determinism,
+//! and errors on bad sweep files.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_diffeolab"))
+}
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+fn read_json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn sweep_writes_the_table_and_keeps_the_structure() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("s");
+    let st = bin()
+        .args([
+            "sweep",
+            fixture("small-sweep.toml").to_str().unwrap(),
+            "--quiet",
+            "--check",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    for f in ["sweep.md", "sweep.csv", "sweep.json", "sweep.png"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    assert!(!out.path().join("s.partial").exists());
+    let j = read_json(&dir.join("sweep.json"));
+    assert_eq!(j["base"]["matches_expected"], true);
+    let variants = j["variants"].as_array().unwrap();
+    assert_eq!(variants.len(), 7);
+    for v in variants {
+        for key in ["name", "kind", "preserved", "structure"] {
+            assert!(v.get(key).is_some(), "{key} missing in {v}");
+        }
+        let kind = v["kind"].as_str().unwrap();
+        assert!(["commands", "observations", "domain", "control"].contains(&kind));
+        if kind != "control" {
+            assert_eq!(v["preserved"], true, "{v}");
+        }
+    }
+    let by = |n: &str| variants.iter().find(|v| v["name"] == n).unwrap();
+    // the permuted sensels are a control, and it breaks
+    assert_eq!(by("sensels")["kind"], "control");
+    assert_eq!(by("sensels")["preserved"], false);
+    // the learner saw the new values: (1, 1) became (0, 2) under the mixing
+    let wheels = by("wheels");
+    let pairs = wheels["structure"]["reversible_pairs"].as_array().unwrap();
+    assert!(
+        pairs
+            .iter()
+            .any(|p| p == &serde_json::json!([[0, -2], [0, 2]])),
+        "{pairs:?}"
+    );
+    assert!(
+        wheels["commands"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["base"] == serde_json::json!([1, 1])
+                && c["variant"] == serde_json::json!([0, 2]))
+    );
+    // the table has one line per variant plus the header
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 8);
+    assert!(csv.starts_with("variant,kind,nuisance,structure_found,structure_expected,preserved"));
+    let md = std::fs::read_to_string(dir.join("sweep.md")).unwrap();
+    assert!(md.contains("| sensels | control |") && md.contains("Reading the table"));
+}
+
+#[test]
+fn sweep_is_reproducible_across_thread_counts_and_seeds_change_it() {
+    let out = tempfile::tempdir().unwrap();
+    let run = |name: &str, threads: Option<&str>, seed: &str| {
+        let mut c = bin();
+        if let Some(t) = threads {
+            c.env("RAYON_NUM_THREADS", t);
+        }
+        let st = c
+            .args([
+                "sweep",
+                fixture("small-sweep.toml").to_str().unwrap(),
+                "--quiet",
+                "--seed",
+                seed,
+                "--out",
+            ])
+            .arg(out.path().join(name))
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        out.path().join(name)
+    };
+    let a = run("a", None, "4");
+    let b = run("b", Some("1"), "4");
+    for f in ["sweep.json", "sweep.csv", "sweep.md"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let c = run("c", None, "5");
+    assert_eq!(read_json(&c.join("sweep.json"))["seed"], 5);
+    assert_ne!(
+        std::fs::read(a.join("sweep.json")).unwrap(),
+        std::fs::read(c.join("sweep.json")).unwrap()
+    );
+}
+
+fn sweep_error(dir: &Path, text: &str) -> String {
+    let p = dir.join("bad-sweep.toml");
+    std::fs::write(
+        &p,
+        text.replace("BASE", fixture("small.toml").to_str().unwrap()),
+    )
+    .unwrap();
+    let st = bin()
+        .args(["sweep", p.to_str().unwrap(), "--quiet", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr).to_string();
+    assert_eq!(st.status.code(), Some(2), "bad sweep must exit 2: {err}");
+    assert!(!dir.join("out").exists(), "no results on bad input");
+    err
+}
+
+#[test]
+fn bad_sweep_files_name_file_key_and_value() {
+    let d = tempfile::tempdir().unwrap();
+    let head = "name = \"bad\"\nexperiment = \"BASE\"\n";
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "[[variant]]\nname = \"x\"\ncolour = 1\n",
+            &["bad-sweep.toml", "colour", "unknown field"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\n",
+            &["variant[0]", "(none)", "commands, observations, domain"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\ncommands = { permute = \"random\" }\ndomain = { beam_warp = 0.1 }\n",
+            &["variant[0]", "(several)"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\ncommands = { linear = [[1, 1], [1, 1]] }\n",
+            &["variant[0].commands.linear", "invertible"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\ncommands = { per_axis = [\"exp\", \"tan\"] }\n",
+            &[
+                "variant[0].commands.per_axis[1]",
+                "\"tan\"",
+                "identity, exp, quadratic, cube",
+            ],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\nobservations = { map = \"affine\" }\n",
+            &["variant[0].observations.scale", "(missing)"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\nobservations = { map = \"log\", at = 2.0 }\n",
+            &["variant[0].observations.at", "not a parameter"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\ndomain = { beam_warp = 1.5 }\n",
+            &["variant[0].domain.beam_warp = 1.5", "(-1, 1)"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\ndomain = { permute = \"all\" }\n",
+            &["variant[0].domain.permute", "\"all\"", "random"],
+        ),
+        (
+            "[[variant]]\nname = \"x\"\ndomain = { permute = \"random\" }\n[[variant]]\nname = \"x\"\ndomain = { permute = \"random\" }\n",
+            &["variant[1].name", "unique"],
+        ),
+        ("", &["variant", "at least one"]),
+    ];
+    for (body, needles) in cases {
+        let e = sweep_error(d.path(), &format!("{head}{body}"));
+        for n in *needles {
+            assert!(e.contains(n), "expected {n:?} in: {e}");
+        }
+    }
+    let e = sweep_error(
+        d.path(),
+        "name = \"bad\"\nexperiment = \"missing.toml\"\n[[variant]]\nname = \"x\"\ndomain = { permute = \"random\" }\n",
+    );
+    assert!(
+        e.contains("missing.toml") && e.contains("cannot read"),
+        "{e}"
+    );
+}
+
+#[test]
+fn run_points_to_sweep_and_sweep_has_help() {
+    let st = bin()
+        .args([
+            "run",
+            fixture("small-sweep.toml").to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        e.contains("sweep file") && e.contains("diffeolab sweep"),
+        "{e}"
+    );
+    let st = bin().args(["sweep", "--help"]).output().unwrap();
+    let h = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        st.status.success() && h.contains("--seed") && h.contains("--out") && h.contains("--quiet")
+    );
+}
