@@ -8,3 +8,6 @@ cargo build --release --quiet
 for e in all camera field-sampler real-mit-csail real-breezyslam; do
   ./target/release/diffeolab run "experiments/$e.toml" --quiet
 done
+for s in invariance-unicycle invariance-car-like invariance-unicycle-uniform-code; do
+  ./target/release/diffeolab sweep "experiments/$s.toml" --quiet
+done
