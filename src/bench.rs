@@ -23,6 +23,9 @@ pub struct LearnBench {
     pub frames: usize,
     /// Repetitions; the best is reported (and the median).
     pub repeat: usize,
+    /// 8-bit images through the exact 8-bit learner
+    /// ([`crate::estimator_u8`]) instead of f32 images.
+    pub u8: bool,
 }
 
 /// What was measured.
@@ -45,6 +48,8 @@ pub struct LearnBenchResult {
     pub memory_bytes: usize,
     /// Whether the known shift was recovered on every cell.
     pub check_ok: bool,
+    /// The accumulation kernel used.
+    pub kernel: &'static str,
 }
 
 impl std::fmt::Display for LearnBenchResult {
@@ -53,14 +58,15 @@ impl std::fmt::Display for LearnBenchResult {
         let limit = self.kernel_peak_per_core * self.threads as f64;
         write!(
             f,
-            "bench learn height={} width={} window={} frames={} repeat={} threads={} kernel={} frames_per_s={:.1} frames_per_s_median={:.1} pairs_per_s={:.3e} pairs_per_s_per_core={:.3e} kernel_peak_per_core={:.3e} fraction_of_peak={:.2} memory_bytes={} bytes_per_cell_per_window_cell={} check={}",
+            "bench learn height={} width={} window={} frames={} repeat={} images={} threads={} kernel={} frames_per_s={:.1} frames_per_s_median={:.1} pairs_per_s={:.3e} pairs_per_s_per_core={:.3e} kernel_peak_per_core={:.3e} fraction_of_peak={:.2} memory_bytes={} bytes_per_cell_per_window_cell={} check={}",
             s.height,
             s.width,
             s.window,
             s.frames,
             s.repeat,
+            if s.u8 { "u8" } else { "f32" },
             self.threads,
-            kernel_path(),
+            self.kernel,
             self.frames_per_s,
             self.frames_per_s_median,
             self.pairs_per_s,
@@ -68,7 +74,11 @@ impl std::fmt::Display for LearnBenchResult {
             self.kernel_peak_per_core,
             self.pairs_per_s / limit,
             self.memory_bytes,
-            BYTES_PER_CELL_PER_WINDOW_CELL,
+            if s.u8 {
+                crate::estimator_u8::BYTES_PER_CELL_PER_WINDOW_CELL
+            } else {
+                BYTES_PER_CELL_PER_WINDOW_CELL
+            },
             if self.check_ok { "ok" } else { "FAILED" }
         )
     }
@@ -126,6 +136,9 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     let w = SearchWindow { rows: r, cols: r };
     let shift = ((r as i32) / 2 + 1).min(r as i32);
     let truth = Diffeo::translation(d, shift, -(shift - 1).max(0));
+    if b.u8 {
+        return Ok(learn_u8(b, d, w, &truth));
+    }
     let pool = crate::synthetic::pairs(&truth, b.frames.min(16), 11);
     let mut est = DdsEstimator::new(d, w, 1).expect("window fits the domain");
     let mut rates = Vec::new();
@@ -150,5 +163,45 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
         kernel_peak_per_core: crate::estimator::kernel_peak_pairs_per_s(),
         memory_bytes: est.memory_bytes(),
         check_ok: phi.map() == truth.map(),
+        kernel: kernel_path(),
     })
+}
+
+fn learn_u8(b: &LearnBench, d: Domain, w: SearchWindow, truth: &Diffeo) -> LearnBenchResult {
+    use crate::estimator_u8::DdsEstimatorU8;
+    let pool: Vec<(Vec<u8>, Vec<u8>)> = (0..b.frames.min(16))
+        .map(|k| {
+            let y0: Vec<u8> = crate::synthetic::random_image(d, 11 + k as u64)
+                .iter()
+                .map(|&v| (v * 256.0).min(255.0) as u8)
+                .collect();
+            let y1 = truth.map().iter().map(|&s| y0[s as usize]).collect();
+            (y0, y1)
+        })
+        .collect();
+    let mut est = DdsEstimatorU8::new(d, w, 1).expect("window fits the domain");
+    let mut rates = Vec::new();
+    for _ in 0..b.repeat {
+        let t = Instant::now();
+        for k in 0..b.frames {
+            let (y0, y1) = &pool[k % pool.len()];
+            est.update(0, y0, y1);
+        }
+        est.flush();
+        rates.push(b.frames as f64 / t.elapsed().as_secs_f64());
+    }
+    let phi = est.estimate(0).expect("tuples were fed");
+    rates.sort_by(f64::total_cmp);
+    let frames_per_s = rates[rates.len() - 1];
+    LearnBenchResult {
+        setup: b.clone(),
+        threads: rayon::current_num_threads(),
+        frames_per_s,
+        frames_per_s_median: rates[rates.len() / 2],
+        pairs_per_s: frames_per_s * d.len() as f64 * w.cells() as f64,
+        kernel_peak_per_core: crate::estimator_u8::kernel_peak_pairs_per_s(),
+        memory_bytes: est.memory_bytes(),
+        check_ok: phi.map() == truth.map(),
+        kernel: est.kernel_path(),
+    }
 }

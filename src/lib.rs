@@ -14,6 +14,7 @@ pub mod domain;
 pub mod dynamics;
 pub mod encoding;
 pub mod estimator;
+pub mod estimator_u8;
 pub mod experiment;
 pub mod logfile;
 pub mod nuisance;

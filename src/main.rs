@@ -144,6 +144,10 @@ enum BenchCommand {
         /// Worker threads [default: all cores].
         #[arg(long)]
         threads: Option<usize>,
+        /// 8-bit images through the exact 8-bit learner (vpsadbw) instead
+        /// of f32 images.
+        #[arg(long)]
+        u8: bool,
     },
 }
 
@@ -322,6 +326,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
             frames,
             repeat,
             threads,
+            u8,
         }) => {
             let setup = diffeolab::bench::LearnBench {
                 height,
@@ -329,6 +334,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 window,
                 frames,
                 repeat,
+                u8,
             };
             let mut pool = rayon::ThreadPoolBuilder::new();
             if let Some(t) = threads {

@@ -1,0 +1,561 @@
+//! The exact 8-bit DDS learner: the same algorithm as
+//! [`crate::estimator::DdsEstimator`] (φ(i) the argmin over the window of
+//! `Σ |y_{k+1}[i] − y_k[i']|`, Γ the minimum mean cost, ties toward zero
+//! displacement) for observations that are 8-bit images (cameras, quantised
+//! logs). Sums are integers, so the result is exact and independent of
+//! batching, order and thread count; Γ is reported in the [0, 1] scale
+//! (`cost / 255`).
+//!
+//! Conventions (see [`crate::diffeo`]): φ is a pull-back,
+//! `y_{k+1}[i] ≈ y_k[φ(i)]`; larger Γ means less certain.
+//!
+//! # Layout and speed
+//! Tuples are buffered per command in batches of [`BATCH`] frames stored
+//! *frame-minor*: for every cell its [`BATCH`] values are contiguous, so a
+//! cell's history is four 64-byte vectors. The cost of one (cell, offset)
+//! pair over a whole batch is then a sum of absolute differences *along
+//! the frames*, which `vpsadbw` computes 64 bytes at a time (AVX-512BW);
+//! four offsets' partial sums are packed into 16-bit fields and reduced
+//! together. Per 64 cell × offset × frame triples that is one load and one
+//! `vpsadbw` plus a share of the reduction, against four instructions per
+//! 16 in the f32 learner. The source values are kept on a grid padded by
+//! the window (wrapped on wrapping axes, 0 beyond bounded ones: those
+//! entries are never chosen), so every offset of a row is contiguous.
+//! Without AVX-512BW a portable loop computes the same integers.
+//!
+//! Memory: [`BYTES_PER_CELL_PER_WINDOW_CELL`] (8, a `u64` sum) bytes per
+//! cell per window cell per command, plus `2 · BATCH` bytes per (padded)
+//! cell per command of buffers.
+
+use crate::diffeo::Diffeo;
+use crate::domain::Domain;
+use crate::estimator::{SearchWindow, WindowError, check_window};
+use rayon::prelude::*;
+
+/// Frames per batch: four 64-byte vectors per cell. With at most
+/// 255 · 4 · 64 per lane of `vpsadbw` and 8 lanes, a batch's sum of one
+/// pair fits the 16-bit field it is packed into.
+pub const BATCH: usize = 256;
+
+/// Accumulator bytes per cell per window cell (one `u64` sum).
+pub const BYTES_PER_CELL_PER_WINDOW_CELL: usize = 8;
+
+#[derive(Clone, Debug)]
+struct Stats {
+    /// Sums, laid out (cell, offset).
+    acc: Vec<u64>,
+    count: u64,
+    pending: usize,
+    /// Buffered tuples as they came, (frame, cell).
+    in0: Vec<u8>,
+    in1: Vec<u8>,
+    /// At a flush, y0 on the padded grid, (padded cell, frame).
+    y0: Vec<u8>,
+    /// At a flush, y1, (cell, frame).
+    y1: Vec<u8>,
+}
+
+/// The exact 8-bit learner over a fixed command alphabet.
+#[derive(Clone, Debug)]
+pub struct DdsEstimatorU8 {
+    domain: Domain,
+    window: SearchWindow,
+    /// Padded grid: (rows + 2R) × (cols + 2C).
+    padded_cols: usize,
+    /// For each padded cell, the domain cell it holds.
+    padded_src: Vec<Option<u32>>,
+    /// Offsets `(dr, dc, storage index)`, smallest displacement first.
+    priority: Vec<(i32, i32, usize)>,
+    stats: Vec<Stats>,
+    kernel: &'static str,
+}
+
+fn wrap_or_none(x: i64, len: usize, wraps: bool) -> Option<usize> {
+    if wraps {
+        Some(x.rem_euclid(len as i64) as usize)
+    } else {
+        (0..len as i64).contains(&x).then_some(x as usize)
+    }
+}
+
+impl DdsEstimatorU8 {
+    /// A learner for `n_commands` commands on `domain` with `window`.
+    pub fn new(
+        domain: Domain,
+        window: SearchWindow,
+        n_commands: usize,
+    ) -> Result<Self, WindowError> {
+        check_window(&domain, &window)?;
+        let (rr, cr) = (window.rows as i32, window.cols as i32);
+        let mut priority = Vec::new();
+        for dr in -rr..=rr {
+            for dc in -cr..=cr {
+                let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
+                priority.push((dr, dc, o));
+            }
+        }
+        priority.sort_by_key(|&(dr, dc, _)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
+        let pr = domain.rows.len + 2 * window.rows;
+        let pc = domain.cols.len + 2 * window.cols;
+        let mut padded_src = Vec::with_capacity(pr * pc);
+        for r in 0..pr {
+            for c in 0..pc {
+                let sr = wrap_or_none(r as i64 - rr as i64, domain.rows.len, domain.rows.wraps);
+                let sc = wrap_or_none(c as i64 - cr as i64, domain.cols.len, domain.cols.wraps);
+                padded_src.push(match (sr, sc) {
+                    (Some(a), Some(b)) => Some(domain.cell(a, b) as u32),
+                    _ => None,
+                });
+            }
+        }
+        let n = domain.len();
+        let stats = (0..n_commands)
+            .map(|_| Stats {
+                acc: vec![0; n * priority.len()],
+                count: 0,
+                pending: 0,
+                in0: vec![0; n * BATCH],
+                in1: vec![0; n * BATCH],
+                y0: vec![0; pr * pc * BATCH],
+                y1: vec![0; n * BATCH],
+            })
+            .collect();
+        Ok(DdsEstimatorU8 {
+            domain,
+            window,
+            padded_cols: pc,
+            padded_src,
+            priority,
+            stats,
+            kernel: kernel::path(),
+        })
+    }
+
+    /// The accumulation path in use: "avx512bw" or "scalar".
+    pub fn kernel_path(&self) -> &'static str {
+        self.kernel
+    }
+
+    /// Tuples seen for each command (including buffered ones).
+    pub fn counts(&self) -> Vec<u64> {
+        self.stats
+            .iter()
+            .map(|s| s.count + s.pending as u64)
+            .collect()
+    }
+
+    /// Bytes of estimator state (accumulators and buffers).
+    pub fn memory_bytes(&self) -> usize {
+        self.stats
+            .iter()
+            .map(|s| {
+                s.acc.len() * BYTES_PER_CELL_PER_WINDOW_CELL
+                    + s.in0.len()
+                    + s.in1.len()
+                    + s.y0.len()
+                    + s.y1.len()
+            })
+            .sum()
+    }
+
+    /// Feed one training tuple of 8-bit images.
+    pub fn update(&mut self, command: usize, y0: &[u8], y1: &[u8]) {
+        let n = self.domain.len();
+        assert_eq!(y0.len(), n, "y0 size must equal the domain size");
+        assert_eq!(y1.len(), n, "y1 size must equal the domain size");
+        let s = &mut self.stats[command];
+        let f = s.pending;
+        s.in0[f * n..(f + 1) * n].copy_from_slice(y0);
+        s.in1[f * n..(f + 1) * n].copy_from_slice(y1);
+        s.pending += 1;
+        if s.pending == BATCH {
+            self.flush_command(command);
+        }
+    }
+
+    /// Accumulate every buffered tuple.
+    pub fn flush(&mut self) {
+        for j in 0..self.stats.len() {
+            self.flush_command(j);
+        }
+    }
+
+    fn flush_command(&mut self, j: usize) {
+        let s = &mut self.stats[j];
+        if s.pending == 0 {
+            return;
+        }
+        let cols = self.domain.cols.len;
+        let no = self.priority.len();
+        let geom = kernel::Geom {
+            rows_w: 2 * self.window.rows + 1,
+            cols_w: 2 * self.window.cols + 1,
+            padded_cols: self.padded_cols,
+        };
+        // transpose the buffered frames to (cell, frame), padding y0 by the
+        // window; slots of a partial batch read 0 in both
+        let n = self.domain.len();
+        let pending = s.pending;
+        let pc = self.padded_cols;
+        let (in0, in1) = (&s.in0, &s.in1);
+        let src = &self.padded_src;
+        s.y0.par_chunks_mut(pc * BATCH)
+            .enumerate()
+            .for_each(|(pr, out)| {
+                out.fill(0);
+                for f in 0..pending {
+                    let frame = &in0[f * n..(f + 1) * n];
+                    for (x, s) in src[pr * pc..(pr + 1) * pc].iter().enumerate() {
+                        if let Some(s) = s {
+                            out[x * BATCH + f] = frame[*s as usize];
+                        }
+                    }
+                }
+            });
+        s.y1.par_chunks_mut(cols * BATCH)
+            .enumerate()
+            .for_each(|(r, out)| {
+                out.fill(0);
+                for f in 0..pending {
+                    let frame = &in1[f * n + r * cols..f * n + (r + 1) * cols];
+                    for (x, &v) in frame.iter().enumerate() {
+                        out[x * BATCH + f] = v;
+                    }
+                }
+            });
+        let (y0, y1) = (&s.y0, &s.y1);
+        let kernel = self.kernel;
+        s.acc
+            .par_chunks_mut(cols * no)
+            .enumerate()
+            .for_each(|(r, acc_r)| {
+                // tiles of cells: their source blocks for one dr stay in L1
+                let mut c0 = 0;
+                while c0 < cols {
+                    let c1 = (c0 + kernel::TILE).min(cols);
+                    kernel::tile(
+                        kernel,
+                        &geom,
+                        &y1[(r * cols + c0) * BATCH..(r * cols + c1) * BATCH],
+                        y0,
+                        r,
+                        c0,
+                        &mut acc_r[c0 * no..c1 * no],
+                    );
+                    c0 = c1;
+                }
+            });
+        s.count += s.pending as u64;
+        s.pending = 0;
+    }
+
+    /// The summed cost of offset `(dr, dc)` at cell `i` (after a flush):
+    /// `Σ_tuples |y1[i] − y0[i + (dr, dc)]|`, in 8-bit units.
+    pub fn sum(&mut self, command: usize, i: usize, dr: i32, dc: i32) -> u64 {
+        self.flush_command(command);
+        let (rr, cr) = (self.window.rows as i32, self.window.cols as i32);
+        let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
+        self.stats[command].acc[i * self.priority.len() + o]
+    }
+
+    /// The current estimate for `command`: φ the argmin of the cost over
+    /// the window (ties toward the smallest displacement), Γ the minimum
+    /// mean cost on the [0, 1] scale. `None` without tuples.
+    pub fn estimate(&mut self, command: usize) -> Option<Diffeo> {
+        self.flush_command(command);
+        let s = &self.stats[command];
+        if s.count == 0 {
+            return None;
+        }
+        let d = self.domain;
+        let no = self.priority.len();
+        let scale = 1.0 / (s.count as f64 * 255.0);
+        let res: Vec<(u32, f32)> = (0..d.len())
+            .into_par_iter()
+            .map(|i| {
+                let (r, c) = d.coords(i);
+                let mut best: Option<(u64, usize)> = None;
+                for &(dr, dc, o) in &self.priority {
+                    let Some(src) = d.offset(r, c, dr, dc) else {
+                        continue;
+                    };
+                    let v = s.acc[i * no + o];
+                    if best.is_none_or(|(b, _)| v < b) {
+                        best = Some((v, src));
+                    }
+                }
+                match best {
+                    Some((v, src)) => (src as u32, (v as f64 * scale) as f32),
+                    None => (i as u32, f32::INFINITY),
+                }
+            })
+            .collect();
+        Some(Diffeo::from_parts(
+            d,
+            res.iter().map(|x| x.0).collect(),
+            res.iter().map(|x| x.1).collect(),
+        ))
+    }
+}
+
+/// The machine's limit for this learner's loop: (cell, offset, frame)
+/// triples per second of the tile kernel on L1-resident data (4 cells, 16
+/// offsets, one batch), one thread.
+pub fn kernel_peak_pairs_per_s() -> f64 {
+    let g = kernel::Geom {
+        rows_w: 1,
+        cols_w: 16,
+        padded_cols: 20,
+    };
+    let y1: Vec<u8> = (0..4 * BATCH).map(|i| (i * 7 % 251) as u8).collect();
+    let y0: Vec<u8> = (0..20 * BATCH).map(|i| (i * 13 % 241) as u8).collect();
+    let mut acc = vec![0u64; 4 * 16];
+    let path = kernel::path();
+    let calls = 20_000;
+    let mut best = 0.0f64;
+    for _ in 0..5 {
+        let t = std::time::Instant::now();
+        for _ in 0..calls {
+            kernel::tile(path, &g, std::hint::black_box(&y1), &y0, 0, 0, &mut acc);
+        }
+        let secs = t.elapsed().as_secs_f64();
+        best = best.max((calls * 4 * 16 * BATCH) as f64 / secs);
+    }
+    std::hint::black_box(&acc);
+    best
+}
+
+mod kernel {
+    use super::BATCH;
+
+    /// Window and padded-grid sizes.
+    pub struct Geom {
+        pub rows_w: usize,
+        pub cols_w: usize,
+        pub padded_cols: usize,
+    }
+
+    pub fn path() -> &'static str {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::env::var("DIFFEOLAB_KERNEL").as_deref() != Ok("scalar")
+                && is_x86_feature_detected!("avx512bw")
+            {
+                return "avx512bw";
+            }
+        }
+        "scalar"
+    }
+
+    /// Cells per tile.
+    pub const TILE: usize = 16;
+
+    /// Add one batch's sums of the cells (r, c0..) whose histories are in
+    /// `y1` (one BATCH block each) for every offset into `acc` (per cell,
+    /// storage order: dr-major, dc contiguous). For each dr the tile's
+    /// source blocks (tile + window columns) stay in L1 while every cell
+    /// of the tile uses them.
+    pub fn tile(path: &str, g: &Geom, y1: &[u8], y0: &[u8], r: usize, c0: usize, acc: &mut [u64]) {
+        let n = y1.len() / BATCH;
+        let no = g.rows_w * g.cols_w;
+        assert_eq!(y1.len(), n * BATCH);
+        assert_eq!(acc.len(), n * no);
+        let need = ((r + g.rows_w - 1) * g.padded_cols + c0 + n - 1 + g.cols_w) * BATCH;
+        assert!(y0.len() >= need, "padded source grid covers the window");
+        #[cfg(target_arch = "x86_64")]
+        if path == "avx512bw" {
+            // SAFETY: the feature was detected at construction; the
+            // asserts above bound every read and write.
+            unsafe { avx512::tile(g, y1, y0, r, c0, acc) };
+            return;
+        }
+        let _ = path;
+        for dr in 0..g.rows_w {
+            for t in 0..n {
+                let a = &y1[t * BATCH..(t + 1) * BATCH];
+                let row = ((r + dr) * g.padded_cols + c0 + t) * BATCH;
+                for dc in 0..g.cols_w {
+                    let src = &y0[row + dc * BATCH..row + (dc + 1) * BATCH];
+                    let s: u64 = a.iter().zip(src).map(|(&x, &y)| x.abs_diff(y) as u64).sum();
+                    acc[t * no + dr * g.cols_w + dc] += s;
+                }
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    mod avx512 {
+        use super::{BATCH, Geom};
+        use std::arch::x86_64::*;
+
+        #[inline(always)]
+        unsafe fn sad4(a: &[__m512i; 4], p: *const u8) -> __m512i {
+            // SAFETY: p is valid for BATCH bytes (caller).
+            unsafe {
+                let s0 = _mm512_sad_epu8(a[0], _mm512_loadu_si512(p as *const _));
+                let s1 = _mm512_sad_epu8(a[1], _mm512_loadu_si512(p.add(64) as *const _));
+                let s2 = _mm512_sad_epu8(a[2], _mm512_loadu_si512(p.add(128) as *const _));
+                let s3 = _mm512_sad_epu8(a[3], _mm512_loadu_si512(p.add(192) as *const _));
+                _mm512_add_epi64(_mm512_add_epi64(s0, s1), _mm512_add_epi64(s2, s3))
+            }
+        }
+
+        /// # Safety
+        /// AVX-512BW available; bounds checked by the caller.
+        #[target_feature(enable = "avx512bw,avx512f")]
+        pub unsafe fn tile(g: &Geom, y1: &[u8], y0: &[u8], r: usize, c0: usize, acc: &mut [u64]) {
+            let n = y1.len() / BATCH;
+            let no = g.rows_w * g.cols_w;
+            // SAFETY: bounds asserted by the caller; unaligned loads.
+            unsafe {
+                for dr in 0..g.rows_w {
+                    let base = y0.as_ptr().add(((r + dr) * g.padded_cols + c0) * BATCH);
+                    for t in 0..n {
+                        let p1 = y1.as_ptr().add(t * BATCH);
+                        let a = [
+                            _mm512_loadu_si512(p1 as *const _),
+                            _mm512_loadu_si512(p1.add(64) as *const _),
+                            _mm512_loadu_si512(p1.add(128) as *const _),
+                            _mm512_loadu_si512(p1.add(192) as *const _),
+                        ];
+                        let row = base.add(t * BATCH);
+                        let out = acc.as_mut_ptr().add(t * no + dr * g.cols_w);
+                        let mut k = 0;
+                        // four offsets at a time: each field sums at most
+                        // 8 lanes · 32 bytes · 255 = 65280, so 16-bit
+                        // fields do not carry
+                        while k + 4 <= g.cols_w {
+                            let s0 = sad4(&a, row.add(k * BATCH));
+                            let s1 = sad4(&a, row.add((k + 1) * BATCH));
+                            let s2 = sad4(&a, row.add((k + 2) * BATCH));
+                            let s3 = sad4(&a, row.add((k + 3) * BATCH));
+                            let p = _mm512_add_epi64(
+                                _mm512_add_epi64(s0, _mm512_slli_epi64(s1, 16)),
+                                _mm512_add_epi64(
+                                    _mm512_slli_epi64(s2, 32),
+                                    _mm512_slli_epi64(s3, 48),
+                                ),
+                            );
+                            let t = _mm512_reduce_add_epi64(p) as u64;
+                            *out.add(k) += t & 0xffff;
+                            *out.add(k + 1) += (t >> 16) & 0xffff;
+                            *out.add(k + 2) += (t >> 32) & 0xffff;
+                            *out.add(k + 3) += t >> 48;
+                            k += 4;
+                        }
+                        while k < g.cols_w {
+                            let s = sad4(&a, row.add(k * BATCH));
+                            *out.add(k) += _mm512_reduce_add_epi64(s) as u64;
+                            k += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn plain(
+        d: Domain,
+        w: SearchWindow,
+        tuples: &[(Vec<u8>, Vec<u8>)],
+        i: usize,
+        dr: i32,
+        dc: i32,
+    ) -> Option<u64> {
+        let (r, c) = d.coords(i);
+        let src = d.offset(r, c, dr, dc)?;
+        Some(
+            tuples
+                .iter()
+                .map(|(a, b)| b[i].abs_diff(a[src]) as u64)
+                .sum(),
+        )
+        .filter(|_| dr.unsigned_abs() as usize <= w.rows && dc.unsigned_abs() as usize <= w.cols)
+    }
+
+    #[test]
+    fn sums_equal_the_plain_algorithm_on_every_path() {
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+        for (d, w, n) in [
+            (
+                Domain::new_2d(9, true, 13, false),
+                SearchWindow { rows: 2, cols: 3 },
+                300,
+            ),
+            (
+                Domain::new_2d(7, false, 11, true),
+                SearchWindow { rows: 3, cols: 5 },
+                40,
+            ),
+            (
+                Domain::new_1d(20, true),
+                SearchWindow { rows: 0, cols: 4 },
+                600,
+            ),
+        ] {
+            let tuples: Vec<(Vec<u8>, Vec<u8>)> = (0..n)
+                .map(|_| {
+                    let a = (0..d.len()).map(|_| rng.random_range(0..=255u8)).collect();
+                    let b = (0..d.len()).map(|_| rng.random_range(0..=255u8)).collect();
+                    (a, b)
+                })
+                .collect();
+            let mut fast = DdsEstimatorU8::new(d, w, 1).unwrap();
+            #[cfg(target_arch = "x86_64")]
+            if is_x86_feature_detected!("avx512bw") && std::env::var("DIFFEOLAB_KERNEL").is_err() {
+                assert_eq!(fast.kernel_path(), "avx512bw");
+            }
+            for (a, b) in &tuples {
+                fast.update(0, a, b);
+            }
+            // the portable path on the same data
+            let mut slow = DdsEstimatorU8::new(d, w, 1).unwrap();
+            slow.kernel = "scalar";
+            for (a, b) in &tuples {
+                slow.update(0, a, b);
+            }
+            for i in 0..d.len() {
+                for dr in -(w.rows as i32)..=w.rows as i32 {
+                    for dc in -(w.cols as i32)..=w.cols as i32 {
+                        if let Some(p) = plain(d, w, &tuples, i, dr, dc) {
+                            assert_eq!(fast.sum(0, i, dr, dc), p, "cell {i} offset ({dr}, {dc})");
+                            assert_eq!(slow.sum(0, i, dr, dc), p);
+                        }
+                    }
+                }
+            }
+            assert_eq!(fast.estimate(0), slow.estimate(0));
+            assert_eq!(fast.counts(), vec![n as u64]);
+        }
+    }
+
+    #[test]
+    fn recovers_a_shift_and_agrees_with_the_f32_learner() {
+        let d = Domain::new_2d(12, true, 16, false);
+        let w = SearchWindow { rows: 2, cols: 2 };
+        let truth = Diffeo::translation(d, 1, -2);
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+        let mut est = DdsEstimatorU8::new(d, w, 1).unwrap();
+        let mut f32est = crate::estimator::DdsEstimator::new(d, w, 1).unwrap();
+        for _ in 0..20 {
+            let y0: Vec<u8> = (0..d.len()).map(|_| rng.random_range(0..=255u8)).collect();
+            let y1: Vec<u8> = truth.map().iter().map(|&s| y0[s as usize]).collect();
+            est.update(0, &y0, &y1);
+            let f = |v: &[u8]| v.iter().map(|&x| x as f32 / 255.0).collect::<Vec<_>>();
+            f32est.update(0, &f(&y0), &f(&y1));
+        }
+        let phi = est.estimate(0).unwrap();
+        let (r, _) = (0..d.len()).partition::<Vec<_>, _>(|&i| truth.gamma()[i] == 0.0);
+        for &i in &r {
+            assert_eq!(phi.map()[i], truth.map()[i], "cell {i}");
+            assert_eq!(phi.gamma()[i], 0.0);
+        }
+        assert_eq!(phi.map(), f32est.estimate(0).unwrap().map());
+    }
+}
