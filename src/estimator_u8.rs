@@ -68,6 +68,7 @@ pub struct DdsEstimatorU8 {
     priority: Vec<(i32, i32, usize)>,
     stats: Vec<Stats>,
     kernel: &'static str,
+    still_preference: f32,
 }
 
 fn wrap_or_none(x: i64, len: usize, wraps: bool) -> Option<usize> {
@@ -128,7 +129,15 @@ impl DdsEstimatorU8 {
             priority,
             stats,
             kernel: kernel::path(),
+            still_preference: 0.0,
         })
+    }
+
+    /// Prefer zero displacement, as
+    /// [`DdsEstimator::with_still_preference`](crate::estimator::DdsEstimator::with_still_preference).
+    pub fn with_still_preference(mut self, p: f32) -> Self {
+        self.still_preference = p.clamp(0.0, 0.999);
+        self
     }
 
     /// The accumulation path in use: "avx512bw" or "scalar".
@@ -262,6 +271,13 @@ impl DdsEstimatorU8 {
     /// the window (ties toward the smallest displacement), Γ the minimum
     /// mean cost on the [0, 1] scale. `None` without tuples.
     pub fn estimate(&mut self, command: usize) -> Option<Diffeo> {
+        self.estimate_with_margin(command).map(|(m, _)| m)
+    }
+
+    /// As [`DdsEstimatorU8::estimate`], with the margin of the argmin per
+    /// cell (second-lowest minus lowest mean cost, [0, 1] scale), as
+    /// [`DdsEstimator::estimate_with_margin`](crate::estimator::DdsEstimator::estimate_with_margin).
+    pub fn estimate_with_margin(&mut self, command: usize) -> Option<(Diffeo, Vec<f32>)> {
         self.flush_command(command);
         let s = &self.stats[command];
         if s.count == 0 {
@@ -269,33 +285,81 @@ impl DdsEstimatorU8 {
         }
         let d = self.domain;
         let no = self.priority.len();
+        let o0 = self.window.rows * (2 * self.window.cols + 1) + self.window.cols;
         let scale = 1.0 / (s.count as f64 * 255.0);
-        let res: Vec<(u32, f32)> = (0..d.len())
+        let pref = self.still_preference as f64;
+        let res: Vec<(u32, f32, f32)> = (0..d.len())
             .into_par_iter()
             .map(|i| {
                 let (r, c) = d.coords(i);
                 let mut best: Option<(u64, usize)> = None;
+                let mut second = u64::MAX;
                 for &(dr, dc, o) in &self.priority {
                     let Some(src) = d.offset(r, c, dr, dc) else {
                         continue;
                     };
                     let v = s.acc[i * no + o];
-                    if best.is_none_or(|(b, _)| v < b) {
-                        best = Some((v, src));
+                    match best {
+                        Some((b, _)) if v >= b => second = second.min(v),
+                        Some((b, _)) => {
+                            second = b;
+                            best = Some((v, src));
+                        }
+                        None => best = Some((v, src)),
+                    }
+                }
+                if pref > 0.0 {
+                    let v0 = s.acc[i * no + o0];
+                    if best.is_some_and(|(b, _)| b as f64 >= (1.0 - pref) * v0 as f64) {
+                        return (i as u32, (v0 as f64 * scale) as f32, 0.0);
                     }
                 }
                 match best {
-                    Some((v, src)) => (src as u32, (v as f64 * scale) as f32),
-                    None => (i as u32, f32::INFINITY),
+                    Some((v, src)) => {
+                        let margin = if second == u64::MAX {
+                            0.0
+                        } else {
+                            ((second - v) as f64 * scale) as f32
+                        };
+                        (src as u32, (v as f64 * scale) as f32, margin)
+                    }
+                    None => (i as u32, f32::INFINITY, 0.0),
                 }
             })
             .collect();
-        Some(Diffeo::from_parts(
-            d,
-            res.iter().map(|x| x.0).collect(),
-            res.iter().map(|x| x.1).collect(),
+        Some((
+            Diffeo::from_parts(
+                d,
+                res.iter().map(|x| x.0).collect(),
+                res.iter().map(|x| x.1).collect(),
+            ),
+            res.iter().map(|x| x.2).collect(),
         ))
     }
+
+    /// The mean one-step change of the signal, [0, 1] scale (the cost of
+    /// the zero displacement averaged over cells), as
+    /// [`DdsEstimator::still_cost`](crate::estimator::DdsEstimator::still_cost).
+    pub fn still_cost(&mut self, command: usize) -> Option<f64> {
+        self.flush_command(command);
+        let s = &self.stats[command];
+        if s.count == 0 {
+            return None;
+        }
+        let no = self.priority.len();
+        let o0 = self.window.rows * (2 * self.window.cols + 1) + self.window.cols;
+        let total: u64 = (0..self.domain.len()).map(|i| s.acc[i * no + o0]).sum();
+        Some(total as f64 / (s.count as f64 * 255.0 * self.domain.len() as f64))
+    }
+}
+
+/// Quantise a value of `[lo, hi]` to 8 bits (`round(255 (v − lo)/(hi − lo))`,
+/// clamped; non-finite values read 0).
+pub fn quantise(v: f32, lo: f32, hi: f32) -> u8 {
+    if !v.is_finite() {
+        return 0;
+    }
+    (((v - lo) / (hi - lo)).clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
 /// The machine's limit for this learner's loop: (cell, offset, frame)

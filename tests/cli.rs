@@ -264,6 +264,15 @@ fn bad_configs_name_file_key_and_value() {
     );
     let e = config_error(
         d.path(),
+        &format!("{base}[learner]\nimages = \"u16\"\n"),
+        None,
+    );
+    assert!(
+        e.contains("learner.images = \"u16\"") && e.contains("\"u8\""),
+        "{e}"
+    );
+    let e = config_error(
+        d.path(),
         &format!("{base}[expected]\nnull_commands = [[2, 0]]\n"),
         None,
     );
@@ -271,6 +280,35 @@ fn bad_configs_name_file_key_and_value() {
         e.contains("expected.null_commands[0] = [2, 0]") && e.contains("alphabet"),
         "{e}"
     );
+}
+
+/// The exact 8-bit learner behind `learner.images = "u8"` finds the same
+/// structure on the small experiment.
+#[test]
+fn eight_bit_images_find_the_structure() {
+    let d = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(fixture("small.toml"))
+        .unwrap()
+        .replace(
+            "scenario = \"small-scenario.toml\"",
+            &format!(
+                "scenario = \"{}\"",
+                fixture("small-scenario.toml").display()
+            ),
+        )
+        .replace("[learner]", "[learner]\nimages = \"u8\"");
+    let p = d.path().join("small-u8.toml");
+    std::fs::write(&p, text).unwrap();
+    ok([
+        "run",
+        p.to_str().unwrap(),
+        "--quiet",
+        "--check",
+        "--out",
+        d.path().join("out").to_str().unwrap(),
+    ]);
+    let s = read_json(&d.path().join("out/summary.json"));
+    assert_eq!(s["matches_expected"], true);
 }
 
 #[test]
@@ -324,6 +362,24 @@ fn bench_learn_prints_a_checked_rate() {
         "pairs_per_s=",
         "memory_bytes=",
         "bytes_per_cell_per_window_cell=4",
+        "check=ok",
+    ] {
+        assert!(line.contains(key), "missing {key}: {line}");
+    }
+    // the exact 8-bit learner: same contract, 8 bytes per pair
+    let st = bin()
+        .args([
+            "bench", "learn", "--height", "24", "--width", "20", "--window", "7", "--frames",
+            "300", "--repeat", "1", "--u8",
+        ])
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let line = String::from_utf8_lossy(&st.stdout).to_string();
+    for key in [
+        "frames_per_s=",
+        "images=u8",
+        "bytes_per_cell_per_window_cell=8",
         "check=ok",
     ] {
         assert!(line.contains(key), "missing {key}: {line}");

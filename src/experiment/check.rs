@@ -287,6 +287,8 @@ pub struct Single {
     pub skip_contacts: bool,
     /// The learner's preference for zero displacement.
     pub still_preference: f32,
+    /// Learn on 8-bit quantised images with the exact 8-bit learner.
+    pub images_u8: bool,
     /// Command alphabet.
     pub alphabet: Vec<[f64; 2]>,
     /// Decision-rule contrast.
@@ -987,6 +989,7 @@ fn check_single(
         skip_contacts: None,
         still_preference: None,
         commands: None,
+        images: None,
     });
     let interval_s = pos(
         p,
@@ -1241,6 +1244,18 @@ fn check_single(
                 ));
             }
             v as f32
+        },
+        images_u8: match l.images.as_deref().unwrap_or("f32") {
+            "f32" => false,
+            "u8" => true,
+            other => {
+                return Err(invalid(
+                    p,
+                    "learner.images",
+                    format!("\"{other}\""),
+                    "must be \"f32\" (the images as they are) or \"u8\" (quantised to 8 bits, learned by the exact 8-bit learner)",
+                ));
+            }
         },
         alphabet,
         contrast,

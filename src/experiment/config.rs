@@ -236,6 +236,9 @@ pub struct LearnerSection {
     pub still_preference: Option<f64>,
     /// Command alphabet: list of `[a, b]`; default: the 9 canonical commands.
     pub commands: Option<Vec<[f64; 2]>>,
+    /// "f32" (default) or "u8": images quantised to 8 bits and learned by
+    /// the exact 8-bit learner (faster; see `estimator_u8`).
+    pub images: Option<String>,
 }
 
 /// `[structure]`

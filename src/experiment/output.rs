@@ -99,6 +99,7 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
         "domain": {"rows": exp.encoding.domain().rows.len, "cols": exp.encoding.domain().cols.len, "rows_wrap": exp.encoding.domain().rows.wraps, "cols_wrap": exp.encoding.domain().cols.wraps},
         "sensor": exp.scenario.sensor.describe(),
         "search_radius_cells": [exp.window.rows, exp.window.cols],
+        "learner_images": if exp.images_u8 { "u8" } else { "f32" },
         "contrast": exp.contrast,
         "estimator_bytes": o.estimator_bytes,
     });
@@ -605,7 +606,8 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     }
     let _ = writeln!(
         s,
-        "- learner: tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB",
+        "- learner: {} images, tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB",
+        if exp.images_u8 { "8-bit (exact 8-bit learner)" } else { "f32" },
         exp.interval_frames,
         exp.window.rows,
         exp.window.cols,

@@ -5,6 +5,7 @@ use super::check::Single;
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;
+use crate::estimator_u8::{self, DdsEstimatorU8};
 use crate::policy::{Cycle, Policy, RandomHold};
 use crate::predict::{Evaluator, PredictionStat};
 use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
@@ -136,6 +137,52 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
     })
 }
 
+/// The f32 learner, or the exact 8-bit one with the range it quantises.
+#[derive(Clone)]
+enum Learner {
+    F32(DdsEstimator),
+    U8(DdsEstimatorU8, [f32; 2], (Vec<u8>, Vec<u8>)),
+}
+
+impl Learner {
+    fn update(&mut self, u: usize, y0: &[f32], y1: &[f32]) {
+        match self {
+            Learner::F32(e) => e.update(u, y0, y1),
+            Learner::U8(e, [lo, hi], (q0, q1)) => {
+                q0.clear();
+                q0.extend(y0.iter().map(|&v| estimator_u8::quantise(v, *lo, *hi)));
+                q1.clear();
+                q1.extend(y1.iter().map(|&v| estimator_u8::quantise(v, *lo, *hi)));
+                e.update(u, q0, q1);
+            }
+        }
+    }
+    fn estimate_with_margin(&mut self, j: usize) -> Option<(Diffeo, Vec<f32>)> {
+        match self {
+            Learner::F32(e) => e.estimate_with_margin(j),
+            Learner::U8(e, ..) => e.estimate_with_margin(j),
+        }
+    }
+    fn still_cost(&mut self, j: usize) -> Option<f64> {
+        match self {
+            Learner::F32(e) => e.still_cost(j),
+            Learner::U8(e, ..) => e.still_cost(j),
+        }
+    }
+    fn counts(&self) -> Vec<u64> {
+        match self {
+            Learner::F32(e) => e.counts(),
+            Learner::U8(e, ..) => e.counts(),
+        }
+    }
+    fn memory_bytes(&self) -> usize {
+        match self {
+            Learner::F32(e) => e.memory_bytes(),
+            Learner::U8(e, ..) => e.memory_bytes(),
+        }
+    }
+}
+
 /// Learn from a stream of frames. `progress` is called with the number of
 /// frames consumed so far.
 pub fn learn<I, E>(
@@ -178,9 +225,25 @@ where
     };
     let frames = buffered.into_iter().map(Ok).chain(frames);
     let domain = encoding.domain();
-    let mut est = DdsEstimator::new(domain, exp.window, exp.alphabet.len())
-        .expect("window checked against the domain at load time")
-        .with_still_preference(exp.still_preference);
+    let mut est = if exp.images_u8 {
+        let range = match &encoding {
+            Encoding::PopCode(_) => [0.0, 1.0],
+            Encoding::Raw(_) => exp.scenario.sensor.range(),
+        };
+        Learner::U8(
+            DdsEstimatorU8::new(domain, exp.window, exp.alphabet.len())
+                .expect("window checked against the domain at load time")
+                .with_still_preference(exp.still_preference),
+            range,
+            (Vec::new(), Vec::new()),
+        )
+    } else {
+        Learner::F32(
+            DdsEstimator::new(domain, exp.window, exp.alphabet.len())
+                .expect("window checked against the domain at load time")
+                .with_still_preference(exp.still_preference),
+        )
+    };
     // The same learner on the reversed tuples estimates the inverses.
     let mut inv_est = est.clone();
     let mut tuples = TupleLearner::new(encoding.clone(), exp.interval_frames, exp.skip_contacts);
