@@ -607,7 +607,11 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     let _ = writeln!(
         s,
         "- learner: {} images, tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB",
-        if exp.images_u8 { "8-bit (exact 8-bit learner)" } else { "f32" },
+        if exp.images_u8 {
+            "8-bit (exact 8-bit learner)"
+        } else {
+            "f32"
+        },
         exp.interval_frames,
         exp.window.rows,
         exp.window.cols,
