@@ -441,6 +441,28 @@ impl DdsEstimator {
         Some((Diffeo::from_parts(d, map, gamma), margin))
     }
 
+    /// The sub-cell flow of `map` (this learner's estimate for `command`),
+    /// refined by the mean costs around each cell's argmin
+    /// ([`crate::flow::refined`]). `None` without tuples.
+    pub fn flow(&mut self, command: usize, map: &Diffeo) -> Option<crate::flow::Flow> {
+        self.flush_command(command);
+        let s = &self.stats[command];
+        if s.count == 0 {
+            return None;
+        }
+        let (rr, cr) = (self.geom.radius.0 as i32, self.geom.radius.1 as i32);
+        let d = self.domain;
+        Some(crate::flow::refined(map, |i, dr, dc| {
+            if dr.abs() > rr || dc.abs() > cr {
+                return None;
+            }
+            let (r, c) = d.coords(i);
+            d.offset(r, c, dr, dc)?;
+            let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
+            Some(s.acc[self.acc_index(o, i)] as f64 / s.count as f64)
+        }))
+    }
+
     /// The mean one-step change of the signal with `command`,
     /// `E{|y_{k+1}[i] − y_k[i]|}` averaged over cells (the cost of the zero
     /// displacement): the error of predicting "nothing changes". `None`

@@ -337,6 +337,28 @@ impl DdsEstimatorU8 {
         ))
     }
 
+    /// The sub-cell flow of `map` (this learner's estimate for `command`),
+    /// as [`DdsEstimator::flow`](crate::estimator::DdsEstimator::flow).
+    pub fn flow(&mut self, command: usize, map: &Diffeo) -> Option<crate::flow::Flow> {
+        self.flush_command(command);
+        let s = &self.stats[command];
+        if s.count == 0 {
+            return None;
+        }
+        let (rr, cr) = (self.window.rows as i32, self.window.cols as i32);
+        let d = self.domain;
+        let no = self.priority.len();
+        Some(crate::flow::refined(map, |i, dr, dc| {
+            if dr.abs() > rr || dc.abs() > cr {
+                return None;
+            }
+            let (r, c) = d.coords(i);
+            d.offset(r, c, dr, dc)?;
+            let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
+            Some(s.acc[i * no + o] as f64 / (s.count as f64 * 255.0))
+        }))
+    }
+
     /// The mean one-step change of the signal, [0, 1] scale (the cost of
     /// the zero displacement averaged over cells), as
     /// [`DdsEstimator::still_cost`](crate::estimator::DdsEstimator::still_cost).

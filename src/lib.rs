@@ -16,6 +16,7 @@ pub mod encoding;
 pub mod estimator;
 pub mod estimator_u8;
 pub mod experiment;
+pub mod flow;
 pub mod logfile;
 pub mod nuisance;
 pub mod odometry;

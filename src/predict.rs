@@ -54,6 +54,9 @@ pub struct PredictionStat {
     pub error: f64,
     /// Mean |start − truth| ("nothing changes") over the same cells.
     pub baseline_error: f64,
+    /// Mean |prediction − truth| over the same cells when predicting with
+    /// the integer maps alone (equal to `error` without sub-cell flows).
+    pub error_integer_maps: f64,
     /// Fraction of cells known.
     pub certain_fraction: f64,
     /// Held-out samples evaluated.
@@ -63,6 +66,7 @@ pub struct PredictionStat {
 #[derive(Clone, Debug, Default)]
 struct Acc {
     err: f64,
+    err_int: f64,
     base: f64,
     known: u64,
     cells: u64,
@@ -93,6 +97,8 @@ pub struct Evaluator {
     known_per_step: f32,
     /// powers[j][k] = φ_j applied horizons[k] times.
     powers: Vec<Vec<Diffeo>>,
+    /// positions[j][k]: the sub-cell source positions of φ_j^horizons[k].
+    positions: Option<Vec<Vec<Vec<[f32; 2]>>>>,
     window: VecDeque<(Vec<f32>, Vec<f32>, usize, bool)>,
     acc: Vec<Vec<Acc>>,
     examples: Vec<Option<Example>>,
@@ -112,10 +118,26 @@ impl Evaluator {
             interval: interval.max(1),
             known_per_step,
             powers,
+            positions: None,
             window: VecDeque::new(),
             acc: vec![vec![Acc::default(); horizons.len()]; maps.len()],
             examples: vec![None; maps.len()],
         }
+    }
+
+    /// Predict with sub-cell flows (one per command, refining the maps):
+    /// the predicted values come from the flows' powers, the known cells
+    /// and Γ still from the maps' powers. The integer maps' error is kept
+    /// beside (`error_integer_maps`).
+    pub fn with_flows(mut self, flows: &[crate::flow::Flow]) -> Self {
+        assert_eq!(flows.len(), self.powers.len(), "one flow per map");
+        self.positions = Some(
+            flows
+                .iter()
+                .map(|f| self.horizons.iter().map(|&h| f.positions(h)).collect())
+                .collect(),
+        );
+        self
     }
 
     /// Push the next held-out frame: its encoded image, raw readings, the
@@ -143,7 +165,11 @@ impl Evaluator {
             }
             let (start, truth) = (&self.window[s].0, &self.window[last].0);
             let phi = &self.powers[cmd][k];
-            let pred = phi.apply(start);
+            let int = phi.apply(start);
+            let pred = match &self.positions {
+                Some(p) => crate::flow::Flow::sample(phi.domain(), start, &p[cmd][k]),
+                None => int.clone(),
+            };
             let a = &mut self.acc[cmd][k];
             a.samples += 1;
             a.cells += start.len() as u64;
@@ -151,6 +177,7 @@ impl Evaluator {
                 if phi.gamma()[i] <= h as f32 * self.known_per_step {
                     a.known += 1;
                     a.err += (pred[i] - truth[i]).abs() as f64;
+                    a.err_int += (int[i] - truth[i]).abs() as f64;
                     a.base += (start[i] - truth[i]).abs() as f64;
                 }
             }
@@ -181,6 +208,7 @@ impl Evaluator {
                     horizon: self.horizons[k],
                     error: a.err / known,
                     baseline_error: a.base / known,
+                    error_integer_maps: a.err_int / known,
                     certain_fraction: a.known as f64 / a.cells as f64,
                     samples: a.samples,
                 });

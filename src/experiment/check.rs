@@ -312,6 +312,9 @@ pub struct Prediction {
     pub horizons: Vec<usize>,
     /// A cell is known after h steps when Γ ≤ h × this (signal units).
     pub known_per_step: f32,
+    /// Predict with sub-cell flows ([`crate::flow`]) instead of the integer
+    /// maps alone.
+    pub subcell: bool,
 }
 
 /// A checked experiment: one run or several.
@@ -1129,6 +1132,7 @@ fn check_single(
         holdout_s: None,
         horizons: None,
         known_per_step: None,
+        subcell: None,
     });
     let prediction = if pr.enabled.unwrap_or(true) {
         let holdout_s = pos(p, "prediction.holdout_s", pr.holdout_s.unwrap_or(240.0))?;
@@ -1173,6 +1177,7 @@ fn check_single(
             holdout_frames: (holdout_s * scenario.rate_hz).round() as u64,
             horizons,
             known_per_step: kb as f32,
+            subcell: pr.subcell.unwrap_or(true),
         })
     } else {
         None

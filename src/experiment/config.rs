@@ -188,6 +188,9 @@ pub struct PredictionSection {
     /// A cell is known after h steps when its predicted Γ is at most
     /// h × this (signal units).
     pub known_per_step: Option<f64>,
+    /// Predict with sub-cell flows (default true); false: the integer maps
+    /// alone, as the paper.
+    pub subcell: Option<bool>,
 }
 
 /// `[policy]`

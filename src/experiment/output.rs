@@ -145,6 +145,7 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
                     "horizon": st.horizon,
                     "error": r6(st.error),
                     "baseline_error": r6(st.baseline_error),
+                    "error_integer_maps": r6(st.error_integer_maps),
                     "certain_fraction": r6(st.certain_fraction),
                     "samples": st.samples,
                 }))

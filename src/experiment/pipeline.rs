@@ -163,6 +163,12 @@ impl Learner {
             Learner::U8(e, ..) => e.estimate_with_margin(j),
         }
     }
+    fn flow(&mut self, j: usize, map: &Diffeo) -> Option<crate::flow::Flow> {
+        match self {
+            Learner::F32(e) => e.flow(j, map),
+            Learner::U8(e, ..) => e.flow(j, map),
+        }
+    }
     fn still_cost(&mut self, j: usize) -> Option<f64> {
         match self {
             Learner::F32(e) => e.still_cost(j),
@@ -335,6 +341,12 @@ where
     let prediction = match (&exp.prediction, first_held_out) {
         (Some(p), Some(first)) => {
             let mut ev = Evaluator::new(&maps, &p.horizons, exp.interval_frames, p.known_per_step);
+            if p.subcell {
+                let flows: Vec<_> = (0..maps.len())
+                    .map(|j| est.flow(j, &maps[j]).expect("every command has tuples"))
+                    .collect();
+                ev = ev.with_flows(&flows);
+            }
             let mut held = 0u64;
             let push = |f: Frame, ev: &mut Evaluator| {
                 let mut img = Vec::new();
