@@ -92,12 +92,21 @@ fn lerp_cells(axis: Axis, x: f32) -> (usize, usize, f32) {
     let n = axis.len;
     let i0 = (x.floor() as usize).min(n - 1);
     let t = x - i0 as f32;
-    let i1 = if axis.wraps { (i0 + 1) % n } else { (i0 + 1).min(n - 1) };
+    let i1 = if axis.wraps {
+        (i0 + 1) % n
+    } else {
+        (i0 + 1).min(n - 1)
+    };
     (i0, i1, t)
 }
 
 /// Bilinear interpolation of per-cell values at a continuous position.
-fn bilinear<T: Copy>(d: Domain, p: [f32; 2], at: impl Fn(usize) -> T, mix: impl Fn(T, T, f32) -> T) -> T {
+fn bilinear<T: Copy>(
+    d: Domain,
+    p: [f32; 2],
+    at: impl Fn(usize) -> T,
+    mix: impl Fn(T, T, f32) -> T,
+) -> T {
     let r = wrap_or_clamp(d.rows, p[0]);
     let c = wrap_or_clamp(d.cols, p[1]);
     let (r0, r1, tr) = lerp_cells(d.rows, r);
@@ -146,6 +155,16 @@ impl Flow {
         )
     }
 
+    /// One application at a continuous position: `x + d(x)` (wrapped or
+    /// clamped to the domain).
+    pub fn step(&self, p: [f32; 2]) -> [f32; 2] {
+        let v = self.displacement_at(p);
+        [
+            wrap_or_clamp(self.domain.rows, p[0] + v[0]),
+            wrap_or_clamp(self.domain.cols, p[1] + v[1]),
+        ]
+    }
+
     /// The source positions of `φ^h`: where each cell's value comes from
     /// after `h` applications (h = 0: the cells themselves).
     pub fn positions(&self, h: usize) -> Vec<[f32; 2]> {
@@ -155,11 +174,7 @@ impl Flow {
                 let (r, c) = d.coords(i);
                 let mut p = [r as f32, c as f32];
                 for _ in 0..h {
-                    let v = self.displacement_at(p);
-                    p = [
-                        wrap_or_clamp(d.rows, p[0] + v[0]),
-                        wrap_or_clamp(d.cols, p[1] + v[1]),
-                    ];
+                    p = self.step(p);
                 }
                 p
             })
@@ -169,7 +184,11 @@ impl Flow {
     /// An image sampled at source positions (bilinear): the prediction
     /// `y'[i] = y(positions[i])`.
     pub fn sample(domain: Domain, y: &[f32], positions: &[[f32; 2]]) -> Vec<f32> {
-        assert_eq!(y.len(), domain.len(), "image size must equal the domain size");
+        assert_eq!(
+            y.len(),
+            domain.len(),
+            "image size must equal the domain size"
+        );
         positions
             .iter()
             .map(|&p| bilinear(domain, p, |i| y[i], |a, b, t| a + t * (b - a)))
@@ -225,5 +244,46 @@ mod tests {
         }
         assert_eq!(refine(Some(0.0), 1.0, Some(2.0)), 0.0, "not a minimum");
         assert_eq!(refine(Some(1.0), 1.0, Some(1.0)), 0.0, "flat");
+    }
+
+    /// The learner's own cost landscape recovers a motion of 0.3 cells a
+    /// step, which the integer map rounds to 0; over 5 steps the flow
+    /// predicts the 1.5-cell motion, the map predicts none.
+    #[test]
+    fn learner_flows_recover_sub_cell_motion() {
+        use crate::estimator::{DdsEstimator, SearchWindow};
+        let n = 64;
+        let d = Domain::new_1d(n, true);
+        let signal = |x: f32, k: u64| {
+            let p = k as f32 * 0.7;
+            (std::f32::consts::TAU * x / n as f32 * 3.0 + p).sin()
+                + 0.5 * (std::f32::consts::TAU * x / n as f32 * 5.0 + 2.0 * p).cos()
+        };
+        let mut est = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 3 }, 1).unwrap();
+        for k in 0..40 {
+            let y0: Vec<f32> = (0..n).map(|x| signal(x as f32, k)).collect();
+            let y1: Vec<f32> = (0..n).map(|x| signal(x as f32 - 0.3, k)).collect();
+            est.update(0, &y0, &y1);
+        }
+        let phi = est.estimate(0).unwrap();
+        let f = est.flow(0, &phi).unwrap();
+        let mean: f32 = f.displacements().iter().map(|v| v[1]).sum::<f32>() / n as f32;
+        assert!((mean + 0.3).abs() < 0.05, "mean displacement {mean}");
+        let y0: Vec<f32> = (0..n).map(|x| signal(x as f32, 99)).collect();
+        let truth: Vec<f32> = (0..n).map(|x| signal(x as f32 - 1.5, 99)).collect();
+        let flow_pred = Flow::sample(d, &y0, &f.positions(5));
+        let int_pred = phi.power(5).apply(&y0);
+        let err = |p: &[f32]| {
+            p.iter()
+                .zip(&truth)
+                .map(|(a, b)| (a - b).abs())
+                .sum::<f32>()
+        };
+        assert!(
+            err(&flow_pred) < 0.2 * err(&int_pred),
+            "{} vs {}",
+            err(&flow_pred),
+            err(&int_pred)
+        );
     }
 }

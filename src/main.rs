@@ -271,7 +271,12 @@ fn dispatch(cli: Cli) -> Result<bool> {
             let mut y0 = Vec::new();
             o.encoding.encode(&start.readings, &mut y0);
             let maps: Vec<&diffeolab::diffeo::Diffeo> = seq.iter().map(|&j| &o.maps[j]).collect();
-            let steps = diffeolab::predict::predict(&y0, &maps);
+            let steps = if o.flows.is_empty() {
+                diffeolab::predict::predict(&y0, &maps)
+            } else {
+                let flows: Vec<&diffeolab::flow::Flow> = seq.iter().map(|&j| &o.flows[j]).collect();
+                diffeolab::predict::predict_with_flows(&y0, &maps, &flows)
+            };
             let dir =
                 out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
             let tmp = output::begin(&dir)?;
@@ -282,6 +287,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 "start_frame": exp.frames + frame,
                 "commands": seq.iter().map(|&j| exp.alphabet[j]).collect::<Vec<_>>(),
                 "known_per_step": pcfg.known_per_step,
+                "subcell": pcfg.subcell,
                 "steps": steps.iter().enumerate().map(|(h, (_, g))| serde_json::json!({
                     "step": h + 1,
                     "command": exp.alphabet[seq[h]],

@@ -43,6 +43,41 @@ pub fn predict(y: &[f32], maps: &[&Diffeo]) -> Vec<(Vec<f32>, Vec<f32>)> {
     out
 }
 
+/// As [`predict`], with the values taken through sub-cell flows (one per
+/// command of the sequence, refining its map; see [`crate::flow`]): after
+/// `k` commands cell `x` reads the start image at
+/// `φ_1(φ_2(… φ_k(x)))`, the pull-back of "first command first". Γ is the
+/// integer maps' ([`predict`]).
+pub fn predict_with_flows(
+    y: &[f32],
+    maps: &[&Diffeo],
+    flows: &[&crate::flow::Flow],
+) -> Vec<(Vec<f32>, Vec<f32>)> {
+    assert_eq!(maps.len(), flows.len(), "one flow per map");
+    let steps = predict(y, maps);
+    let Some(first) = flows.first() else {
+        return steps;
+    };
+    let d = first.domain();
+    steps
+        .into_iter()
+        .enumerate()
+        .map(|(k, (_, g))| {
+            let positions: Vec<[f32; 2]> = (0..d.len())
+                .map(|i| {
+                    let (r, c) = d.coords(i);
+                    let mut p = [r as f32, c as f32];
+                    for f in flows[..=k].iter().rev() {
+                        p = f.step(p);
+                    }
+                    p
+                })
+                .collect();
+            (crate::flow::Flow::sample(d, y, &positions), g)
+        })
+        .collect()
+}
+
 /// Accumulated prediction statistics of one command at one horizon.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct PredictionStat {
@@ -304,6 +339,32 @@ mod tests {
             assert!(uncertain > prev);
             prev = uncertain;
         }
+    }
+
+    #[test]
+    fn flow_sequences_compose_like_their_powers_and_integer_flows_like_maps() {
+        let d = Domain::new_2d(8, true, 12, true);
+        let f = crate::flow::Flow::new(
+            d,
+            (0..d.len())
+                .map(|i| [0.3 + (i % 3) as f32 * 0.1, -0.6])
+                .collect(),
+        );
+        let y = crate::synthetic::random_image(d, 2);
+        let id = Diffeo::identity(d);
+        let steps = predict_with_flows(&y, &[&id, &id, &id], &[&f, &f, &f]);
+        let want = crate::flow::Flow::sample(d, &y, &f.positions(3));
+        assert_eq!(steps[2].0, want);
+        // on a torus, integer flows predict exactly what their maps predict
+        let a = Diffeo::translation(d, 1, 0);
+        let b = Diffeo::translation(d, 0, -2);
+        let (fa, fb) = (
+            crate::flow::Flow::from_diffeo(&a),
+            crate::flow::Flow::from_diffeo(&b),
+        );
+        let with = predict_with_flows(&y, &[&a, &b, &b], &[&fa, &fb, &fb]);
+        let plain = predict(&y, &[&a, &b, &b]);
+        assert_eq!(with, plain);
     }
 
     #[test]

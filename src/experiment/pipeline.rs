@@ -6,6 +6,7 @@ use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;
 use crate::estimator_u8::{self, DdsEstimatorU8};
+use crate::flow::Flow;
 use crate::policy::{Cycle, Policy, RandomHold};
 use crate::predict::{Evaluator, PredictionStat};
 use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
@@ -69,6 +70,8 @@ pub struct Outcome {
     pub maps: Vec<Diffeo>,
     /// Inverses learned from the reversed tuples, one per command.
     pub inverses: Vec<Diffeo>,
+    /// Sub-cell flows refining the maps (empty unless prediction uses them).
+    pub flows: Vec<Flow>,
     /// The scale of Γ (mean one-step change of the signal).
     pub tau: f32,
     /// Every method's tables and structure (the chosen one is also below).
@@ -338,13 +341,17 @@ where
         .collect();
     let structure_seconds = t1.elapsed().as_secs_f64();
     // Held-out prediction: the frames after `holdout_from`, never learned.
+    // Sub-cell flows refining the maps, for prediction.
+    let flows: Vec<Flow> = match &exp.prediction {
+        Some(p) if p.subcell => (0..maps.len())
+            .map(|j| est.flow(j, &maps[j]).expect("every command has tuples"))
+            .collect(),
+        _ => Vec::new(),
+    };
     let prediction = match (&exp.prediction, first_held_out) {
         (Some(p), Some(first)) => {
             let mut ev = Evaluator::new(&maps, &p.horizons, exp.interval_frames, p.known_per_step);
-            if p.subcell {
-                let flows: Vec<_> = (0..maps.len())
-                    .map(|j| est.flow(j, &maps[j]).expect("every command has tuples"))
-                    .collect();
+            if !flows.is_empty() {
                 ev = ev.with_flows(&flows);
             }
             let mut held = 0u64;
@@ -386,6 +393,7 @@ where
         encoding,
         maps,
         inverses,
+        flows,
         tau,
         tuple_stats: tuples.stats().clone(),
         contacts,
