@@ -14,12 +14,17 @@ use crate::reallog::{Odometry, Scan};
 pub enum CommandModel {
     /// `(v, ω)` from poses: forward velocity (m/s), angular velocity (rad/s).
     Unicycle,
-    /// `(v_left, v_right)` from wheel ticks (m/s).
+    /// `(v_left, v_right)` from wheel ticks (m/s), or, with `twist_axle`,
+    /// the twist `(v, ω) = ((v_l + v_r)/2, (v_r − v_l)/axle)` they imply.
     DifferentialDrive {
         /// Ticks per wheel turn.
         ticks_per_turn: f64,
         /// Wheel radius, metres.
         wheel_radius: f64,
+        /// Report the twist `(v, ω)` for this axle width (metres) instead
+        /// of the wheel speeds: forward arcs, which are all (+, +) in wheel
+        /// speeds, then separate from straight motion.
+        twist_axle: Option<f64>,
     },
 }
 
@@ -49,12 +54,17 @@ pub fn velocity(model: CommandModel, a: &Scan, b: &Scan) -> Option<[f64; 2]> {
             CommandModel::DifferentialDrive {
                 ticks_per_turn,
                 wheel_radius,
+                twist_axle,
             },
             Odometry::Ticks([l0, r0]),
             Odometry::Ticks([l1, r1]),
         ) => {
             let k = std::f64::consts::TAU * wheel_radius / ticks_per_turn / dt;
-            Some([(l1 - l0) * k, (r1 - r0) * k])
+            let (vl, vr) = ((l1 - l0) * k, (r1 - r0) * k);
+            Some(match twist_axle {
+                Some(axle) => [(vl + vr) / 2.0, (vr - vl) / axle],
+                None => [vl, vr],
+            })
         }
         _ => None,
     }

@@ -171,8 +171,18 @@ pub struct OdometrySection {
     pub ticks_per_turn: Option<f64>,
     /// Differential drive: wheel radius, metres.
     pub wheel_radius: Option<f64>,
+    /// Differential drive: "wheels" (default; commands are the signs of
+    /// the left and right wheel speeds) or "twist" (the signs of v and ω,
+    /// needs `axle`).
+    pub commands: Option<String>,
+    /// Differential drive with `commands = "twist"`: axle width, metres.
+    pub axle: Option<f64>,
     /// Commands with fewer training pairs are left out of the alphabet.
     pub min_pairs: Option<i64>,
+    /// Use a pair only when the `settle_pairs` pairs before and after it
+    /// have the same command (drops the transitions, where odometry and
+    /// laser timing disagree); default 1, 0 keeps every pair.
+    pub settle_pairs: Option<i64>,
 }
 
 /// `[prediction]`

@@ -107,6 +107,32 @@ pub fn summary(exp: &Single, o: &Outcome) -> Value {
     for k in ["null_commands", "redundant_groups", "reversible_pairs"] {
         v[k] = s[k].clone();
     }
+    if let Some(real) = &exp.real {
+        let st = &real.stats;
+        v["log"] = json!({
+            "path": real.path.display().to_string(),
+            "scans": st.scans,
+            "beams": st.beams,
+            "duration_s": r6(st.duration_s),
+            "median_period_s": r6(st.median_period_s),
+            "invalid_fraction": r6(st.invalid_fraction),
+            "holdout_from_scan": real.holdout_from,
+            "deadband": [r6(real.deadband[0]), r6(real.deadband[1])],
+            "deadband_from_data": real.deadband_from_data,
+            "max_gap_s": r6(real.max_gap_s),
+            "min_pairs": st.min_pairs,
+            "dropped_gap": st.dropped_gap,
+            "dropped_rare_command": st.dropped_rare_command,
+            "dropped_unsettled": st.dropped_unsettled,
+            "settle_pairs": st.settle_pairs,
+            "pairs_per_command": st.pairs_per_command.iter().map(|(u, tr, ho)| json!({
+                "command": cmd_json(u),
+                "training": tr,
+                "held_out": ho,
+                "learned": exp.alphabet.contains(u),
+            })).collect::<Vec<_>>(),
+        });
+    }
     v["method"] = json!(exp.method.name());
     v["gamma_scale"] = json!(r6(o.tau as f64));
     let mut methods = serde_json::Map::new();
@@ -576,6 +602,57 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
         o.contacts
     );
     let _ = writeln!(s, "- sensor: {}", sc.sensor.describe());
+    if let Some(real) = &exp.real {
+        let st = &real.stats;
+        let _ = writeln!(
+            s,
+            "- log: {} scans of {} beams over {:.0} s (median period {:.3} s), {:.1} % invalid readings; held out from scan {}",
+            st.scans,
+            st.beams,
+            st.duration_s,
+            st.median_period_s,
+            100.0 * st.invalid_fraction,
+            real.holdout_from
+        );
+        let _ = writeln!(
+            s,
+            "- odometry → commands: deadbands |v| < {:.4} m/s, |ω| < {:.4} rad/s ({}); pairs dropped: {} for a time gap > {:.2} s, {} next to a command change (settle_pairs = {}), {} with a command below min_pairs = {}",
+            real.deadband[0],
+            real.deadband[1],
+            if real.deadband_from_data {
+                "from the data: a tenth of the 90th percentile of the training |v| and |ω|"
+            } else {
+                "from the experiment file"
+            },
+            st.dropped_gap,
+            real.max_gap_s,
+            st.dropped_unsettled,
+            st.settle_pairs,
+            st.dropped_rare_command,
+            st.min_pairs
+        );
+        let seen: Vec<String> = st
+            .pairs_per_command
+            .iter()
+            .filter(|(_, tr, ho)| tr + ho > 0)
+            .map(|(u, tr, ho)| {
+                format!(
+                    "{} {tr} + {ho}{}",
+                    label(u),
+                    if exp.alphabet.contains(u) {
+                        ""
+                    } else {
+                        " (not learned)"
+                    }
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "- commands seen (training + held-out pairs): {}",
+            seen.join(", ")
+        );
+    }
     match o.popcode() {
         Some(pc) => {
             let centres = match &pc.centres {

@@ -341,10 +341,23 @@ where
         .collect();
     let structure_seconds = t1.elapsed().as_secs_f64();
     // Held-out prediction: the frames after `holdout_from`, never learned.
-    // Sub-cell flows refining the maps, for prediction.
+    let chosen = analyses
+        .iter()
+        .find(|a| a.method == exp.method)
+        .expect("every method analysed")
+        .clone();
+    // Sub-cell flows refining the maps, for prediction. A null command's
+    // map is the identity up to noise: refining it would only blur, so it
+    // keeps its integer map.
     let flows: Vec<Flow> = match &exp.prediction {
         Some(p) if p.subcell => (0..maps.len())
-            .map(|j| est.flow(j, &maps[j]).expect("every command has tuples"))
+            .map(|j| {
+                if chosen.structure.null_commands.contains(&j) {
+                    Flow::from_diffeo(&maps[j])
+                } else {
+                    est.flow(j, &maps[j]).expect("every command has tuples")
+                }
+            })
             .collect(),
         _ => Vec::new(),
     };
@@ -378,11 +391,6 @@ where
         }
         _ => None,
     };
-    let chosen = analyses
-        .iter()
-        .find(|a| a.method == exp.method)
-        .expect("every method analysed")
-        .clone();
     Ok(Outcome {
         matches_expected: chosen.matches_expected,
         structure: chosen.structure,

@@ -41,6 +41,10 @@ pub struct RealLog {
     pub holdout_from: u64,
     /// What the first pass measured.
     pub stats: LogStats,
+    /// Per pair (scan k → k + 1): its command's index in `alphabet`, or
+    /// `None` when the pair is dropped (gap, rare or unsettled command).
+    /// One byte per scan: the only per-scan state kept between the passes.
+    pub pair_commands: Vec<Option<u8>>,
 }
 
 /// What the first pass measured.
@@ -60,6 +64,10 @@ pub struct LogStats {
     pub dropped_gap: u64,
     /// Pairs dropped because their command is too rare (not in the alphabet).
     pub dropped_rare_command: u64,
+    /// Pairs dropped next to a command change (`settle_pairs`).
+    pub dropped_unsettled: u64,
+    /// Pairs on each side that must share a pair's command.
+    pub settle_pairs: u64,
     /// Per canonical command: (command, training pairs, held-out pairs).
     pub pairs_per_command: Vec<([f64; 2], u64, u64)>,
     /// The minimum training pairs for a command to be learned.
@@ -107,6 +115,20 @@ pub fn prepare(
             ));
         }
     };
+    if o.model == "unicycle" {
+        super::check::only_keys_of(
+            p,
+            "odometry",
+            "unicycle odometry",
+            &[
+                ("ticks_per_turn", o.ticks_per_turn.is_some()),
+                ("wheel_radius", o.wheel_radius.is_some()),
+                ("commands", o.commands.is_some()),
+                ("axle", o.axle.is_some()),
+            ],
+            &["model", "deadband", "min_pairs", "settle_pairs"],
+        )?;
+    }
     let model = match o.model.as_str() {
         "unicycle" => CommandModel::Unicycle,
         "differential-drive" => CommandModel::DifferentialDrive {
@@ -126,6 +148,46 @@ pub fn prepare(
                     "a differential drive needs wheel_radius (m)",
                 )
             })?,
+            twist_axle: match o.commands.as_deref().unwrap_or("wheels") {
+                "wheels" => {
+                    if o.axle.is_some() {
+                        return Err(invalid(
+                            p,
+                            "odometry.axle",
+                            "(given)",
+                            "applies to commands = \"twist\" only",
+                        ));
+                    }
+                    None
+                }
+                "twist" => {
+                    let a = o.axle.ok_or_else(|| {
+                        invalid(
+                            p,
+                            "odometry.axle",
+                            "(missing)",
+                            "commands = \"twist\" needs the axle width (m) to turn wheel speeds into (v, ω)",
+                        )
+                    })?;
+                    if !(a.is_finite() && a > 0.0) {
+                        return Err(invalid(
+                            p,
+                            "odometry.axle",
+                            a,
+                            "must be a positive width in metres",
+                        ));
+                    }
+                    Some(a)
+                }
+                other => {
+                    return Err(invalid(
+                        p,
+                        "odometry.commands",
+                        format!("\"{other}\""),
+                        "must be \"wheels\" (signs of the wheel speeds) or \"twist\" (signs of v and ω)",
+                    ));
+                }
+            },
         },
         other => {
             return Err(invalid(
@@ -243,16 +305,42 @@ pub fn prepare(
         }
         None => (auto_deadband(&train), true),
     };
+    let settle = o.settle_pairs.unwrap_or(1);
+    if !(0..=100).contains(&settle) {
+        return Err(invalid(
+            p,
+            "odometry.settle_pairs",
+            settle,
+            "must be an integer in [0, 100]",
+        ));
+    }
+    let settle = settle as usize;
     let canon = super::check::canonical_commands();
+    let cmdv: Vec<Option<usize>> = (0..vels.len())
+        .map(|k| {
+            ok_pair(k).then(|| {
+                let u = discretize(vels[k].expect("ok pair"), deadband);
+                canon.iter().position(|c| *c == u).expect("canonical")
+            })
+        })
+        .collect();
+    let settled = |k: usize| {
+        k >= settle
+            && k + settle < cmdv.len()
+            && (k - settle..=k + settle).all(|m| cmdv[m] == cmdv[k])
+    };
     let mut per = vec![(0u64, 0u64); canon.len()];
     let mut gaps = 0;
+    let mut unsettled = 0;
     for k in 0..vels.len() {
-        if !ok_pair(k) {
+        let Some(j) = cmdv[k] else {
             gaps += 1;
             continue;
+        };
+        if !settled(k) {
+            unsettled += 1;
+            continue;
         }
-        let u = discretize(vels[k].expect("ok pair"), deadband);
-        let j = canon.iter().position(|c| *c == u).expect("canonical");
         if (k as u64) < holdout_from {
             per[j].0 += 1;
         } else {
@@ -287,6 +375,8 @@ pub fn prepare(
         invalid_fraction: invalid_n as f64 / total_n.max(1) as f64,
         dropped_gap: gaps,
         dropped_rare_command: rare,
+        dropped_unsettled: unsettled,
+        settle_pairs: settle as u64,
         pairs_per_command: canon
             .iter()
             .zip(&per)
@@ -302,6 +392,13 @@ pub fn prepare(
     };
     let robot = match model {
         CommandModel::Unicycle => RobotKind::Unicycle(Unicycle {
+            max_linear: 1.0,
+            max_angular: 1.0,
+        }),
+        CommandModel::DifferentialDrive {
+            twist_axle: Some(_),
+            ..
+        } => RobotKind::Unicycle(Unicycle {
             max_linear: 1.0,
             max_angular: 1.0,
         }),
@@ -334,7 +431,17 @@ pub fn prepare(
         rate_hz: 1.0 / median,
         steps_per_frame: 1,
     };
+    let pair_commands: Vec<Option<u8>> = (0..cmdv.len())
+        .map(|k| {
+            let j = cmdv[k].filter(|_| settled(k))?;
+            alphabet
+                .iter()
+                .position(|c| *c == canon[j])
+                .map(|x| x as u8)
+        })
+        .collect();
     let real = RealLog {
+        pair_commands,
         path,
         format,
         no_return_at: no_return_at as f32,
@@ -379,11 +486,12 @@ pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadE
                         prev = Some((s, false));
                         continue;
                     };
-                    let dt = s.t - a.t;
-                    let cmd = velocity(r.model, &a, &s)
-                        .filter(|_| dt > 0.0 && dt <= r.max_gap_s)
-                        .map(|v| discretize(v, r.deadband))
-                        .and_then(|u| r.alphabet.iter().position(|c| *c == u));
+                    let cmd = r
+                        .pair_commands
+                        .get(index as usize)
+                        .copied()
+                        .flatten()
+                        .map(|j| j as usize);
                     let frame = to_frame(&a, index, cmd.unwrap_or(0), arrived_bad);
                     index += 1;
                     prev = Some((s, cmd.is_none()));
