@@ -142,6 +142,7 @@ mod tests {
         let m = CommandModel::DifferentialDrive {
             ticks_per_turn: 2000.0,
             wheel_radius: 0.077,
+            twist_axle: None,
         };
         let v = velocity(
             m,
@@ -152,6 +153,20 @@ mod tests {
         assert!((v[0] - 100.0 * std::f64::consts::TAU * 0.077 / 2000.0 / 0.1).abs() < 1e-9);
         assert!(v[1] < 0.0);
         assert_eq!(velocity(m, &a, &b), None);
+        // the twist of the same wheel speeds: v = (l + r)/2, ω = (r − l)/axle
+        let t = CommandModel::DifferentialDrive {
+            ticks_per_turn: 2000.0,
+            wheel_radius: 0.077,
+            twist_axle: Some(0.33),
+        };
+        let w = velocity(
+            t,
+            &scan(0.0, Odometry::Ticks([0.0, 0.0])),
+            &scan(0.1, Odometry::Ticks([100.0, -50.0])),
+        )
+        .unwrap();
+        assert!((w[0] - (v[0] + v[1]) / 2.0).abs() < 1e-9);
+        assert!((w[1] - (v[1] - v[0]) / 0.33).abs() < 1e-9);
         assert_eq!(velocity(CommandModel::Unicycle, &b, &a), None);
     }
 

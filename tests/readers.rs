@@ -98,3 +98,58 @@ proptest! {
         prop_assert!(msg.contains(&format!(":{line}:")), "{msg}");
     }
 }
+
+/// The shipped real-log experiments, as run by `diffeolab run`: every
+/// moving command with at least `MIN_HELD_OUT` held-out pairs predicts one
+/// step better than "no change", the still command is detected null and is
+/// the nearest to the identity, and its prediction stays within 50 % of the
+/// baseline (the baseline is the still command's own exact model).
+#[test]
+fn real_log_experiments_predict_better_than_no_change() {
+    const MIN_HELD_OUT: u64 = 20;
+    for (exp, log) in [
+        ("real-mit-csail.toml", "mit-csail.clf"),
+        ("real-breezyslam.toml", "breezyslam_exp1.dat"),
+    ] {
+        let Some(log) = data(log) else { continue };
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("experiments")
+            .join(exp);
+        let diffeolab::experiment::check::Experiment::Single(e) =
+            diffeolab::experiment::check::load_experiment_with(&p, Some(&log)).unwrap()
+        else {
+            panic!("single")
+        };
+        let real = e.real.clone().unwrap();
+        let frames = diffeolab::experiment::real::frames(&real).unwrap();
+        let o = diffeolab::experiment::pipeline::learn(&e, frames, Some(real.holdout_from), |_| {})
+            .unwrap();
+        let still = e.alphabet.iter().position(|u| *u == [0.0, 0.0]).unwrap();
+        assert_eq!(o.structure.null_commands, vec![still], "{exp}");
+        let nearest = (0..e.alphabet.len())
+            .min_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]))
+            .unwrap();
+        assert_eq!(
+            nearest, still,
+            "{exp}: the still command is nearest the identity"
+        );
+        let stats = o.prediction.as_ref().unwrap().stats.clone();
+        let mut moving = 0;
+        for s in stats
+            .iter()
+            .filter(|s| s.horizon == 1 && s.samples >= MIN_HELD_OUT)
+        {
+            if s.command == still {
+                assert!(s.error <= 1.5 * s.baseline_error, "{exp} still: {s:?}");
+            } else {
+                moving += 1;
+                assert!(
+                    s.error < s.baseline_error,
+                    "{exp} {:?}: {s:?}",
+                    e.alphabet[s.command]
+                );
+            }
+        }
+        assert!(moving >= 1, "{exp}: at least one moving command evaluated");
+    }
+}
