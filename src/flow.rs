@@ -196,6 +196,57 @@ impl Flow {
     }
 }
 
+/// Bilinear sampling at fixed positions, precomputed: four source cells
+/// and weights per output cell, so sampling many images at the same
+/// positions (a held-out evaluation) is a gather. Gives exactly
+/// [`Flow::sample`]'s values up to float rounding.
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    idx: Vec<[u32; 4]>,
+    w: Vec<[f32; 4]>,
+}
+
+impl Sampler {
+    /// A sampler of `domain` images at `positions`.
+    pub fn new(domain: Domain, positions: &[[f32; 2]]) -> Sampler {
+        let mut idx = Vec::with_capacity(positions.len());
+        let mut w = Vec::with_capacity(positions.len());
+        for &p in positions {
+            let r = wrap_or_clamp(domain.rows, p[0]);
+            let c = wrap_or_clamp(domain.cols, p[1]);
+            let (r0, r1, tr) = lerp_cells(domain.rows, r);
+            let (c0, c1, tc) = lerp_cells(domain.cols, c);
+            idx.push([
+                domain.cell(r0, c0) as u32,
+                domain.cell(r0, c1) as u32,
+                domain.cell(r1, c0) as u32,
+                domain.cell(r1, c1) as u32,
+            ]);
+            w.push([
+                (1.0 - tr) * (1.0 - tc),
+                (1.0 - tr) * tc,
+                tr * (1.0 - tc),
+                tr * tc,
+            ]);
+        }
+        Sampler { idx, w }
+    }
+
+    /// Sample `y`.
+    pub fn apply(&self, y: &[f32]) -> Vec<f32> {
+        self.idx
+            .iter()
+            .zip(&self.w)
+            .map(|(i, w)| {
+                w[0] * y[i[0] as usize]
+                    + w[1] * y[i[1] as usize]
+                    + w[2] * y[i[2] as usize]
+                    + w[3] * y[i[3] as usize]
+            })
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -232,6 +283,24 @@ mod tests {
         let pred = Flow::sample(d, &y, &p);
         for i in 0..20 {
             assert!((pred[i] - y[(i + 18) % 20]).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn the_sampler_matches_direct_sampling() {
+        let d = Domain::new_2d(7, true, 9, false);
+        let f = Flow::new(
+            d,
+            (0..d.len())
+                .map(|i| [(i % 5) as f32 * 0.37 - 0.8, 0.61])
+                .collect(),
+        );
+        let p = f.positions(3);
+        let y = crate::synthetic::random_image(d, 8);
+        let a = Flow::sample(d, &y, &p);
+        let b = Sampler::new(d, &p).apply(&y);
+        for (x, z) in a.iter().zip(&b) {
+            assert!((x - z).abs() < 1e-5);
         }
     }
 

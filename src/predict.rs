@@ -132,8 +132,9 @@ pub struct Evaluator {
     known_per_step: f32,
     /// powers[j][k] = φ_j applied horizons[k] times.
     powers: Vec<Vec<Diffeo>>,
-    /// positions[j][k]: the sub-cell source positions of φ_j^horizons[k].
-    positions: Option<Vec<Vec<Vec<[f32; 2]>>>>,
+    /// samplers[j][k]: sampling at the sub-cell source positions of
+    /// φ_j^horizons[k].
+    samplers: Option<Vec<Vec<crate::flow::Sampler>>>,
     window: VecDeque<(Vec<f32>, Vec<f32>, usize, bool)>,
     acc: Vec<Vec<Acc>>,
     examples: Vec<Option<Example>>,
@@ -153,7 +154,7 @@ impl Evaluator {
             interval: interval.max(1),
             known_per_step,
             powers,
-            positions: None,
+            samplers: None,
             window: VecDeque::new(),
             acc: vec![vec![Acc::default(); horizons.len()]; maps.len()],
             examples: vec![None; maps.len()],
@@ -166,10 +167,15 @@ impl Evaluator {
     /// beside (`error_integer_maps`).
     pub fn with_flows(mut self, flows: &[crate::flow::Flow]) -> Self {
         assert_eq!(flows.len(), self.powers.len(), "one flow per map");
-        self.positions = Some(
+        self.samplers = Some(
             flows
                 .iter()
-                .map(|f| self.horizons.iter().map(|&h| f.positions(h)).collect())
+                .map(|f| {
+                    self.horizons
+                        .iter()
+                        .map(|&h| crate::flow::Sampler::new(f.domain(), &f.positions(h)))
+                        .collect()
+                })
                 .collect(),
         );
         self
@@ -201,8 +207,8 @@ impl Evaluator {
             let (start, truth) = (&self.window[s].0, &self.window[last].0);
             let phi = &self.powers[cmd][k];
             let int = phi.apply(start);
-            let pred = match &self.positions {
-                Some(p) => crate::flow::Flow::sample(phi.domain(), start, &p[cmd][k]),
+            let pred = match &self.samplers {
+                Some(sm) => sm[cmd][k].apply(start),
                 None => int.clone(),
             };
             let a = &mut self.acc[cmd][k];
