@@ -529,10 +529,22 @@ mod kernel {
                             *out.add(k + 3) += t >> 48;
                             k += 4;
                         }
-                        while k < g.cols_w {
-                            let s = sad4(&a, row.add(k * BATCH));
-                            *out.add(k) += _mm512_reduce_add_epi64(s) as u64;
-                            k += 1;
+                        // the 1–3 leftover offsets, packed and reduced together
+                        let left = g.cols_w - k;
+                        if left > 0 {
+                            let mut p = sad4(&a, row.add(k * BATCH));
+                            if left > 1 {
+                                let s1 = sad4(&a, row.add((k + 1) * BATCH));
+                                p = _mm512_add_epi64(p, _mm512_slli_epi64(s1, 16));
+                            }
+                            if left > 2 {
+                                let s2 = sad4(&a, row.add((k + 2) * BATCH));
+                                p = _mm512_add_epi64(p, _mm512_slli_epi64(s2, 32));
+                            }
+                            let t = _mm512_reduce_add_epi64(p) as u64;
+                            for m in 0..left {
+                                *out.add(k + m) += (t >> (16 * m)) & 0xffff;
+                            }
                         }
                     }
                 }
