@@ -136,72 +136,78 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     let w = SearchWindow { rows: r, cols: r };
     let shift = ((r as i32) / 2 + 1).min(r as i32);
     let truth = Diffeo::translation(d, shift, -(shift - 1).max(0));
+    let threads = rayon::current_num_threads();
+    let result =
+        |(best, median): (f64, f64), phi: Diffeo, memory_bytes, peak, kernel| LearnBenchResult {
+            setup: b.clone(),
+            threads,
+            frames_per_s: best,
+            frames_per_s_median: median,
+            pairs_per_s: best * d.len() as f64 * w.cells() as f64,
+            kernel_peak_per_core: peak,
+            memory_bytes,
+            check_ok: phi.map() == truth.map(),
+            kernel,
+        };
     if b.u8 {
-        return Ok(learn_u8(b, d, w, &truth));
+        use crate::estimator_u8::{DdsEstimatorU8, kernel_peak_pairs_per_s};
+        let pool = crate::synthetic::pairs_u8(&truth, b.frames.min(16), 11);
+        let mut est = DdsEstimatorU8::new(d, w, 1).expect("window fits the domain");
+        let rates = measure(
+            b,
+            &mut est,
+            &pool,
+            |e, y0, y1| e.update(0, y0, y1),
+            |e| e.flush(),
+        );
+        let phi = est.estimate(0).expect("tuples were fed");
+        let kernel = est.kernel_path();
+        return Ok(result(
+            rates,
+            phi,
+            est.memory_bytes(),
+            kernel_peak_pairs_per_s(),
+            kernel,
+        ));
     }
     let pool = crate::synthetic::pairs(&truth, b.frames.min(16), 11);
     let mut est = DdsEstimator::new(d, w, 1).expect("window fits the domain");
-    let mut rates = Vec::new();
-    for _ in 0..b.repeat {
-        let t = Instant::now();
-        for k in 0..b.frames {
-            let (y0, y1) = &pool[k % pool.len()];
-            est.update(0, y0, y1);
-        }
-        est.flush();
-        rates.push(b.frames as f64 / t.elapsed().as_secs_f64());
-    }
+    let rates = measure(
+        b,
+        &mut est,
+        &pool,
+        |e, y0, y1| e.update(0, y0, y1),
+        |e| e.flush(),
+    );
     let phi = est.estimate(0).expect("tuples were fed");
-    rates.sort_by(f64::total_cmp);
-    let frames_per_s = rates[rates.len() - 1];
-    Ok(LearnBenchResult {
-        setup: b.clone(),
-        threads: rayon::current_num_threads(),
-        frames_per_s,
-        frames_per_s_median: rates[rates.len() / 2],
-        pairs_per_s: frames_per_s * d.len() as f64 * w.cells() as f64,
-        kernel_peak_per_core: crate::estimator::kernel_peak_pairs_per_s(),
-        memory_bytes: est.memory_bytes(),
-        check_ok: phi.map() == truth.map(),
-        kernel: kernel_path(),
-    })
+    Ok(result(
+        rates,
+        phi,
+        est.memory_bytes(),
+        crate::estimator::kernel_peak_pairs_per_s(),
+        kernel_path(),
+    ))
 }
 
-fn learn_u8(b: &LearnBench, d: Domain, w: SearchWindow, truth: &Diffeo) -> LearnBenchResult {
-    use crate::estimator_u8::DdsEstimatorU8;
-    let pool: Vec<(Vec<u8>, Vec<u8>)> = (0..b.frames.min(16))
-        .map(|k| {
-            let y0: Vec<u8> = crate::synthetic::random_image(d, 11 + k as u64)
-                .iter()
-                .map(|&v| (v * 256.0).min(255.0) as u8)
-                .collect();
-            let y1 = truth.map().iter().map(|&s| y0[s as usize]).collect();
-            (y0, y1)
-        })
-        .collect();
-    let mut est = DdsEstimatorU8::new(d, w, 1).expect("window fits the domain");
+/// Feed `b.frames` tuples from `pool` and flush, `b.repeat` times: the
+/// best and the median rate, tuples per second.
+fn measure<E, P>(
+    b: &LearnBench,
+    est: &mut E,
+    pool: &[(Vec<P>, Vec<P>)],
+    update: impl Fn(&mut E, &[P], &[P]),
+    flush: impl Fn(&mut E),
+) -> (f64, f64) {
     let mut rates = Vec::new();
     for _ in 0..b.repeat {
         let t = Instant::now();
         for k in 0..b.frames {
             let (y0, y1) = &pool[k % pool.len()];
-            est.update(0, y0, y1);
+            update(est, y0, y1);
         }
-        est.flush();
+        flush(est);
         rates.push(b.frames as f64 / t.elapsed().as_secs_f64());
     }
-    let phi = est.estimate(0).expect("tuples were fed");
     rates.sort_by(f64::total_cmp);
-    let frames_per_s = rates[rates.len() - 1];
-    LearnBenchResult {
-        setup: b.clone(),
-        threads: rayon::current_num_threads(),
-        frames_per_s,
-        frames_per_s_median: rates[rates.len() / 2],
-        pairs_per_s: frames_per_s * d.len() as f64 * w.cells() as f64,
-        kernel_peak_per_core: crate::estimator_u8::kernel_peak_pairs_per_s(),
-        memory_bytes: est.memory_bytes(),
-        check_ok: phi.map() == truth.map(),
-        kernel: est.kernel_path(),
-    }
+    (rates[rates.len() - 1], rates[rates.len() / 2])
 }

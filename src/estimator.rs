@@ -47,6 +47,51 @@ impl SearchWindow {
     pub fn cells(&self) -> usize {
         (2 * self.rows + 1) * (2 * self.cols + 1)
     }
+
+    /// Whether the offset `(dr, dc)` lies in the window.
+    pub fn contains(&self, dr: i32, dc: i32) -> bool {
+        dr.unsigned_abs() as usize <= self.rows && dc.unsigned_abs() as usize <= self.cols
+    }
+
+    /// Storage index of the offset `(dr, dc)` (in the window): row-major,
+    /// `(dr + R)(2C + 1) + (dc + C)`.
+    pub fn index(&self, dr: i32, dc: i32) -> usize {
+        (dr + self.rows as i32) as usize * (2 * self.cols + 1) + (dc + self.cols as i32) as usize
+    }
+
+    /// Every offset `(dr, dc, storage index)`, smallest displacement first:
+    /// the order in which a strict `<` argmin breaks ties toward zero
+    /// displacement.
+    pub fn by_displacement(&self) -> Vec<(i32, i32, usize)> {
+        let (rr, cr) = (self.rows as i32, self.cols as i32);
+        let mut list = Vec::with_capacity(self.cells());
+        for dr in -rr..=rr {
+            for dc in -cr..=cr {
+                list.push((dr, dc, self.index(dr, dc)));
+            }
+        }
+        list.sort_by_key(|&(dr, dc, _)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
+        list
+    }
+}
+
+/// The sub-cell flow of a learned `map` from a learner's mean costs:
+/// `mean_cost(i, o)` is the mean cost of storage offset `o` at cell `i`;
+/// offsets outside the window or the domain have none.
+pub(crate) fn refined_flow(
+    map: &Diffeo,
+    window: SearchWindow,
+    mean_cost: impl Fn(usize, usize) -> f64,
+) -> crate::flow::Flow {
+    let d = map.domain();
+    crate::flow::refined(map, |i, dr, dc| {
+        if !window.contains(dr, dc) {
+            return None;
+        }
+        let (r, c) = d.coords(i);
+        d.offset(r, c, dr, dc)?;
+        Some(mean_cost(i, window.index(dr, dc)))
+    })
 }
 
 /// Why a window does not fit a domain.
@@ -228,17 +273,7 @@ impl DdsEstimator {
     ) -> Result<Self, WindowError> {
         check_window(&domain, &window)?;
         let batch = batch.max(1);
-        let (rr, cr) = (window.rows as i32, window.cols as i32);
-        let mut list = Vec::new();
-        for dr in -rr..=rr {
-            for dc in -cr..=cr {
-                let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
-                list.push((dr, dc, o));
-            }
-        }
-        // Smallest displacement first, so strict `<` in the argmin breaks
-        // ties toward zero displacement.
-        list.sort_by_key(|&(dr, dc, _)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
+        let list = window.by_displacement();
         let geom = Geometry {
             rows: domain.rows,
             cols: domain.cols,
@@ -394,7 +429,7 @@ impl DdsEstimator {
         let n = self.domain.len();
         let inv = 1.0 / s.count as f32;
         let d = self.domain;
-        let o0 = self.geom.radius.0 * (2 * self.geom.radius.1 + 1) + self.geom.radius.1;
+        let o0 = self.window.index(0, 0);
         let results: Vec<(u32, f32, f32)> = (0..n)
             .into_par_iter()
             .map(|i| {
@@ -450,16 +485,8 @@ impl DdsEstimator {
         if s.count == 0 {
             return None;
         }
-        let (rr, cr) = (self.geom.radius.0 as i32, self.geom.radius.1 as i32);
-        let d = self.domain;
-        Some(crate::flow::refined(map, |i, dr, dc| {
-            if dr.abs() > rr || dc.abs() > cr {
-                return None;
-            }
-            let (r, c) = d.coords(i);
-            d.offset(r, c, dr, dc)?;
-            let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
-            Some(s.acc[self.acc_index(o, i)] as f64 / s.count as f64)
+        Some(refined_flow(map, self.window, |i, o| {
+            s.acc[self.acc_index(o, i)] as f64 / s.count as f64
         }))
     }
 
@@ -473,7 +500,7 @@ impl DdsEstimator {
         if s.count == 0 {
             return None;
         }
-        let o0 = self.geom.radius.0 * (2 * self.geom.radius.1 + 1) + self.geom.radius.1;
+        let o0 = self.window.index(0, 0);
         let total: f64 = (0..self.domain.len())
             .map(|i| s.acc[self.acc_index(o0, i)] as f64)
             .sum();
@@ -949,6 +976,7 @@ mod tests {
     /// The plain algorithm, straight from the definition: per tuple, per
     /// cell, per offset.
     fn plain_estimate(d: Domain, w: SearchWindow, tuples: &[(Vec<f32>, Vec<f32>)]) -> Diffeo {
+        // the tie order written out, not taken from SearchWindow
         let mut offs = Vec::new();
         for dr in -(w.rows as i32)..=w.rows as i32 {
             for dc in -(w.cols as i32)..=w.cols as i32 {

@@ -88,14 +88,7 @@ impl DdsEstimatorU8 {
     ) -> Result<Self, WindowError> {
         check_window(&domain, &window)?;
         let (rr, cr) = (window.rows as i32, window.cols as i32);
-        let mut priority = Vec::new();
-        for dr in -rr..=rr {
-            for dc in -cr..=cr {
-                let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
-                priority.push((dr, dc, o));
-            }
-        }
-        priority.sort_by_key(|&(dr, dc, _)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
+        let priority = window.by_displacement();
         let pr = domain.rows.len + 2 * window.rows;
         let pc = domain.cols.len + 2 * window.cols;
         let mut padded_src = Vec::with_capacity(pr * pc);
@@ -262,9 +255,7 @@ impl DdsEstimatorU8 {
     /// `Σ_tuples |y1[i] − y0[i + (dr, dc)]|`, in 8-bit units.
     pub fn sum(&mut self, command: usize, i: usize, dr: i32, dc: i32) -> u64 {
         self.flush_command(command);
-        let (rr, cr) = (self.window.rows as i32, self.window.cols as i32);
-        let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
-        self.stats[command].acc[i * self.priority.len() + o]
+        self.stats[command].acc[i * self.priority.len() + self.window.index(dr, dc)]
     }
 
     /// The current estimate for `command`: φ the argmin of the cost over
@@ -285,7 +276,7 @@ impl DdsEstimatorU8 {
         }
         let d = self.domain;
         let no = self.priority.len();
-        let o0 = self.window.rows * (2 * self.window.cols + 1) + self.window.cols;
+        let o0 = self.window.index(0, 0);
         let scale = 1.0 / (s.count as f64 * 255.0);
         let pref = self.still_preference as f64;
         let res: Vec<(u32, f32, f32)> = (0..d.len())
@@ -345,17 +336,9 @@ impl DdsEstimatorU8 {
         if s.count == 0 {
             return None;
         }
-        let (rr, cr) = (self.window.rows as i32, self.window.cols as i32);
-        let d = self.domain;
         let no = self.priority.len();
-        Some(crate::flow::refined(map, |i, dr, dc| {
-            if dr.abs() > rr || dc.abs() > cr {
-                return None;
-            }
-            let (r, c) = d.coords(i);
-            d.offset(r, c, dr, dc)?;
-            let o = ((dr + rr) * (2 * cr + 1) + (dc + cr)) as usize;
-            Some(s.acc[i * no + o] as f64 / (s.count as f64 * 255.0))
+        Some(crate::estimator::refined_flow(map, self.window, |i, o| {
+            s.acc[i * no + o] as f64 / (s.count as f64 * 255.0)
         }))
     }
 
@@ -369,7 +352,7 @@ impl DdsEstimatorU8 {
             return None;
         }
         let no = self.priority.len();
-        let o0 = self.window.rows * (2 * self.window.cols + 1) + self.window.cols;
+        let o0 = self.window.index(0, 0);
         let total: u64 = (0..self.domain.len()).map(|i| s.acc[i * no + o0]).sum();
         Some(total as f64 / (s.count as f64 * 255.0 * self.domain.len() as f64))
     }

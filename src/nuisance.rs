@@ -301,8 +301,8 @@ impl ObservationMap {
         }
     }
 
-    /// Whether `g` is defined (finite) on all of `[lo, hi]`.
-    pub fn is_defined_on(self, lo: f64, _hi: f64) -> bool {
+    /// Whether `g` is defined (finite) on all of `[lo, ∞)`.
+    pub fn is_defined_from(self, lo: f64) -> bool {
         match self {
             ObservationMap::Log | ObservationMap::Nearness => lo > 0.0,
             ObservationMap::Sqrt => lo >= 0.0,

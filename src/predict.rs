@@ -207,10 +207,8 @@ impl Evaluator {
             let (start, truth) = (&self.window[s].0, &self.window[last].0);
             let phi = &self.powers[cmd][k];
             let int = phi.apply(start);
-            let pred = match &self.samplers {
-                Some(sm) => sm[cmd][k].apply(start),
-                None => int.clone(),
-            };
+            let flow = self.samplers.as_ref().map(|sm| sm[cmd][k].apply(start));
+            let pred = flow.as_ref().unwrap_or(&int);
             let a = &mut self.acc[cmd][k];
             a.samples += 1;
             a.cells += start.len() as u64;

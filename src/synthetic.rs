@@ -24,6 +24,25 @@ pub fn pairs(truth: &Diffeo, n: usize, seed: u64) -> Vec<(Vec<f32>, Vec<f32>)> {
         .collect()
 }
 
+/// A random 8-bit image on `domain`, values uniform in 0..=255.
+pub fn random_image_u8(domain: Domain, seed: u64) -> Vec<u8> {
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
+    (0..domain.len())
+        .map(|_| rng.random_range(0..=255u8))
+        .collect()
+}
+
+/// `n` training pairs `(y0, y1 = truth applied to y0)` of 8-bit images.
+pub fn pairs_u8(truth: &Diffeo, n: usize, seed: u64) -> Vec<(Vec<u8>, Vec<u8>)> {
+    (0..n)
+        .map(|k| {
+            let y0 = random_image_u8(truth.domain(), seed.wrapping_add(k as u64));
+            let y1 = truth.map().iter().map(|&s| y0[s as usize]).collect();
+            (y0, y1)
+        })
+        .collect()
+}
+
 /// A smooth random warp of `domain` whose displacements stay within
 /// `±max` cells per axis: each axis's displacement is a rounded sum of two
 /// sinusoids of the position (integer frequencies on wrapping axes, so the

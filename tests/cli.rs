@@ -1,33 +1,9 @@
 //! End-to-end tests through the command line.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{bin, fixture, ok, read_json};
+use std::path::Path;
 use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_diffeolab"))
-}
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
-}
-
-/// Run the binary with `args`, assert success, return stderr.
-fn ok<I, S>(args: I) -> String
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<std::ffi::OsStr>,
-{
-    let st = bin().args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&st.stderr).to_string();
-    assert!(st.status.success(), "{err}");
-    err
-}
-
-fn read_json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
 
 #[test]
 fn run_writes_results_and_finds_the_structure() {

@@ -1,22 +1,9 @@
 //! The `sweep` command end to end: files, contract fields, determinism,
 //! and errors on bad sweep files.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_diffeolab"))
-}
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
-}
-
-fn read_json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
+mod common;
+use common::{bin, fixture, read_json};
+use std::path::Path;
 
 #[test]
 fn sweep_writes_the_table_and_keeps_the_structure() {

@@ -406,6 +406,53 @@ pub(super) fn only_keys_of(
     }
 }
 
+/// A run's name, used as a directory name: non-empty, no slashes, not hidden.
+pub(super) fn check_name(file: &Path, name: &str) -> Result<(), ConfigError> {
+    if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+        return Err(invalid(
+            file,
+            "name",
+            format!("\"{name}\""),
+            "must be a non-empty name without slashes",
+        ));
+    }
+    Ok(())
+}
+
+/// The population code's centres: `"uniform"` (None) or `"quantiles"`,
+/// calibrated on `calibration_s` seconds (default 120) of training frames
+/// at `rate_hz` (Some(frames)). `calibration_s` applies to quantiles only.
+pub(super) fn popcode_centres(
+    file: &Path,
+    centres_key: &str,
+    centres: &str,
+    calibration_key: &str,
+    calibration_s: Option<f64>,
+    rate_hz: f64,
+) -> Result<Option<u64>, ConfigError> {
+    match centres {
+        "uniform" => match calibration_s {
+            Some(_) => Err(invalid(
+                file,
+                calibration_key,
+                "(given)",
+                format!("applies with {centres_key} = \"quantiles\" only"),
+            )),
+            None => Ok(None),
+        },
+        "quantiles" => {
+            let s = pos(file, calibration_key, calibration_s.unwrap_or(120.0))?;
+            Ok(Some(((s * rate_hz).round() as u64).max(1)))
+        }
+        other => Err(invalid(
+            file,
+            centres_key,
+            format!("\"{other}\""),
+            "must be \"uniform\" (cells uniform in metres, the paper) or \"quantiles\" (uniform over the readings' distribution)",
+        )),
+    }
+}
+
 fn pos(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -749,14 +796,7 @@ pub fn load_experiment(path: &Path) -> Result<Experiment, ConfigError> {
 /// overrides the file's `log.path`.
 pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experiment, ConfigError> {
     let f: ExperimentFile = read_toml(path)?;
-    if f.name.is_empty() || f.name.contains(['/', '\\']) || f.name.starts_with('.') {
-        return Err(invalid(
-            path,
-            "name",
-            format!("\"{}\"", f.name),
-            "must be a non-empty name without slashes",
-        ));
-    }
+    check_name(path, &f.name)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     if let Some(runs) = &f.runs {
         let extra = [
@@ -931,34 +971,14 @@ fn check_single(
                 "popcode.sigma_fraction",
                 pc.sigma_fraction.unwrap_or(0.01),
             )?;
-            match pc.centres.as_deref().unwrap_or("uniform") {
-                "uniform" => {
-                    if pc.calibration_s.is_some() {
-                        return Err(invalid(
-                            p,
-                            "popcode.calibration_s",
-                            "(given)",
-                            "applies to popcode.centres = \"quantiles\" only",
-                        ));
-                    }
-                }
-                "quantiles" => {
-                    let s = pos(
-                        p,
-                        "popcode.calibration_s",
-                        pc.calibration_s.unwrap_or(120.0),
-                    )?;
-                    calibration_frames = Some(((s * scenario.rate_hz).round() as u64).max(1));
-                }
-                other => {
-                    return Err(invalid(
-                        p,
-                        "popcode.centres",
-                        format!("\"{other}\""),
-                        "must be \"uniform\" (cells uniform in metres, the paper) or \"quantiles\" (uniform over the readings' distribution)",
-                    ));
-                }
-            }
+            calibration_frames = popcode_centres(
+                p,
+                "popcode.centres",
+                pc.centres.as_deref().unwrap_or("uniform"),
+                "popcode.calibration_s",
+                pc.calibration_s,
+                scenario.rate_hz,
+            )?;
             let [lo, hi] = [rf.min_range, rf.max_range];
             Encoding::PopCode(PopCode {
                 readings: rays,

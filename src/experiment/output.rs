@@ -229,35 +229,42 @@ fn md_table(labels: &[String], m: &[Vec<f64>]) -> String {
     s
 }
 
-pub(super) fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
-    let set = |v: Vec<String>| {
-        if v.is_empty() {
-            "none".to_string()
-        } else {
-            v.join(", ")
-        }
-    };
+/// The items of a structure as text: null commands, redundant groups
+/// `{a, b}`, reversible pairs `⟨a, b⟩`, each command by `label` and the
+/// commands inside an item joined by `sep`.
+pub(super) fn structure_items(
+    s: &Structure,
+    a: &[[f64; 2]],
+    label: impl Fn(&[f64; 2]) -> String,
+    sep: &str,
+) -> [Vec<String>; 3] {
     [
-        set(s.null_commands.iter().map(|&j| label(&a[j])).collect()),
-        set(s
-            .redundant_groups
+        s.null_commands.iter().map(|&j| label(&a[j])).collect(),
+        s.redundant_groups
             .iter()
             .map(|g| {
-                format!(
-                    "{{{}}}",
-                    g.iter()
-                        .map(|&j| label(&a[j]))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
+                let names: Vec<String> = g.iter().map(|&j| label(&a[j])).collect();
+                format!("{{{}}}", names.join(sep))
             })
-            .collect()),
-        set(s
-            .reversible_pairs
+            .collect(),
+        s.reversible_pairs
             .iter()
-            .map(|&(j, k)| format!("⟨{}, {}⟩", label(&a[j]), label(&a[k])))
-            .collect()),
+            .map(|&(j, k)| format!("⟨{}{sep}{}⟩", label(&a[j]), label(&a[k])))
+            .collect(),
     ]
+}
+
+/// A list of items, or "none".
+pub(super) fn list_or_none(v: &[String], sep: &str) -> String {
+    if v.is_empty() {
+        "none".to_string()
+    } else {
+        v.join(sep)
+    }
+}
+
+pub(super) fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
+    structure_items(s, a, label, ", ").map(|v| list_or_none(&v, ", "))
 }
 
 /// Timings of a run (not reproducible; only in report.md).

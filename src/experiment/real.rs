@@ -5,8 +5,11 @@
 //! A pair of consecutive scans becomes a training tuple with the command
 //! discretised from the odometry between them. A pair is dropped (and
 //! counted) when the scans are further apart in time than
-//! `max_gap_factor` median periods, or when its command is not in the
-//! alphabet (seen fewer than `min_pairs` times in the training part).
+//! `max_gap_factor` median periods, when a neighbouring pair within
+//! `settle_pairs` has another command, or when its command is not in the
+//! alphabet (seen fewer than `min_pairs` times in the training part). The
+//! first pass keeps each pair's outcome (one byte per scan); the second
+//! pass streams the scans and reads it.
 
 use super::check::{ConfigError, RobotKind, Scenario, SensorSpec, invalid};
 use super::config::{ExperimentFile, LogSection, OdometrySection};
@@ -27,8 +30,6 @@ pub struct RealLog {
     pub format: Format,
     /// Readings at or beyond this are invalid.
     pub no_return_at: f32,
-    /// Velocities from odometry.
-    pub model: CommandModel,
     /// Deadbands used.
     pub deadband: [f64; 2],
     /// Whether they came from the data.
@@ -445,7 +446,6 @@ pub fn prepare(
         path,
         format,
         no_return_at: no_return_at as f32,
-        model,
         deadband,
         deadband_from_data: from_data,
         max_gap_s,

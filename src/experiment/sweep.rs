@@ -32,7 +32,10 @@
 //! are compared with the base run's by Spearman rank correlation of the
 //! off-diagonal entries, aligned through `f`.
 
-use super::check::{ConfigError, Experiment, Single, invalid, load_experiment, read_toml};
+use super::check::{
+    ConfigError, Experiment, Single, check_name, invalid, load_experiment, popcode_centres,
+    read_toml,
+};
 use super::config::{SweepFile, VariantSection};
 use super::pipeline::{self, Outcome, RunError};
 use crate::encoding::Encoding;
@@ -118,14 +121,7 @@ fn random_keyword(p: &Path, key: &str, v: &str) -> Result<(), ConfigError> {
 /// Load and check a sweep; `seed` overrides the file's (and the base's).
 pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> {
     let f: SweepFile = read_toml(path)?;
-    if f.name.is_empty() || f.name.contains(['/', '\\']) || f.name.starts_with('.') {
-        return Err(invalid(
-            path,
-            "name",
-            format!("\"{}\"", f.name),
-            "must be a non-empty name without slashes",
-        ));
-    }
+    check_name(path, &f.name)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut base = match load_experiment(&dir.join(&f.experiment))? {
         Experiment::Single(s) => *s,
@@ -148,46 +144,34 @@ pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> 
         base.seed = s;
     }
     base.prediction = None;
-    if f.calibration_s.is_some() && f.popcode_centres.as_deref() != Some("quantiles") {
-        return Err(invalid(
-            path,
-            "calibration_s",
-            "(given)",
-            "applies with popcode_centres = \"quantiles\" only",
-        ));
-    }
-    if let Some(c) = &f.popcode_centres {
-        if base.popcode().is_none() {
-            return Err(invalid(
-                path,
-                "popcode_centres",
-                format!("\"{c}\""),
-                "applies to a range-finder experiment (population code); the base has none",
-            ));
-        }
-        match c.as_str() {
-            "uniform" => base.calibration_frames = None,
-            "quantiles" => {
-                let s = f.calibration_s.unwrap_or(120.0);
-                if !(s.is_finite() && s > 0.0) {
-                    return Err(invalid(
-                        path,
-                        "calibration_s",
-                        s,
-                        "must be a positive number of seconds",
-                    ));
-                }
-                base.calibration_frames = Some(((s * base.scenario.rate_hz).round() as u64).max(1));
-            }
-            other => {
+    match &f.popcode_centres {
+        Some(c) => {
+            if base.popcode().is_none() {
                 return Err(invalid(
                     path,
                     "popcode_centres",
-                    format!("\"{other}\""),
-                    "must be \"uniform\" (cells uniform in metres, the paper) or \"quantiles\" (uniform over the readings' distribution)",
+                    format!("\"{c}\""),
+                    "applies to a range-finder experiment (population code); the base has none",
                 ));
             }
+            base.calibration_frames = popcode_centres(
+                path,
+                "popcode_centres",
+                c,
+                "calibration_s",
+                f.calibration_s,
+                base.scenario.rate_hz,
+            )?;
         }
+        None if f.calibration_s.is_some() => {
+            return Err(invalid(
+                path,
+                "calibration_s",
+                "(given)",
+                "applies with popcode_centres = \"quantiles\" only",
+            ));
+        }
+        None => {}
     }
     if f.variant.is_empty() {
         return Err(invalid(
@@ -405,7 +389,7 @@ fn check_variant(
             };
             super::check::only_keys_of(p, &k, &format!("map \"{}\"", o.map), &given, allowed)?;
             let (lo, hi) = (rf.min_range as f64, rf.max_range as f64);
-            if !g.is_defined_on(lo, hi) {
+            if !g.is_defined_from(lo) {
                 return Err(invalid(
                     p,
                     &format!("{k}.map"),

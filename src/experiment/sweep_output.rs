@@ -2,7 +2,7 @@
 //! (the same table), `sweep.json` (machine-readable) and `sweep.png`. Every
 //! file is reproducible byte for byte (no timings).
 
-use super::output::{OutputError, cmd_json, io, r6, structure_json};
+use super::output::{OutputError, cmd_json, io, list_or_none, r6, structure_items, structure_json};
 use super::sweep::{Sweep, SweepOutcome, VariantResult};
 use crate::nuisance::Kind;
 use crate::plot;
@@ -25,34 +25,18 @@ pub fn short(u: &[f64; 2]) -> String {
     format!("({}, {})", num(u[0]), num(u[1]))
 }
 
+fn items(s: &Structure, a: &[[f64; 2]]) -> [Vec<String>; 3] {
+    structure_items(s, a, short, " ")
+}
+
 /// A structure on one line.
 pub fn one_line(s: &Structure, a: &[[f64; 2]]) -> String {
-    let set = |v: Vec<String>| {
-        if v.is_empty() {
-            "none".to_string()
-        } else {
-            v.join(" ")
-        }
-    };
+    let [n, g, p] = items(s, a);
     format!(
         "null {}; redundant {}; reversible {}",
-        set(s.null_commands.iter().map(|&j| short(&a[j])).collect()),
-        set(s
-            .redundant_groups
-            .iter()
-            .map(|g| format!(
-                "{{{}}}",
-                g.iter()
-                    .map(|&j| short(&a[j]))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            ))
-            .collect()),
-        set(s
-            .reversible_pairs
-            .iter()
-            .map(|&(j, k)| format!("⟨{} {}⟩", short(&a[j]), short(&a[k])))
-            .collect()),
+        list_or_none(&n, " "),
+        list_or_none(&g, " "),
+        list_or_none(&p, " ")
     )
 }
 
@@ -63,54 +47,29 @@ pub fn difference(found: &Structure, expected: &Structure, a: &[[f64; 2]]) -> St
         return "as expected".into();
     }
     let mut out = Vec::new();
-    let mut side = |what: &str, f: Vec<String>, e: Vec<String>| {
-        let missing: Vec<&String> = e.iter().filter(|x| !f.contains(x)).collect();
-        let extra: Vec<&String> = f.iter().filter(|x| !e.contains(x)).collect();
+    for (what, f, e) in ["null", "group", "pair"]
+        .into_iter()
+        .zip(items(found, a))
+        .zip(items(expected, a))
+        .map(|((w, f), e)| (w, f, e))
+    {
+        let missing: Vec<&str> = e
+            .iter()
+            .filter(|x| !f.contains(x))
+            .map(|x| x.as_str())
+            .collect();
+        let extra: Vec<&str> = f
+            .iter()
+            .filter(|x| !e.contains(x))
+            .map(|x| x.as_str())
+            .collect();
         if !missing.is_empty() {
-            out.push(format!(
-                "missing {what} {}",
-                missing
-                    .iter()
-                    .map(|s| s.as_str())
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            ));
+            out.push(format!("missing {what} {}", missing.join(" ")));
         }
         if !extra.is_empty() {
-            out.push(format!(
-                "extra {what} {}",
-                extra
-                    .iter()
-                    .map(|s| s.as_str())
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            ));
+            out.push(format!("extra {what} {}", extra.join(" ")));
         }
-    };
-    let nulls = |s: &Structure| s.null_commands.iter().map(|&j| short(&a[j])).collect();
-    let groups = |s: &Structure| {
-        s.redundant_groups
-            .iter()
-            .map(|g| {
-                format!(
-                    "{{{}}}",
-                    g.iter()
-                        .map(|&j| short(&a[j]))
-                        .collect::<Vec<_>>()
-                        .join(" ")
-                )
-            })
-            .collect()
-    };
-    let pairs = |s: &Structure| {
-        s.reversible_pairs
-            .iter()
-            .map(|&(j, k)| format!("⟨{} {}⟩", short(&a[j]), short(&a[k])))
-            .collect()
-    };
-    side("null", nulls(found), nulls(expected));
-    side("group", groups(found), groups(expected));
-    side("pair", pairs(found), pairs(expected));
+    }
     out.join("; ")
 }
 
