@@ -9,6 +9,7 @@
 //! * Composition "a then b" is [`diffeo::Diffeo::then`].
 
 pub mod bench;
+pub mod bounded;
 pub mod diffeo;
 pub mod domain;
 pub mod dynamics;
