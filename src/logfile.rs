@@ -102,12 +102,22 @@ pub enum LogError {
     },
 }
 
-/// Writes a log, atomically (temporary file renamed by [`LogWriter::finish`]).
+/// Writes a log, atomically: into `.NAME.partial-PID` beside it, renamed
+/// by [`LogWriter::finish`]; dropped unfinished, the partial file is removed.
 pub struct LogWriter {
     path: PathBuf,
     tmp: PathBuf,
     out: BufWriter<std::fs::File>,
     frames: u64,
+    done: bool,
+}
+
+impl Drop for LogWriter {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 impl LogWriter {
@@ -120,7 +130,10 @@ impl LogWriter {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
-        let tmp = path.with_extension("partial");
+        let name = path
+            .file_name()
+            .map_or("log".into(), |n| n.to_string_lossy());
+        let tmp = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
         let f = std::fs::File::create(&tmp).map_err(io)?;
         let mut out = BufWriter::new(f);
         serde_json::to_writer(&mut out, header).map_err(|e| io(e.into()))?;
@@ -130,6 +143,7 @@ impl LogWriter {
             tmp,
             out,
             frames: 0,
+            done: false,
         })
     }
 
@@ -171,6 +185,7 @@ impl LogWriter {
         self.out.write_all(b"\n").map_err(io)?;
         self.out.flush().map_err(io)?;
         std::fs::rename(&self.tmp, &self.path).map_err(io)?;
+        self.done = true;
         Ok(self.frames)
     }
 }

@@ -3,6 +3,7 @@
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use diffeolab::experiment::check::{self, Experiment, Single};
+use diffeolab::experiment::outdir::{Kind, OutDir, OutFile};
 use diffeolab::experiment::output::{self, Timings, WorldView};
 use diffeolab::experiment::pipeline::{self, Outcome};
 use diffeolab::experiment::{sweep, sweep_output};
@@ -72,8 +73,9 @@ enum Command {
         /// Experiment file (a single robot).
         experiment: PathBuf,
         /// The command sequence, first command first: "a,b a,b ...", each
-        /// command as values from the alphabet, e.g. "0,1 0,1 1,0".
-        #[arg(long)]
+        /// command as values from the alphabet, e.g. "0,1 0,1 1,0" or
+        /// "-1,0 1,0".
+        #[arg(long, allow_hyphen_values = true)]
         commands: String,
         /// Which held-out frame to start from (0 = the first).
         #[arg(long, default_value_t = 0)]
@@ -230,15 +232,17 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     .split(',')
                     .map(|v| v.trim().parse::<f64>())
                     .collect::<Result<_, _>>()
-                    .map_err(|_| {
+                    .ok()
+                    .filter(|v: &Vec<f64>| v.len() == 2 && v.iter().all(|x| x.is_finite()))
+                    .ok_or_else(|| {
                         anyhow::anyhow!(
-                            "--commands: \"{tok}\" is not a command \"a,b\" of two numbers"
+                            "--commands: \"{tok}\" is not a command \"a,b\" of two numbers; write commands as \"a,b a,b ...\", e.g. \"0,1 -1,0\""
                         )
                     })?;
                 let j = exp
                     .alphabet
                     .iter()
-                    .position(|u| vals.len() == 2 && u[0] == vals[0] && u[1] == vals[1])
+                    .position(|u| u[0] == vals[0] && u[1] == vals[1])
                     .ok_or_else(|| {
                         anyhow::anyhow!(
                             "--commands: \"{tok}\" is not in the command alphabet {:?}",
@@ -262,6 +266,9 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     pcfg.holdout_frames
                 );
             }
+            let dir =
+                out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
+            let outdir = OutDir::prepare(&dir, Kind::Predict)?;
             let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
             let o = pipeline::run(&exp, |k| pb.set_position(k))?;
             pb.finish_and_clear();
@@ -277,9 +284,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 let flows: Vec<&diffeolab::flow::Flow> = seq.iter().map(|&j| &o.flows[j]).collect();
                 diffeolab::predict::predict_with_flows(&y0, &maps, &flows)
             };
-            let dir =
-                out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
-            let tmp = output::begin(&dir)?;
+            let tmp = outdir.path().to_path_buf();
             let label = |u: &[f64; 2]| format!("({}, {})", u[0], u[1]);
             let json = serde_json::json!({
                 "experiment": exp.name,
@@ -321,7 +326,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 exp.encoding.domain(),
                 pcfg.known_per_step,
             )?;
-            output::commit(&tmp, &dir)?;
+            outdir.commit()?;
             eprintln!("prediction of {} steps in {}", seq.len(), dir.display());
             Ok(true)
         }
@@ -363,13 +368,13 @@ fn dispatch(cli: Cli) -> Result<bool> {
         } => {
             let sw = sweep::load_sweep(&sweep, seed)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&sw.name));
+            let outdir = OutDir::prepare(&dir, Kind::Sweep)?;
             let pb = bar(sweep::total_frames(&sw), quiet, &sw.name);
             let t = Instant::now();
             let o = sweep::run(&sw, &|k| pb.inc(k))?;
             pb.finish_and_clear();
-            let tmp = output::begin(&dir)?;
-            sweep_output::write(&tmp, &sw, &o)?;
-            output::commit(&tmp, &dir)?;
+            sweep_output::write(outdir.path(), &sw, &o)?;
+            outdir.commit()?;
             let ok = sweep_output::all_nuisances_preserved(&o);
             for r in &o.variants {
                 eprintln!(
@@ -408,11 +413,12 @@ fn dispatch(cli: Cli) -> Result<bool> {
             }
             let exp = load_with(&experiment, seed, log.as_deref())?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
+            let outdir = OutDir::prepare(&dir, Kind::Run)?;
+            let tmp = outdir.path().to_path_buf();
             let ok = match exp {
                 Experiment::Single(s) => {
-                    let tmp = output::begin(&dir)?;
                     let (ok, _) = run_single(&s, &tmp, quiet)?;
-                    output::commit(&tmp, &dir)?;
+                    outdir.commit()?;
                     ok
                 }
                 Experiment::Combined {
@@ -420,7 +426,6 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     description,
                     runs,
                 } => {
-                    let tmp = output::begin(&dir)?;
                     let mut all = Vec::new();
                     let mut md = format!(
                         "# {name}\n\n{description}\n\n| experiment | seed | matches expected | null | reversible pairs found |\n|---|---:|---|---|---:|\n"
@@ -446,7 +451,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     std::fs::write(&sp, serde_json::to_string_pretty(&sum)? + "\n")
                         .with_context(|| sp.display().to_string())?;
                     output::write_text(&tmp.join("report.md"), &md)?;
-                    output::commit(&tmp, &dir)?;
+                    outdir.commit()?;
                     ok
                 }
             };
@@ -463,6 +468,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
             let path = out.unwrap_or_else(|| {
                 PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed))
             });
+            let outfile = OutFile::prepare(&path)?;
             let sim = pipeline::simulator(&exp)?;
             let world = sim.world().clone();
             let period = sim.frame_period();
@@ -481,7 +487,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 obstacles: world.obstacles().iter().map(|o| o.parts.clone()).collect(),
                 holdout_from: pipeline::holdout_from(&exp),
             };
-            let mut w = LogWriter::create(&path, &header)?;
+            let mut w = LogWriter::create(outfile.path(), &header)?;
             let pb = bar(pipeline::total_frames(&exp), quiet, "simulating");
             for (k, f) in pipeline::simulated_frames(&exp)?.enumerate() {
                 w.write(&f)?;
@@ -499,9 +505,11 @@ fn dispatch(cli: Cli) -> Result<bool> {
             log,
             results: ResultArgs { out, quiet, check },
         } => {
+            refuse_real_log_experiment(&experiment)?;
             let reader = LogReader::open(&log)?;
             let h = reader.header().clone();
             let mut exp = single(load(&experiment, None)?, &experiment)?;
+            check_log_matches(&log, &h, &exp, &experiment)?;
             if h.alphabet != exp.alphabet {
                 bail!(
                     "{}: the log's command alphabet {:?} differs from the experiment's {:?}",
@@ -529,7 +537,8 @@ fn dispatch(cli: Cli) -> Result<bool> {
             }
             exp.seed = h.seed;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
-            let tmp = output::begin(&dir)?;
+            let outdir = OutDir::prepare(&dir, Kind::Run)?;
+            let tmp = outdir.path().to_path_buf();
             let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
             let o = pipeline::learn(&exp, reader, h.holdout_from, |k| pb.set_position(k))?;
             pb.finish_and_clear();
@@ -545,11 +554,93 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 &format!("log `{}`", log.display()),
                 &tmp,
             )?;
-            output::commit(&tmp, &dir)?;
+            outdir.commit()?;
             eprintln!("results in {}", dir.display());
             Ok(ok || !check)
         }
     }
+}
+
+/// `learn` takes logs written by `simulate`; a real-log experiment is run
+/// with `run` (checked before its log is read).
+fn refuse_real_log_experiment(path: &Path) -> Result<()> {
+    let text = diffeolab::bounded::read_text(path, diffeolab::bounded::MAX_CONFIG_BYTES)
+        .with_context(|| path.display().to_string())?;
+    if text
+        .parse::<toml::Table>()
+        .is_ok_and(|t| t.contains_key("log"))
+    {
+        bail!(
+            "{}: a real-log experiment (it has a [log] section); `learn` takes logs written by `diffeolab simulate` — run it with `diffeolab run {} [--log FILE]`",
+            path.display(),
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The log must come from this experiment: name, robot, sensor, rate,
+/// alphabet and (at the log's seed) world.
+fn check_log_matches(log: &Path, h: &Header, exp: &Single, experiment: &Path) -> Result<()> {
+    let fail = |what: &str, in_log: String, in_exp: String| {
+        anyhow::anyhow!(
+            "{}: the log was simulated with {what} {in_log}, but {} has {in_exp}; learn it with the experiment that wrote it",
+            log.display(),
+            experiment.display()
+        )
+    };
+    if h.experiment != exp.name {
+        return Err(fail(
+            "experiment",
+            format!("\"{}\"", h.experiment),
+            format!("\"{}\"", exp.name),
+        ));
+    }
+    let robot = exp.scenario.robot.dynamics().name();
+    if h.robot != robot {
+        return Err(fail("robot", h.robot.clone(), robot.to_string()));
+    }
+    if h.alphabet != exp.alphabet {
+        return Err(fail(
+            "command alphabet",
+            format!("{:?}", h.alphabet),
+            format!("{:?}", exp.alphabet),
+        ));
+    }
+    if h.readings != exp.scenario.sensor.readings() {
+        return Err(fail(
+            "readings per frame",
+            h.readings.to_string(),
+            exp.scenario.sensor.readings().to_string(),
+        ));
+    }
+    if h.range != exp.scenario.sensor.range() {
+        return Err(fail(
+            "sensor range",
+            format!("{:?}", h.range),
+            format!("{:?}", exp.scenario.sensor.range()),
+        ));
+    }
+    let period = 1.0 / exp.scenario.rate_hz;
+    if (h.frame_period_s - period).abs() > 1e-9 {
+        return Err(fail(
+            "frame period",
+            format!("{} s", h.frame_period_s),
+            format!("{period} s"),
+        ));
+    }
+    let mut at_seed = exp.clone();
+    at_seed.seed = h.seed;
+    let world = pipeline::world_of(&at_seed);
+    let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
+    if h.arena != world.params().arena || h.obstacles != obstacles {
+        return Err(fail(
+            "a world",
+            format!("(seed {})", h.seed),
+            "another world at that seed".into(),
+        ));
+    }
+    Ok(())
 }
 
 fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json::Value)> {

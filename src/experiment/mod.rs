@@ -3,6 +3,7 @@
 
 pub mod check;
 pub mod config;
+pub mod outdir;
 pub mod output;
 pub mod pipeline;
 pub mod real;

@@ -18,12 +18,12 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// I/O.
-    #[error("{file}: {source}")]
+    #[error("{file}: {cause}")]
     Io {
         /// File.
         file: PathBuf,
         /// Cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A plot failed.
     #[error(transparent)]
@@ -39,9 +39,9 @@ pub enum OutputError {
 }
 
 pub(super) fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
-    move |source| OutputError::Io {
+    move |cause| OutputError::Io {
         file: file.to_path_buf(),
-        source,
+        cause,
     }
 }
 
@@ -723,27 +723,4 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
 /// Write a report file.
 pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
     std::fs::write(path, text).map_err(io(path))
-}
-
-/// A fresh `<dir>.partial` to write into.
-pub fn begin(dir: &Path) -> Result<PathBuf, OutputError> {
-    let mut name = dir
-        .file_name()
-        .map(|s| s.to_os_string())
-        .unwrap_or_else(|| "out".into());
-    name.push(".partial");
-    let tmp = dir.with_file_name(name);
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
-    }
-    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
-    Ok(tmp)
-}
-
-/// Move a finished `<dir>.partial` into place, replacing an old `<dir>`.
-pub fn commit(tmp: &Path, dir: &Path) -> Result<(), OutputError> {
-    if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(io(dir))?;
-    }
-    std::fs::rename(tmp, dir).map_err(io(dir))
 }

@@ -1,0 +1,248 @@
+//! `--out` never deletes or overwrites what diffeolab did not write, and a
+//! second writer of the same output fails at once.
+
+mod common;
+use common::{bin, fixture};
+use std::path::Path;
+use std::process::Output;
+
+fn run_in(cwd: &Path, args: &[&str]) -> Output {
+    bin().current_dir(cwd).args(args).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn small() -> String {
+    fixture("small.toml").to_str().unwrap().to_string()
+}
+
+/// A directory with a sentinel file in it and one beside it.
+fn sandbox() -> (tempfile::TempDir, std::path::PathBuf) {
+    let d = tempfile::tempdir().unwrap();
+    let work = d.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    std::fs::write(work.join("sentinel.txt"), "mine").unwrap();
+    std::fs::write(d.path().join("beside.txt"), "mine too").unwrap();
+    (d, work)
+}
+
+fn sentinels_survive(d: &Path) {
+    assert_eq!(
+        std::fs::read_to_string(d.join("work/sentinel.txt")).unwrap(),
+        "mine"
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("beside.txt")).unwrap(),
+        "mine too"
+    );
+}
+
+#[test]
+fn current_directory_its_ancestors_and_user_directories_are_refused_before_work() {
+    let (d, work) = sandbox();
+    for (out, says) in [
+        (".", "is the current directory"),
+        ("./", "is the current directory"),
+        ("..", "contains the current directory"),
+        ("/", "root"),
+        (work.to_str().unwrap(), "is the current directory"),
+        ("sentinel.txt", "is a file"),
+    ] {
+        for cmd in ["run", "predict", "sweep"] {
+            let mut args = vec![cmd, "--quiet", "--out", out];
+            let s = small();
+            let sweep = fixture("small-sweep.toml").to_str().unwrap().to_string();
+            args.insert(1, if cmd == "sweep" { &sweep } else { &s });
+            if cmd == "predict" {
+                args.extend(["--commands", "0,1"]);
+            }
+            let o = run_in(&work, &args);
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "{cmd} --out {out}: {}",
+                stderr(&o)
+            );
+            assert!(
+                stderr(&o).contains(says),
+                "{cmd} --out {out}: {}",
+                stderr(&o)
+            );
+            assert!(!stderr(&o).contains("learning"), "refused after work");
+            sentinels_survive(d.path());
+        }
+    }
+    // A directory of the user's, beside the current one.
+    let o = run_in(&work, &["run", &small(), "--quiet", "--out", ".."]);
+    assert_eq!(o.status.code(), Some(2));
+    sentinels_survive(d.path());
+}
+
+#[test]
+fn a_foreign_file_in_an_old_output_is_never_touched() {
+    let (d, work) = sandbox();
+    let o = run_in(&work, &["run", &small(), "--quiet", "--out", "res"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(work.join("res/.diffeolab-output.json").is_file());
+    // Replacing its own output is fine, and leaves nothing beside it.
+    let o = run_in(
+        &work,
+        &["run", &small(), "--quiet", "--out", "res", "--seed", "4"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<_> = std::fs::read_dir(&work)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["res", "sentinel.txt"],
+        "leftovers beside the output"
+    );
+    for foreign in ["notes.md", "plots/mine.png"] {
+        std::fs::write(work.join("res").join(foreign), "user's").unwrap();
+        let o = run_in(&work, &["run", &small(), "--quiet", "--out", "res"]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(foreign), "{}", stderr(&o));
+        assert_eq!(
+            std::fs::read_to_string(work.join("res").join(foreign)).unwrap(),
+            "user's"
+        );
+        std::fs::remove_file(work.join("res").join(foreign)).unwrap();
+    }
+    // An output of another command is not replaced by this one.
+    let o = run_in(
+        &work,
+        &[
+            "predict",
+            &small(),
+            "--commands",
+            "0,1",
+            "--quiet",
+            "--out",
+            "res",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("diffeolab run"), "{}", stderr(&o));
+    // A non-empty directory that is no output at all.
+    std::fs::create_dir(work.join("mine")).unwrap();
+    std::fs::write(work.join("mine/a.txt"), "x").unwrap();
+    let o = run_in(&work, &["run", &small(), "--quiet", "--out", "mine"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(work.join("mine/a.txt").is_file());
+    sentinels_survive(d.path());
+}
+
+#[test]
+fn a_second_writer_fails_at_once_and_the_first_result_is_whole() {
+    let (d, work) = sandbox();
+    let a = bin()
+        .current_dir(&work)
+        .args(["run", &small(), "--quiet", "--out", "res", "--seed", "1"])
+        .spawn()
+        .unwrap();
+    // Wait until the first holds the lock, then start the second.
+    let lock = work.join(".res.lock");
+    let t = std::time::Instant::now();
+    while !lock.exists() && t.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let o = run_in(
+        &work,
+        &["run", &small(), "--quiet", "--out", "res", "--seed", "2"],
+    );
+    let first = a.wait_with_output().unwrap();
+    assert!(first.status.success());
+    if lock.exists() || o.status.success() {
+        // The first had finished already; then the second ran alone.
+        assert!(o.status.success(), "{}", stderr(&o));
+    } else {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("another diffeolab process"),
+            "{}",
+            stderr(&o)
+        );
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(work.join("res/summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(s["seed"], 1);
+        assert!(
+            std::fs::read_to_string(work.join("res/report.md"))
+                .unwrap()
+                .contains("Seed 1")
+        );
+    }
+    sentinels_survive(d.path());
+}
+
+#[test]
+fn simulate_does_not_overwrite_a_file_it_did_not_write() {
+    let (d, work) = sandbox();
+    let o = run_in(
+        &work,
+        &["simulate", &small(), "--quiet", "--out", "sentinel.txt"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a diffeolab log"), "{}", stderr(&o));
+    let o = run_in(&work, &["simulate", &small(), "--quiet", "--out", "."]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    for _ in 0..2 {
+        let o = run_in(
+            &work,
+            &["simulate", &small(), "--quiet", "--out", "a.jsonl"],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = run_in(
+        &work,
+        &[
+            "learn",
+            &small(),
+            "--log",
+            "a.jsonl",
+            "--quiet",
+            "--out",
+            ".",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let mut names: Vec<_> = std::fs::read_dir(&work)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["a.jsonl", "sentinel.txt"]);
+    sentinels_survive(d.path());
+}
+
+#[test]
+fn a_late_error_leaves_no_partial_directory() {
+    let (d, work) = sandbox();
+    // The held-out frame is checked after the output is prepared.
+    let o = run_in(
+        &work,
+        &[
+            "predict",
+            &small(),
+            "--commands",
+            "0,1",
+            "--frame",
+            "999999999",
+            "--quiet",
+            "--out",
+            "p",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let names: Vec<_> = std::fs::read_dir(&work)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["sentinel.txt"]);
+    sentinels_survive(d.path());
+}
