@@ -33,7 +33,7 @@ enum Command {
         /// Experiment file (experiments/*.toml).
         experiment: PathBuf,
         /// Override the experiment's seed (world, noise and policy).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         seed: Option<u64>,
         /// For an experiment on a real robot log: the log file, instead of
         /// the experiment's `log.path`.
@@ -50,7 +50,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Override the experiment's seed.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         seed: Option<u64>,
         /// No progress bar.
         #[arg(long)]
@@ -78,10 +78,10 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         commands: String,
         /// Which held-out frame to start from (0 = the first).
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
         frame: u64,
         /// Override the experiment's seed.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         seed: Option<u64>,
         /// Output directory [default: results/<experiment name>/predict/].
         #[arg(long)]
@@ -108,7 +108,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Override the seed (of the base run and of the random nuisances).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         seed: Option<u64>,
         /// No progress bar.
         #[arg(long)]
