@@ -37,7 +37,7 @@ pub struct Flow {
 /// landscape is flat. In [−½, ½].
 ///
 /// ```
-/// use diffeolab::flow::refine;
+/// use dds::flow::refine;
 /// // a V with its tip at +0.25: costs |d − 0.25| at d = −1, 0, 1
 /// assert!((refine(Some(1.25), 0.25, Some(0.75)) - 0.25).abs() < 1e-6);
 /// assert_eq!(refine(None, 0.0, Some(1.0)), 0.0);

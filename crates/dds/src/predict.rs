@@ -13,13 +13,12 @@
 //! observation does not change" on the same cells.
 
 use crate::diffeo::Diffeo;
-use serde::Serialize;
 use std::collections::VecDeque;
 
 /// The supercommand of a sequence of maps: `maps[0]` first.
 ///
 /// ```
-/// use diffeolab::{diffeo::Diffeo, domain::Domain, predict::sequence};
+/// use dds::{diffeo::Diffeo, domain::Domain, predict::sequence};
 /// let d = Domain::new_1d(8, true);
 /// let a = Diffeo::translation(d, 0, 1);
 /// let b = Diffeo::translation(d, 0, 2);
@@ -79,7 +78,8 @@ pub fn predict_with_flows(
 }
 
 /// Accumulated prediction statistics of one command at one horizon.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PredictionStat {
     /// Command index.
     pub command: usize,

@@ -35,5 +35,5 @@ pub trait Sensor: Send + Sync {
     /// The valid range of readings `[lo, hi]`.
     fn range(&self) -> [f32; 2];
     /// The readings' own domain (1D for a ring of sensels, 2D for a grid).
-    fn domain(&self) -> crate::domain::Domain;
+    fn domain(&self) -> dds::domain::Domain;
 }

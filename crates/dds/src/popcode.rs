@@ -18,18 +18,18 @@
 //! range, an occluded beam) maps to the middle of its quantile levels.
 //!
 //! A reading that is not finite (an invalid or no-return reading of a real
-//! log, see [`crate::reallog`]) or lies outside `[lo, hi]` activates
+//! log) or lies outside `[lo, hi]` activates
 //! nothing: it never looks like an obstacle at the edge of the range.
 
 use crate::domain::Domain;
-use serde::Serialize;
 
 /// Where the Gaussian kernel is cut, in σ.
 pub const TRUNCATE: f32 = 3.0;
 
 /// Population-code parameters (checked at the edge: `cells ≥ 1`,
 /// `1 ≤ rows ≤ readings`, `hi > lo`, `sigma > 0`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PopCode {
     /// Number of readings in an observation.
     pub readings: usize,
@@ -50,7 +50,8 @@ pub struct PopCode {
 }
 
 /// Where a population code's cells lie.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub enum Centres {
     /// Uniformly over `[lo, hi]` in the readings' units (the paper).
     Uniform,
@@ -156,7 +157,7 @@ impl PopCode {
     /// Encode readings into an image (`rows × cells`, row-major) in `out`.
     ///
     /// ```
-    /// use diffeolab::popcode::{Centres, PopCode};
+    /// use dds::popcode::{Centres, PopCode};
     /// let pc = PopCode { readings: 2, rows: 2, cells: 10, lo: 0.0, hi: 10.0, sigma: 0.1, wraps: false, centres: Centres::Uniform };
     /// let mut img = vec![];
     /// pc.encode(&[2.5, 7.5], &mut img);

@@ -19,7 +19,7 @@
 //! interrupted run never leaves a file that looks whole.
 
 use crate::dynamics::Pose;
-use crate::sim::Frame;
+use crate::simulator::Frame;
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};

@@ -1,8 +1,8 @@
 use super::texture::Appearance;
 use super::{Sensor, SimRng};
-use crate::domain::Domain;
 use crate::dynamics::Pose;
 use crate::world::World;
+use dds::domain::Domain;
 use rand_distr::{Distribution, Normal};
 use std::sync::Arc;
 

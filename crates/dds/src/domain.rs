@@ -5,10 +5,9 @@
 //! domain is a grid with one row. Geodesic distances are measured in cell
 //! units, Euclidean per axis, taking the short way round on wrapping axes.
 
-use serde::Serialize;
-
 /// One axis of the grid.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Axis {
     /// Number of cells along the axis.
     pub len: usize,
@@ -17,7 +16,8 @@ pub struct Axis {
 }
 
 /// A rectangular grid of cells, the discretised domain of a diffeomorphism.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Domain {
     /// The first (slow) axis: rows. For the population code, one row per
     /// range reading (the angular axis).
@@ -30,7 +30,7 @@ impl Domain {
     /// A 2D domain.
     ///
     /// ```
-    /// use diffeolab::domain::Domain;
+    /// use dds::domain::Domain;
     /// let d = Domain::new_2d(4, true, 3, false);
     /// assert_eq!(d.len(), 12);
     /// assert_eq!(d.cell(1, 2), 5);
@@ -96,7 +96,7 @@ impl Domain {
     /// Geodesic distance between cells `a` and `b`, in cell units.
     ///
     /// ```
-    /// use diffeolab::domain::Domain;
+    /// use dds::domain::Domain;
     /// let d = Domain::new_2d(10, true, 10, false);
     /// // rows wrap: row 0 and row 9 are neighbours
     /// assert_eq!(d.distance(d.cell(0, 0), d.cell(9, 0)), 1.0);

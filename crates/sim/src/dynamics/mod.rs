@@ -60,7 +60,7 @@ impl Pose {
     /// exactly (a straight line when ω = 0, a circular arc otherwise).
     ///
     /// ```
-    /// use diffeolab::dynamics::{Pose, Twist};
+    /// use sim::dynamics::{Pose, Twist};
     /// let p = Pose { x: 0.0, y: 0.0, theta: 0.0 };
     /// // a quarter circle of radius 1
     /// let q = p.integrate(Twist { v: 1.0, omega: 1.0 }, std::f64::consts::FRAC_PI_2);

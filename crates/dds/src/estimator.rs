@@ -34,7 +34,8 @@ use rayon::prelude::*;
 
 /// A search window: the largest displacement considered along each axis.
 /// The window has `(2·rows + 1) × (2·cols + 1)` cells.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SearchWindow {
     /// Largest displacement along the rows axis, in cells.
     pub rows: usize,

@@ -118,8 +118,8 @@ impl Sensor for RangeFinder {
         [self.min_range, self.max_range]
     }
 
-    fn domain(&self) -> crate::domain::Domain {
-        crate::domain::Domain::new_1d(self.rays, self.is_full_circle())
+    fn domain(&self) -> dds::domain::Domain {
+        dds::domain::Domain::new_1d(self.rays, self.is_full_circle())
     }
 
     fn observe(&self, world: &World, robot: &Pose, rng: &mut SimRng, out: &mut Vec<f32>) {

@@ -49,10 +49,10 @@
 //!    own inverse and reverses nothing.
 
 use crate::diffeo::Diffeo;
-use serde::Serialize;
 
 /// The tables computed from a set of learned maps.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Tables {
     /// Raw D(φ_j, φ_k), in cells.
     pub distance_raw: Vec<Vec<f64>>,
@@ -72,7 +72,8 @@ pub struct Tables {
 }
 
 /// Detected structure, as indices into the command alphabet.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Default)]
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Structure {
     /// Commands whose effect is indistinguishable from doing nothing.
     pub null_commands: Vec<usize>,
@@ -123,8 +124,9 @@ fn mean_off_diagonal(m: &[Vec<f64>]) -> f64 {
 }
 
 /// How the tables are computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Method {
     /// The paper: unweighted D, inverse computed from φ (Section II-B).
     Paper,

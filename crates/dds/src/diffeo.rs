@@ -62,7 +62,7 @@ impl Diffeo {
     /// bounded axis keep their own value and get uncertainty `f32::INFINITY`.
     ///
     /// ```
-    /// use diffeolab::{diffeo::Diffeo, domain::Domain};
+    /// use dds::{diffeo::Diffeo, domain::Domain};
     /// let d = Domain::new_1d(5, true);
     /// let shift = Diffeo::translation(d, 0, 1);
     /// assert_eq!(shift.apply(&[1.0, 2.0, 3.0, 4.0, 5.0]), vec![5.0, 1.0, 2.0, 3.0, 4.0]);
@@ -134,7 +134,7 @@ impl Diffeo {
     /// `next` second. `a.then(&b).apply(y) == b.apply(&a.apply(y))` exactly.
     ///
     /// ```
-    /// use diffeolab::{diffeo::Diffeo, domain::Domain};
+    /// use dds::{diffeo::Diffeo, domain::Domain};
     /// let d = Domain::new_1d(6, true);
     /// let a = Diffeo::translation(d, 0, 1);
     /// let b = Diffeo::translation(d, 0, 2);

@@ -11,7 +11,8 @@ use crate::encoding::Encoding;
 use std::collections::VecDeque;
 
 /// Counts of what happened to the frames of a stream.
-#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct TupleStats {
     /// Frames seen.
     pub frames: u64,

@@ -1,0 +1,11 @@
+//! diffeolab's simulator: seeded polygon worlds, unicycle, car-like and
+//! differential-drive robots, range-finder, camera and field-sampler
+//! sensors, the exploration policy, and the simulation log format. It
+//! depends on the learner library only for the sensel domain.
+
+pub mod dynamics;
+pub mod logfile;
+pub mod policy;
+pub mod sensor;
+pub mod simulator;
+pub mod world;
