@@ -14,6 +14,7 @@ pub mod encoding;
 pub mod estimator;
 pub mod estimator_u8;
 pub mod flow;
+pub mod learner;
 pub mod popcode;
 pub mod predict;
 pub mod structure;
