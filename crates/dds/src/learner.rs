@@ -40,6 +40,7 @@ use crate::domain::Domain;
 use crate::estimator::{self, DdsEstimator, SearchWindow, WindowError};
 use crate::estimator_u8::{self, DdsEstimatorU8};
 use crate::flow::Flow;
+use crate::structure::{self, Method, Structure, Tables};
 
 /// The images a learner works on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -245,6 +246,38 @@ pub struct Model {
 }
 
 impl Model {
+    /// D_cmd and A_cmd (paper Section IV) by `method`; `None` when the
+    /// method needs learned inverses and none were learned.
+    pub fn tables(&self, method: Method) -> Option<Tables> {
+        let learned = matches!(
+            method,
+            Method::LearnedInverse | Method::WeightedLearnedInverse
+        );
+        let weighted = matches!(method, Method::Weighted | Method::WeightedLearnedInverse);
+        let inverses = match (learned, &self.inverses) {
+            (true, None) => return None,
+            (true, Some(inv)) => Some(inv.as_slice()),
+            (false, _) => None,
+        };
+        let inverse_certainty = if learned {
+            self.inverse_certainty.as_deref()
+        } else {
+            None
+        };
+        let weights = weighted.then_some(structure::Weights {
+            maps: &self.certainty,
+            inverses: inverse_certainty,
+        });
+        Some(structure::tables_with(&self.maps, inverses, weights))
+    }
+
+    /// The command structure — null, redundant and reversible commands —
+    /// from the tables of `method`, with the dimensionless `contrast`
+    /// (4 in the paper's experiments).
+    pub fn structure(&self, method: Method, contrast: f64) -> Option<Structure> {
+        self.tables(method).map(|t| structure::detect(&t, contrast))
+    }
+
     /// The scale of Γ: the mean one-step change of the signal over the
     /// commands.
     pub fn tau(&self) -> f32 {
