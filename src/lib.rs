@@ -10,6 +10,8 @@
 //!   the sensor could not see end up with large Γ.
 //! * Composition "a then b" is [`diffeo::Diffeo::then`].
 
+#![deny(unsafe_code)]
+
 pub use ::sim::simulator as sim;
 pub use ::sim::{dynamics, logfile, policy, sensor, world};
 pub use dds::{

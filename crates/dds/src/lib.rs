@@ -43,16 +43,24 @@
 //! assert_eq!(s.reversible_pairs, vec![(0, 1)]);
 //! ```
 
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
 pub mod diffeo;
 pub mod domain;
 pub mod encoding;
-pub mod estimator;
-pub mod estimator_u8;
 pub mod flow;
-pub mod learner;
+pub mod learn;
 pub mod popcode;
 pub mod predict;
 pub mod structure;
 #[cfg(feature = "synthetic")]
 pub mod synthetic;
 pub mod tuples;
+
+/// The learner API (also `learn`).
+pub use learn as learner;
+/// The f32 learner (also `learn::estimator`).
+pub use learn::estimator;
+/// The exact 8-bit learner (also `learn::estimator_u8`).
+pub use learn::estimator_u8;

@@ -3,6 +3,9 @@
 //! sensors, the exploration policy, and the simulation log format. It
 //! depends on the learner library only for the sensel domain.
 
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
 pub mod dynamics;
 pub mod logfile;
 pub mod policy;

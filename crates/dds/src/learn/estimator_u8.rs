@@ -27,6 +27,7 @@
 //! cell per window cell per command, plus `2 · BATCH` bytes per (padded)
 //! cell per command of buffers.
 
+use super::kernel::{KernelPath, sad_u8};
 use crate::diffeo::Diffeo;
 use crate::domain::Domain;
 use crate::estimator::{SearchWindow, WindowError, check_window};
@@ -67,7 +68,7 @@ pub struct DdsEstimatorU8 {
     /// Offsets `(dr, dc, storage index)`, smallest displacement first.
     priority: Vec<(i32, i32, usize)>,
     stats: Vec<Stats>,
-    kernel: &'static str,
+    pub(crate) kernel: KernelPath,
     still_preference: f32,
 }
 
@@ -121,7 +122,9 @@ impl DdsEstimatorU8 {
             padded_src,
             priority,
             stats,
-            kernel: kernel::path(),
+            kernel: KernelPath::from_env()
+                .unwrap_or_else(|_| KernelPath::best())
+                .for_u8(),
             still_preference: 0.0,
         })
     }
@@ -135,7 +138,7 @@ impl DdsEstimatorU8 {
 
     /// The accumulation path in use: "avx512bw" or "scalar".
     pub fn kernel_path(&self) -> &'static str {
-        self.kernel
+        self.kernel.name()
     }
 
     /// Tuples seen for each command (including buffered ones).
@@ -189,7 +192,7 @@ impl DdsEstimatorU8 {
         }
         let cols = self.domain.cols.len;
         let no = self.priority.len();
-        let geom = kernel::Geom {
+        let geom = sad_u8::Geom {
             rows_w: 2 * self.window.rows + 1,
             cols_w: 2 * self.window.cols + 1,
             padded_cols: self.padded_cols,
@@ -234,8 +237,8 @@ impl DdsEstimatorU8 {
                 // tiles of cells: their source blocks for one dr stay in L1
                 let mut c0 = 0;
                 while c0 < cols {
-                    let c1 = (c0 + kernel::TILE).min(cols);
-                    kernel::tile(
+                    let c1 = (c0 + sad_u8::TILE).min(cols);
+                    sad_u8::tile(
                         kernel,
                         &geom,
                         &y1[(r * cols + c0) * BATCH..(r * cols + c1) * BATCH],
@@ -371,7 +374,7 @@ pub fn quantise(v: f32, lo: f32, hi: f32) -> u8 {
 /// triples per second of the tile kernel on L1-resident data (4 cells, 16
 /// offsets, one batch), one thread.
 pub fn kernel_peak_pairs_per_s() -> f64 {
-    let g = kernel::Geom {
+    let g = sad_u8::Geom {
         rows_w: 1,
         cols_w: 16,
         padded_cols: 20,
@@ -379,161 +382,21 @@ pub fn kernel_peak_pairs_per_s() -> f64 {
     let y1: Vec<u8> = (0..4 * BATCH).map(|i| (i * 7 % 251) as u8).collect();
     let y0: Vec<u8> = (0..20 * BATCH).map(|i| (i * 13 % 241) as u8).collect();
     let mut acc = vec![0u64; 4 * 16];
-    let path = kernel::path();
+    let path = KernelPath::from_env()
+        .unwrap_or_else(|_| KernelPath::best())
+        .for_u8();
     let calls = 20_000;
     let mut best = 0.0f64;
     for _ in 0..5 {
         let t = std::time::Instant::now();
         for _ in 0..calls {
-            kernel::tile(path, &g, std::hint::black_box(&y1), &y0, 0, 0, &mut acc);
+            sad_u8::tile(path, &g, std::hint::black_box(&y1), &y0, 0, 0, &mut acc);
         }
         let secs = t.elapsed().as_secs_f64();
         best = best.max((calls * 4 * 16 * BATCH) as f64 / secs);
     }
     std::hint::black_box(&acc);
     best
-}
-
-mod kernel {
-    use super::BATCH;
-
-    /// Window and padded-grid sizes.
-    pub struct Geom {
-        pub rows_w: usize,
-        pub cols_w: usize,
-        pub padded_cols: usize,
-    }
-
-    pub fn path() -> &'static str {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::env::var("DIFFEOLAB_KERNEL").as_deref() != Ok("scalar")
-                && is_x86_feature_detected!("avx512bw")
-            {
-                return "avx512bw";
-            }
-        }
-        "scalar"
-    }
-
-    /// Cells per tile.
-    pub const TILE: usize = 16;
-
-    /// Add one batch's sums of the cells (r, c0..) whose histories are in
-    /// `y1` (one BATCH block each) for every offset into `acc` (per cell,
-    /// storage order: dr-major, dc contiguous). For each dr the tile's
-    /// source blocks (tile + window columns) stay in L1 while every cell
-    /// of the tile uses them.
-    pub fn tile(path: &str, g: &Geom, y1: &[u8], y0: &[u8], r: usize, c0: usize, acc: &mut [u64]) {
-        let n = y1.len() / BATCH;
-        let no = g.rows_w * g.cols_w;
-        assert_eq!(y1.len(), n * BATCH);
-        assert_eq!(acc.len(), n * no);
-        let need = ((r + g.rows_w - 1) * g.padded_cols + c0 + n - 1 + g.cols_w) * BATCH;
-        assert!(y0.len() >= need, "padded source grid covers the window");
-        #[cfg(target_arch = "x86_64")]
-        if path == "avx512bw" {
-            // SAFETY: the feature was detected at construction; the
-            // asserts above bound every read and write.
-            unsafe { avx512::tile(g, y1, y0, r, c0, acc) };
-            return;
-        }
-        let _ = path;
-        for dr in 0..g.rows_w {
-            for t in 0..n {
-                let a = &y1[t * BATCH..(t + 1) * BATCH];
-                let row = ((r + dr) * g.padded_cols + c0 + t) * BATCH;
-                for dc in 0..g.cols_w {
-                    let src = &y0[row + dc * BATCH..row + (dc + 1) * BATCH];
-                    let s: u64 = a.iter().zip(src).map(|(&x, &y)| x.abs_diff(y) as u64).sum();
-                    acc[t * no + dr * g.cols_w + dc] += s;
-                }
-            }
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    mod avx512 {
-        use super::{BATCH, Geom};
-        use std::arch::x86_64::*;
-
-        #[inline(always)]
-        unsafe fn sad4(a: &[__m512i; 4], p: *const u8) -> __m512i {
-            // SAFETY: p is valid for BATCH bytes (caller).
-            unsafe {
-                let s0 = _mm512_sad_epu8(a[0], _mm512_loadu_si512(p as *const _));
-                let s1 = _mm512_sad_epu8(a[1], _mm512_loadu_si512(p.add(64) as *const _));
-                let s2 = _mm512_sad_epu8(a[2], _mm512_loadu_si512(p.add(128) as *const _));
-                let s3 = _mm512_sad_epu8(a[3], _mm512_loadu_si512(p.add(192) as *const _));
-                _mm512_add_epi64(_mm512_add_epi64(s0, s1), _mm512_add_epi64(s2, s3))
-            }
-        }
-
-        /// # Safety
-        /// AVX-512BW available; bounds checked by the caller.
-        #[target_feature(enable = "avx512bw,avx512f")]
-        pub unsafe fn tile(g: &Geom, y1: &[u8], y0: &[u8], r: usize, c0: usize, acc: &mut [u64]) {
-            let n = y1.len() / BATCH;
-            let no = g.rows_w * g.cols_w;
-            // SAFETY: bounds asserted by the caller; unaligned loads.
-            unsafe {
-                for dr in 0..g.rows_w {
-                    let base = y0.as_ptr().add(((r + dr) * g.padded_cols + c0) * BATCH);
-                    for t in 0..n {
-                        let p1 = y1.as_ptr().add(t * BATCH);
-                        let a = [
-                            _mm512_loadu_si512(p1 as *const _),
-                            _mm512_loadu_si512(p1.add(64) as *const _),
-                            _mm512_loadu_si512(p1.add(128) as *const _),
-                            _mm512_loadu_si512(p1.add(192) as *const _),
-                        ];
-                        let row = base.add(t * BATCH);
-                        let out = acc.as_mut_ptr().add(t * no + dr * g.cols_w);
-                        let mut k = 0;
-                        // four offsets at a time: each field sums at most
-                        // 8 lanes · 32 bytes · 255 = 65280, so 16-bit
-                        // fields do not carry
-                        while k + 4 <= g.cols_w {
-                            let s0 = sad4(&a, row.add(k * BATCH));
-                            let s1 = sad4(&a, row.add((k + 1) * BATCH));
-                            let s2 = sad4(&a, row.add((k + 2) * BATCH));
-                            let s3 = sad4(&a, row.add((k + 3) * BATCH));
-                            let p = _mm512_add_epi64(
-                                _mm512_add_epi64(s0, _mm512_slli_epi64(s1, 16)),
-                                _mm512_add_epi64(
-                                    _mm512_slli_epi64(s2, 32),
-                                    _mm512_slli_epi64(s3, 48),
-                                ),
-                            );
-                            let t = _mm512_reduce_add_epi64(p) as u64;
-                            *out.add(k) += t & 0xffff;
-                            *out.add(k + 1) += (t >> 16) & 0xffff;
-                            *out.add(k + 2) += (t >> 32) & 0xffff;
-                            *out.add(k + 3) += t >> 48;
-                            k += 4;
-                        }
-                        // the 1–3 leftover offsets, packed and reduced together
-                        let left = g.cols_w - k;
-                        if left > 0 {
-                            let mut p = sad4(&a, row.add(k * BATCH));
-                            if left > 1 {
-                                let s1 = sad4(&a, row.add((k + 1) * BATCH));
-                                p = _mm512_add_epi64(p, _mm512_slli_epi64(s1, 16));
-                            }
-                            if left > 2 {
-                                let s2 = sad4(&a, row.add((k + 2) * BATCH));
-                                p = _mm512_add_epi64(p, _mm512_slli_epi64(s2, 32));
-                            }
-                            let t = _mm512_reduce_add_epi64(p) as u64;
-                            for m in 0..left {
-                                *out.add(k + m) += (t >> (16 * m)) & 0xffff;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -590,14 +453,14 @@ mod tests {
             let mut fast = DdsEstimatorU8::new(d, w, 1).unwrap();
             #[cfg(target_arch = "x86_64")]
             if is_x86_feature_detected!("avx512bw") && std::env::var("DIFFEOLAB_KERNEL").is_err() {
-                assert_eq!(fast.kernel_path(), "avx512bw");
+                assert_eq!(fast.kernel_path(), "avx512");
             }
             for (a, b) in &tuples {
                 fast.update(0, a, b);
             }
             // the portable path on the same data
             let mut slow = DdsEstimatorU8::new(d, w, 1).unwrap();
-            slow.kernel = "scalar";
+            slow.kernel = KernelPath::Scalar;
             for (a, b) in &tuples {
                 slow.update(0, a, b);
             }

@@ -35,12 +35,16 @@
 //! assert_eq!(model.maps[1].map(), truth[1].map());
 //! ```
 
+pub mod estimator;
+pub mod estimator_u8;
+pub mod kernel;
+
 use crate::diffeo::Diffeo;
 use crate::domain::Domain;
-use crate::estimator::{self, DdsEstimator, SearchWindow, WindowError};
-use crate::estimator_u8::{self, DdsEstimatorU8};
 use crate::flow::Flow;
 use crate::structure::{self, Method, Structure, Tables};
+use estimator::{DdsEstimator, SearchWindow, WindowError};
+use estimator_u8::DdsEstimatorU8;
 
 /// The images a learner works on.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -28,6 +28,7 @@
 //! Ties are broken toward the smallest displacement, so cells that never
 //! see any signal (all-zero cost) map to themselves.
 
+use super::kernel::{KernelPath, sad_f32};
 use crate::diffeo::Diffeo;
 use crate::domain::{Axis, Domain};
 use rayon::prelude::*;
@@ -135,24 +136,24 @@ pub fn check_window(domain: &Domain, w: &SearchWindow) -> Result<(), WindowError
 
 /// The precomputed geometry of the window.
 #[derive(Clone, Debug)]
-struct Geometry {
-    rows: Axis,
-    cols: Axis,
+pub(crate) struct Geometry {
+    pub(crate) rows: Axis,
+    pub(crate) cols: Axis,
     /// Columns padded to a multiple of [`LANES`] (accumulator row stride).
-    cols_p: usize,
+    pub(crate) cols_p: usize,
     /// Padded source row width: `cols_p + 2C`.
-    src_w: usize,
+    pub(crate) src_w: usize,
     /// Radii (R, C).
-    radius: (usize, usize),
+    pub(crate) radius: (usize, usize),
     /// Storage indices of the offsets, smallest displacement first.
-    priority: Vec<usize>,
+    pub(crate) priority: Vec<usize>,
     /// The accumulation kernel for this CPU (see [`kernel_path`]).
-    kernel: &'static str,
+    pub(crate) kernel: KernelPath,
 }
 
 /// Vector width of the kernels: 16 f32 lanes, with one 8-lane chunk for a
 /// short remainder.
-const LANES: usize = 16;
+pub(crate) const LANES: usize = 16;
 
 /// Columns padded for the kernels: whole 16-lane chunks, and a last 8-lane
 /// chunk when the remainder fits in 8 (100 columns → 104, not 112).
@@ -167,7 +168,7 @@ fn padded_cols(cols: usize) -> usize {
 
 impl Geometry {
     /// Accumulator floats per domain row (all offsets).
-    fn row_stride(&self) -> usize {
+    pub(crate) fn row_stride(&self) -> usize {
         self.n_offsets() * self.cols_p
     }
 
@@ -209,7 +210,7 @@ impl Geometry {
     }
 }
 
-fn step_axis(axis: Axis, x: usize, d: i32) -> Option<usize> {
+pub(crate) fn step_axis(axis: Axis, x: usize, d: i32) -> Option<usize> {
     let n = axis.len as i64;
     let y = x as i64 + d as i64;
     if axis.wraps {
@@ -282,7 +283,7 @@ impl DdsEstimator {
             src_w: padded_cols(domain.cols.len) + 2 * window.cols,
             radius: (window.rows, window.cols),
             priority: list.into_iter().map(|(_, _, o)| o).collect(),
-            kernel: kernel::path(),
+            kernel: KernelPath::from_env().unwrap_or_else(|_| KernelPath::best()),
         };
         let n = domain.len();
         debug_assert!(n > 0);
@@ -404,7 +405,7 @@ impl DdsEstimator {
         s.acc
             .par_chunks_mut(g.row_stride())
             .enumerate()
-            .for_each(|(r, acc_r)| kernel::accumulate_row(acc_r, r, g, y0s, y1s, frames, batch));
+            .for_each(|(r, acc_r)| sad_f32::accumulate_row(acc_r, r, g, y0s, y1s, frames, batch));
         s.count += frames as u64;
         s.pending = 0;
     }
@@ -509,371 +510,17 @@ impl DdsEstimator {
     }
 }
 
-/// The accumulation kernels. A flush is split by domain row; within a row,
-/// for each `dr` and each vector of [`LANES`] columns, groups of up to 8
-/// window columns `dc` keep their accumulators in vector registers while
-/// every buffered tuple streams past: per 16 cell × offset pairs, one load
-/// of y0 and a sub, an abs and an add (y1 is loaded once per tuple and
-/// group). Three implementations of the same arithmetic: AVX-512 and AVX2
-/// intrinsics, chosen at run time, and portable scalar code. Each does, per
-/// accumulator entry and in tuple order, `acc += |y1 − y0|` in f32, so all
-/// are bitwise identical to the plain algorithm.
-mod kernel {
-    use super::{Geometry, LANES};
-
-    /// One register-blocked group: `G` window columns starting at `g0`, the
-    /// column vector at `c0`, for `frames` buffered tuples.
-    struct Task {
-        /// Accumulator of (g0, c0): entry k at `block + k · cols_p`.
-        block: *mut f32,
-        cols_p: usize,
-        /// y1 of tuple f at `y1 + f · y1_stride`.
-        y1: *const f32,
-        y1_stride: usize,
-        /// y0 source row of tuple f at `y0 + f · y0_stride` (entry k at +k).
-        y0: *const f32,
-        y0_stride: usize,
-        frames: usize,
-    }
-
-    trait Kernel {
-        /// The largest group that fits the vector registers.
-        const MAX_G: usize;
-        /// # Safety
-        /// Every pointer of `t` must be valid for the reads and writes the
-        /// group makes (16 lanes), and the CPU must have the kernel's
-        /// features.
-        unsafe fn group<const G: usize>(t: &Task);
-        /// The same over 8 lanes.
-        /// # Safety
-        /// As for [`Kernel::group`], for 8 lanes.
-        unsafe fn group8<const G: usize>(t: &Task);
-    }
-
-    /// One 8-lane pass of a group at lane offset `h` (AVX2 instructions,
-    /// also available under AVX-512).
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    unsafe fn pass8<const G: usize>(t: &Task, h: usize) {
-        use std::arch::x86_64::*;
-        // SAFETY: pointers in bounds by the caller's contract; the caller
-        // runs with avx2 (or avx512f, which implies it) enabled.
-        unsafe {
-            let sign = _mm256_set1_ps(-0.0);
-            let mut acc = [_mm256_setzero_ps(); G];
-            for (k, a) in acc.iter_mut().enumerate() {
-                *a = _mm256_loadu_ps(t.block.add(k * t.cols_p + h));
-            }
-            for f in 0..t.frames {
-                let y1 = _mm256_loadu_ps(t.y1.add(f * t.y1_stride + h));
-                let y0 = t.y0.add(f * t.y0_stride + h);
-                for (k, a) in acc.iter_mut().enumerate() {
-                    let d = _mm256_sub_ps(y1, _mm256_loadu_ps(y0.add(k)));
-                    *a = _mm256_add_ps(*a, _mm256_andnot_ps(sign, d));
-                }
-            }
-            for (k, a) in acc.iter().enumerate() {
-                _mm256_storeu_ps(t.block.add(k * t.cols_p + h), *a);
-            }
-        }
-    }
-
-    /// Scalar group over `lanes` lanes.
-    #[inline(always)]
-    unsafe fn scalar_group<const G: usize>(t: &Task, lanes: usize) {
-        for k in 0..G {
-            for l in 0..lanes {
-                // SAFETY: in bounds by the caller's contract.
-                unsafe {
-                    let a = t.block.add(k * t.cols_p + l);
-                    let mut v = *a;
-                    for f in 0..t.frames {
-                        let y1 = *t.y1.add(f * t.y1_stride + l);
-                        let y0 = *t.y0.add(f * t.y0_stride + k + l);
-                        v += (y1 - y0).abs();
-                    }
-                    *a = v;
-                }
-            }
-        }
-    }
-
-    struct Scalar;
-    impl Kernel for Scalar {
-        const MAX_G: usize = 8;
-        #[inline(always)]
-        unsafe fn group<const G: usize>(t: &Task) {
-            // SAFETY: the caller's contract.
-            unsafe { scalar_group::<G>(t, LANES) }
-        }
-        #[inline(always)]
-        unsafe fn group8<const G: usize>(t: &Task) {
-            // SAFETY: the caller's contract.
-            unsafe { scalar_group::<G>(t, 8) }
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    struct Avx512;
-    #[cfg(target_arch = "x86_64")]
-    impl Kernel for Avx512 {
-        // 16 accumulators + y1 + a temporary of the 32 zmm registers
-        const MAX_G: usize = 16;
-        #[inline]
-        #[target_feature(enable = "avx512f")]
-        unsafe fn group<const G: usize>(t: &Task) {
-            use std::arch::x86_64::*;
-            // SAFETY: pointers in bounds by the caller's contract; avx512f
-            // is enabled on this function.
-            unsafe {
-                let mut acc = [_mm512_setzero_ps(); G];
-                for (k, a) in acc.iter_mut().enumerate() {
-                    *a = _mm512_loadu_ps(t.block.add(k * t.cols_p));
-                }
-                for f in 0..t.frames {
-                    let y1 = _mm512_loadu_ps(t.y1.add(f * t.y1_stride));
-                    let y0 = t.y0.add(f * t.y0_stride);
-                    for (k, a) in acc.iter_mut().enumerate() {
-                        let d = _mm512_sub_ps(y1, _mm512_loadu_ps(y0.add(k)));
-                        *a = _mm512_add_ps(*a, _mm512_abs_ps(d));
-                    }
-                }
-                for (k, a) in acc.iter().enumerate() {
-                    _mm512_storeu_ps(t.block.add(k * t.cols_p), *a);
-                }
-            }
-        }
-        #[inline]
-        #[target_feature(enable = "avx512f")]
-        unsafe fn group8<const G: usize>(t: &Task) {
-            // SAFETY: the caller's contract; avx512f implies avx2.
-            unsafe { pass8::<G>(t, 0) }
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    struct Avx2;
-    #[cfg(target_arch = "x86_64")]
-    impl Kernel for Avx2 {
-        // 8 accumulators + y1 + a temporary of the 16 ymm registers
-        const MAX_G: usize = 8;
-        #[inline]
-        #[target_feature(enable = "avx2")]
-        unsafe fn group<const G: usize>(t: &Task) {
-            // SAFETY: the caller's contract, two 8-lane halves.
-            unsafe {
-                pass8::<G>(t, 0);
-                pass8::<G>(t, 8);
-            }
-        }
-        #[inline]
-        #[target_feature(enable = "avx2")]
-        unsafe fn group8<const G: usize>(t: &Task) {
-            // SAFETY: the caller's contract.
-            unsafe { pass8::<G>(t, 0) }
-        }
-    }
-
-    /// One domain row of a flush, with kernel `K`: for each row offset (its
-    /// source rows for every buffered tuple stay in L1 while all column
-    /// vectors use them; measured ~6 % faster at 31×31 than columns
-    /// outermost), for each vector of columns, groups of column offsets.
-    #[inline(always)]
-    fn row_body<K: Kernel>(
-        acc_r: &mut [f32],
-        r: usize,
-        g: &Geometry,
-        y0s: &[f32],
-        y1s: &[f32],
-        frames: usize,
-        batch: usize,
-    ) {
-        let rows = g.rows.len;
-        let wc = 2 * g.radius.1 + 1;
-        // The bounds every task below relies on.
-        assert_eq!(acc_r.len(), g.row_stride(), "accumulator row size");
-        assert_eq!(y1s.len(), batch * rows * g.cols_p, "buffered y1 size");
-        assert_eq!(y0s.len(), batch * rows * g.src_w, "buffered y0 size");
-        assert!(r < rows && frames <= batch && g.cols_p % 8 == 0 && g.src_w == g.cols_p + wc - 1);
-        for (dri, dr) in (-(g.radius.0 as i32)..=g.radius.0 as i32).enumerate() {
-            let Some(sr) = super::step_axis(g.rows, r, dr) else {
-                continue;
-            };
-            for c0 in (0..g.cols_p).step_by(LANES) {
-                let wide = c0 + LANES <= g.cols_p;
-                let block = &mut acc_r[dri * wc * g.cols_p..(dri + 1) * wc * g.cols_p];
-                let mut g0 = 0;
-                while g0 < wc {
-                    // In bounds, with G ≤ wc − g0 and L = 16 or 8 lanes
-                    // (8 only for a last chunk with c0 + 8 = cols_p):
-                    // (g0 + G − 1)·cols_p + c0 + L ≤ wc·cols_p;
-                    // y1 at (r·batch + f)·cols_p + c0 + LANES ≤ len;
-                    // y0 at (sr·batch + f)·src_w + c0 + g0 + G − 1 + LANES ≤ len.
-                    let t = Task {
-                        block: block[g0 * g.cols_p + c0..].as_mut_ptr(),
-                        cols_p: g.cols_p,
-                        y1: y1s[r * batch * g.cols_p + c0..].as_ptr(),
-                        y1_stride: g.cols_p,
-                        y0: y0s[sr * batch * g.src_w + c0 + g0..].as_ptr(),
-                        y0_stride: g.src_w,
-                        frames,
-                    };
-                    // SAFETY: bounds as above; features checked by the caller.
-                    unsafe {
-                        let gn = (wc - g0).min(K::MAX_G);
-                        macro_rules! dispatch {
-                            ($($n:literal)*) => {
-                                match gn {
-                                    $($n => if wide { K::group::<$n>(&t) } else { K::group8::<$n>(&t) },)*
-                                    _ => unreachable!("group sizes are 1..=16"),
-                                }
-                            };
-                        }
-                        dispatch!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
-                    }
-                    g0 += (wc - g0).min(K::MAX_G);
-                }
-            }
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn row_avx512(
-        acc_r: &mut [f32],
-        r: usize,
-        g: &Geometry,
-        y0s: &[f32],
-        y1s: &[f32],
-        frames: usize,
-        batch: usize,
-    ) {
-        row_body::<Avx512>(acc_r, r, g, y0s, y1s, frames, batch)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn row_avx2(
-        acc_r: &mut [f32],
-        r: usize,
-        g: &Geometry,
-        y0s: &[f32],
-        y1s: &[f32],
-        frames: usize,
-        batch: usize,
-    ) {
-        row_body::<Avx2>(acc_r, r, g, y0s, y1s, frames, batch)
-    }
-
-    /// Which implementation runs on this CPU, or the one forced by the
-    /// environment variable `DIFFEOLAB_KERNEL` (`scalar`, `avx2`).
-    pub fn path() -> &'static str {
-        let forced = std::env::var("DIFFEOLAB_KERNEL")
-            .ok()
-            .filter(|v| !v.is_empty());
-        #[cfg(target_arch = "x86_64")]
-        {
-            if forced.is_none() && std::is_x86_feature_detected!("avx512f") {
-                return "avx512f";
-            }
-            if forced.as_deref() != Some("scalar") && std::is_x86_feature_detected!("avx2") {
-                return "avx2";
-            }
-        }
-        let _ = forced;
-        "scalar"
-    }
-
-    /// Accumulate every buffered tuple into domain row `r`'s accumulator.
-    pub(super) fn accumulate_row(
-        acc_r: &mut [f32],
-        r: usize,
-        g: &Geometry,
-        y0s: &[f32],
-        y1s: &[f32],
-        frames: usize,
-        batch: usize,
-    ) {
-        match g.kernel {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `g.kernel` is "avx512f" only when the CPU has it.
-            "avx512f" => unsafe { row_avx512(acc_r, r, g, y0s, y1s, frames, batch) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `g.kernel` is "avx2" only when the CPU has it.
-            "avx2" => unsafe { row_avx2(acc_r, r, g, y0s, y1s, frames, batch) },
-            _ => row_body::<Scalar>(acc_r, r, g, y0s, y1s, frames, batch),
-        }
-    }
-
-    fn time_group<K: Kernel>(t: &Task, calls: usize) -> f64 {
-        let start = std::time::Instant::now();
-        for _ in 0..calls {
-            // SAFETY: the caller made `t` valid and checked the features.
-            unsafe { K::group::<16>(t) };
-            std::hint::black_box(t.block);
-        }
-        start.elapsed().as_secs_f64()
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn time_avx512(t: &Task, calls: usize) -> f64 {
-        time_group::<Avx512>(t, calls)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn time_avx2(t: &Task, calls: usize) -> f64 {
-        time_group::<Avx2>(t, calls)
-    }
-
-    /// The pair rate of the kernel's innermost block alone, one thread,
-    /// on data that stays in L1 (32 tuples, 16 window columns, 16 lanes):
-    /// the machine's limit for this loop.
-    pub fn peak_pairs_per_s() -> f64 {
-        let frames = 32;
-        let mut acc = vec![0.0f32; 16 * LANES];
-        let y1: Vec<f32> = (0..frames * LANES).map(|i| (i % 13) as f32).collect();
-        let y0: Vec<f32> = (0..frames * (LANES + 15))
-            .map(|i| (i % 11) as f32)
-            .collect();
-        let t = Task {
-            block: acc.as_mut_ptr(),
-            cols_p: LANES,
-            y1: y1.as_ptr(),
-            y1_stride: LANES,
-            y0: y0.as_ptr(),
-            y0_stride: LANES + 15,
-            frames,
-        };
-        let calls = 20_000;
-        let pairs = (calls * frames * 16 * LANES) as f64;
-        let mut best = 0.0f64;
-        for _ in 0..5 {
-            let secs = match path() {
-                #[cfg(target_arch = "x86_64")]
-                // SAFETY: path() names avx512f only when the CPU has it.
-                "avx512f" => unsafe { time_avx512(&t, calls) },
-                #[cfg(target_arch = "x86_64")]
-                // SAFETY: path() names avx2 only when the CPU has it.
-                "avx2" => unsafe { time_avx2(&t, calls) },
-                _ => time_group::<Scalar>(&t, calls),
-            };
-            best = best.max(pairs / secs);
-        }
-        best
-    }
-}
-
 /// The machine's limit for the learner's loop: pairs per second of the
 /// innermost register-blocked block on L1-resident data, one thread.
 pub fn kernel_peak_pairs_per_s() -> f64 {
-    kernel::peak_pairs_per_s()
+    sad_f32::peak_pairs_per_s(KernelPath::from_env().unwrap_or_else(|_| KernelPath::best()))
 }
 
 /// The vector path the learner's inner loop uses on this CPU.
 pub fn kernel_path() -> &'static str {
-    kernel::path()
+    KernelPath::from_env()
+        .unwrap_or_else(|_| KernelPath::best())
+        .name()
 }
 
 #[cfg(test)]
@@ -1042,16 +689,15 @@ mod tests {
             }
             let plain = plain_estimate(d, w, &tuples);
             let bits = |g: &[f32]| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-            let mut kernels = vec!["scalar"];
-            #[cfg(target_arch = "x86_64")]
-            {
-                if std::is_x86_feature_detected!("avx2") {
-                    kernels.push("avx2");
-                }
-                if std::is_x86_feature_detected!("avx512f") {
-                    kernels.push("avx512f");
-                }
-            }
+            let kernels: Vec<KernelPath> = KernelPath::ALL
+                .into_iter()
+                .filter(|k| k.is_available())
+                .collect();
+            assert!(
+                kernels.len() > 1
+                    || !cfg!(target_arch = "x86_64")
+                    || !std::is_x86_feature_detected!("avx2")
+            );
             for k in kernels {
                 let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
                 est.geom.kernel = k;
@@ -1059,8 +705,8 @@ mod tests {
                     est.update(0, y0, y1);
                 }
                 let fast = est.estimate(0).unwrap();
-                assert_eq!(fast.map(), plain.map(), "kernel {k}");
-                assert_eq!(bits(fast.gamma()), bits(plain.gamma()), "kernel {k}");
+                assert_eq!(fast.map(), plain.map(), "kernel {k:?}");
+                assert_eq!(bits(fast.gamma()), bits(plain.gamma()), "kernel {k:?}");
             }
         }
     }
