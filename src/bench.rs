@@ -84,9 +84,79 @@ impl std::fmt::Display for LearnBenchResult {
     }
 }
 
+/// Memory assumed when `/proc/meminfo` cannot be read: 8 GiB.
+pub const FALLBACK_RAM_BYTES: u64 = 8 << 30;
+
+/// The most memory a learner may take, bytes: `DIFFEOLAB_MEMORY_LIMIT`
+/// (bytes, or a number with a `K`, `M`, `G` or `T` suffix, powers of 1024)
+/// if set, else 3/4 of the machine's RAM (`MemTotal` of `/proc/meminfo`,
+/// [`FALLBACK_RAM_BYTES`] if it cannot be read). A set but malformed
+/// variable is an error, never ignored.
+pub fn memory_limit_bytes() -> Result<u64, String> {
+    if let Some(v) = std::env::var_os("DIFFEOLAB_MEMORY_LIMIT") {
+        let text = v.to_string_lossy();
+        return parse_memory(&text).ok_or_else(|| {
+            format!(
+                "DIFFEOLAB_MEMORY_LIMIT = \"{text}\": give a number of bytes, optionally with a K, M, G or T suffix (e.g. 16G)"
+            )
+        });
+    }
+    let total = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|m| {
+            m.lines()
+                .find_map(|l| l.strip_prefix("MemTotal:"))
+                .and_then(|v| v.trim().strip_suffix("kB"))
+                .and_then(|v| v.trim().parse::<u64>().ok())
+        })
+        .map_or(FALLBACK_RAM_BYTES, |kb| kb.saturating_mul(1024));
+    Ok(total / 4 * 3)
+}
+
+fn parse_memory(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (num, mult) = match s.char_indices().last()? {
+        (i, 'K' | 'k') => (&s[..i], 1u64 << 10),
+        (i, 'M' | 'm') => (&s[..i], 1 << 20),
+        (i, 'G' | 'g') => (&s[..i], 1 << 30),
+        (i, 'T' | 't') => (&s[..i], 1 << 40),
+        _ => (s, 1),
+    };
+    let v: f64 = num.trim().parse().ok()?;
+    (v.is_finite() && v > 0.0 && v * (mult as f64) < 1.8e19).then(|| (v * mult as f64) as u64)
+}
+
+/// Bytes as decimal gigabytes, one decimal ("61.5 GB").
+pub fn format_gb(bytes: u64) -> String {
+    format!("{:.1} GB", bytes as f64 / 1e9)
+}
+
 /// Why a benchmark cannot run.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
+    /// The learner would not fit in memory.
+    #[error(
+        "--height {height} --width {width} --window {window}: the {images} learner would need {}; the limit is {} (DIFFEOLAB_MEMORY_LIMIT or 3/4 of RAM); use a smaller domain or window",
+        format_gb(*needed),
+        format_gb(*limit)
+    )]
+    Memory {
+        /// Domain rows.
+        height: usize,
+        /// Domain columns.
+        width: usize,
+        /// Window side.
+        window: usize,
+        /// "f32" or "u8".
+        images: &'static str,
+        /// Bytes needed.
+        needed: u64,
+        /// Bytes allowed.
+        limit: u64,
+    },
+    /// `DIFFEOLAB_MEMORY_LIMIT` is malformed.
+    #[error("{0}")]
+    Limit(String),
     /// Bad size.
     #[error("--{flag} {value}: {message}")]
     Invalid {
@@ -134,6 +204,7 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     let d = Domain::new_2d(b.height, true, b.width, true);
     let r = b.window / 2;
     let w = SearchWindow { rows: r, cols: r };
+    check_memory(b, &d, &w, memory_limit_bytes().map_err(BenchError::Limit)?)?;
     let shift = ((r as i32) / 2 + 1).min(r as i32);
     let truth = Diffeo::translation(d, shift, -(shift - 1).max(0));
     let threads = rayon::current_num_threads();
@@ -189,6 +260,36 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     ))
 }
 
+/// Refuse a setup whose learner and synthetic pairs would take more than
+/// `limit` bytes, before allocating anything.
+fn check_memory(
+    b: &LearnBench,
+    d: &Domain,
+    w: &SearchWindow,
+    limit: u64,
+) -> Result<(), BenchError> {
+    let (learner, value_bytes) = if b.u8 {
+        (crate::estimator_u8::memory_bytes(d, w, 1), 1)
+    } else {
+        (crate::estimator::memory_bytes(d, w, 1), 4)
+    };
+    let pairs = (b.frames.min(16) as u64)
+        .saturating_mul(2 * value_bytes)
+        .saturating_mul(d.len() as u64);
+    let needed = learner.saturating_add(pairs);
+    if needed > limit {
+        return Err(BenchError::Memory {
+            height: b.height,
+            width: b.width,
+            window: b.window,
+            images: if b.u8 { "u8" } else { "f32" },
+            needed,
+            limit,
+        });
+    }
+    Ok(())
+}
+
 /// Feed `b.frames` tuples from `pool` and flush, `b.repeat` times: the
 /// best and the median rate, tuples per second.
 fn measure<E, P>(
@@ -210,4 +311,52 @@ fn measure<E, P>(
     }
     rates.sort_by(f64::total_cmp);
     (rates[rates.len() - 1], rates[rates.len() / 2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn huge_learner_is_refused_before_allocating() {
+        let b = LearnBench {
+            height: 4000,
+            width: 4000,
+            window: 31,
+            frames: 10,
+            repeat: 1,
+            u8: false,
+        };
+        let d = Domain::new_2d(4000, true, 4000, true);
+        let w = SearchWindow { rows: 15, cols: 15 };
+        let e = check_memory(&b, &d, &w, 16 << 30).unwrap_err().to_string();
+        assert!(e.contains("--height 4000 --width 4000 --window 31"), "{e}");
+        assert!(
+            e.contains("would need 62.5 GB") || e.contains("would need 6"),
+            "{e}"
+        );
+        assert!(e.contains("the limit is 17.2 GB"), "{e}");
+        let b8 = LearnBench { u8: true, ..b };
+        let e = check_memory(&b8, &d, &w, 16 << 30).unwrap_err().to_string();
+        assert!(e.contains("u8 learner would need"), "{e}");
+        let small = LearnBench {
+            height: 32,
+            width: 32,
+            window: 5,
+            ..b
+        };
+        let d = Domain::new_2d(32, true, 32, true);
+        let w = SearchWindow { rows: 2, cols: 2 };
+        assert!(check_memory(&small, &d, &w, 16 << 30).is_ok());
+    }
+
+    #[test]
+    fn memory_limits_parse() {
+        assert_eq!(parse_memory("16G"), Some(16 << 30));
+        assert_eq!(parse_memory("1000"), Some(1000));
+        assert_eq!(parse_memory("1.5k"), Some(1536));
+        assert_eq!(parse_memory("lots"), None);
+        assert_eq!(parse_memory("-1G"), None);
+        assert_eq!(parse_memory("inf"), None);
+    }
 }

@@ -253,6 +253,26 @@ pub const BYTES_PER_CELL_PER_WINDOW_CELL: usize = 4;
 /// Default number of tuples buffered per command before a flush.
 pub const DEFAULT_BATCH: usize = 64;
 
+/// Bytes a [`DdsEstimator`] on `domain` with `window`, `n_commands`
+/// commands and the default batch would hold ([`DdsEstimator::memory_bytes`]
+/// before allocating), saturating instead of overflowing.
+pub fn memory_bytes(domain: &Domain, window: &SearchWindow, n_commands: usize) -> u64 {
+    let rows = domain.rows.len as u64;
+    let cols_p = padded_cols(domain.cols.len) as u64;
+    let src_w = cols_p.saturating_add(2 * window.cols as u64);
+    let offsets = (2 * window.rows as u64 + 1).saturating_mul(2 * window.cols as u64 + 1);
+    let acc = rows
+        .saturating_mul(offsets)
+        .saturating_mul(cols_p)
+        .saturating_mul(BYTES_PER_CELL_PER_WINDOW_CELL as u64);
+    let buffers = (DEFAULT_BATCH as u64)
+        .saturating_mul(rows)
+        .saturating_mul(src_w.saturating_add(cols_p))
+        .saturating_mul(4);
+    acc.saturating_add(buffers)
+        .saturating_mul(n_commands as u64)
+}
+
 impl DdsEstimator {
     /// A learner for `n_commands` commands on `domain` with `window`.
     pub fn new(

@@ -40,6 +40,25 @@ pub const BATCH: usize = 256;
 /// Accumulator bytes per cell per window cell (one `u64` sum).
 pub const BYTES_PER_CELL_PER_WINDOW_CELL: usize = 8;
 
+/// Bytes a [`DdsEstimatorU8`] on `domain` with `window` and `n_commands`
+/// commands would hold ([`DdsEstimatorU8::memory_bytes`] before
+/// allocating), saturating instead of overflowing.
+pub fn memory_bytes(domain: &Domain, window: &SearchWindow, n_commands: usize) -> u64 {
+    let n = domain.len() as u64;
+    let pr = (domain.rows.len as u64).saturating_add(2 * window.rows as u64);
+    let pc = (domain.cols.len as u64).saturating_add(2 * window.cols as u64);
+    let offsets = (2 * window.rows as u64 + 1).saturating_mul(2 * window.cols as u64 + 1);
+    let b = BATCH as u64;
+    let acc = n
+        .saturating_mul(offsets)
+        .saturating_mul(BYTES_PER_CELL_PER_WINDOW_CELL as u64);
+    let buffers = n
+        .saturating_mul(3 * b)
+        .saturating_add(pr.saturating_mul(pc).saturating_mul(b));
+    acc.saturating_add(buffers)
+        .saturating_mul(n_commands as u64)
+}
+
 #[derive(Clone, Debug)]
 struct Stats {
     /// Sums, laid out (cell, offset).

@@ -12,19 +12,26 @@ use crate::structure::{Method, Structure};
 use crate::world::WorldParams;
 use std::path::{Path, PathBuf};
 
-/// A configuration error: file, key, value and the fix.
-#[derive(Debug, thiserror::Error)]
+/// A configuration error: file, key, value and the fix. Its message is
+/// complete on one line: it has no [`std::error::Error::source`], so
+/// `{:#}` (anyhow's chain) does not print the cause twice.
+#[derive(Debug)]
 pub enum ConfigError {
-    /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    /// The file could not be read (the OS error).
     Read {
         /// File.
         file: PathBuf,
         /// Cause.
         source: std::io::Error,
     },
+    /// The file is not a regular file, too large, or not UTF-8.
+    File {
+        /// File.
+        file: PathBuf,
+        /// What is wrong.
+        problem: crate::bounded::BoundedError,
+    },
     /// TOML syntax, unknown key or wrong type (the parser names line and key).
-    #[error("{file}: {message}")]
     Parse {
         /// File.
         file: PathBuf,
@@ -32,7 +39,6 @@ pub enum ConfigError {
         message: String,
     },
     /// A value out of range or inconsistent.
-    #[error("{file}: {key} = {value}: {message}")]
     Invalid {
         /// File.
         file: PathBuf,
@@ -44,6 +50,26 @@ pub enum ConfigError {
         message: String,
     },
 }
+
+impl std::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ConfigError::Read { file, source } => {
+                write!(f, "{}: cannot read: {source}", file.display())
+            }
+            ConfigError::File { file, problem } => write!(f, "{}: {problem}", file.display()),
+            ConfigError::Parse { file, message } => write!(f, "{}: {message}", file.display()),
+            ConfigError::Invalid {
+                file,
+                key,
+                value,
+                message,
+            } => write!(f, "{}: {key} = {value}: {message}", file.display()),
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
 
 pub(super) fn invalid(
     file: &Path,
@@ -374,11 +400,28 @@ pub fn canonical_commands() -> Vec<[f64; 2]> {
 }
 
 pub(super) fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        file: path.to_path_buf(),
-        source,
-    })?;
-    toml::from_str(&text).map_err(|e| ConfigError::Parse {
+    let text = read_config_text(path)?;
+    parse_toml(path, &text)
+}
+
+/// A config file's text, read with [`crate::bounded::read_text`]: a regular
+/// file of at most [`crate::bounded::MAX_CONFIG_BYTES`] of UTF-8.
+pub(super) fn read_config_text(path: &Path) -> Result<String, ConfigError> {
+    use crate::bounded::{BoundedError, MAX_CONFIG_BYTES, read_text};
+    read_text(path, MAX_CONFIG_BYTES).map_err(|e| match e {
+        BoundedError::Io(source) => ConfigError::Read {
+            file: path.to_path_buf(),
+            source,
+        },
+        problem => ConfigError::File {
+            file: path.to_path_buf(),
+            problem,
+        },
+    })
+}
+
+fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::Parse {
         file: path.to_path_buf(),
         message: e.to_string().trim_end().to_string(),
     })
@@ -453,19 +496,110 @@ pub(super) fn popcode_centres(
     }
 }
 
+/// Longest length anywhere in a scenario (arena side, range, size), metres.
+pub const MAX_LENGTH_M: f64 = 1000.0;
+/// Most obstacles in a world (placement tries grow with their square).
+pub const MAX_OBSTACLES: i64 = 1000;
+/// Fewest obstacles a world must place, as a fraction of `world.obstacles`.
+pub const MIN_PLACED_FRACTION: f64 = 0.75;
+/// Fastest linear speed (m/s) and wheel speed of a robot at u = 1.
+pub const MAX_SPEED_M_S: f64 = 100.0;
+/// Fastest angular speed of a robot at u = 1, rad/s.
+pub const MAX_ANGULAR_RAD_S: f64 = 100.0;
+/// Shortest integration step, seconds.
+pub const MIN_DT_S: f64 = 1e-4;
+/// Longest integration step, seconds.
+pub const MAX_DT_S: f64 = 1.0;
+/// Most integration steps per sensor frame.
+pub const MAX_STEPS_PER_FRAME: f64 = 10_000.0;
+/// Fastest sensor rate, Hz.
+pub const MAX_RATE_HZ: f64 = 1000.0;
+/// Most readings per frame (rays, pixels, sensels).
+pub const MAX_READINGS: usize = 100_000;
+/// Longest simulated duration (and held-out part, policy holds, tuple
+/// interval, calibration), seconds.
+pub const MAX_DURATION_S: f64 = 1e6;
+/// Most frames a run simulates or reads (training plus held-out).
+pub const MAX_FRAMES: f64 = 1e8;
+/// Most integration steps a run simulates (frames × steps per frame).
+pub const MAX_STEPS: f64 = 1e9;
+/// Largest population-code `sigma_fraction`.
+pub const MAX_SIGMA_FRACTION: f64 = 10.0;
+/// Largest noise σ of a camera or field sampler (readings in [0, 1]).
+pub const MAX_UNIT_NOISE: f64 = 10.0;
+
+/// `v` finite and in `[lo, hi]` (or `(lo, hi]` when `open_lo`).
+fn within(
+    file: &Path,
+    key: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    open_lo: bool,
+    unit: &str,
+) -> Result<f64, ConfigError> {
+    let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
+    if ok {
+        Ok(v)
+    } else {
+        let b = if open_lo { '(' } else { '[' };
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(invalid(
+            file,
+            key,
+            v,
+            format!("must be a number in {b}{lo}, {hi}]{unit}"),
+        ))
+    }
+}
+
+/// A positive number at most `hi`.
+fn pos_max(file: &Path, key: &str, v: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
+    within(file, key, v, 0.0, hi, true, unit)
+}
+
+/// A number in `[0, hi]`.
+fn nonneg_max(file: &Path, key: &str, v: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
+    within(file, key, v, 0.0, hi, false, unit)
+}
+
+fn fmt3(v: &[f64; 3]) -> String {
+    format!("[{}, {}, {}]", v[0], v[1], v[2])
+}
+
+/// A pose `[x, y, heading_deg]`: finite, |x|, |y| ≤ `max_xy`, |heading| ≤ 360.
+fn pose3(file: &Path, key: &str, v: [f64; 3], max_xy: f64) -> Result<[f64; 3], ConfigError> {
+    if !(v.iter().all(|x| x.is_finite())
+        && v[0].abs() <= max_xy
+        && v[1].abs() <= max_xy
+        && v[2].abs() <= 360.0)
+    {
+        return Err(invalid(
+            file,
+            key,
+            fmt3(&v),
+            format!(
+                "must be [x, y, heading_deg] with finite numbers, |x|, |y| ≤ {max_xy} m and |heading_deg| ≤ 360"
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// A robot speed at u = 1, m/s.
+fn speed(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
+    pos_max(file, key, v, MAX_SPEED_M_S, "m/s")
+}
+
 fn pos(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
         Err(invalid(file, key, v, "must be a positive number"))
-    }
-}
-
-fn nonneg(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(invalid(file, key, v, "must be a number ≥ 0"))
     }
 }
 
@@ -515,13 +649,13 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
         };
     }
     if let Some(n) = s.rays {
-        sensor.rays = count(p, "sensor.rays", n, 1, 100_000)?;
+        sensor.rays = count(p, "sensor.rays", n, 1, MAX_READINGS as i64)?;
     }
     if let Some(v) = s.min_range {
-        sensor.min_range = nonneg(p, "sensor.min_range", v)? as f32;
+        sensor.min_range = nonneg_max(p, "sensor.min_range", v, MAX_LENGTH_M, "m")? as f32;
     }
     if let Some(v) = s.max_range {
-        sensor.max_range = pos(p, "sensor.max_range", v)? as f32;
+        sensor.max_range = pos_max(p, "sensor.max_range", v, MAX_LENGTH_M, "m")? as f32;
     }
     if sensor.max_range <= sensor.min_range {
         return Err(invalid(
@@ -532,16 +666,28 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
         ));
     }
     if let Some(v) = s.noise_std {
-        sensor.noise_std = nonneg(p, "sensor.noise_std", v)? as f32;
+        sensor.noise_std = nonneg_max(
+            p,
+            "sensor.noise_std",
+            v,
+            sensor.max_range as f64,
+            "m (at most sensor.max_range)",
+        )? as f32;
     }
-    if let Some([x, y, h]) = s.mount {
+    if let Some(m) = s.mount {
+        let [x, y, h] = pose3(p, "sensor.mount", m, MAX_LENGTH_M)?;
         sensor.mount = [x as f32, y as f32, (h as f32).to_radians()];
     }
     if let Some(occ) = &s.occlusions {
         sensor.occlusions = Vec::new();
         for (k, o) in occ.iter().enumerate() {
             let half = sensor.fov.to_degrees() as f64 / 2.0;
-            if !(o.from_deg < o.to_deg && o.from_deg >= -180.0 && o.to_deg <= 180.0) {
+            if !(o.from_deg.is_finite()
+                && o.to_deg.is_finite()
+                && o.from_deg < o.to_deg
+                && o.from_deg >= -180.0
+                && o.to_deg <= 180.0)
+            {
                 return Err(invalid(
                     p,
                     &format!("sensor.occlusions[{k}]"),
@@ -554,7 +700,13 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
             sensor.occlusions.push(Occlusion {
                 from: (o.from_deg as f32).to_radians(),
                 to: (o.to_deg as f32).to_radians(),
-                range: pos(p, &format!("sensor.occlusions[{k}].range"), o.range)? as f32,
+                range: pos_max(
+                    p,
+                    &format!("sensor.occlusions[{k}].range"),
+                    o.range,
+                    MAX_LENGTH_M,
+                    "m",
+                )? as f32,
             });
         }
     }
@@ -564,6 +716,15 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
 /// Load and check a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     let f: ScenarioFile = read_toml(path)?;
+    check_scenario(path, f)
+}
+
+/// Check a scenario given as TOML text; `origin` names it in errors.
+pub fn load_scenario_str(text: &str, origin: &Path) -> Result<Scenario, ConfigError> {
+    check_scenario(origin, parse_toml(origin, text)?)
+}
+
+fn check_scenario(path: &Path, f: ScenarioFile) -> Result<Scenario, ConfigError> {
     let p = path;
     let dw = WorldParams::default();
     let w = &f.world;
@@ -581,12 +742,20 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     let size = w
         .obstacle_size
         .unwrap_or([dw.size[0] as f64, dw.size[1] as f64]);
-    if !(size[0].is_finite() && size[1].is_finite() && size[0] > 0.0 && size[0] <= size[1]) {
+    let side = arena[0].min(arena[1]);
+    if !(size[0].is_finite()
+        && size[1].is_finite()
+        && size[0] > 0.0
+        && size[0] <= size[1]
+        && size[1] <= side)
+    {
         return Err(invalid(
             p,
             "world.obstacle_size",
             format!("[{}, {}]", size[0], size[1]),
-            "must be [min, max] with 0 < min ≤ max (metres)",
+            format!(
+                "must be [min, max] with 0 < min ≤ max ≤ {side} (the smaller arena side), metres"
+            ),
         ));
     }
     let world = WorldParams {
@@ -596,13 +765,15 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
             "world.obstacles",
             w.obstacles.unwrap_or(dw.obstacles as i64),
             0,
-            10_000,
+            MAX_OBSTACLES,
         )?,
         size: [size[0] as f32, size[1] as f32],
-        min_free_space: nonneg(
+        min_free_space: nonneg_max(
             p,
             "world.min_free_space",
             w.min_free_space.unwrap_or(dw.min_free_space as f64),
+            side / 2.0,
+            "m (half the smaller arena side)",
         )? as f32,
         nonconvex_fraction: {
             let v = w.nonconvex_fraction.unwrap_or(dw.nonconvex_fraction as f64);
@@ -643,8 +814,14 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     only_keys_of(p, "robot", &format!("{} robot", r.kind), &given, allowed)?;
     let robot = match r.kind.as_str() {
         "unicycle" => RobotKind::Unicycle(Unicycle {
-            max_linear: pos(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
-            max_angular: pos(p, "robot.max_angular", r.max_angular.unwrap_or(0.4))?,
+            max_linear: speed(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
+            max_angular: pos_max(
+                p,
+                "robot.max_angular",
+                r.max_angular.unwrap_or(0.4),
+                MAX_ANGULAR_RAD_S,
+                "rad/s",
+            )?,
         }),
         "car-like" => {
             let deg = pos(
@@ -661,23 +838,71 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
                 ));
             }
             RobotKind::CarLike(CarLike {
-                max_linear: pos(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
+                max_linear: speed(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
                 max_steering: deg.to_radians(),
-                wheelbase: pos(p, "robot.wheelbase", r.wheelbase.unwrap_or(0.5))?,
+                wheelbase: pos_max(
+                    p,
+                    "robot.wheelbase",
+                    r.wheelbase.unwrap_or(0.5),
+                    MAX_LENGTH_M,
+                    "m",
+                )?,
             })
         }
         _ => RobotKind::DifferentialDrive(DifferentialDrive {
-            max_wheel: pos(p, "robot.max_wheel", r.max_wheel.unwrap_or(0.2))?,
-            axle: pos(p, "robot.axle", r.axle.unwrap_or(0.5))?,
+            max_wheel: speed(p, "robot.max_wheel", r.max_wheel.unwrap_or(0.2))?,
+            axle: pos_max(p, "robot.axle", r.axle.unwrap_or(0.5), MAX_LENGTH_M, "m")?,
         }),
     };
+    // The robot must fit: a random start needs 2 r + 0.2 m of clearance
+    // on both sides (see `Simulator::new`).
+    let max_radius = side / 4.0 - 0.1;
     let radius = pos(p, "robot.radius", r.radius.unwrap_or(0.2))?;
-    let dt = pos(p, "robot.dt", r.dt.unwrap_or(0.05))?;
-    let start = r.start.map(|[x, y, h]| Pose {
-        x,
-        y,
-        theta: h.to_radians(),
-    });
+    if radius >= max_radius {
+        return Err(invalid(
+            p,
+            "robot.radius",
+            radius,
+            format!(
+                "the robot must fit in the {} m × {} m arena (world.arena): the radius must be below {max_radius} m (a quarter of the smaller side less 0.1 m)",
+                arena[0], arena[1]
+            ),
+        ));
+    }
+    let dt = within(
+        p,
+        "robot.dt",
+        r.dt.unwrap_or(0.05),
+        MIN_DT_S,
+        MAX_DT_S,
+        false,
+        "s",
+    )?;
+    let start = match r.start {
+        None => None,
+        Some(v) => {
+            let [x, y, h] = pose3(p, "robot.start", v, MAX_LENGTH_M)?;
+            if !(x >= radius && x <= arena[0] - radius && y >= radius && y <= arena[1] - radius) {
+                return Err(invalid(
+                    p,
+                    "robot.start",
+                    fmt3(&v),
+                    format!(
+                        "the robot (radius {radius} m) must start inside the {} m × {} m arena: x in [{radius}, {}], y in [{radius}, {}]",
+                        arena[0],
+                        arena[1],
+                        arena[0] - radius,
+                        arena[1] - radius
+                    ),
+                ));
+            }
+            Some(Pose {
+                x,
+                y,
+                theta: h.to_radians(),
+            })
+        }
+    };
 
     let s = &f.sensor;
     let sensor_keys: &[&str] = match s.kind.as_str() {
@@ -719,7 +944,13 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     let mut sensor_all = sensor_keys.to_vec();
     sensor_all.push("rate_hz");
     only_keys_of(p, "sensor", &s.kind, &given, &sensor_all)?;
-    let rate_hz = pos(p, "sensor.rate_hz", s.rate_hz.unwrap_or(10.0))?;
+    let rate_hz = pos_max(
+        p,
+        "sensor.rate_hz",
+        s.rate_hz.unwrap_or(10.0),
+        MAX_RATE_HZ,
+        "Hz",
+    )?;
     let sensor = match s.kind.as_str() {
         "camera" => {
             let fov = s.fov_deg.unwrap_or(70.0);
@@ -731,12 +962,30 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
                     "a camera's field of view must be in (0, 360) degrees",
                 ));
             }
-            let mount = s.mount.unwrap_or([0.0; 3]);
+            let mount = pose3(p, "sensor.mount", s.mount.unwrap_or([0.0; 3]), MAX_LENGTH_M)?;
             SensorSpec::Camera {
                 fov: (fov as f32).to_radians(),
-                pixels: count(p, "sensor.pixels", s.pixels.unwrap_or(64), 2, 100_000)?,
-                max_range: pos(p, "sensor.max_range", s.max_range.unwrap_or(30.0))? as f32,
-                noise_std: nonneg(p, "sensor.noise_std", s.noise_std.unwrap_or(0.01))? as f32,
+                pixels: count(
+                    p,
+                    "sensor.pixels",
+                    s.pixels.unwrap_or(64),
+                    2,
+                    MAX_READINGS as i64,
+                )?,
+                max_range: pos_max(
+                    p,
+                    "sensor.max_range",
+                    s.max_range.unwrap_or(30.0),
+                    MAX_LENGTH_M,
+                    "m",
+                )? as f32,
+                noise_std: nonneg_max(
+                    p,
+                    "sensor.noise_std",
+                    s.noise_std.unwrap_or(0.01),
+                    MAX_UNIT_NOISE,
+                    "(luminance is in [0, 1])",
+                )? as f32,
                 mount: [
                     mount[0] as f32,
                     mount[1] as f32,
@@ -746,11 +995,34 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
         }
         "field-sampler" => {
             let [r, c] = s.grid.unwrap_or([12, 12]);
+            let rows = count(p, "sensor.grid[0]", r, 2, 10_000)?;
+            let cols = count(p, "sensor.grid[1]", c, 2, 10_000)?;
+            if rows * cols > MAX_READINGS {
+                return Err(invalid(
+                    p,
+                    "sensor.grid",
+                    format!("[{rows}, {cols}]"),
+                    format!("rows × cols must be at most {MAX_READINGS} sensels"),
+                ));
+            }
+            let spacing = pos_max(
+                p,
+                "sensor.spacing",
+                s.spacing.unwrap_or(0.1),
+                MAX_LENGTH_M / (rows.max(cols) - 1) as f64,
+                "m (the grid may span at most 1000 m)",
+            )?;
             SensorSpec::FieldSampler {
-                rows: count(p, "sensor.grid[0]", r, 2, 10_000)?,
-                cols: count(p, "sensor.grid[1]", c, 2, 10_000)?,
-                spacing: pos(p, "sensor.spacing", s.spacing.unwrap_or(0.1))? as f32,
-                noise_std: nonneg(p, "sensor.noise_std", s.noise_std.unwrap_or(0.005))? as f32,
+                rows,
+                cols,
+                spacing: spacing as f32,
+                noise_std: nonneg_max(
+                    p,
+                    "sensor.noise_std",
+                    s.noise_std.unwrap_or(0.005),
+                    MAX_UNIT_NOISE,
+                    "(the field is in [0, 1])",
+                )? as f32,
                 bumps: count(
                     p,
                     "sensor.field_bumps",
@@ -764,6 +1036,16 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     };
     let period = 1.0 / rate_hz;
     let steps = (period / dt).round();
+    if steps > MAX_STEPS_PER_FRAME {
+        return Err(invalid(
+            p,
+            "robot.dt",
+            dt,
+            format!(
+                "gives {steps} integration steps per sensor frame (1/sensor.rate_hz = {period} s); at most {MAX_STEPS_PER_FRAME}"
+            ),
+        ));
+    }
     if steps < 1.0 || ((steps * dt) - period).abs() > 1e-9 * period.max(1.0) {
         return Err(invalid(
             p,
