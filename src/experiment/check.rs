@@ -484,8 +484,16 @@ pub(super) fn popcode_centres(
             None => Ok(None),
         },
         "quantiles" => {
-            let s = pos(file, calibration_key, calibration_s.unwrap_or(120.0))?;
-            Ok(Some(((s * rate_hz).round() as u64).max(1)))
+            let s = pos_max(
+                file,
+                calibration_key,
+                calibration_s.unwrap_or(120.0),
+                MAX_DURATION_S,
+                "s",
+            )?;
+            Ok(Some(
+                frames_of(file, calibration_key, s, rate_hz, MAX_FRAMES)?.max(1),
+            ))
         }
         other => Err(invalid(
             file,
@@ -565,6 +573,82 @@ fn pos_max(file: &Path, key: &str, v: f64, hi: f64, unit: &str) -> Result<f64, C
 /// A number in `[0, hi]`.
 fn nonneg_max(file: &Path, key: &str, v: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
     within(file, key, v, 0.0, hi, false, unit)
+}
+
+/// Frames in `seconds` at `rate_hz`, at most `max` (checked before the
+/// conversion to an integer).
+fn frames_of(
+    file: &Path,
+    key: &str,
+    seconds: f64,
+    rate_hz: f64,
+    max: f64,
+) -> Result<u64, ConfigError> {
+    let frames = (seconds * rate_hz).round();
+    if !(frames.is_finite() && frames <= max) {
+        return Err(invalid(
+            file,
+            key,
+            seconds,
+            format!(
+                "gives {frames:e} frames at sensor.rate_hz = {rate_hz}; a run has at most {MAX_FRAMES:e} frames (training and held-out together), so at most {:e} here",
+                max.max(0.0)
+            ),
+        ));
+    }
+    Ok(frames as u64)
+}
+
+/// Bytes the learner of an experiment takes: the learner and its inverse
+/// (the same learner on the reversed tuples), plus `buffered_images`
+/// f32 images of the domain.
+pub fn learner_memory_bytes(
+    domain: &crate::domain::Domain,
+    window: &SearchWindow,
+    n_commands: usize,
+    images_u8: bool,
+    buffered_images: u64,
+) -> u64 {
+    let one = if images_u8 {
+        crate::estimator_u8::memory_bytes(domain, window, n_commands)
+    } else {
+        crate::estimator::memory_bytes(domain, window, n_commands)
+    };
+    one.saturating_mul(2)
+        .saturating_add(buffered_images.saturating_mul(4 * domain.len() as u64))
+}
+
+/// Refuse a learner larger than `limit` bytes, naming the window key.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn check_learner_memory(
+    file: &Path,
+    key: &str,
+    domain: &crate::domain::Domain,
+    window: &SearchWindow,
+    n_commands: usize,
+    images_u8: bool,
+    buffered_images: u64,
+    limit: u64,
+) -> Result<(), ConfigError> {
+    let needed = learner_memory_bytes(domain, window, n_commands, images_u8, buffered_images);
+    if needed > limit {
+        return Err(invalid(
+            file,
+            key,
+            format!("[{}, {}]", window.rows, window.cols),
+            format!(
+                "the {} learner of {n_commands} commands (and its inverse) on the {}×{} domain with a {}×{} window would need {}; the limit is {} (DIFFEOLAB_MEMORY_LIMIT or 3/4 of RAM); use a smaller window, fewer popcode rows or cells, or a smaller sensor",
+                if images_u8 { "u8" } else { "f32" },
+                domain.rows.len,
+                domain.cols.len,
+                2 * window.rows + 1,
+                2 * window.cols + 1,
+                crate::bench::format_gb(needed),
+                crate::bench::format_gb(limit)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn fmt3(v: &[f64; 3]) -> String {
@@ -1077,6 +1161,17 @@ pub fn load_experiment(path: &Path) -> Result<Experiment, ConfigError> {
 /// Load and check an experiment; for a real-log experiment, `log`
 /// overrides the file's `log.path`.
 pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experiment, ConfigError> {
+    load_experiment_in(path, log, &mut Vec::new())
+}
+
+/// Load an experiment; `chain` holds the canonical paths of the combined
+/// experiments being loaded around it, so a file that includes itself
+/// (directly or through others) is an error, not an endless recursion.
+fn load_experiment_in(
+    path: &Path,
+    log: Option<&Path>,
+    chain: &mut Vec<PathBuf>,
+) -> Result<Experiment, ConfigError> {
     let f: ExperimentFile = read_toml(path)?;
     check_name(path, &f.name)?;
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -1107,9 +1202,29 @@ pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experimen
                 "list at least one experiment file",
             ));
         }
+        let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        chain.push(canonical(path));
         let mut parts = Vec::new();
         for r in runs {
-            match load_experiment(&dir.join(r))? {
+            let run = dir.join(r);
+            let c = canonical(&run);
+            if let Some(k) = chain.iter().position(|q| *q == c) {
+                let names: Vec<String> = chain[k..]
+                    .iter()
+                    .chain(std::iter::once(&c))
+                    .map(|q| q.display().to_string())
+                    .collect();
+                return Err(invalid(
+                    path,
+                    "runs",
+                    format!("\"{r}\""),
+                    format!(
+                        "includes itself: {}; a combined experiment lists single experiments",
+                        names.join(" → ")
+                    ),
+                ));
+            }
+            match load_experiment_in(&run, None, chain)? {
                 Experiment::Single(s) => parts.push(*s),
                 Experiment::Combined { .. } => {
                     return Err(invalid(
@@ -1121,6 +1236,7 @@ pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experimen
                 }
             }
         }
+        chain.pop();
         return Ok(Experiment::Combined {
             name: f.name.clone(),
             description: f.description.clone().unwrap_or_default(),
@@ -1182,17 +1298,17 @@ fn check_single(
         Some(r) => (r.holdout_from as f64 / scenario.rate_hz).max(1.0),
         None => f.duration_s.unwrap_or(1200.0),
     };
-    if !(duration_s.is_finite() && duration_s > 0.0) {
+    if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
         return Err(invalid(
             p,
             "duration_s",
             duration_s,
-            "must be a positive number of seconds",
+            format!("must be a number of seconds in (0, {MAX_DURATION_S}]"),
         ));
     }
     let frames = match &real {
         Some(r) => r.holdout_from,
-        None => (duration_s * scenario.rate_hz).round() as u64,
+        None => frames_of(p, "duration_s", duration_s, scenario.rate_hz, MAX_FRAMES)?,
     };
     if frames < 2 {
         return Err(invalid(
@@ -1206,8 +1322,26 @@ fn check_single(
         min_hold_s: None,
         max_hold_s: None,
     });
-    let min_hold = pos(p, "policy.min_hold_s", policy.min_hold_s.unwrap_or(2.0))?;
-    let max_hold = pos(p, "policy.max_hold_s", policy.max_hold_s.unwrap_or(6.0))?;
+    // A hold longer than the run is never completed (a real log has no
+    // policy: only the general bound applies).
+    let (hold_max, hold_unit) = match real {
+        None => (duration_s, "s (at most duration_s)"),
+        Some(_) => (MAX_DURATION_S, "s"),
+    };
+    let min_hold = pos_max(
+        p,
+        "policy.min_hold_s",
+        policy.min_hold_s.unwrap_or(2.0),
+        hold_max,
+        hold_unit,
+    )?;
+    let max_hold = pos_max(
+        p,
+        "policy.max_hold_s",
+        policy.max_hold_s.unwrap_or(6.0),
+        hold_max,
+        hold_unit,
+    )?;
     if max_hold < min_hold {
         return Err(invalid(
             p,
@@ -1248,10 +1382,12 @@ fn check_single(
                 ));
             }
             let cells = count(p, "popcode.cells", pc.cells.unwrap_or(64), 1, 10_000)?;
-            let sigma_fraction = pos(
+            let sigma_fraction = pos_max(
                 p,
                 "popcode.sigma_fraction",
                 pc.sigma_fraction.unwrap_or(0.01),
+                MAX_SIGMA_FRACTION,
+                "(of the range)",
             )?;
             calibration_frames = popcode_centres(
                 p,
@@ -1296,7 +1432,7 @@ fn check_single(
         commands: None,
         images: None,
     });
-    let interval_s = pos(
+    let interval_s = pos_max(
         p,
         "learner.tuple_interval_s",
         l.tuple_interval_s.unwrap_or(if real.is_some() {
@@ -1304,6 +1440,8 @@ fn check_single(
         } else {
             1.0
         }),
+        hold_max,
+        hold_unit,
     )?;
     let interval_frames = (interval_s * scenario.rate_hz).round() as usize;
     if interval_frames < 1
@@ -1437,7 +1575,13 @@ fn check_single(
         subcell: None,
     });
     let prediction = if pr.enabled.unwrap_or(true) {
-        let holdout_s = pos(p, "prediction.holdout_s", pr.holdout_s.unwrap_or(240.0))?;
+        let holdout_s = pos_max(
+            p,
+            "prediction.holdout_s",
+            pr.holdout_s.unwrap_or(240.0),
+            MAX_DURATION_S,
+            "s",
+        )?;
         let mut horizons = Vec::new();
         for (k, &h) in pr
             .horizons
@@ -1456,10 +1600,12 @@ fn check_single(
                 "give increasing horizons ≥ 1, e.g. [1, 2, 4, 8]",
             ));
         }
-        let kb = pos(
+        let kb = pos_max(
             p,
             "prediction.known_per_step",
             pr.known_per_step.unwrap_or(0.05),
+            1000.0,
+            "(signal units)",
         )?;
         let hold_s = (horizons[horizons.len() - 1] + 1) as f64 * interval_s;
         if real.is_none() && holdout_s < hold_s * alphabet.len() as f64 {
@@ -1475,8 +1621,19 @@ fn check_single(
             ));
         }
         // the popcode's activations lie in [0, 1]
+        // Training and held-out frames together stay within MAX_FRAMES.
+        let holdout_frames = match real {
+            Some(_) => 0,
+            None => frames_of(
+                p,
+                "prediction.holdout_s",
+                holdout_s,
+                scenario.rate_hz,
+                MAX_FRAMES - frames as f64,
+            )?,
+        };
         Some(Prediction {
-            holdout_frames: (holdout_s * scenario.rate_hz).round() as u64,
+            holdout_frames,
             horizons,
             known_per_step: kb as f32,
             subcell: pr.subcell.unwrap_or(true),
@@ -1484,6 +1641,57 @@ fn check_single(
     } else {
         None
     };
+    let images_u8 = match l.images.as_deref().unwrap_or("f32") {
+        "f32" => false,
+        "u8" => true,
+        other => {
+            return Err(invalid(
+                p,
+                "learner.images",
+                format!("\"{other}\""),
+                "must be \"f32\" (the images as they are) or \"u8\" (quantised to 8 bits, learned by the exact 8-bit learner)",
+            ));
+        }
+    };
+    if real.is_none() {
+        let total = frames + prediction.as_ref().map_or(0, |p| p.holdout_frames);
+        let steps = total as f64 * scenario.steps_per_frame as f64;
+        if steps > MAX_STEPS {
+            return Err(invalid(
+                p,
+                "duration_s",
+                duration_s,
+                format!(
+                    "{total} frames of {} integration steps each (robot.dt = {} s in {}) make {steps:e} steps; at most {MAX_STEPS:e}",
+                    scenario.steps_per_frame,
+                    scenario.dt,
+                    scenario.path.display()
+                ),
+            ));
+        }
+    }
+    // The images buffered: the tuple window, and prediction's horizon.
+    let buffered_images = interval_frames as u64
+        + 1
+        + prediction.as_ref().map_or(0, |pr| {
+            (pr.horizons[pr.horizons.len() - 1] * interval_frames) as u64 + 1
+        });
+    let limit = crate::bench::memory_limit_bytes()
+        .map_err(|m| invalid(p, "learner", "(the learner)", m))?;
+    check_learner_memory(
+        p,
+        if l.search_radius_fraction.is_some() {
+            "learner.search_radius_fraction"
+        } else {
+            "learner.search_radius_cells"
+        },
+        &domain,
+        &window,
+        alphabet.len(),
+        images_u8,
+        buffered_images,
+        limit,
+    )?;
     let e = f.expected.clone().unwrap_or_default();
     // In a real log, an expected command that was not seen often enough
     // drops out of the grading (the report lists the commands learned).
@@ -1552,18 +1760,7 @@ fn check_single(
             }
             v as f32
         },
-        images_u8: match l.images.as_deref().unwrap_or("f32") {
-            "f32" => false,
-            "u8" => true,
-            other => {
-                return Err(invalid(
-                    p,
-                    "learner.images",
-                    format!("\"{other}\""),
-                    "must be \"f32\" (the images as they are) or \"u8\" (quantised to 8 bits, learned by the exact 8-bit learner)",
-                ));
-            }
-        },
+        images_u8,
         alphabet,
         contrast,
         method,
