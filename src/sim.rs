@@ -106,6 +106,19 @@ pub struct SimSetup {
 /// Why a simulation could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
+    /// A scenario's world or robot does not work out (too few obstacles
+    /// placed, no free start): the file, the key, the value and the fix.
+    #[error("{file}: {key} = {value}: {message}")]
+    Scenario {
+        /// The scenario file.
+        file: std::path::PathBuf,
+        /// Dotted key.
+        key: String,
+        /// The value found.
+        value: String,
+        /// What went wrong and what to change.
+        message: String,
+    },
     /// No free start pose.
     #[error(
         "no free start position with {0} m of clearance in this world; use fewer or smaller obstacles or a larger arena"

@@ -11,6 +11,11 @@ use parry2d::shape::{CompositeShapeRef, Compound, ConvexPolygon, SharedShape};
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
+/// A generated world must place at least this fraction of the obstacles
+/// asked for (rounded up), or the run fails with the count placed. Every
+/// shipped scenario places all 28 of its obstacles at seeds 1 to 13.
+pub const MIN_PLACED_FRACTION: f64 = 0.9;
+
 /// Parameters of the world generator (checked: see [`WorldParams::check`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WorldParams {
@@ -176,6 +181,23 @@ impl World {
     /// The placed obstacles.
     pub fn obstacles(&self) -> &[Obstacle] {
         &self.obstacles
+    }
+
+    /// Obstacles placed and asked for (`params().obstacles`); a world
+    /// places fewer when they do not fit (see [`World::generate`]).
+    pub fn placed(&self) -> (usize, usize) {
+        (self.obstacles.len(), self.params.obstacles)
+    }
+
+    /// The fewest obstacles a world asking for `requested` must place:
+    /// [`MIN_PLACED_FRACTION`] of them, rounded up.
+    pub fn min_placed(requested: usize) -> usize {
+        (requested as f64 * MIN_PLACED_FRACTION).ceil() as usize
+    }
+
+    /// Whether enough obstacles were placed ([`World::min_placed`]).
+    pub fn placed_enough(&self) -> bool {
+        self.obstacles.len() >= Self::min_placed(self.params.obstacles)
     }
 
     /// Cast a ray from `origin` along the unit direction `dir`, up to
@@ -366,6 +388,22 @@ mod tests {
         assert!((c - 1.0).abs() < 1e-5);
         let (c, _) = w.clearance([5.0, 5.0]);
         assert!(c < 0.0);
+    }
+
+    #[test]
+    fn crowded_world_reports_what_it_placed() {
+        let p = WorldParams {
+            size: [5.0, 7.0],
+            ..WorldParams::default()
+        };
+        let w = World::generate(&p, 1);
+        let (placed, asked) = w.placed();
+        assert_eq!(asked, 28);
+        assert!(placed < World::min_placed(28), "{placed}");
+        assert!(!w.placed_enough());
+        assert!(World::generate(&WorldParams::default(), 1).placed_enough());
+        assert_eq!(World::min_placed(28), 26);
+        assert_eq!(World::min_placed(0), 0);
     }
 
     #[test]

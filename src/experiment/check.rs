@@ -508,8 +508,9 @@ pub(super) fn popcode_centres(
 pub const MAX_LENGTH_M: f64 = 1000.0;
 /// Most obstacles in a world (placement tries grow with their square).
 pub const MAX_OBSTACLES: i64 = 1000;
-/// Fewest obstacles a world must place, as a fraction of `world.obstacles`.
-pub const MIN_PLACED_FRACTION: f64 = 0.75;
+/// Fewest obstacles a world must place, as a fraction of `world.obstacles`
+/// (see [`crate::world::MIN_PLACED_FRACTION`]).
+pub const MIN_PLACED_FRACTION: f64 = crate::world::MIN_PLACED_FRACTION;
 /// Fastest linear speed (m/s) and wheel speed of a robot at u = 1.
 pub const MAX_SPEED_M_S: f64 = 100.0;
 /// Fastest angular speed of a robot at u = 1, rad/s.
@@ -536,6 +537,15 @@ pub const MAX_SIGMA_FRACTION: f64 = 10.0;
 /// Largest noise σ of a camera or field sampler (readings in [0, 1]).
 pub const MAX_UNIT_NOISE: f64 = 10.0;
 
+/// A number as a user wrote it, short: 1e308 rather than 309 digits.
+pub(super) fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
 /// `v` finite and in `[lo, hi]` (or `(lo, hi]` when `open_lo`).
 fn within(
     file: &Path,
@@ -559,8 +569,8 @@ fn within(
         Err(invalid(
             file,
             key,
-            v,
-            format!("must be a number in {b}{lo}, {hi}]{unit}"),
+            num(v),
+            format!("must be a number in {b}{}, {}]{unit}", num(lo), num(hi)),
         ))
     }
 }
@@ -589,7 +599,7 @@ fn frames_of(
         return Err(invalid(
             file,
             key,
-            seconds,
+            num(seconds),
             format!(
                 "gives {frames:e} frames at sensor.rate_hz = {rate_hz}; a run has at most {MAX_FRAMES:e} frames (training and held-out together), so at most {:e} here",
                 max.max(0.0)
@@ -652,7 +662,7 @@ pub(super) fn check_learner_memory(
 }
 
 fn fmt3(v: &[f64; 3]) -> String {
-    format!("[{}, {}, {}]", v[0], v[1], v[2])
+    format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
 }
 
 /// A pose `[x, y, heading_deg]`: finite, |x|, |y| ≤ `max_xy`, |heading| ≤ 360.
@@ -683,7 +693,7 @@ fn pos(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(file, key, v, "must be a positive number"))
+        Err(invalid(file, key, num(v), "must be a positive number"))
     }
 }
 
@@ -1302,8 +1312,8 @@ fn check_single(
         return Err(invalid(
             p,
             "duration_s",
-            duration_s,
-            format!("must be a number of seconds in (0, {MAX_DURATION_S}]"),
+            num(duration_s),
+            format!("must be a number of seconds in (0, {MAX_DURATION_S:e}]"),
         ));
     }
     let frames = match &real {

@@ -119,10 +119,29 @@ pub fn world_of(exp: &Single) -> World {
 pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
     let sc = &exp.scenario;
     let world = world_of(exp);
+    let scenario_error = |key: &str, value: String, message: String| SimError::Scenario {
+        file: sc.path.clone(),
+        key: key.to_string(),
+        value,
+        message,
+    };
+    if !world.placed_enough() {
+        let (placed, asked) = world.placed();
+        return Err(scenario_error(
+            "world.obstacles",
+            asked.to_string(),
+            format!(
+                "placed {placed} of {asked} obstacles (seed {}), fewer than the {} needed ({} %); ask for fewer or smaller obstacles (world.obstacles, world.obstacle_size), less world.min_free_space or a larger world.arena",
+                exp.seed,
+                World::min_placed(asked),
+                crate::world::MIN_PLACED_FRACTION * 100.0
+            ),
+        ));
+    }
     let sensor = sc
         .sensor
         .build(&world, derive_seed(exp.seed, purpose::APPEARANCE));
-    Simulator::new(SimSetup {
+    let sim = Simulator::new(SimSetup {
         world,
         dynamics: sc.robot.dynamics(),
         radius: sc.radius,
@@ -137,6 +156,16 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
         steps_per_frame: sc.steps_per_frame,
         seed: exp.seed,
         start: sc.start,
+    });
+    sim.map_err(|e| match e {
+        SimError::StartBlocked { x, y, .. } => {
+            let h = sc.start.map_or(0.0, |p| p.theta.to_degrees());
+            scenario_error("robot.start", format!("[{x}, {y}, {h}]"), e.to_string())
+        }
+        SimError::NoFreeStart(_) => {
+            scenario_error("robot.radius", sc.radius.to_string(), e.to_string())
+        }
+        e => e,
     })
 }
 
