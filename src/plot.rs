@@ -40,6 +40,41 @@ fn perr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
     }
 }
 
+/// The largest axis extent plotted (metres or any unit): beyond it tick
+/// computation and pixel conversion stop being meaningful.
+pub const MAX_AXIS: f64 = 1e6;
+
+/// An axis range `lo..hi`: finite, `lo < hi`, both within ±[`MAX_AXIS`];
+/// anything else is an error, never a panic or an endless tick search.
+fn axis(path: &Path, name: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, PlotError> {
+    if lo.is_finite() && hi.is_finite() && lo < hi && lo >= -MAX_AXIS && hi <= MAX_AXIS {
+        Ok(lo..hi)
+    } else {
+        Err(PlotError {
+            file: path.display().to_string(),
+            message: format!(
+                "{name} axis [{lo}, {hi}] is not a finite increasing range within ±{MAX_AXIS:e}"
+            ),
+        })
+    }
+}
+
+/// The largest image side drawn, pixels.
+pub const MAX_PIXELS: i64 = 16_384;
+
+/// An image size within [`MAX_PIXELS`] a side (a huge domain or arena is
+/// an error, not a huge allocation).
+fn canvas(path: &Path, w: i64, h: i64) -> Result<(u32, u32), PlotError> {
+    if (1..=MAX_PIXELS).contains(&w) && (1..=MAX_PIXELS).contains(&h) {
+        Ok((w as u32, h as u32))
+    } else {
+        Err(PlotError {
+            file: path.display().to_string(),
+            message: format!("a {w}×{h} pixel image is larger than {MAX_PIXELS} pixels a side"),
+        })
+    }
+}
+
 /// A bold title at `pos`.
 fn draw_title<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
@@ -83,7 +118,7 @@ pub fn heatmap(
     let bar = 90u32;
     let w = left + cell * n as u32 + bar + 20;
     let h = top + cell * n as u32 + 90;
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    let root = BitMapBackend::new(path, canvas(path, (w) as i64, (h) as i64)?).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     let vals: Vec<f64> = (0..n)
         .flat_map(|j| (0..n).filter(move |&k| k != j).map(move |k| (j, k)))
@@ -224,7 +259,7 @@ pub fn diffeo_grid(
     let (left, top, gap) = (70, 70, 36);
     let w = left + 3 * (pw + gap) + 10;
     let h = top + 3 * (ph + gap) + 50;
-    let root = BitMapBackend::new(path, (w as u32, h as u32)).into_drawing_area();
+    let root = BitMapBackend::new(path, canvas(path, (w) as i64, (h) as i64)?).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     draw_title(&root, title, 20, (10, 10)).map_err(&e)?;
     let small = ("sans-serif", 13).into_font();
@@ -307,14 +342,16 @@ pub fn scan_and_popcode(
     let e = perr(path);
     let root = BitMapBackend::new(path, (980, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
-    let (l, r) = root.split_horizontally(470);
     let m = scan_max as f64;
+    let xy = axis(path, "scan", -m, m)?;
+    let code = axis(path, "code", range[0] as f64, range[1] as f64)?;
+    let (l, r) = root.split_horizontally(470);
     let mut chart = ChartBuilder::on(&l)
         .caption(format!("{title}: scan (robot frame)"), ("sans-serif", 18))
         .margin(10)
         .x_label_area_size(36)
         .y_label_area_size(46)
-        .build_cartesian_2d(-m..m, -m..m)
+        .build_cartesian_2d(xy.clone(), xy)
         .map_err(&e)?;
     chart
         .configure_mesh()
@@ -355,7 +392,7 @@ pub fn scan_and_popcode(
         .margin(10)
         .x_label_area_size(36)
         .y_label_area_size(46)
-        .build_cartesian_2d(range[0] as f64..range[1] as f64, 0.0..rows as f64)
+        .build_cartesian_2d(code, 0.0..rows as f64)
         .map_err(&e)?;
     chart
         .configure_mesh()
@@ -390,17 +427,19 @@ pub fn world_trajectory(
 ) -> Result<(), PlotError> {
     init_font();
     let e = perr(path);
+    let xs = axis(path, "x", 0.0, arena[0] as f64)?;
+    let ys = axis(path, "y", 0.0, arena[1] as f64)?;
     let scale = 600.0 / arena[0].max(arena[1]) as f64;
     let w = (arena[0] as f64 * scale) as u32 + 90;
     let h = (arena[1] as f64 * scale) as u32 + 90;
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    let root = BitMapBackend::new(path, canvas(path, (w) as i64, (h) as i64)?).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 18))
         .margin(10)
         .x_label_area_size(36)
         .y_label_area_size(46)
-        .build_cartesian_2d(0.0..arena[0] as f64, 0.0..arena[1] as f64)
+        .build_cartesian_2d(xs, ys)
         .map_err(&e)?;
     chart
         .configure_mesh()
@@ -496,7 +535,7 @@ pub fn prediction_grid(
     let (left, top, gap) = (90, 60, 24);
     let w = left + ncol * (pw + gap) + 10;
     let h = top + rows.len() as i32 * (ph + gap) + 30;
-    let root = BitMapBackend::new(path, (w as u32, h as u32)).into_drawing_area();
+    let root = BitMapBackend::new(path, canvas(path, (w) as i64, (h) as i64)?).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     draw_title(&root, title, 18, (10, 8)).map_err(&e)?;
     let small = ("sans-serif", 13).into_font();
@@ -571,12 +610,13 @@ pub fn scan_prediction(
     let root = BitMapBackend::new(path, (560, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     let m = max_range as f64;
+    let xy = axis(path, "scan", -m, m)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 17))
         .margin(10)
         .x_label_area_size(36)
         .y_label_area_size(46)
-        .build_cartesian_2d(-m..m, -m..m)
+        .build_cartesian_2d(xy.clone(), xy)
         .map_err(&e)?;
     chart
         .configure_mesh()
@@ -646,7 +686,8 @@ pub fn observation(
         (480 / rows).max(1) as i32
     };
     let (w, h) = (cols as i32 * sx + 40, rows as i32 * sy + 80);
-    let root = BitMapBackend::new(path, (w.max(360) as u32, h as u32)).into_drawing_area();
+    let root = BitMapBackend::new(path, canvas(path, (w.max(360)) as i64, (h) as i64)?)
+        .into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     root.draw_text(
         title,
@@ -696,7 +737,7 @@ pub fn sweep_bars(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), Plo
     let e = perr(path);
     let n = rows.len().max(1);
     let (w, h) = (900u32, 110 + 34 * n as u32);
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    let root = BitMapBackend::new(path, canvas(path, (w) as i64, (h) as i64)?).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
     let (names, right) = root.split_horizontally(230);
     let mut chart = ChartBuilder::on(&right)
