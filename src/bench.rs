@@ -331,10 +331,7 @@ mod tests {
         let w = SearchWindow { rows: 15, cols: 15 };
         let e = check_memory(&b, &d, &w, 16 << 30).unwrap_err().to_string();
         assert!(e.contains("--height 4000 --width 4000 --window 31"), "{e}");
-        assert!(
-            e.contains("would need 62.5 GB") || e.contains("would need 6"),
-            "{e}"
-        );
+        assert!(e.contains("f32 learner would need 71.0 GB"), "{e}");
         assert!(e.contains("the limit is 17.2 GB"), "{e}");
         let b8 = LearnBench { u8: true, ..b };
         let e = check_memory(&b8, &d, &w, 16 << 30).unwrap_err().to_string();
@@ -348,6 +345,29 @@ mod tests {
         let d = Domain::new_2d(32, true, 32, true);
         let w = SearchWindow { rows: 2, cols: 2 };
         assert!(check_memory(&small, &d, &w, 16 << 30).is_ok());
+    }
+
+    #[test]
+    fn estimates_match_the_learners() {
+        for (d, r) in [
+            (Domain::new_2d(9, true, 21, false), 2),
+            (Domain::new_1d(37, true), 3),
+        ] {
+            let w = SearchWindow {
+                rows: r.min(d.rows.len / 2),
+                cols: r.min(d.cols.len / 2),
+            };
+            let f = DdsEstimator::new(d, w, 3).unwrap();
+            assert_eq!(
+                crate::estimator::memory_bytes(&d, &w, 3),
+                f.memory_bytes() as u64
+            );
+            let u = crate::estimator_u8::DdsEstimatorU8::new(d, w, 3).unwrap();
+            assert_eq!(
+                crate::estimator_u8::memory_bytes(&d, &w, 3),
+                u.memory_bytes() as u64
+            );
+        }
     }
 
     #[test]
