@@ -1328,7 +1328,7 @@ fn check_single(
             p,
             "duration_s",
             num(duration_s),
-            format!("must be a number of seconds in (0, {MAX_DURATION_S:e}]"),
+            format!("must be a positive number of seconds, at most {MAX_DURATION_S:e}"),
         ));
     }
     let frames = match &real {
@@ -1912,7 +1912,7 @@ mod tests {
     fn huge_durations_are_refused() {
         let e = experiment_err("duration_s = 1e9");
         assert!(
-            e.contains("duration_s = 1000000000") && e.contains("(0, 1e6]"),
+            e.contains("duration_s = 1000000000") && e.contains("at most 1e6"),
             "{e}"
         );
         let e = experiment_err("duration_s = 1e308");

@@ -1,5 +1,9 @@
 //! Experiment and scenario files: TOML → unchecked config (this file) →
-//! checked config ([`super::check`]). Unknown keys are rejected.
+//! checked config ([`super::check`]). Unknown keys are rejected. A config
+//! file must be a regular UTF-8 file of at most 1 MiB
+//! ([`crate::bounded::MAX_CONFIG_BYTES`]). Every number is checked finite
+//! and within the range documented on its key; a value outside it is an
+//! error naming the file, the key, the value and the valid range.
 
 use serde::Deserialize;
 
@@ -19,15 +23,19 @@ pub struct ScenarioFile {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct WorldSection {
-    /// Arena width and height, metres.
+    /// Arena width and height, metres. Each in [1, 1000].
     pub arena: Option<[f64; 2]>,
-    /// Number of obstacles.
+    /// Number of obstacles, in [0, 1000]. A world must place at least 90 %
+    /// of them (rounded up; [`crate::world::MIN_PLACED_FRACTION`]) or the
+    /// run fails with "placed N of M".
     pub obstacles: Option<i64>,
-    /// Obstacle size range, metres.
+    /// Obstacle size range, metres: `[min, max]` with
+    /// 0 < min ≤ max ≤ the smaller arena side.
     pub obstacle_size: Option<[f64; 2]>,
-    /// Minimum free space between obstacles, metres.
+    /// Minimum free space between obstacles, metres, in [0, half the
+    /// smaller arena side].
     pub min_free_space: Option<f64>,
-    /// Fraction of non-convex obstacles.
+    /// Fraction of non-convex obstacles, in [0, 1].
     pub nonconvex_fraction: Option<f64>,
 }
 
@@ -37,23 +45,29 @@ pub struct WorldSection {
 pub struct RobotSection {
     /// "unicycle", "car-like" or "differential-drive".
     pub kind: String,
-    /// Body radius, metres.
+    /// Body radius, metres: positive and below a quarter of the smaller
+    /// arena side less 0.1 m (so the robot fits, with room to start).
     pub radius: Option<f64>,
-    /// Integration time step, seconds.
+    /// Integration time step, seconds, in [1e-4, 1]; the sensor period
+    /// must be a whole number of steps, at most 10 000 of them.
     pub dt: Option<f64>,
-    /// Unicycle and car-like: speed at u = 1, m/s.
+    /// Unicycle and car-like: speed at u = 1, m/s, in (0, 100].
     pub max_linear: Option<f64>,
-    /// Unicycle: angular speed at u = 1, rad/s.
+    /// Unicycle: angular speed at u = 1, rad/s, in (0, 100].
     pub max_angular: Option<f64>,
-    /// Car-like: steering angle at u = 1, degrees.
+    /// Car-like: steering angle at u = 1, degrees, in (0, 80).
     pub max_steering_deg: Option<f64>,
-    /// Car-like: wheelbase, metres.
+    /// Car-like: wheelbase, metres, in (0, 1000].
     pub wheelbase: Option<f64>,
-    /// Differential drive: wheel speed at u = 1, m/s.
+    /// Differential drive: wheel speed at u = 1, m/s, in (0, 100].
     pub max_wheel: Option<f64>,
-    /// Differential drive: axle width, metres.
+    /// Differential drive: axle width, metres, in (0, 1000].
     pub axle: Option<f64>,
     /// Fixed start pose `[x, y, heading_deg]`; random free pose if absent.
+    /// Finite; the robot's disc must lie inside the arena
+    /// (x in [radius, width − radius], y likewise), |heading_deg| ≤ 360,
+    /// and the pose must be in free space in the generated world (checked
+    /// when the run starts).
     pub start: Option<[f64; 3]>,
 }
 
@@ -63,29 +77,34 @@ pub struct RobotSection {
 pub struct SensorSection {
     /// "range-finder", "camera" or "field-sampler".
     pub kind: String,
-    /// Camera: photoreceptors.
+    /// Camera: photoreceptors, in [2, 100 000].
     pub pixels: Option<i64>,
-    /// Field sampler: sensel grid `[rows, cols]`.
+    /// Field sampler: sensel grid `[rows, cols]`, each in [2, 10 000],
+    /// rows × cols ≤ 100 000.
     pub grid: Option<[i64; 2]>,
-    /// Field sampler: distance between sensels, metres.
+    /// Field sampler: distance between sensels, metres: positive, and the
+    /// grid spans at most 1000 m (spacing ≤ 1000 / (max(rows, cols) − 1)).
     pub spacing: Option<f64>,
-    /// Field sampler: Gaussian bumps of the world's scalar field.
+    /// Field sampler: Gaussian bumps of the world's scalar field, in
+    /// [1, 100 000].
     pub field_bumps: Option<i64>,
     /// "360" or "hokuyo-270": defaults that the other keys override.
     pub preset: Option<String>,
-    /// Field of view, degrees, in (0, 360].
+    /// Field of view, degrees, in (0, 360] (a camera: (0, 360)).
     pub fov_deg: Option<f64>,
-    /// Number of rays.
+    /// Number of rays, in [1, 100 000].
     pub rays: Option<i64>,
-    /// Minimum range, metres.
+    /// Minimum range, metres, in [0, 1000].
     pub min_range: Option<f64>,
-    /// Maximum range, metres.
+    /// Maximum range, metres, in (min_range, 1000].
     pub max_range: Option<f64>,
-    /// Frames per second.
+    /// Frames per second, in (0, 1000].
     pub rate_hz: Option<f64>,
-    /// Range noise standard deviation, metres.
+    /// Noise standard deviation: a range-finder's in metres, in
+    /// [0, max_range]; a camera's (luminance) or field sampler's in [0, 10].
     pub noise_std: Option<f64>,
-    /// Mounting pose `[x, y, heading_deg]`.
+    /// Mounting pose `[x, y, heading_deg]`: finite, |x|, |y| ≤ 1000 m,
+    /// |heading_deg| ≤ 360.
     pub mount: Option<[f64; 3]>,
     /// Blocked angular intervals.
     pub occlusions: Option<Vec<OcclusionEntry>>,
@@ -95,11 +114,11 @@ pub struct SensorSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct OcclusionEntry {
-    /// Start, degrees (sensor frame).
+    /// Start, degrees (sensor frame), in [-180, to_deg).
     pub from_deg: f64,
-    /// End, degrees.
+    /// End, degrees, in (from_deg, 180].
     pub to_deg: f64,
-    /// Constant reading, metres.
+    /// Constant reading, metres, in (0, 1000].
     pub range: f64,
 }
 
@@ -115,10 +134,14 @@ pub struct ExperimentFile {
     pub scenario: Option<String>,
     /// Several experiment files to run one after the other (a combined
     /// experiment); excludes every other key but `name` and `description`.
+    /// Each is a single experiment; a file that includes itself, directly
+    /// or through another, is an error naming the chain.
     pub runs: Option<Vec<String>>,
-    /// Seed of the world, the noise and the policy.
+    /// Seed of the world, the noise and the policy (≥ 0).
     pub seed: Option<i64>,
-    /// Simulated duration, seconds.
+    /// Simulated duration, seconds, in (0, 1e6]. At `sensor.rate_hz` it
+    /// gives at least 2 and, with the held-out part, at most 1e8 frames;
+    /// the frames times the integration steps per frame are at most 1e9.
     pub duration_s: Option<f64>,
     /// Exploration policy.
     pub policy: Option<PolicySection>,
@@ -191,12 +214,14 @@ pub struct OdometrySection {
 pub struct PredictionSection {
     /// Evaluate prediction on held-out data (default true).
     pub enabled: Option<bool>,
-    /// Held-out seconds simulated after the training data.
+    /// Held-out seconds simulated after the training data, in (0, 1e6],
+    /// long enough to hold every command for the longest horizon plus one
+    /// interval; training and held-out frames together are at most 1e8.
     pub holdout_s: Option<f64>,
-    /// Horizons, in tuple intervals.
+    /// Horizons, in tuple intervals: increasing, each in [1, 1000].
     pub horizons: Option<Vec<i64>>,
     /// A cell is known after h steps when its predicted Γ is at most
-    /// h × this (signal units).
+    /// h × this (signal units), in (0, 1000].
     pub known_per_step: Option<f64>,
     /// Predict with sub-cell flows (default true); false: the integer maps
     /// alone, as the paper.
@@ -207,9 +232,9 @@ pub struct PredictionSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct PolicySection {
-    /// Shortest hold, seconds.
+    /// Shortest hold, seconds, in (0, duration_s].
     pub min_hold_s: Option<f64>,
-    /// Longest hold, seconds.
+    /// Longest hold, seconds, in [min_hold_s, duration_s].
     pub max_hold_s: Option<f64>,
 }
 
@@ -217,18 +242,20 @@ pub struct PolicySection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct PopCodeSection {
-    /// Rows of the image; consecutive rays are grouped into rows.
+    /// Rows of the image; consecutive rays are grouped into rows. In
+    /// [1, rays], dividing the number of rays.
     pub rows: Option<i64>,
-    /// Cells per row over the range.
+    /// Cells per row over the range, in [1, 10 000].
     pub cells: Option<i64>,
-    /// Kernel σ as a fraction of the range.
+    /// Kernel σ as a fraction of the range, in (0, 10].
     pub sigma_fraction: Option<f64>,
     /// Real logs: the upper end of the code's range, metres.
     pub max_range: Option<f64>,
     /// "uniform" (the paper: cells uniform in metres) or "quantiles"
     /// (cells uniform over the readings' distribution, calibrated on data).
     pub centres: Option<String>,
-    /// Quantile centres: seconds of training data they are calibrated on.
+    /// Quantile centres: seconds of training data they are calibrated on,
+    /// in (0, 1e6] and at most 1e8 frames.
     pub calibration_s: Option<f64>,
 }
 
@@ -236,18 +263,25 @@ pub struct PopCodeSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct LearnerSection {
-    /// Seconds between the two observations of a tuple.
+    /// Seconds between the two observations of a tuple: a whole number of
+    /// sensor frames, at most duration_s.
     pub tuple_interval_s: Option<f64>,
-    /// Search radius in cells `[rows, columns]` (window side 2r+1).
+    /// Search radius in cells `[rows, columns]` (window side 2r+1), each in
+    /// [0, 10 000] and fitting the domain. The learner and its inverse
+    /// (domain × window × commands) must fit in memory: at most
+    /// `DIFFEOLAB_MEMORY_LIMIT` (bytes, or with a K/M/G/T suffix) or 3/4
+    /// of RAM, checked before anything is allocated.
     pub search_radius_cells: Option<[i64; 2]>,
-    /// Search radius as a fraction of each domain side (the paper's M).
+    /// Search radius as a fraction of each domain side (the paper's M), in
+    /// (0, 1); the same memory bound applies.
     pub search_radius_fraction: Option<f64>,
     /// Drop tuples with a contact inside.
     pub skip_contacts: Option<bool>,
     /// A cell moves only if its best cost beats staying put by this
-    /// fraction (0, the default, is the paper's plain argmin).
+    /// fraction (0, the default, is the paper's plain argmin), in [0, 1).
     pub still_preference: Option<f64>,
-    /// Command alphabet: list of `[a, b]`; default: the 9 canonical commands.
+    /// Command alphabet: list of `[a, b]`; default: the 9 canonical
+    /// commands. Values in [-1, 1], distinct, at least 2.
     pub commands: Option<Vec<[f64; 2]>>,
     /// "f32" (default) or "u8": images quantised to 8 bits and learned by
     /// the exact 8-bit learner (faster; see `estimator_u8`).
@@ -258,7 +292,7 @@ pub struct LearnerSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct StructureSection {
-    /// The dimensionless contrast of the decision rule (> 1).
+    /// The dimensionless contrast of the decision rule (finite, > 1).
     pub contrast: Option<f64>,
     /// "paper", "learned-inverse", "weighted" or "weighted-learned-inverse".
     pub method: Option<String>,
