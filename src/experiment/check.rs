@@ -1347,12 +1347,14 @@ fn check_single(
         min_hold_s: None,
         max_hold_s: None,
     });
-    // A hold longer than the run is never completed (a real log has no
-    // policy: only the general bound applies).
-    let (hold_max, hold_unit) = match real {
-        None => (duration_s, "s (at most duration_s)"),
-        Some(_) => (MAX_DURATION_S, "s"),
+    // A hold (or tuple interval) given longer than the run is never
+    // completed; a default applies as it is (a real log has no policy:
+    // only the general bound applies).
+    let upto = |given: bool| match (given, &real) {
+        (true, None) => (duration_s, "s (at most duration_s)"),
+        _ => (MAX_DURATION_S, "s"),
     };
+    let (hold_max, hold_unit) = upto(policy.min_hold_s.is_some());
     let min_hold = pos_max(
         p,
         "policy.min_hold_s",
@@ -1360,6 +1362,7 @@ fn check_single(
         hold_max,
         hold_unit,
     )?;
+    let (hold_max, hold_unit) = upto(policy.max_hold_s.is_some());
     let max_hold = pos_max(
         p,
         "policy.max_hold_s",
@@ -1465,8 +1468,8 @@ fn check_single(
         } else {
             1.0
         }),
-        hold_max,
-        hold_unit,
+        upto(l.tuple_interval_s.is_some()).0,
+        upto(l.tuple_interval_s.is_some()).1,
     )?;
     let interval_frames = (interval_s * scenario.rate_hz).round() as usize;
     if interval_frames < 1
@@ -1569,12 +1572,12 @@ fn check_single(
         },
     };
     let contrast = f.structure.as_ref().and_then(|s| s.contrast).unwrap_or(4.0);
-    if !(contrast.is_finite() && contrast > 1.0) {
+    if !(contrast.is_finite() && contrast > 1.0 && contrast <= 1e6) {
         return Err(invalid(
             p,
             "structure.contrast",
-            contrast,
-            "must be a number > 1",
+            num(contrast),
+            "must be a number > 1, at most 1e6",
         ));
     }
     let method = match f.structure.as_ref().and_then(|s| s.method.as_deref()) {
@@ -1695,11 +1698,14 @@ fn check_single(
             ));
         }
     }
-    // The images buffered: the tuple window, and prediction's horizon.
+    // The images buffered: the tuple window, and prediction's horizon and
+    // powers of the maps (one per command and horizon, two words a cell).
     let buffered_images = interval_frames as u64
         + 1
         + prediction.as_ref().map_or(0, |pr| {
-            (pr.horizons[pr.horizons.len() - 1] * interval_frames) as u64 + 1
+            (pr.horizons[pr.horizons.len() - 1] * interval_frames) as u64
+                + 1
+                + 2 * (alphabet.len() * pr.horizons.len()) as u64
         });
     let limit = crate::bench::memory_limit_bytes()
         .map_err(|m| invalid(p, "learner", "(the learner)", m))?;

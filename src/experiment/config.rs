@@ -232,9 +232,9 @@ pub struct PredictionSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct PolicySection {
-    /// Shortest hold, seconds, in (0, duration_s].
+    /// Shortest hold, seconds, in (0, duration_s] (default 2).
     pub min_hold_s: Option<f64>,
-    /// Longest hold, seconds, in [min_hold_s, duration_s].
+    /// Longest hold, seconds, in [min_hold_s, duration_s] (default 6).
     pub max_hold_s: Option<f64>,
 }
 
@@ -264,7 +264,8 @@ pub struct PopCodeSection {
 #[serde(deny_unknown_fields)]
 pub struct LearnerSection {
     /// Seconds between the two observations of a tuple: a whole number of
-    /// sensor frames, at most duration_s.
+    /// sensor frames; given, at most duration_s (default 1; a real log's
+    /// default is one scan period).
     pub tuple_interval_s: Option<f64>,
     /// Search radius in cells `[rows, columns]` (window side 2r+1), each in
     /// [0, 10 000] and fitting the domain. The learner and its inverse
@@ -292,7 +293,7 @@ pub struct LearnerSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct StructureSection {
-    /// The dimensionless contrast of the decision rule (finite, > 1).
+    /// The dimensionless contrast of the decision rule (> 1, at most 1e6).
     pub contrast: Option<f64>,
     /// "paper", "learned-inverse", "weighted" or "weighted-learned-inverse".
     pub method: Option<String>,
