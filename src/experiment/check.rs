@@ -1136,7 +1136,9 @@ fn check_scenario(path: &Path, f: ScenarioFile) -> Result<Scenario, ConfigError>
             "robot.dt",
             dt,
             format!(
-                "gives {steps} integration steps per sensor frame (1/sensor.rate_hz = {period} s); at most {MAX_STEPS_PER_FRAME}"
+                "gives {} integration steps per sensor frame (1/sensor.rate_hz = {} s); at most {MAX_STEPS_PER_FRAME}",
+                num(steps),
+                num(period)
             ),
         ));
     }
