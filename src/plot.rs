@@ -340,11 +340,11 @@ pub fn scan_and_popcode(
 ) -> Result<(), PlotError> {
     init_font();
     let e = perr(path);
-    let root = BitMapBackend::new(path, (980, 480)).into_drawing_area();
-    root.fill(&WHITE).map_err(&e)?;
     let m = scan_max as f64;
     let xy = axis(path, "scan", -m, m)?;
     let code = axis(path, "code", range[0] as f64, range[1] as f64)?;
+    let root = BitMapBackend::new(path, (980, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
     let (l, r) = root.split_horizontally(470);
     let mut chart = ChartBuilder::on(&l)
         .caption(format!("{title}: scan (robot frame)"), ("sans-serif", 18))
@@ -607,10 +607,10 @@ pub fn scan_prediction(
 ) -> Result<(), PlotError> {
     init_font();
     let e = perr(path);
-    let root = BitMapBackend::new(path, (560, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(&e)?;
     let m = max_range as f64;
     let xy = axis(path, "scan", -m, m)?;
+    let root = BitMapBackend::new(path, (560, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(&e)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 17))
         .margin(10)
@@ -813,4 +813,24 @@ pub fn sweep_bars(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), Plo
     }
     root.present().map_err(&e)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absurd_axes_and_images_are_errors() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("x.png");
+        let e = world_trajectory(&p, "w", [f32::INFINITY, 1.0], &[], &[]).unwrap_err();
+        assert!(e.to_string().contains("x axis [0, inf]"), "{e}");
+        let e = scan_prediction(&p, "s", &[0.0], &[None], &[None], &[None], 1e30).unwrap_err();
+        assert!(e.to_string().contains("scan axis"), "{e}");
+        let e = scan_prediction(&p, "s", &[0.0], &[None], &[None], &[None], f32::NAN).unwrap_err();
+        assert!(e.to_string().contains("scan axis"), "{e}");
+        assert!(canvas(&p, 100_000, 10).is_err());
+        assert_eq!(canvas(&p, 640, 480).unwrap(), (640, 480));
+        assert!(!p.exists(), "nothing is written on an error");
+    }
 }
