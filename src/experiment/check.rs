@@ -12,19 +12,26 @@ use crate::structure::{Method, Structure};
 use crate::world::WorldParams;
 use std::path::{Path, PathBuf};
 
-/// A configuration error: file, key, value and the fix.
-#[derive(Debug, thiserror::Error)]
+/// A configuration error: file, key, value and the fix. Its message is
+/// complete on one line: it has no [`std::error::Error::source`], so
+/// `{:#}` (anyhow's chain) does not print the cause twice.
+#[derive(Debug)]
 pub enum ConfigError {
-    /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    /// The file could not be read (the OS error).
     Read {
         /// File.
         file: PathBuf,
         /// Cause.
         source: std::io::Error,
     },
+    /// The file is not a regular file, too large, or not UTF-8.
+    File {
+        /// File.
+        file: PathBuf,
+        /// What is wrong.
+        problem: crate::bounded::BoundedError,
+    },
     /// TOML syntax, unknown key or wrong type (the parser names line and key).
-    #[error("{file}: {message}")]
     Parse {
         /// File.
         file: PathBuf,
@@ -32,7 +39,6 @@ pub enum ConfigError {
         message: String,
     },
     /// A value out of range or inconsistent.
-    #[error("{file}: {key} = {value}: {message}")]
     Invalid {
         /// File.
         file: PathBuf,
@@ -44,6 +50,26 @@ pub enum ConfigError {
         message: String,
     },
 }
+
+impl std::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ConfigError::Read { file, source } => {
+                write!(f, "{}: cannot read: {source}", file.display())
+            }
+            ConfigError::File { file, problem } => write!(f, "{}: {problem}", file.display()),
+            ConfigError::Parse { file, message } => write!(f, "{}: {message}", file.display()),
+            ConfigError::Invalid {
+                file,
+                key,
+                value,
+                message,
+            } => write!(f, "{}: {key} = {value}: {message}", file.display()),
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
 
 pub(super) fn invalid(
     file: &Path,
@@ -374,11 +400,28 @@ pub fn canonical_commands() -> Vec<[f64; 2]> {
 }
 
 pub(super) fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        file: path.to_path_buf(),
-        source,
-    })?;
-    toml::from_str(&text).map_err(|e| ConfigError::Parse {
+    let text = read_config_text(path)?;
+    parse_toml(path, &text)
+}
+
+/// A config file's text, read with [`crate::bounded::read_text`]: a regular
+/// file of at most [`crate::bounded::MAX_CONFIG_BYTES`] of UTF-8.
+pub(super) fn read_config_text(path: &Path) -> Result<String, ConfigError> {
+    use crate::bounded::{BoundedError, MAX_CONFIG_BYTES, read_text};
+    read_text(path, MAX_CONFIG_BYTES).map_err(|e| match e {
+        BoundedError::Io(source) => ConfigError::Read {
+            file: path.to_path_buf(),
+            source,
+        },
+        problem => ConfigError::File {
+            file: path.to_path_buf(),
+            problem,
+        },
+    })
+}
+
+fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| ConfigError::Parse {
         file: path.to_path_buf(),
         message: e.to_string().trim_end().to_string(),
     })
@@ -441,8 +484,16 @@ pub(super) fn popcode_centres(
             None => Ok(None),
         },
         "quantiles" => {
-            let s = pos(file, calibration_key, calibration_s.unwrap_or(120.0))?;
-            Ok(Some(((s * rate_hz).round() as u64).max(1)))
+            let s = pos_max(
+                file,
+                calibration_key,
+                calibration_s.unwrap_or(120.0),
+                MAX_DURATION_S,
+                "s",
+            )?;
+            Ok(Some(
+                frames_of(file, calibration_key, s, rate_hz, MAX_FRAMES)?.max(1),
+            ))
         }
         other => Err(invalid(
             file,
@@ -453,19 +504,196 @@ pub(super) fn popcode_centres(
     }
 }
 
+/// Longest length anywhere in a scenario (arena side, range, size), metres.
+pub const MAX_LENGTH_M: f64 = 1000.0;
+/// Most obstacles in a world (placement tries grow with their square).
+pub const MAX_OBSTACLES: i64 = 1000;
+/// Fewest obstacles a world must place, as a fraction of `world.obstacles`
+/// (see [`crate::world::MIN_PLACED_FRACTION`]).
+pub const MIN_PLACED_FRACTION: f64 = crate::world::MIN_PLACED_FRACTION;
+/// Fastest linear speed (m/s) and wheel speed of a robot at u = 1.
+pub const MAX_SPEED_M_S: f64 = 100.0;
+/// Fastest angular speed of a robot at u = 1, rad/s.
+pub const MAX_ANGULAR_RAD_S: f64 = 100.0;
+/// Shortest integration step, seconds.
+pub const MIN_DT_S: f64 = 1e-4;
+/// Longest integration step, seconds.
+pub const MAX_DT_S: f64 = 1.0;
+/// Most integration steps per sensor frame.
+pub const MAX_STEPS_PER_FRAME: f64 = 10_000.0;
+/// Fastest sensor rate, Hz.
+pub const MAX_RATE_HZ: f64 = 1000.0;
+/// Most readings per frame (rays, pixels, sensels).
+pub const MAX_READINGS: usize = 100_000;
+/// Longest simulated duration (and held-out part, policy holds, tuple
+/// interval, calibration), seconds.
+pub const MAX_DURATION_S: f64 = 1e6;
+/// Most frames a run simulates or reads (training plus held-out).
+pub const MAX_FRAMES: f64 = 1e8;
+/// Most integration steps a run simulates (frames × steps per frame).
+pub const MAX_STEPS: f64 = 1e9;
+/// Largest population-code `sigma_fraction`.
+pub const MAX_SIGMA_FRACTION: f64 = 10.0;
+/// Largest noise σ of a camera or field sampler (readings in [0, 1]).
+pub const MAX_UNIT_NOISE: f64 = 10.0;
+
+/// A number as a user wrote it, short: 1e308 rather than 309 digits.
+pub(super) fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// `v` finite and in `[lo, hi]` (or `(lo, hi]` when `open_lo`).
+fn within(
+    file: &Path,
+    key: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    open_lo: bool,
+    unit: &str,
+) -> Result<f64, ConfigError> {
+    let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
+    if ok {
+        Ok(v)
+    } else {
+        let b = if open_lo { '(' } else { '[' };
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(invalid(
+            file,
+            key,
+            num(v),
+            format!("must be a number in {b}{}, {}]{unit}", num(lo), num(hi)),
+        ))
+    }
+}
+
+/// A positive number at most `hi`.
+fn pos_max(file: &Path, key: &str, v: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
+    within(file, key, v, 0.0, hi, true, unit)
+}
+
+/// A number in `[0, hi]`.
+fn nonneg_max(file: &Path, key: &str, v: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
+    within(file, key, v, 0.0, hi, false, unit)
+}
+
+/// Frames in `seconds` at `rate_hz`, at most `max` (checked before the
+/// conversion to an integer).
+fn frames_of(
+    file: &Path,
+    key: &str,
+    seconds: f64,
+    rate_hz: f64,
+    max: f64,
+) -> Result<u64, ConfigError> {
+    let frames = (seconds * rate_hz).round();
+    if !(frames.is_finite() && frames <= max) {
+        return Err(invalid(
+            file,
+            key,
+            num(seconds),
+            format!(
+                "gives {frames:e} frames at sensor.rate_hz = {rate_hz}; a run has at most {MAX_FRAMES:e} frames (training and held-out together), so at most {:e} here",
+                max.max(0.0)
+            ),
+        ));
+    }
+    Ok(frames as u64)
+}
+
+/// Bytes the learner of an experiment takes: the learner and its inverse
+/// (the same learner on the reversed tuples), plus `buffered_images`
+/// f32 images of the domain.
+pub fn learner_memory_bytes(
+    domain: &crate::domain::Domain,
+    window: &SearchWindow,
+    n_commands: usize,
+    images_u8: bool,
+    buffered_images: u64,
+) -> u64 {
+    let one = if images_u8 {
+        crate::estimator_u8::memory_bytes(domain, window, n_commands)
+    } else {
+        crate::estimator::memory_bytes(domain, window, n_commands)
+    };
+    one.saturating_mul(2)
+        .saturating_add(buffered_images.saturating_mul(4 * domain.len() as u64))
+}
+
+/// Refuse a learner larger than `limit` bytes, naming the window key.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn check_learner_memory(
+    file: &Path,
+    key: &str,
+    domain: &crate::domain::Domain,
+    window: &SearchWindow,
+    n_commands: usize,
+    images_u8: bool,
+    buffered_images: u64,
+    limit: u64,
+) -> Result<(), ConfigError> {
+    let needed = learner_memory_bytes(domain, window, n_commands, images_u8, buffered_images);
+    if needed > limit {
+        return Err(invalid(
+            file,
+            key,
+            format!("[{}, {}]", window.rows, window.cols),
+            format!(
+                "the {} learner of {n_commands} commands (and its inverse) on the {}×{} domain with a {}×{} window would need {}; the limit is {} (DIFFEOLAB_MEMORY_LIMIT or 3/4 of RAM); use a smaller window, fewer popcode rows or cells, or a smaller sensor",
+                if images_u8 { "u8" } else { "f32" },
+                domain.rows.len,
+                domain.cols.len,
+                2 * window.rows + 1,
+                2 * window.cols + 1,
+                crate::bench::format_gb(needed),
+                crate::bench::format_gb(limit)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn fmt3(v: &[f64; 3]) -> String {
+    format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
+}
+
+/// A pose `[x, y, heading_deg]`: finite, |x|, |y| ≤ `max_xy`, |heading| ≤ 360.
+fn pose3(file: &Path, key: &str, v: [f64; 3], max_xy: f64) -> Result<[f64; 3], ConfigError> {
+    if !(v.iter().all(|x| x.is_finite())
+        && v[0].abs() <= max_xy
+        && v[1].abs() <= max_xy
+        && v[2].abs() <= 360.0)
+    {
+        return Err(invalid(
+            file,
+            key,
+            fmt3(&v),
+            format!(
+                "must be [x, y, heading_deg] with finite numbers, |x|, |y| ≤ {max_xy} m and |heading_deg| ≤ 360"
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// A robot speed at u = 1, m/s.
+fn speed(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
+    pos_max(file, key, v, MAX_SPEED_M_S, "m/s")
+}
+
 fn pos(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(file, key, v, "must be a positive number"))
-    }
-}
-
-fn nonneg(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(invalid(file, key, v, "must be a number ≥ 0"))
+        Err(invalid(file, key, num(v), "must be a positive number"))
     }
 }
 
@@ -515,13 +743,13 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
         };
     }
     if let Some(n) = s.rays {
-        sensor.rays = count(p, "sensor.rays", n, 1, 100_000)?;
+        sensor.rays = count(p, "sensor.rays", n, 1, MAX_READINGS as i64)?;
     }
     if let Some(v) = s.min_range {
-        sensor.min_range = nonneg(p, "sensor.min_range", v)? as f32;
+        sensor.min_range = nonneg_max(p, "sensor.min_range", v, MAX_LENGTH_M, "m")? as f32;
     }
     if let Some(v) = s.max_range {
-        sensor.max_range = pos(p, "sensor.max_range", v)? as f32;
+        sensor.max_range = pos_max(p, "sensor.max_range", v, MAX_LENGTH_M, "m")? as f32;
     }
     if sensor.max_range <= sensor.min_range {
         return Err(invalid(
@@ -532,16 +760,28 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
         ));
     }
     if let Some(v) = s.noise_std {
-        sensor.noise_std = nonneg(p, "sensor.noise_std", v)? as f32;
+        sensor.noise_std = nonneg_max(
+            p,
+            "sensor.noise_std",
+            v,
+            sensor.max_range as f64,
+            "m (at most sensor.max_range)",
+        )? as f32;
     }
-    if let Some([x, y, h]) = s.mount {
+    if let Some(m) = s.mount {
+        let [x, y, h] = pose3(p, "sensor.mount", m, MAX_LENGTH_M)?;
         sensor.mount = [x as f32, y as f32, (h as f32).to_radians()];
     }
     if let Some(occ) = &s.occlusions {
         sensor.occlusions = Vec::new();
         for (k, o) in occ.iter().enumerate() {
             let half = sensor.fov.to_degrees() as f64 / 2.0;
-            if !(o.from_deg < o.to_deg && o.from_deg >= -180.0 && o.to_deg <= 180.0) {
+            if !(o.from_deg.is_finite()
+                && o.to_deg.is_finite()
+                && o.from_deg < o.to_deg
+                && o.from_deg >= -180.0
+                && o.to_deg <= 180.0)
+            {
                 return Err(invalid(
                     p,
                     &format!("sensor.occlusions[{k}]"),
@@ -554,7 +794,13 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
             sensor.occlusions.push(Occlusion {
                 from: (o.from_deg as f32).to_radians(),
                 to: (o.to_deg as f32).to_radians(),
-                range: pos(p, &format!("sensor.occlusions[{k}].range"), o.range)? as f32,
+                range: pos_max(
+                    p,
+                    &format!("sensor.occlusions[{k}].range"),
+                    o.range,
+                    MAX_LENGTH_M,
+                    "m",
+                )? as f32,
             });
         }
     }
@@ -564,6 +810,15 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
 /// Load and check a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     let f: ScenarioFile = read_toml(path)?;
+    check_scenario(path, f)
+}
+
+/// Check a scenario given as TOML text; `origin` names it in errors.
+pub fn load_scenario_str(text: &str, origin: &Path) -> Result<Scenario, ConfigError> {
+    check_scenario(origin, parse_toml(origin, text)?)
+}
+
+fn check_scenario(path: &Path, f: ScenarioFile) -> Result<Scenario, ConfigError> {
     let p = path;
     let dw = WorldParams::default();
     let w = &f.world;
@@ -581,12 +836,20 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     let size = w
         .obstacle_size
         .unwrap_or([dw.size[0] as f64, dw.size[1] as f64]);
-    if !(size[0].is_finite() && size[1].is_finite() && size[0] > 0.0 && size[0] <= size[1]) {
+    let side = arena[0].min(arena[1]);
+    if !(size[0].is_finite()
+        && size[1].is_finite()
+        && size[0] > 0.0
+        && size[0] <= size[1]
+        && size[1] <= side)
+    {
         return Err(invalid(
             p,
             "world.obstacle_size",
             format!("[{}, {}]", size[0], size[1]),
-            "must be [min, max] with 0 < min ≤ max (metres)",
+            format!(
+                "must be [min, max] with 0 < min ≤ max ≤ {side} (the smaller arena side), metres"
+            ),
         ));
     }
     let world = WorldParams {
@@ -596,13 +859,15 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
             "world.obstacles",
             w.obstacles.unwrap_or(dw.obstacles as i64),
             0,
-            10_000,
+            MAX_OBSTACLES,
         )?,
         size: [size[0] as f32, size[1] as f32],
-        min_free_space: nonneg(
+        min_free_space: nonneg_max(
             p,
             "world.min_free_space",
             w.min_free_space.unwrap_or(dw.min_free_space as f64),
+            side / 2.0,
+            "m (half the smaller arena side)",
         )? as f32,
         nonconvex_fraction: {
             let v = w.nonconvex_fraction.unwrap_or(dw.nonconvex_fraction as f64);
@@ -643,8 +908,14 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     only_keys_of(p, "robot", &format!("{} robot", r.kind), &given, allowed)?;
     let robot = match r.kind.as_str() {
         "unicycle" => RobotKind::Unicycle(Unicycle {
-            max_linear: pos(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
-            max_angular: pos(p, "robot.max_angular", r.max_angular.unwrap_or(0.4))?,
+            max_linear: speed(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
+            max_angular: pos_max(
+                p,
+                "robot.max_angular",
+                r.max_angular.unwrap_or(0.4),
+                MAX_ANGULAR_RAD_S,
+                "rad/s",
+            )?,
         }),
         "car-like" => {
             let deg = pos(
@@ -661,23 +932,71 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
                 ));
             }
             RobotKind::CarLike(CarLike {
-                max_linear: pos(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
+                max_linear: speed(p, "robot.max_linear", r.max_linear.unwrap_or(0.3))?,
                 max_steering: deg.to_radians(),
-                wheelbase: pos(p, "robot.wheelbase", r.wheelbase.unwrap_or(0.5))?,
+                wheelbase: pos_max(
+                    p,
+                    "robot.wheelbase",
+                    r.wheelbase.unwrap_or(0.5),
+                    MAX_LENGTH_M,
+                    "m",
+                )?,
             })
         }
         _ => RobotKind::DifferentialDrive(DifferentialDrive {
-            max_wheel: pos(p, "robot.max_wheel", r.max_wheel.unwrap_or(0.2))?,
-            axle: pos(p, "robot.axle", r.axle.unwrap_or(0.5))?,
+            max_wheel: speed(p, "robot.max_wheel", r.max_wheel.unwrap_or(0.2))?,
+            axle: pos_max(p, "robot.axle", r.axle.unwrap_or(0.5), MAX_LENGTH_M, "m")?,
         }),
     };
+    // The robot must fit: a random start needs 2 r + 0.2 m of clearance
+    // on both sides (see `Simulator::new`).
+    let max_radius = side / 4.0 - 0.1;
     let radius = pos(p, "robot.radius", r.radius.unwrap_or(0.2))?;
-    let dt = pos(p, "robot.dt", r.dt.unwrap_or(0.05))?;
-    let start = r.start.map(|[x, y, h]| Pose {
-        x,
-        y,
-        theta: h.to_radians(),
-    });
+    if radius >= max_radius {
+        return Err(invalid(
+            p,
+            "robot.radius",
+            radius,
+            format!(
+                "the robot must fit in the {} m × {} m arena (world.arena): the radius must be below {max_radius} m (a quarter of the smaller side less 0.1 m)",
+                arena[0], arena[1]
+            ),
+        ));
+    }
+    let dt = within(
+        p,
+        "robot.dt",
+        r.dt.unwrap_or(0.05),
+        MIN_DT_S,
+        MAX_DT_S,
+        false,
+        "s",
+    )?;
+    let start = match r.start {
+        None => None,
+        Some(v) => {
+            let [x, y, h] = pose3(p, "robot.start", v, MAX_LENGTH_M)?;
+            if !(x >= radius && x <= arena[0] - radius && y >= radius && y <= arena[1] - radius) {
+                return Err(invalid(
+                    p,
+                    "robot.start",
+                    fmt3(&v),
+                    format!(
+                        "the robot (radius {radius} m) must start inside the {} m × {} m arena: x in [{radius}, {}], y in [{radius}, {}]",
+                        arena[0],
+                        arena[1],
+                        arena[0] - radius,
+                        arena[1] - radius
+                    ),
+                ));
+            }
+            Some(Pose {
+                x,
+                y,
+                theta: h.to_radians(),
+            })
+        }
+    };
 
     let s = &f.sensor;
     let sensor_keys: &[&str] = match s.kind.as_str() {
@@ -719,7 +1038,13 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     let mut sensor_all = sensor_keys.to_vec();
     sensor_all.push("rate_hz");
     only_keys_of(p, "sensor", &s.kind, &given, &sensor_all)?;
-    let rate_hz = pos(p, "sensor.rate_hz", s.rate_hz.unwrap_or(10.0))?;
+    let rate_hz = pos_max(
+        p,
+        "sensor.rate_hz",
+        s.rate_hz.unwrap_or(10.0),
+        MAX_RATE_HZ,
+        "Hz",
+    )?;
     let sensor = match s.kind.as_str() {
         "camera" => {
             let fov = s.fov_deg.unwrap_or(70.0);
@@ -731,12 +1056,30 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
                     "a camera's field of view must be in (0, 360) degrees",
                 ));
             }
-            let mount = s.mount.unwrap_or([0.0; 3]);
+            let mount = pose3(p, "sensor.mount", s.mount.unwrap_or([0.0; 3]), MAX_LENGTH_M)?;
             SensorSpec::Camera {
                 fov: (fov as f32).to_radians(),
-                pixels: count(p, "sensor.pixels", s.pixels.unwrap_or(64), 2, 100_000)?,
-                max_range: pos(p, "sensor.max_range", s.max_range.unwrap_or(30.0))? as f32,
-                noise_std: nonneg(p, "sensor.noise_std", s.noise_std.unwrap_or(0.01))? as f32,
+                pixels: count(
+                    p,
+                    "sensor.pixels",
+                    s.pixels.unwrap_or(64),
+                    2,
+                    MAX_READINGS as i64,
+                )?,
+                max_range: pos_max(
+                    p,
+                    "sensor.max_range",
+                    s.max_range.unwrap_or(30.0),
+                    MAX_LENGTH_M,
+                    "m",
+                )? as f32,
+                noise_std: nonneg_max(
+                    p,
+                    "sensor.noise_std",
+                    s.noise_std.unwrap_or(0.01),
+                    MAX_UNIT_NOISE,
+                    "(luminance is in [0, 1])",
+                )? as f32,
                 mount: [
                     mount[0] as f32,
                     mount[1] as f32,
@@ -746,11 +1089,34 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
         }
         "field-sampler" => {
             let [r, c] = s.grid.unwrap_or([12, 12]);
+            let rows = count(p, "sensor.grid[0]", r, 2, 10_000)?;
+            let cols = count(p, "sensor.grid[1]", c, 2, 10_000)?;
+            if rows * cols > MAX_READINGS {
+                return Err(invalid(
+                    p,
+                    "sensor.grid",
+                    format!("[{rows}, {cols}]"),
+                    format!("rows × cols must be at most {MAX_READINGS} sensels"),
+                ));
+            }
+            let spacing = pos_max(
+                p,
+                "sensor.spacing",
+                s.spacing.unwrap_or(0.1),
+                MAX_LENGTH_M / (rows.max(cols) - 1) as f64,
+                "m (the grid may span at most 1000 m)",
+            )?;
             SensorSpec::FieldSampler {
-                rows: count(p, "sensor.grid[0]", r, 2, 10_000)?,
-                cols: count(p, "sensor.grid[1]", c, 2, 10_000)?,
-                spacing: pos(p, "sensor.spacing", s.spacing.unwrap_or(0.1))? as f32,
-                noise_std: nonneg(p, "sensor.noise_std", s.noise_std.unwrap_or(0.005))? as f32,
+                rows,
+                cols,
+                spacing: spacing as f32,
+                noise_std: nonneg_max(
+                    p,
+                    "sensor.noise_std",
+                    s.noise_std.unwrap_or(0.005),
+                    MAX_UNIT_NOISE,
+                    "(the field is in [0, 1])",
+                )? as f32,
                 bumps: count(
                     p,
                     "sensor.field_bumps",
@@ -764,6 +1130,18 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
     };
     let period = 1.0 / rate_hz;
     let steps = (period / dt).round();
+    if steps > MAX_STEPS_PER_FRAME {
+        return Err(invalid(
+            p,
+            "robot.dt",
+            dt,
+            format!(
+                "gives {} integration steps per sensor frame (1/sensor.rate_hz = {} s); at most {MAX_STEPS_PER_FRAME}",
+                num(steps),
+                num(period)
+            ),
+        ));
+    }
     if steps < 1.0 || ((steps * dt) - period).abs() > 1e-9 * period.max(1.0) {
         return Err(invalid(
             p,
@@ -795,7 +1173,33 @@ pub fn load_experiment(path: &Path) -> Result<Experiment, ConfigError> {
 /// Load and check an experiment; for a real-log experiment, `log`
 /// overrides the file's `log.path`.
 pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experiment, ConfigError> {
+    load_experiment_in(path, log, &mut Vec::new())
+}
+
+/// Load an experiment; `chain` holds the canonical paths of the combined
+/// experiments being loaded around it, so a file that includes itself
+/// (directly or through others) is an error, not an endless recursion.
+fn load_experiment_in(
+    path: &Path,
+    log: Option<&Path>,
+    chain: &mut Vec<PathBuf>,
+) -> Result<Experiment, ConfigError> {
     let f: ExperimentFile = read_toml(path)?;
+    check_experiment(path, f, log, chain)
+}
+
+/// Check an experiment given as TOML text; `origin` names it in errors
+/// and its directory is where the scenario and runs are looked up.
+pub fn load_experiment_str(text: &str, origin: &Path) -> Result<Experiment, ConfigError> {
+    check_experiment(origin, parse_toml(origin, text)?, None, &mut Vec::new())
+}
+
+fn check_experiment(
+    path: &Path,
+    f: ExperimentFile,
+    log: Option<&Path>,
+    chain: &mut Vec<PathBuf>,
+) -> Result<Experiment, ConfigError> {
     check_name(path, &f.name)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     if let Some(runs) = &f.runs {
@@ -825,9 +1229,29 @@ pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experimen
                 "list at least one experiment file",
             ));
         }
+        let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        chain.push(canonical(path));
         let mut parts = Vec::new();
         for r in runs {
-            match load_experiment(&dir.join(r))? {
+            let run = dir.join(r);
+            let c = canonical(&run);
+            if let Some(k) = chain.iter().position(|q| *q == c) {
+                let names: Vec<String> = chain[k..]
+                    .iter()
+                    .chain(std::iter::once(&c))
+                    .map(|q| q.display().to_string())
+                    .collect();
+                return Err(invalid(
+                    path,
+                    "runs",
+                    format!("\"{r}\""),
+                    format!(
+                        "includes itself: {}; a combined experiment lists single experiments",
+                        names.join(" → ")
+                    ),
+                ));
+            }
+            match load_experiment_in(&run, None, chain)? {
                 Experiment::Single(s) => parts.push(*s),
                 Experiment::Combined { .. } => {
                     return Err(invalid(
@@ -839,6 +1263,7 @@ pub fn load_experiment_with(path: &Path, log: Option<&Path>) -> Result<Experimen
                 }
             }
         }
+        chain.pop();
         return Ok(Experiment::Combined {
             name: f.name.clone(),
             description: f.description.clone().unwrap_or_default(),
@@ -900,17 +1325,17 @@ fn check_single(
         Some(r) => (r.holdout_from as f64 / scenario.rate_hz).max(1.0),
         None => f.duration_s.unwrap_or(1200.0),
     };
-    if !(duration_s.is_finite() && duration_s > 0.0) {
+    if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
         return Err(invalid(
             p,
             "duration_s",
-            duration_s,
-            "must be a positive number of seconds",
+            num(duration_s),
+            format!("must be a positive number of seconds, at most {MAX_DURATION_S:e}"),
         ));
     }
     let frames = match &real {
         Some(r) => r.holdout_from,
-        None => (duration_s * scenario.rate_hz).round() as u64,
+        None => frames_of(p, "duration_s", duration_s, scenario.rate_hz, MAX_FRAMES)?,
     };
     if frames < 2 {
         return Err(invalid(
@@ -924,8 +1349,29 @@ fn check_single(
         min_hold_s: None,
         max_hold_s: None,
     });
-    let min_hold = pos(p, "policy.min_hold_s", policy.min_hold_s.unwrap_or(2.0))?;
-    let max_hold = pos(p, "policy.max_hold_s", policy.max_hold_s.unwrap_or(6.0))?;
+    // A hold (or tuple interval) given longer than the run is never
+    // completed; a default applies as it is (a real log has no policy:
+    // only the general bound applies).
+    let upto = |given: bool| match (given, &real) {
+        (true, None) => (duration_s, "s (at most duration_s)"),
+        _ => (MAX_DURATION_S, "s"),
+    };
+    let (hold_max, hold_unit) = upto(policy.min_hold_s.is_some());
+    let min_hold = pos_max(
+        p,
+        "policy.min_hold_s",
+        policy.min_hold_s.unwrap_or(2.0),
+        hold_max,
+        hold_unit,
+    )?;
+    let (hold_max, hold_unit) = upto(policy.max_hold_s.is_some());
+    let max_hold = pos_max(
+        p,
+        "policy.max_hold_s",
+        policy.max_hold_s.unwrap_or(6.0),
+        hold_max,
+        hold_unit,
+    )?;
     if max_hold < min_hold {
         return Err(invalid(
             p,
@@ -966,10 +1412,12 @@ fn check_single(
                 ));
             }
             let cells = count(p, "popcode.cells", pc.cells.unwrap_or(64), 1, 10_000)?;
-            let sigma_fraction = pos(
+            let sigma_fraction = pos_max(
                 p,
                 "popcode.sigma_fraction",
                 pc.sigma_fraction.unwrap_or(0.01),
+                MAX_SIGMA_FRACTION,
+                "(of the range)",
             )?;
             calibration_frames = popcode_centres(
                 p,
@@ -1014,7 +1462,7 @@ fn check_single(
         commands: None,
         images: None,
     });
-    let interval_s = pos(
+    let interval_s = pos_max(
         p,
         "learner.tuple_interval_s",
         l.tuple_interval_s.unwrap_or(if real.is_some() {
@@ -1022,6 +1470,8 @@ fn check_single(
         } else {
             1.0
         }),
+        upto(l.tuple_interval_s.is_some()).0,
+        upto(l.tuple_interval_s.is_some()).1,
     )?;
     let interval_frames = (interval_s * scenario.rate_hz).round() as usize;
     if interval_frames < 1
@@ -1124,12 +1574,12 @@ fn check_single(
         },
     };
     let contrast = f.structure.as_ref().and_then(|s| s.contrast).unwrap_or(4.0);
-    if !(contrast.is_finite() && contrast > 1.0) {
+    if !(contrast.is_finite() && contrast > 1.0 && contrast <= 1e6) {
         return Err(invalid(
             p,
             "structure.contrast",
-            contrast,
-            "must be a number > 1",
+            num(contrast),
+            "must be a number > 1, at most 1e6",
         ));
     }
     let method = match f.structure.as_ref().and_then(|s| s.method.as_deref()) {
@@ -1155,7 +1605,13 @@ fn check_single(
         subcell: None,
     });
     let prediction = if pr.enabled.unwrap_or(true) {
-        let holdout_s = pos(p, "prediction.holdout_s", pr.holdout_s.unwrap_or(240.0))?;
+        let holdout_s = pos_max(
+            p,
+            "prediction.holdout_s",
+            pr.holdout_s.unwrap_or(240.0),
+            MAX_DURATION_S,
+            "s",
+        )?;
         let mut horizons = Vec::new();
         for (k, &h) in pr
             .horizons
@@ -1174,10 +1630,12 @@ fn check_single(
                 "give increasing horizons ≥ 1, e.g. [1, 2, 4, 8]",
             ));
         }
-        let kb = pos(
+        let kb = pos_max(
             p,
             "prediction.known_per_step",
             pr.known_per_step.unwrap_or(0.05),
+            1000.0,
+            "(signal units)",
         )?;
         let hold_s = (horizons[horizons.len() - 1] + 1) as f64 * interval_s;
         if real.is_none() && holdout_s < hold_s * alphabet.len() as f64 {
@@ -1193,8 +1651,19 @@ fn check_single(
             ));
         }
         // the popcode's activations lie in [0, 1]
+        // Training and held-out frames together stay within MAX_FRAMES.
+        let holdout_frames = match real {
+            Some(_) => 0,
+            None => frames_of(
+                p,
+                "prediction.holdout_s",
+                holdout_s,
+                scenario.rate_hz,
+                MAX_FRAMES - frames as f64,
+            )?,
+        };
         Some(Prediction {
-            holdout_frames: (holdout_s * scenario.rate_hz).round() as u64,
+            holdout_frames,
             horizons,
             known_per_step: kb as f32,
             subcell: pr.subcell.unwrap_or(true),
@@ -1202,6 +1671,60 @@ fn check_single(
     } else {
         None
     };
+    let images_u8 = match l.images.as_deref().unwrap_or("f32") {
+        "f32" => false,
+        "u8" => true,
+        other => {
+            return Err(invalid(
+                p,
+                "learner.images",
+                format!("\"{other}\""),
+                "must be \"f32\" (the images as they are) or \"u8\" (quantised to 8 bits, learned by the exact 8-bit learner)",
+            ));
+        }
+    };
+    if real.is_none() {
+        let total = frames + prediction.as_ref().map_or(0, |p| p.holdout_frames);
+        let steps = total as f64 * scenario.steps_per_frame as f64;
+        if steps > MAX_STEPS {
+            return Err(invalid(
+                p,
+                "duration_s",
+                duration_s,
+                format!(
+                    "{total} frames of {} integration steps each (robot.dt = {} s in {}) make {steps:e} steps; at most {MAX_STEPS:e}",
+                    scenario.steps_per_frame,
+                    scenario.dt,
+                    scenario.path.display()
+                ),
+            ));
+        }
+    }
+    // The images buffered: the tuple window, and prediction's horizon and
+    // powers of the maps (one per command and horizon, two words a cell).
+    let buffered_images = interval_frames as u64
+        + 1
+        + prediction.as_ref().map_or(0, |pr| {
+            (pr.horizons[pr.horizons.len() - 1] * interval_frames) as u64
+                + 1
+                + 2 * (alphabet.len() * pr.horizons.len()) as u64
+        });
+    let limit = crate::bench::memory_limit_bytes()
+        .map_err(|m| invalid(p, "learner", "(the learner)", m))?;
+    check_learner_memory(
+        p,
+        if l.search_radius_fraction.is_some() {
+            "learner.search_radius_fraction"
+        } else {
+            "learner.search_radius_cells"
+        },
+        &domain,
+        &window,
+        alphabet.len(),
+        images_u8,
+        buffered_images,
+        limit,
+    )?;
     let e = f.expected.clone().unwrap_or_default();
     // In a real log, an expected command that was not seen often enough
     // drops out of the grading (the report lists the commands learned).
@@ -1270,18 +1793,7 @@ fn check_single(
             }
             v as f32
         },
-        images_u8: match l.images.as_deref().unwrap_or("f32") {
-            "f32" => false,
-            "u8" => true,
-            other => {
-                return Err(invalid(
-                    p,
-                    "learner.images",
-                    format!("\"{other}\""),
-                    "must be \"f32\" (the images as they are) or \"u8\" (quantised to 8 bits, learned by the exact 8-bit learner)",
-                ));
-            }
-        },
+        images_u8,
         alphabet,
         contrast,
         method,
@@ -1296,4 +1808,243 @@ fn check_single(
         expected: expected.canonical(),
         scenario,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ORIGIN: &str = "scenarios/test.toml";
+
+    /// The shipped unicycle scenario with `key = value` set in `[section]`
+    /// (replacing the key's line if it has one).
+    fn scenario_with(section: &str, line: &str) -> String {
+        let base = std::fs::read_to_string("scenarios/unicycle-360.toml").unwrap();
+        let key = line.split('=').next().unwrap().trim();
+        let mut current = String::new();
+        let mut replaced = false;
+        let mut out = Vec::new();
+        for l in base.lines() {
+            if l.starts_with('[') {
+                current = l.trim_matches(['[', ']']).to_string();
+            }
+            let k = l.split('=').next().unwrap_or("").trim();
+            if current == section && !key.is_empty() && k == key {
+                out.push(line.to_string());
+                replaced = true;
+            } else {
+                out.push(l.to_string());
+            }
+        }
+        let mut text = out.join("\n") + "\n";
+        if !replaced {
+            text = text.replace(&format!("[{section}]\n"), &format!("[{section}]\n{line}\n"));
+        }
+        text
+    }
+
+    fn scenario_err(section: &str, line: &str) -> String {
+        load_scenario_str(&scenario_with(section, line), Path::new(ORIGIN))
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// An experiment in `experiments/` on the unicycle scenario.
+    fn experiment_err(body: &str) -> String {
+        let text = format!("name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\n{body}\n");
+        match load_experiment_str(&text, Path::new("experiments/test.toml")) {
+            Ok(_) => panic!("accepted: {body}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn shipped_scenario_is_accepted() {
+        let text = std::fs::read_to_string("scenarios/unicycle-360.toml").unwrap();
+        assert!(load_scenario_str(&text, Path::new(ORIGIN)).is_ok());
+    }
+
+    #[test]
+    fn non_finite_and_off_world_start_are_refused() {
+        let e = scenario_err("robot", "start = [nan, 1, 0]");
+        assert!(
+            e.starts_with("scenarios/test.toml: robot.start = [NaN, 1, 0]:"),
+            "{e}"
+        );
+        let e = scenario_err("robot", "start = [50, 50, 0]");
+        assert!(
+            e.contains("robot.start = [50, 50, 0]") && e.contains("x in [0.2, 9.8]"),
+            "{e}"
+        );
+        let e = scenario_err("sensor", "mount = [0, inf, 0]");
+        assert!(e.contains("sensor.mount = [0, inf, 0]"), "{e}");
+    }
+
+    #[test]
+    fn huge_values_are_refused_with_their_bound() {
+        let e = scenario_err("sensor", "noise_std = 1e308");
+        assert!(
+            e.contains("sensor.noise_std = 1e308") && e.contains("[0, 8] m"),
+            "{e}"
+        );
+        let e = scenario_err("robot", "max_linear = 1e308");
+        assert!(
+            e.contains("robot.max_linear = 1e308") && e.contains("(0, 100] m/s"),
+            "{e}"
+        );
+        let e = scenario_err("robot", "dt = 1e-9");
+        assert!(
+            e.contains("robot.dt = 1e-9") && e.contains("[0.0001, 1] s"),
+            "{e}"
+        );
+        let e = scenario_err("world", "obstacle_size = [100, 200]");
+        assert!(e.contains("world.obstacle_size = [100, 200]"), "{e}");
+        let e = scenario_err("world", "min_free_space = 5");
+        assert!(
+            e.contains("world.min_free_space = 5") && e.contains("[0, 4] m"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn robot_must_fit_in_the_arena() {
+        let e = scenario_err("robot", "radius = 100");
+        assert!(
+            e.starts_with("scenarios/test.toml: robot.radius = 100:"),
+            "{e}"
+        );
+        assert!(e.contains("must fit in the 10 m × 8 m arena"), "{e}");
+    }
+
+    #[test]
+    fn huge_durations_are_refused() {
+        let e = experiment_err("duration_s = 1e9");
+        assert!(
+            e.contains("duration_s = 1000000000") && e.contains("at most 1e6"),
+            "{e}"
+        );
+        let e = experiment_err("duration_s = 1e308");
+        assert!(e.contains("duration_s = 1e308"), "{e}");
+        let e = experiment_err("duration_s = 60.0\n[prediction]\nholdout_s = 1e308");
+        assert!(e.contains("prediction.holdout_s = 1e308"), "{e}");
+        let e = experiment_err("duration_s = 60.0\n[policy]\nmax_hold_s = 1e308");
+        assert!(
+            e.contains("policy.max_hold_s = 1e308") && e.contains("at most duration_s"),
+            "{e}"
+        );
+        let e = experiment_err("duration_s = 60.0\n[popcode]\nsigma_fraction = 1e308");
+        assert!(
+            e.contains("popcode.sigma_fraction = 1e308") && e.contains("(0, 10]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn frames_are_counted_without_overflow() {
+        // 1e6 s at 1000 Hz is 1e9 frames: above the frame bound.
+        let e = frames_of(Path::new("x.toml"), "duration_s", 1e6, 1000.0, MAX_FRAMES)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("duration_s = 1000000") && e.contains("1e9 frames"),
+            "{e}"
+        );
+        assert_eq!(
+            frames_of(Path::new("x.toml"), "duration_s", 1200.0, 10.0, MAX_FRAMES).unwrap(),
+            12000
+        );
+    }
+
+    #[test]
+    fn oversized_learner_is_refused() {
+        let d = crate::domain::Domain::new_2d(90, true, 64, false);
+        let w = SearchWindow { rows: 7, cols: 7 };
+        let p = Path::new("e.toml");
+        let key = "learner.search_radius_cells";
+        assert!(check_learner_memory(p, key, &d, &w, 9, false, 11, 1 << 30).is_ok());
+        let e = check_learner_memory(p, key, &d, &w, 9, false, 11, 1 << 20)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("e.toml: learner.search_radius_cells = [7, 7]:"),
+            "{e}"
+        );
+        assert!(
+            e.contains("would need") && e.contains("the limit is 0.0 GB"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn combined_experiment_that_includes_itself_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(
+            d.path().join("a.toml"),
+            "name = \"a\"\nruns = [\"b.toml\"]\n",
+        )
+        .unwrap();
+        std::fs::write(
+            d.path().join("b.toml"),
+            "name = \"b\"\nruns = [\"a.toml\"]\n",
+        )
+        .unwrap();
+        let e = load_experiment(&d.path().join("a.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("runs = \"a.toml\": includes itself:"), "{e}");
+        assert!(e.contains("a.toml → ") && e.contains("b.toml → "), "{e}");
+        std::fs::write(
+            d.path().join("s.toml"),
+            "name = \"s\"\nruns = [\"s.toml\"]\n",
+        )
+        .unwrap();
+        let e = load_experiment(&d.path().join("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("runs = \"s.toml\": includes itself"), "{e}");
+    }
+
+    #[test]
+    fn file_errors_are_one_line_without_a_repeated_cause() {
+        let e = load_scenario(Path::new("/dev/zero")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "/dev/zero: not a regular file (it is a device); give a file"
+        );
+        let e = load_scenario(Path::new("/nonexistent/x.toml")).unwrap_err();
+        assert!(std::error::Error::source(&e).is_none());
+        let shown = format!("{:#}", anyhow::Error::from(e));
+        assert_eq!(shown.matches("No such file").count(), 1, "{shown}");
+    }
+
+    #[test]
+    fn too_few_obstacles_placed_is_an_error_naming_the_scenario() {
+        let text = scenario_with("world", "")
+            .replace("obstacle_size = [0.3, 1.2]", "obstacle_size = [3.0, 4.0]");
+        let scenario = load_scenario_str(&text, Path::new(ORIGIN)).unwrap();
+        let exp = experiment_with(scenario);
+        let e = crate::experiment::pipeline::simulator(&exp)
+            .err()
+            .expect("too few obstacles")
+            .to_string();
+        assert!(
+            e.starts_with("scenarios/test.toml: world.obstacles = 28: placed "),
+            "{e}"
+        );
+        assert!(
+            e.contains("of 28 obstacles") && e.contains("world.obstacle_size"),
+            "{e}"
+        );
+    }
+
+    fn experiment_with(scenario: Scenario) -> Single {
+        let text = "name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\nduration_s = 30.0\n[prediction]\nenabled = false\n";
+        match load_experiment_str(text, Path::new("experiments/test.toml")).unwrap() {
+            Experiment::Single(mut s) => {
+                s.scenario = scenario;
+                *s
+            }
+            _ => unreachable!(),
+        }
+    }
 }
