@@ -21,7 +21,7 @@
 use crate::dynamics::Pose;
 use crate::sim::Frame;
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// The log's first line.
@@ -89,6 +89,15 @@ pub enum LogError {
         file: PathBuf,
         /// Cause.
         source: std::io::Error,
+    },
+    /// Reading failed: not a regular file, OS error, a line too long or
+    /// not UTF-8 (the cause is shown once, in the message).
+    #[error("{file}: {cause}")]
+    Read {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        cause: crate::bounded::BoundedError,
     },
     /// A malformed line.
     #[error("{file}:{line}: {message}")]
@@ -178,7 +187,7 @@ impl LogWriter {
 /// Reads a log as a stream of frames.
 pub struct LogReader {
     file: PathBuf,
-    lines: std::io::Lines<BufReader<std::fs::File>>,
+    lines: crate::bounded::Lines<BufReader<std::fs::File>>,
     header: Header,
     line: u64,
     next_k: u64,
@@ -188,11 +197,11 @@ pub struct LogReader {
 impl LogReader {
     /// Open a log and read its header.
     pub fn open(path: &Path) -> Result<Self, LogError> {
-        let f = std::fs::File::open(path).map_err(|source| LogError::Io {
+        let read = |cause| LogError::Read {
             file: path.to_path_buf(),
-            source,
-        })?;
-        let mut lines = BufReader::new(f).lines();
+            cause,
+        };
+        let mut lines = crate::bounded::Lines::open(path).map_err(read)?;
         let err = |line, message: String| LogError::Line {
             file: path.to_path_buf(),
             line,
@@ -200,10 +209,7 @@ impl LogReader {
         };
         let first = match lines.next() {
             None => return Err(err(1, "empty file: expected a diffeolab-log header".into())),
-            Some(l) => l.map_err(|source| LogError::Io {
-                file: path.to_path_buf(),
-                source,
-            })?,
+            Some(l) => l.map_err(read)?,
         };
         let header: Header = serde_json::from_str(&first)
             .map_err(|e| err(1, format!("not a diffeolab-log header: {e}")))?;
@@ -320,11 +326,11 @@ impl Iterator for LogReader {
                         self.next_k
                     ))));
                 }
-                Some(Err(source)) => {
+                Some(Err(cause)) => {
                     self.done = true;
-                    return Some(Err(LogError::Io {
+                    return Some(Err(LogError::Read {
                         file: self.file.clone(),
-                        source,
+                        cause,
                     }));
                 }
                 Some(Ok(text)) => {
@@ -445,5 +451,34 @@ mod tests {
         // not a log
         let e = error_of("hello\n");
         assert!(e.contains(":1:"), "{e}");
+    }
+
+    #[test]
+    fn devices_bytes_and_missing_files_are_one_line_errors() {
+        // /dev/zero is refused at once (no endless line read into memory)
+        let e = LogReader::open(Path::new("/dev/zero")).err().expect("refused");
+        assert_eq!(e.to_string(), "/dev/zero: not a regular file (it is a device); give a file");
+        let d = tempfile::tempdir().unwrap();
+        let e = LogReader::open(d.path()).err().expect("refused");
+        assert!(e.to_string().contains("a directory"), "{e}");
+        // not UTF-8: the line and byte are named
+        let good = std::fs::read_to_string(write_log(d.path(), 2)).unwrap();
+        let mut bytes = good.into_bytes();
+        let second = bytes.iter().position(|&b| b == b'\n').unwrap() + 3;
+        bytes[second] = 0xff;
+        let p = d.path().join("bin.jsonl");
+        std::fs::write(&p, &bytes).unwrap();
+        let e = LogReader::open(&p)
+            .unwrap()
+            .find_map(|f| f.err())
+            .expect("an error")
+            .to_string();
+        assert!(e.contains("line 2, byte 2: not UTF-8"), "{e}");
+        // a missing file: the OS message once, with no source to repeat it
+        let e = LogReader::open(&d.path().join("missing.jsonl"))
+            .err()
+            .expect("missing");
+        assert!(std::error::Error::source(&e).is_none());
+        assert_eq!(e.to_string().matches("No such file").count(), 1, "{e}");
     }
 }

@@ -9,8 +9,12 @@
 //! an invalid reading no activation at all, so a no-return beam never looks
 //! like an obstacle at maximum range.
 
+use crate::bounded::{BoundedError, Lines, MAX_LINE_BYTES, open_regular};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
+
+/// The most beams a scan may have (a count above it is a damaged line).
+pub const MAX_BEAMS: usize = 100_000;
 
 /// Odometry attached to a scan.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,13 +51,14 @@ pub enum Format {
 /// A log reading error: the file, the line, what is wrong.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    /// I/O.
-    #[error("{file}: {source}")]
+    /// I/O, not a regular file, a line too long or not UTF-8 (the cause
+    /// is in the message once, not repeated as a `source`).
+    #[error("{file}: {cause}")]
     Io {
         /// File.
         file: PathBuf,
         /// Cause.
-        source: std::io::Error,
+        cause: BoundedError,
     },
     /// A malformed line.
     #[error("{file}:{line}: {message}")]
@@ -67,15 +72,44 @@ pub enum ReadError {
     },
 }
 
+/// Which CARMEN laser message carries the scans.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Laser {
+    /// `FLASER` (front laser, with the robot pose).
+    Flaser,
+    /// `ROBOTLASER1`.
+    RobotLaser1,
+}
+
+impl Laser {
+    /// The message name, as in the log and in `log.laser`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Laser::Flaser => "FLASER",
+            Laser::RobotLaser1 => "ROBOTLASER1",
+        }
+    }
+}
+
 /// Streams the scans of a log.
+///
+/// Valid time stamps are finite and never decrease from one scan to the
+/// next (equal stamps are allowed; the experiment drops such a pair). A
+/// CARMEN log must carry its scans in one laser message type: a log with
+/// both `FLASER` and `ROBOTLASER1` lines (two messages per scan) is refused
+/// unless [`Reader::laser`] chooses one.
 pub struct Reader<R: BufRead> {
     file: PathBuf,
-    lines: std::io::Lines<R>,
+    lines: Lines<R>,
     format: Format,
     beams: Option<usize>,
+    beams_given: bool,
     no_return_at: f32,
     line: u64,
     done: bool,
+    laser: Option<Laser>,
+    laser_seen: Option<(Laser, u64)>,
+    prev_t: Option<(f64, u64)>,
 }
 
 impl Reader<BufReader<std::fs::File>> {
@@ -86,9 +120,9 @@ impl Reader<BufReader<std::fs::File>> {
         beams: Option<usize>,
         no_return_at: f32,
     ) -> Result<Self, ReadError> {
-        let f = std::fs::File::open(path).map_err(|source| ReadError::Io {
+        let f = open_regular(path).map_err(|cause| ReadError::Io {
             file: path.to_path_buf(),
-            source,
+            cause,
         })?;
         Ok(Reader::new(
             path,
@@ -107,12 +141,46 @@ impl<R: BufRead> Reader<R> {
     pub fn new(file: &Path, r: R, format: Format, beams: Option<usize>, no_return_at: f32) -> Self {
         Reader {
             file: file.to_path_buf(),
-            lines: r.lines(),
+            lines: Lines::new(r, MAX_LINE_BYTES),
             format,
             beams,
+            beams_given: beams.is_some(),
             no_return_at,
             line: 0,
             done: false,
+            laser: None,
+            laser_seen: None,
+            prev_t: None,
+        }
+    }
+
+    /// Read the scans of this CARMEN laser message only (`None`: the one
+    /// message type the log has), skipping the other.
+    pub fn laser(mut self, laser: Option<Laser>) -> Self {
+        self.laser = laser;
+        self
+    }
+
+    /// Whether a line of laser message `kind` is read (`false`: skipped,
+    /// another message type was chosen), or an error when the log mixes
+    /// laser message types and none was chosen.
+    fn use_laser(&mut self, kind: Laser) -> Result<bool, ReadError> {
+        if let Some(want) = self.laser {
+            return Ok(want == kind);
+        }
+        match self.laser_seen {
+            None => {
+                self.laser_seen = Some((kind, self.line));
+                Ok(true)
+            }
+            Some((k, _)) if k == kind => Ok(true),
+            Some((k, first)) => Err(self.err(format!(
+                "a {} message after {} messages (first at line {first}): the log has two laser messages per scan; choose one with log.laser = \"{}\" or \"{}\"",
+                kind.name(),
+                k.name(),
+                k.name(),
+                kind.name()
+            ))),
         }
     }
 
@@ -132,7 +200,12 @@ impl<R: BufRead> Reader<R> {
 
     fn check_beams(&mut self, n: usize) -> Result<(), ReadError> {
         match self.beams {
-            Some(b) if b != n => Err(self.err(format!("{n} beams where the log has {b}"))),
+            Some(b) if b != n && self.beams_given => Err(self.err(format!(
+                "the log's scans have {n} beams; log.beams = {b}"
+            ))),
+            Some(b) if b != n => Err(self.err(format!(
+                "{n} beams where the log's earlier scans have {b}"
+            ))),
             Some(_) => Ok(()),
             None => {
                 self.beams = Some(n);
@@ -142,16 +215,29 @@ impl<R: BufRead> Reader<R> {
     }
 
     /// A beam count (named `what`) followed by that many ranges in metres.
+    /// `after`: the fields that must follow the ranges (the line is
+    /// refused before the ranges are read when it is too short for them).
     fn counted_ranges<'a>(
         &mut self,
-        it: &mut impl Iterator<Item = &'a str>,
+        it: &mut (impl Iterator<Item = &'a str> + Clone),
         what: &str,
+        message: &str,
+        after: usize,
     ) -> Result<(usize, Vec<f32>), ReadError> {
         let n = self.num(it.next(), what)?;
-        if !(n >= 1.0 && n.fract() == 0.0 && n <= 100_000.0) {
-            return Err(self.err(format!("{what} {n} is not a positive integer")));
+        if !(n >= 1.0 && n.fract() == 0.0 && n <= MAX_BEAMS as f64) {
+            return Err(self.err(format!(
+                "{what} {n} is not an integer in [1, {MAX_BEAMS}]"
+            )));
         }
         let n = n as usize;
+        let rest = it.clone().count();
+        if rest < n + after {
+            return Err(self.err(format!(
+                "{message} announces {n} ranges but has only {} values",
+                rest.saturating_sub(after)
+            )));
+        }
         self.check_beams(n)?;
         let mut ranges = Vec::with_capacity(n);
         for i in 0..n {
@@ -170,6 +256,20 @@ impl<R: BufRead> Reader<R> {
         }
     }
 
+    /// Refuse a scan whose time is before the previous scan's.
+    fn in_time_order(&mut self, s: Scan) -> Result<Scan, ReadError> {
+        if let Some((t, line)) = self.prev_t
+            && s.t < t
+        {
+            return Err(self.err(format!(
+                "time {} is before the previous scan's {t} (line {line}); a log's time stamps must not decrease",
+                s.t
+            )));
+        }
+        self.prev_t = Some((s.t, s.line));
+        Ok(s)
+    }
+
     fn parse_carmen(&mut self, text: &str) -> Result<Option<Scan>, ReadError> {
         let mut it = text.split_whitespace();
         let Some(kind) = it.next() else {
@@ -177,7 +277,12 @@ impl<R: BufRead> Reader<R> {
         };
         match kind {
             "FLASER" => {
-                let (n, ranges) = self.counted_ranges(&mut it, "beam count")?;
+                if !self.use_laser(Laser::Flaser)? {
+                    return Ok(None);
+                }
+                // x y theta odom_x odom_y odom_theta ipc_timestamp host
+                // logger_timestamp
+                let (n, ranges) = self.counted_ranges(&mut it, "beam count", "FLASER", 9)?;
                 let x = self.num(it.next(), "x")?;
                 let y = self.num(it.next(), "y")?;
                 let th = self.num(it.next(), "theta")?;
@@ -206,6 +311,9 @@ impl<R: BufRead> Reader<R> {
                 }))
             }
             "ROBOTLASER1" => {
+                if !self.use_laser(Laser::RobotLaser1)? {
+                    return Ok(None);
+                }
                 // laser_type start_angle fov resolution max_range accuracy
                 // remission_mode num_readings [ranges] num_remissions
                 // [remissions] laser_pose(3) robot_pose(3) tv rv fwd side
@@ -221,7 +329,10 @@ impl<R: BufRead> Reader<R> {
                 ] {
                     self.num(it.next(), w)?;
                 }
-                let (_, ranges) = self.counted_ranges(&mut it, "num_readings")?;
+                // num_remissions, 3 + 3 poses, 5 values, timestamp, host,
+                // logger_timestamp (without remissions)
+                let (_, ranges) =
+                    self.counted_ranges(&mut it, "num_readings", "ROBOTLASER1", 15)?;
                 let m = self.num(it.next(), "num_remissions")?;
                 if !(m >= 0.0 && m.fract() == 0.0 && m <= 100_000.0) {
                     return Err(self.err(format!("num_remissions {m} is not an integer")));
@@ -249,6 +360,9 @@ impl<R: BufRead> Reader<R> {
                     return Err(
                         self.err("line ends before host and logger_timestamp (truncated?)".into())
                     );
+                }
+                if !(x.is_finite() && y.is_finite() && th.is_finite() && t.is_finite()) {
+                    return Err(self.err("pose or time is not finite".into()));
                 }
                 Ok(Some(Scan {
                     line: self.line,
@@ -301,6 +415,9 @@ impl<R: BufRead> Reader<R> {
         self.num(Some(toks[1]), "field 1")?;
         let left = self.num(Some(toks[2]), "left_ticks")?;
         let right = self.num(Some(toks[3]), "right_ticks")?;
+        if !(t_us.is_finite() && left.is_finite() && right.is_finite()) {
+            return Err(self.err("timestamp or wheel ticks are not finite".into()));
+        }
         for (i, tok) in toks[4..FIRST_RANGE].iter().enumerate() {
             self.num(Some(tok), &format!("field {}", i + 4))?;
         }
@@ -328,11 +445,11 @@ impl<R: BufRead> Iterator for Reader<R> {
         loop {
             let text = match self.lines.next()? {
                 Ok(t) => t,
-                Err(source) => {
+                Err(cause) => {
                     self.done = true;
                     return Some(Err(ReadError::Io {
                         file: self.file.clone(),
-                        source,
+                        cause,
                     }));
                 }
             };
@@ -341,6 +458,10 @@ impl<R: BufRead> Iterator for Reader<R> {
                 Format::Carmen => self.parse_carmen(&text),
                 Format::BreezySlam => self.parse_breezy(&text),
             };
+            let r = r.and_then(|s| match s {
+                Some(s) => self.in_time_order(s).map(Some),
+                None => Ok(None),
+            });
             match r {
                 Ok(Some(s)) => return Some(Ok(s)),
                 Ok(None) => continue,

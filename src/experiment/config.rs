@@ -157,6 +157,9 @@ pub struct LogSection {
     pub holdout_fraction: Option<f64>,
     /// A pair of scans further apart than this many median periods is dropped.
     pub max_gap_factor: Option<f64>,
+    /// CARMEN only: the laser message that carries the scans, "FLASER" or
+    /// "ROBOTLASER1", for a log that has both (default: the one it has).
+    pub laser: Option<String>,
 }
 
 /// `[odometry]`

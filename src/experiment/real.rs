@@ -15,7 +15,7 @@ use super::check::{ConfigError, RobotKind, Scenario, SensorSpec, invalid};
 use super::config::{ExperimentFile, LogSection, OdometrySection};
 use crate::dynamics::{DifferentialDrive, Pose, Unicycle};
 use crate::odometry::{CommandModel, auto_deadband, discretize, velocity};
-use crate::reallog::{Format, ReadError, Reader, Scan};
+use crate::reallog::{Format, Laser, MAX_BEAMS, ReadError, Reader, Scan};
 use crate::sensor::RangeFinder;
 use crate::sim::Frame;
 use crate::world::WorldParams;
@@ -77,7 +77,12 @@ pub struct LogStats {
 
 fn read_err(e: ReadError) -> ConfigError {
     match e {
-        ReadError::Io { file, source } => ConfigError::Read { file, source },
+        // the cause once, in the message (ConfigError::Read would also
+        // show it as its source)
+        ReadError::Io { file, cause } => ConfigError::Parse {
+            file,
+            message: format!("cannot read: {cause}"),
+        },
         ReadError::Line {
             file,
             line,
@@ -89,7 +94,52 @@ fn read_err(e: ReadError) -> ConfigError {
     }
 }
 
+/// The valid ranges of the numeric keys of a real-log experiment.
+pub mod bounds {
+    /// `log.fov_deg`: (0, 360] degrees.
+    pub const FOV_DEG: (f64, f64) = (0.0, 360.0);
+    /// `log.no_return_at`: (0, 1e6] metres (or left out: no limit).
+    pub const MAX_NO_RETURN_AT: f64 = 1e6;
+    /// `log.max_gap_factor`: [1, 1000] median periods.
+    pub const GAP_FACTOR: (f64, f64) = (1.0, 1000.0);
+    /// `odometry.min_pairs`: [1, 1e9] pairs.
+    pub const MIN_PAIRS: (i64, i64) = (1, 1_000_000_000);
+    /// `odometry.ticks_per_turn`: (0, 1e9] ticks.
+    pub const MAX_TICKS_PER_TURN: f64 = 1e9;
+    /// `odometry.wheel_radius`: (0, 10] metres.
+    pub const MAX_WHEEL_RADIUS: f64 = 10.0;
+    /// `odometry.axle`: (0, 100] metres.
+    pub const MAX_AXLE: f64 = 100.0;
+    /// `odometry.deadband`: [0, 1000] (m/s, rad/s).
+    pub const MAX_DEADBAND: f64 = 1000.0;
+    /// `popcode.max_range`: (0, 1e4] metres.
+    pub const MAX_RANGE: f64 = 1e4;
+}
+
+/// A positive finite number at most `max`, else an error naming the key.
+fn positive_at_most(p: &Path, key: &str, v: f64, max: f64, unit: &str) -> Result<f64, ConfigError> {
+    if v.is_finite() && v > 0.0 && v <= max {
+        Ok(v)
+    } else {
+        Err(invalid(
+            p,
+            key,
+            v,
+            format!("must be a positive number of {unit}, at most {max}"),
+        ))
+    }
+}
+
 /// Measure a real log and build the scenario that describes it.
+///
+/// Valid values: `log.fov_deg` in (0, 360]; `log.beams` in [1, 100000];
+/// `log.no_return_at` in (0, 1e6] m; `log.holdout_fraction` in (0, 1);
+/// `log.max_gap_factor` in [1, 1000]; `odometry.min_pairs` in [1, 1e9];
+/// `odometry.settle_pairs` in [0, 100]; `odometry.ticks_per_turn` in
+/// (0, 1e9]; `odometry.wheel_radius` in (0, 10] m; `odometry.axle` in
+/// (0, 100] m; `odometry.deadband` in [0, 1000]; `popcode.max_range` in
+/// (0, 1e4] m; `learner.tuple_interval_s` at most the training part of the
+/// log. Time stamps must not decrease and must increase at least once.
 pub fn prepare(
     p: &Path,
     f: &ExperimentFile,
@@ -133,22 +183,34 @@ pub fn prepare(
     let model = match o.model.as_str() {
         "unicycle" => CommandModel::Unicycle,
         "differential-drive" => CommandModel::DifferentialDrive {
-            ticks_per_turn: o.ticks_per_turn.ok_or_else(|| {
-                invalid(
-                    p,
-                    "odometry.ticks_per_turn",
-                    "(missing)",
-                    "a differential drive needs ticks_per_turn",
-                )
-            })?,
-            wheel_radius: o.wheel_radius.ok_or_else(|| {
-                invalid(
-                    p,
-                    "odometry.wheel_radius",
-                    "(missing)",
-                    "a differential drive needs wheel_radius (m)",
-                )
-            })?,
+            ticks_per_turn: positive_at_most(
+                p,
+                "odometry.ticks_per_turn",
+                o.ticks_per_turn.ok_or_else(|| {
+                    invalid(
+                        p,
+                        "odometry.ticks_per_turn",
+                        "(missing)",
+                        "a differential drive needs ticks_per_turn",
+                    )
+                })?,
+                bounds::MAX_TICKS_PER_TURN,
+                "ticks per wheel turn",
+            )?,
+            wheel_radius: positive_at_most(
+                p,
+                "odometry.wheel_radius",
+                o.wheel_radius.ok_or_else(|| {
+                    invalid(
+                        p,
+                        "odometry.wheel_radius",
+                        "(missing)",
+                        "a differential drive needs wheel_radius (m)",
+                    )
+                })?,
+                bounds::MAX_WHEEL_RADIUS,
+                "metres",
+            )?,
             twist_axle: match o.commands.as_deref().unwrap_or("wheels") {
                 "wheels" => {
                     if o.axle.is_some() {
@@ -170,15 +232,13 @@ pub fn prepare(
                             "commands = \"twist\" needs the axle width (m) to turn wheel speeds into (v, ω)",
                         )
                     })?;
-                    if !(a.is_finite() && a > 0.0) {
-                        return Err(invalid(
-                            p,
-                            "odometry.axle",
-                            a,
-                            "must be a positive width in metres",
-                        ));
-                    }
-                    Some(a)
+                    Some(positive_at_most(
+                        p,
+                        "odometry.axle",
+                        a,
+                        bounds::MAX_AXLE,
+                        "metres (the axle width)",
+                    )?)
                 }
                 other => {
                     return Err(invalid(
@@ -203,12 +263,15 @@ pub fn prepare(
         return Err(invalid(p, "log.fov_deg", l.fov_deg, "must be in (0, 360]"));
     }
     let no_return_at = l.no_return_at.unwrap_or(f64::INFINITY);
-    if !(no_return_at > 0.0) {
+    if !(no_return_at > 0.0 && (no_return_at <= bounds::MAX_NO_RETURN_AT || l.no_return_at.is_none())) {
         return Err(invalid(
             p,
             "log.no_return_at",
             no_return_at,
-            "must be a positive range in metres",
+            format!(
+                "must be a positive range in metres, at most {}; leave it out for no limit",
+                bounds::MAX_NO_RETURN_AT
+            ),
         ));
     }
     let hf = l.holdout_fraction.unwrap_or(0.25);
@@ -216,13 +279,82 @@ pub fn prepare(
         return Err(invalid(p, "log.holdout_fraction", hf, "must be in (0, 1)"));
     }
     let gap_factor = l.max_gap_factor.unwrap_or(3.0);
-    if !(gap_factor >= 1.0) {
-        return Err(invalid(p, "log.max_gap_factor", gap_factor, "must be ≥ 1"));
+    if !(gap_factor >= bounds::GAP_FACTOR.0 && gap_factor <= bounds::GAP_FACTOR.1) {
+        return Err(invalid(
+            p,
+            "log.max_gap_factor",
+            gap_factor,
+            format!(
+                "must be in [{}, {}] (median scan periods)",
+                bounds::GAP_FACTOR.0,
+                bounds::GAP_FACTOR.1
+            ),
+        ));
     }
     let min_pairs = o.min_pairs.unwrap_or(20);
-    if min_pairs < 1 {
-        return Err(invalid(p, "odometry.min_pairs", min_pairs, "must be ≥ 1"));
+    if !(bounds::MIN_PAIRS.0..=bounds::MIN_PAIRS.1).contains(&min_pairs) {
+        return Err(invalid(
+            p,
+            "odometry.min_pairs",
+            min_pairs,
+            format!(
+                "must be an integer in [{}, {}]",
+                bounds::MIN_PAIRS.0,
+                bounds::MIN_PAIRS.1
+            ),
+        ));
     }
+    let settle = o.settle_pairs.unwrap_or(1);
+    if !(0..=100).contains(&settle) {
+        return Err(invalid(
+            p,
+            "odometry.settle_pairs",
+            settle,
+            "must be an integer in [0, 100]",
+        ));
+    }
+    if let Some(d) = o.deadband
+        && !d.iter().all(|x| (0.0..=bounds::MAX_DEADBAND).contains(x))
+    {
+        return Err(invalid(
+            p,
+            "odometry.deadband",
+            format!("[{}, {}]", d[0], d[1]),
+            format!(
+                "deadbands are numbers in [0, {}] (m/s, rad/s or wheel m/s)",
+                bounds::MAX_DEADBAND
+            ),
+        ));
+    }
+    let max_range = f.popcode.as_ref().and_then(|x| x.max_range).unwrap_or(10.0);
+    positive_at_most(
+        p,
+        "popcode.max_range",
+        max_range,
+        bounds::MAX_RANGE,
+        "metres",
+    )?;
+    let laser = match l.laser.as_deref() {
+        None => None,
+        Some(_) if format != Format::Carmen => {
+            return Err(invalid(
+                p,
+                "log.laser",
+                "(given)",
+                "applies to CARMEN logs (format = \"carmen\") only",
+            ));
+        }
+        Some("FLASER") => Some(Laser::Flaser),
+        Some("ROBOTLASER1") => Some(Laser::RobotLaser1),
+        Some(other) => {
+            return Err(invalid(
+                p,
+                "log.laser",
+                format!("\"{other}\""),
+                "must be \"FLASER\" or \"ROBOTLASER1\" (the laser message that carries the scans)",
+            ));
+        }
+    };
     let path = match log_override {
         Some(x) => x.to_path_buf(),
         None => p.parent().unwrap_or(Path::new(".")).join(&l.path),
@@ -234,12 +366,23 @@ pub fn prepare(
     let mut beams = 0;
     let (mut invalid_n, mut total_n) = (0u64, 0u64);
     let mut prev: Option<Scan> = None;
+    let (mut first_line, mut last_line) = (0u64, 0u64);
     let want = match l.beams {
-        Some(b) if b >= 1 => Some(b as usize),
-        Some(b) => return Err(invalid(p, "log.beams", b, "must be ≥ 1")),
+        Some(b) if (1..=MAX_BEAMS as i64).contains(&b) => Some(b as usize),
+        Some(b) => {
+            return Err(invalid(
+                p,
+                "log.beams",
+                b,
+                format!("must be an integer in [1, {MAX_BEAMS}]"),
+            ));
+        }
         None => None,
     };
-    for s in Reader::open(&path, format, want, no_return_at as f32).map_err(read_err)? {
+    for s in Reader::open(&path, format, want, no_return_at as f32)
+        .map_err(read_err)?
+        .laser(laser)
+    {
         let s = s.map_err(read_err)?;
         beams = s.ranges.len();
         invalid_n += s.ranges.iter().filter(|r| r.is_nan()).count() as u64;
@@ -260,6 +403,10 @@ pub fn prepare(
             vels.push(v);
         }
         times.push(s.t);
+        if first_line == 0 {
+            first_line = s.line;
+        }
+        last_line = s.line;
         prev = Some(s);
     }
     if times.len() < 10 {
@@ -275,6 +422,21 @@ pub fn prepare(
         .map(|w| w[1] - w[0])
         .filter(|d| *d > 0.0)
         .collect();
+    if dts.is_empty() {
+        // the reader refuses decreasing times, so all are equal
+        return Err(invalid(
+            &path,
+            "log.path",
+            path.display(),
+            format!(
+                "no increasing timestamps: all {} scans (lines {} to {}) have time {}; consecutive scans need increasing times",
+                times.len(),
+                first_line,
+                last_line,
+                times[0]
+            ),
+        ));
+    }
     dts.sort_by(f64::total_cmp);
     let median = dts[dts.len() / 2];
     let max_gap_s = gap_factor * median;
@@ -293,28 +455,9 @@ pub fn prepare(
         .filter_map(|k| vels[k])
         .collect();
     let (deadband, from_data) = match o.deadband {
-        Some(d) => {
-            if !(d[0] >= 0.0 && d[1] >= 0.0) {
-                return Err(invalid(
-                    p,
-                    "odometry.deadband",
-                    format!("[{}, {}]", d[0], d[1]),
-                    "deadbands are ≥ 0",
-                ));
-            }
-            (d, false)
-        }
+        Some(d) => (d, false),
         None => (auto_deadband(&train), true),
     };
-    let settle = o.settle_pairs.unwrap_or(1);
-    if !(0..=100).contains(&settle) {
-        return Err(invalid(
-            p,
-            "odometry.settle_pairs",
-            settle,
-            "must be an integer in [0, 100]",
-        ));
-    }
     let settle = settle as usize;
     let canon = super::check::canonical_commands();
     let cmdv: Vec<Option<usize>> = (0..vels.len())
@@ -385,7 +528,19 @@ pub fn prepare(
             .collect(),
         min_pairs: min_pairs as u64,
     };
-    let max_range = f.popcode.as_ref().and_then(|x| x.max_range).unwrap_or(10.0);
+    if let Some(ti) = f.learner.as_ref().and_then(|x| x.tuple_interval_s) {
+        let train_s = times[(holdout_from as usize).min(times.len() - 1)] - t0;
+        if !(ti.is_finite() && ti > 0.0 && ti <= train_s) {
+            return Err(invalid(
+                p,
+                "learner.tuple_interval_s",
+                ti,
+                format!(
+                    "must be a positive number of seconds, at most the training part of the log ({train_s} s)"
+                ),
+            ));
+        }
+    }
     let fov = if l.fov_deg == 360.0 {
         std::f32::consts::TAU
     } else {

@@ -34,7 +34,6 @@
 
 use super::check::{
     ConfigError, Experiment, Single, check_name, invalid, load_experiment, popcode_centres,
-    read_toml,
 };
 use super::config::{SweepFile, VariantSection};
 use super::pipeline::{self, Outcome, RunError};
@@ -80,7 +79,7 @@ pub struct Sweep {
 /// Whether a TOML file looks like a sweep file (it has `[[variant]]`), so
 /// the CLI can point to `sweep` when it is given to `run`.
 pub fn is_sweep_file(path: &Path) -> bool {
-    std::fs::read_to_string(path)
+    crate::bounded::read_text(path, crate::bounded::MAX_CONFIG_BYTES)
         .ok()
         .and_then(|t| t.parse::<toml::Table>().ok())
         .is_some_and(|t| t.contains_key("variant"))
@@ -120,7 +119,16 @@ fn random_keyword(p: &Path, key: &str, v: &str) -> Result<(), ConfigError> {
 
 /// Load and check a sweep; `seed` overrides the file's (and the base's).
 pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> {
-    let f: SweepFile = read_toml(path)?;
+    let text = crate::bounded::read_text(path, crate::bounded::MAX_CONFIG_BYTES).map_err(|e| {
+        ConfigError::Parse {
+            file: path.to_path_buf(),
+            message: format!("cannot read: {e}"),
+        }
+    })?;
+    let f: SweepFile = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
     check_name(path, &f.name)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut base = match load_experiment(&dir.join(&f.experiment))? {
@@ -225,6 +233,26 @@ pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> 
     })
 }
 
+/// The largest magnitude of a sweep coefficient (linear mixing entries,
+/// observation-map scale, offset, fold point and period).
+pub const MAX_COEFFICIENT: f64 = 1e6;
+/// The smallest magnitude of a scale or period (and of the mixing
+/// determinant): smaller ones squash the values into rounding noise.
+pub const MIN_SCALE: f64 = 1e-6;
+
+fn coefficient(p: &Path, key: &str, name: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() && v.abs() <= MAX_COEFFICIENT {
+        Ok(v)
+    } else {
+        Err(invalid(
+            p,
+            key,
+            v,
+            format!("variant \"{name}\": must be a finite number in [-{MAX_COEFFICIENT:e}, {MAX_COEFFICIENT:e}]"),
+        ))
+    }
+}
+
 fn check_variant(
     p: &Path,
     key: &str,
@@ -293,6 +321,11 @@ fn check_variant(
                 }
                 _ => {
                     let m = c.linear.expect("given");
+                    for (r, row) in m.iter().enumerate() {
+                        for (c, x) in row.iter().enumerate() {
+                            coefficient(p, &format!("{k}.linear[{r}][{c}]"), &v.name, *x)?;
+                        }
+                    }
                     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
                     if !m.iter().flatten().all(|x| x.is_finite()) || det.abs() < 1e-9 {
                         return Err(invalid(
@@ -305,6 +338,20 @@ fn check_variant(
                     CommandMap::Linear(m)
                 }
             };
+            for j in 0..base.alphabet.len() {
+                let u = f.apply(&base.alphabet, j);
+                if !u.iter().all(|x| x.is_finite() && x.abs() <= MAX_COEFFICIENT) {
+                    return Err(invalid(
+                        p,
+                        &k,
+                        format!("{u:?}"),
+                        format!(
+                            "variant \"{}\": command {:?} maps to {u:?}; mapped command values must be finite, at most {MAX_COEFFICIENT:e} in magnitude",
+                            v.name, base.alphabet[j]
+                        ),
+                    ));
+                }
+            }
             if let Err(e) = Relabeling::new(&f, &base.alphabet) {
                 return Err(invalid(p, &k, "(given)", e.to_string()));
             }
@@ -332,15 +379,16 @@ fn check_variant(
                 ("at", o.at.is_some()),
                 ("period", o.period.is_some()),
             ];
-            let need = |name: &str, v: Option<f64>| {
-                v.filter(|x| x.is_finite()).ok_or_else(|| {
+            let need = |name: &str, x: Option<f64>| {
+                let x = x.filter(|x| x.is_finite()).ok_or_else(|| {
                     invalid(
                         p,
                         &format!("{k}.{name}"),
-                        v.map_or("(missing)".to_string(), |x| x.to_string()),
+                        x.map_or("(missing)".to_string(), |x| x.to_string()),
                         format!("map \"{}\" needs a finite {name}", o.map),
                     )
-                })
+                })?;
+                coefficient(p, &format!("{k}.{name}"), &v.name, x)
             };
             let (g, allowed): (ObservationMap, &[&str]) = match o.map.as_str() {
                 "log" => (ObservationMap::Log, &[]),
@@ -349,8 +397,13 @@ fn check_variant(
                 "nearness" => (ObservationMap::Nearness, &[]),
                 "affine" => {
                     let scale = need("scale", o.scale)?;
-                    if scale == 0.0 {
-                        return Err(invalid(p, &format!("{k}.scale"), 0, "must be nonzero"));
+                    if scale.abs() < MIN_SCALE {
+                        return Err(invalid(
+                            p,
+                            &format!("{k}.scale"),
+                            scale,
+                            format!("variant \"{}\": must be nonzero, at least {MIN_SCALE:e} in magnitude", v.name),
+                        ));
                     }
                     (
                         ObservationMap::Affine {
@@ -368,12 +421,12 @@ fn check_variant(
                 ),
                 "sine" => {
                     let period = need("period", o.period)?;
-                    if period <= 0.0 {
+                    if period < MIN_SCALE {
                         return Err(invalid(
                             p,
                             &format!("{k}.period"),
                             period,
-                            "must be positive",
+                            format!("variant \"{}\": must be positive, at least {MIN_SCALE:e}", v.name),
                         ));
                     }
                     (ObservationMap::Sine { period }, &["period"])
@@ -396,6 +449,19 @@ fn check_variant(
                     format!("\"{}\"", o.map),
                     format!(
                         "is not defined on the sensor's range [{lo}, {hi}] m; give the scenario a positive sensor.min_range"
+                    ),
+                ));
+            }
+            let [a, b] = g.range(rf.min_range, rf.max_range);
+            if !(a.is_finite() && b.is_finite()) {
+                return Err(invalid(
+                    p,
+                    &k,
+                    format!("\"{}\"", o.map),
+                    format!(
+                        "variant \"{}\": {} maps the sensor's range [{lo}, {hi}] m to [{a}, {b}]; the mapped readings must be finite",
+                        v.name,
+                        g.formula()
                     ),
                 ));
             }
