@@ -115,7 +115,10 @@ pub struct Lines<R> {
 impl Lines<BufReader<File>> {
     /// The lines of a regular file, at most [`MAX_LINE_BYTES`] each.
     pub fn open(path: &Path) -> Result<Self, BoundedError> {
-        Ok(Lines::new(BufReader::new(open_regular(path)?), MAX_LINE_BYTES))
+        Ok(Lines::new(
+            BufReader::new(open_regular(path)?),
+            MAX_LINE_BYTES,
+        ))
     }
 }
 
@@ -197,7 +200,10 @@ mod tests {
         ));
         std::fs::write(&p, b"a = 1\nb = \xff\n").unwrap();
         let e = read_text(&p, 100).unwrap_err();
-        assert!(matches!(e, BoundedError::NotUtf8 { line: 2, byte: 5 }), "{e}");
+        assert!(
+            matches!(e, BoundedError::NotUtf8 { line: 2, byte: 5 }),
+            "{e}"
+        );
     }
 
     #[test]
@@ -213,7 +219,10 @@ mod tests {
         assert_eq!(got.len(), 3, "iteration stops at the first error");
         let bad: &[u8] = b"ok\n\xc3(\n";
         let got: Vec<_> = Lines::new(bad, 100).collect();
-        assert!(matches!(got[1], Err(BoundedError::NotUtf8 { line: 2, byte: 1 })));
+        assert!(matches!(
+            got[1],
+            Err(BoundedError::NotUtf8 { line: 2, byte: 1 })
+        ));
         let exact: &[u8] = b"abcd\nabcd";
         assert_eq!(Lines::new(exact, 4).filter(|l| l.is_ok()).count(), 2);
     }

@@ -456,8 +456,13 @@ mod tests {
     #[test]
     fn devices_bytes_and_missing_files_are_one_line_errors() {
         // /dev/zero is refused at once (no endless line read into memory)
-        let e = LogReader::open(Path::new("/dev/zero")).err().expect("refused");
-        assert_eq!(e.to_string(), "/dev/zero: not a regular file (it is a device); give a file");
+        let e = LogReader::open(Path::new("/dev/zero"))
+            .err()
+            .expect("refused");
+        assert_eq!(
+            e.to_string(),
+            "/dev/zero: not a regular file (it is a device); give a file"
+        );
         let d = tempfile::tempdir().unwrap();
         let e = LogReader::open(d.path()).err().expect("refused");
         assert!(e.to_string().contains("a directory"), "{e}");
@@ -473,7 +478,7 @@ mod tests {
             .find_map(|f| f.err())
             .expect("an error")
             .to_string();
-        assert!(e.contains("line 2, byte 2: not UTF-8"), "{e}");
+        assert!(e.contains("bin.jsonl: line 2, byte 3: not UTF-8"), "{e}");
         // a missing file: the OS message once, with no source to repeat it
         let e = LogReader::open(&d.path().join("missing.jsonl"))
             .err()

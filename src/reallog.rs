@@ -200,12 +200,12 @@ impl<R: BufRead> Reader<R> {
 
     fn check_beams(&mut self, n: usize) -> Result<(), ReadError> {
         match self.beams {
-            Some(b) if b != n && self.beams_given => Err(self.err(format!(
-                "the log's scans have {n} beams; log.beams = {b}"
-            ))),
-            Some(b) if b != n => Err(self.err(format!(
-                "{n} beams where the log's earlier scans have {b}"
-            ))),
+            Some(b) if b != n && self.beams_given => {
+                Err(self.err(format!("the log's scans have {n} beams; log.beams = {b}")))
+            }
+            Some(b) if b != n => {
+                Err(self.err(format!("{n} beams where the log's earlier scans have {b}")))
+            }
             Some(_) => Ok(()),
             None => {
                 self.beams = Some(n);
@@ -226,15 +226,13 @@ impl<R: BufRead> Reader<R> {
     ) -> Result<(usize, Vec<f32>), ReadError> {
         let n = self.num(it.next(), what)?;
         if !(n >= 1.0 && n.fract() == 0.0 && n <= MAX_BEAMS as f64) {
-            return Err(self.err(format!(
-                "{what} {n} is not an integer in [1, {MAX_BEAMS}]"
-            )));
+            return Err(self.err(format!("{what} {n} is not an integer in [1, {MAX_BEAMS}]")));
         }
         let n = n as usize;
         let rest = it.clone().count();
         if rest < n + after {
             return Err(self.err(format!(
-                "{message} announces {n} ranges but has only {} values",
+                "{message} announces {n} ranges but has only {} values (before the {after} fields that follow the ranges; truncated line?)",
                 rest.saturating_sub(after)
             )));
         }
@@ -536,7 +534,7 @@ mod tests {
             (
                 format!("{good}\n{}\n", good.replacen("FLASER 4", "FLASER 5", 1)),
                 2,
-                "5 beams",
+                "FLASER announces 5 ranges but has only 4 values",
             ),
             (
                 format!("{good}\n{}\n", good.replacen("1.20", "x1.2", 1)),
@@ -546,7 +544,7 @@ mod tests {
             (
                 format!("{good}\n{}\n", &good[..good.len() - 20]),
                 2,
-                "truncated",
+                "FLASER announces 4 ranges but has only 1 values",
             ),
             (
                 format!("{}\n", good.replacen("FLASER", "BOGUS", 1)),
@@ -565,5 +563,118 @@ mod tests {
                 "{msg}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod hostile_tests {
+    use super::*;
+
+    fn first_error(text: &[u8], beams: Option<usize>) -> String {
+        Reader::new(Path::new("t.log"), text, Format::Carmen, beams, 80.0)
+            .find_map(|r| r.err())
+            .expect("an error")
+            .to_string()
+    }
+
+    fn flaser(t: f64) -> String {
+        format!("FLASER 3 1.0 1.1 1.2 1.0 2.0 0.5 1.0 2.0 0.5 {t} host {t}\n")
+    }
+
+    #[test]
+    fn reversed_times_name_the_line_and_equal_times_pass() {
+        let text = format!("{}{}{}", flaser(2.0), flaser(2.0), flaser(1.5));
+        let e = first_error(text.as_bytes(), None);
+        assert_eq!(
+            e,
+            "t.log:3: time 1.5 is before the previous scan's 2 (line 2); a log's time stamps must not decrease"
+        );
+        let e = first_error(flaser(f64::INFINITY).replace("inf", "inf").as_bytes(), None);
+        assert!(e.contains("t.log:1:") && e.contains("not finite"), "{e}");
+    }
+
+    #[test]
+    fn short_flaser_lines_say_how_many_values() {
+        let e = first_error(
+            b"FLASER 5 1.0 1.1 1.0 2.0 0.5 1.0 2.0 0.5 7.0 host 7.0\n",
+            None,
+        );
+        assert_eq!(
+            e,
+            "t.log:1: FLASER announces 5 ranges but has only 2 values (before the 9 fields that follow the ranges; truncated line?)"
+        );
+        let e = first_error(b"FLASER 1000000000 1.0\n", None);
+        assert!(
+            e.contains("t.log:1: beam count 1000000000 is not an integer in [1, 100000]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn beam_count_mismatch_names_both_sides() {
+        let e = first_error(flaser(1.0).as_bytes(), Some(100_000_000));
+        assert_eq!(
+            e,
+            "t.log:1: the log's scans have 3 beams; log.beams = 100000000"
+        );
+        let text = format!(
+            "{}FLASER 2 1.0 1.1 1.0 2.0 0.5 1.0 2.0 0.5 3.0 host 3.0\n",
+            flaser(1.0)
+        );
+        let e = first_error(text.as_bytes(), None);
+        assert_eq!(e, "t.log:2: 2 beams where the log's earlier scans have 3");
+    }
+
+    #[test]
+    fn two_laser_messages_per_scan_are_detected_and_choosable() {
+        let robot = "ROBOTLASER1 0 -1.57 3.14 0.01 80 0.1 0 3 1.0 1.1 1.2 0 0 0 0 1.0 2.0 0.5 0 0 0 0 0 1.0 host 1.0\n";
+        let text = format!("{}{robot}", flaser(1.0));
+        let e = first_error(text.as_bytes(), None);
+        assert!(
+            e.starts_with("t.log:2: a ROBOTLASER1 message after FLASER messages (first at line 1)")
+                && e.contains("log.laser = \"FLASER\" or \"ROBOTLASER1\""),
+            "{e}"
+        );
+        for (laser, line) in [(Laser::Flaser, 1), (Laser::RobotLaser1, 2)] {
+            let scans: Vec<Scan> =
+                Reader::new(Path::new("t"), text.as_bytes(), Format::Carmen, None, 80.0)
+                    .laser(Some(laser))
+                    .map(|s| s.unwrap())
+                    .collect();
+            assert_eq!(scans.len(), 1);
+            assert_eq!(scans[0].line, line);
+        }
+        // a short ROBOTLASER1 line
+        let e = first_error(b"ROBOTLASER1 0 -1.57 3.14 0.01 80 0.1 0 300 1.0 1.1 1.2 0 0 0 0 1.0 2.0 0.5 0 0 0 0 0 1.0 host 1.0\n", None);
+        assert_eq!(
+            e,
+            "t.log:1: ROBOTLASER1 announces 300 ranges but has only 3 values (before the 15 fields that follow the ranges; truncated line?)"
+        );
+    }
+
+    #[test]
+    fn bytes_devices_and_missing_files() {
+        let text = format!("{}FLASER 3 1.0 xx", flaser(1.0));
+        let mut bytes = text.into_bytes();
+        let n = bytes.len();
+        bytes[n - 2] = 0xff;
+        let e = first_error(&bytes, None);
+        assert!(
+            e.starts_with("t.log: line 2, byte ") && e.contains("not UTF-8"),
+            "{e}"
+        );
+        let e = Reader::open(Path::new("/dev/zero"), Format::Carmen, None, 80.0)
+            .err()
+            .expect("refused")
+            .to_string();
+        assert_eq!(
+            e,
+            "/dev/zero: not a regular file (it is a device); give a file"
+        );
+        let e = Reader::open(Path::new("/nonexistent/x.clf"), Format::Carmen, None, 80.0)
+            .err()
+            .expect("missing");
+        assert!(std::error::Error::source(&e).is_none());
+        assert_eq!(e.to_string().matches("No such file").count(), 1, "{e}");
     }
 }

@@ -263,7 +263,9 @@ pub fn prepare(
         return Err(invalid(p, "log.fov_deg", l.fov_deg, "must be in (0, 360]"));
     }
     let no_return_at = l.no_return_at.unwrap_or(f64::INFINITY);
-    if !(no_return_at > 0.0 && (no_return_at <= bounds::MAX_NO_RETURN_AT || l.no_return_at.is_none())) {
+    if !(no_return_at > 0.0
+        && (no_return_at <= bounds::MAX_NO_RETURN_AT || l.no_return_at.is_none()))
+    {
         return Err(invalid(
             p,
             "log.no_return_at",
@@ -677,5 +679,176 @@ fn to_frame(s: &Scan, index: u64, command: usize, arrived_bad: bool) -> Frame {
         command,
         contact: arrived_bad,
         readings: s.ranges.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::check::{ConfigError, load_experiment};
+    use std::path::{Path, PathBuf};
+
+    /// A CARMEN log of scans at `times`, driving forward.
+    fn carmen(times: &[f64]) -> String {
+        times
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                // forward for 10 scans, then still: two commands
+                let x = k.min(10) as f64 * 0.1;
+                format!("FLASER 3 1.0 2.0 3.0 {x} 0 0 {x} 0 0 {t} host {t}\n")
+            })
+            .collect()
+    }
+
+    const BASE: &str = "name = \"t\"\n[log]\nformat = \"carmen\"\npath = \"t.clf\"\nfov_deg = 180.0\n[odometry]\nmodel = \"unicycle\"\nmin_pairs = 1\nsettle_pairs = 0\n";
+
+    fn error(dir: &Path, toml: &str, log: &str) -> String {
+        let p = dir.join("t.toml");
+        std::fs::write(&p, toml).unwrap();
+        std::fs::write(dir.join("t.clf"), log).unwrap();
+        match load_experiment(&p) {
+            Err(e) => e.to_string(),
+            Ok(_) => "(accepted)".into(),
+        }
+    }
+
+    fn times(n: usize) -> Vec<f64> {
+        (0..n).map(|k| k as f64 * 0.1).collect()
+    }
+
+    #[test]
+    fn numeric_keys_are_bounded_and_named() {
+        let d = tempfile::tempdir().unwrap();
+        let log = carmen(&times(20));
+        let cases = [
+            ("[popcode]\nmax_range = nan\n", "popcode.max_range = NaN"),
+            ("[popcode]\nmax_range = 0.0\n", "popcode.max_range = 0"),
+            ("[popcode]\nmax_range = 1e300\n", "at most 10000"),
+            (
+                "[learner]\ntuple_interval_s = 1e300\n",
+                "learner.tuple_interval_s",
+            ),
+        ];
+        for (extra, want) in cases {
+            let e = error(d.path(), &format!("{BASE}{extra}"), &log);
+            assert!(e.contains("t.toml") && e.contains(want), "{extra}: {e}");
+        }
+        let swaps = [
+            ("fov_deg = 180.0", "fov_deg = nan", "log.fov_deg = NaN"),
+            (
+                "fov_deg = 180.0",
+                "fov_deg = 180.0\nbeams = 100000000",
+                "log.beams = 100000000: must be an integer in [1, 100000]",
+            ),
+            (
+                "fov_deg = 180.0",
+                "fov_deg = 180.0\nmax_gap_factor = inf",
+                "log.max_gap_factor = inf",
+            ),
+            (
+                "fov_deg = 180.0",
+                "fov_deg = 180.0\nno_return_at = 1e300",
+                "log.no_return_at",
+            ),
+            (
+                "fov_deg = 180.0",
+                "fov_deg = 180.0\nlaser = \"RAWLASER1\"",
+                "log.laser = \"RAWLASER1\"",
+            ),
+            (
+                "min_pairs = 1",
+                "min_pairs = 9223372036854775807",
+                "odometry.min_pairs = 9223372036854775807",
+            ),
+            (
+                "min_pairs = 1",
+                "min_pairs = 1\ndeadband = [0.1, nan]",
+                "odometry.deadband = [0.1, NaN]",
+            ),
+            (
+                "min_pairs = 1",
+                "min_pairs = 1\ndeadband = [1e300, 0.1]",
+                "in [0, 1000]",
+            ),
+            (
+                "settle_pairs = 0",
+                "settle_pairs = -1",
+                "odometry.settle_pairs = -1",
+            ),
+        ];
+        for (from, to, want) in swaps {
+            let e = error(d.path(), &BASE.replace(from, to), &log);
+            assert!(e.contains("t.toml") && e.contains(want), "{to}: {e}");
+        }
+        let dd = BASE
+            .replace("\"unicycle\"", "\"differential-drive\"")
+            .replace("\"carmen\"", "\"breezyslam\"");
+        let cases = [
+            (
+                "ticks_per_turn = 0.0\nwheel_radius = 0.1",
+                "odometry.ticks_per_turn = 0",
+            ),
+            (
+                "ticks_per_turn = 2000.0\nwheel_radius = -0.1",
+                "odometry.wheel_radius = -0.1",
+            ),
+            (
+                "ticks_per_turn = 2000.0\nwheel_radius = inf",
+                "odometry.wheel_radius = inf",
+            ),
+            (
+                "ticks_per_turn = 2000.0\nwheel_radius = 0.1\ncommands = \"twist\"\naxle = 1e9",
+                "odometry.axle = 1000000000",
+            ),
+        ];
+        for (extra, want) in cases {
+            let t = dd.replace("min_pairs = 1", &format!("min_pairs = 1\n{extra}"));
+            let e = error(d.path(), &t, &log);
+            assert!(e.contains("t.toml") && e.contains(want), "{extra}: {e}");
+        }
+    }
+
+    #[test]
+    fn equal_and_reversed_timestamps_are_clear_errors() {
+        let d = tempfile::tempdir().unwrap();
+        let e = error(d.path(), BASE, &carmen(&[5.0; 12]));
+        assert!(
+            e.contains("t.clf")
+                && e.contains("no increasing timestamps: all 12 scans (lines 1 to 12) have time 5"),
+            "{e}"
+        );
+        let mut t = times(12);
+        t.reverse();
+        let e = error(d.path(), BASE, &carmen(&t));
+        assert!(
+            e.contains("t.clf")
+                && e.contains("line 2: time 1 is before the previous scan's 1.1 (line 1)"),
+            "{e}"
+        );
+        // a repeated stamp inside an increasing log is valid (that pair is dropped)
+        let mut t = times(30);
+        t[5] = t[4];
+        let p = d.path().join("t.toml");
+        std::fs::write(&p, BASE).unwrap();
+        std::fs::write(d.path().join("t.clf"), carmen(&t)).unwrap();
+        assert!(!matches!(
+            load_experiment(&p),
+            Err(ConfigError::Parse { .. })
+        ));
+    }
+
+    #[test]
+    fn unreadable_logs_name_the_file_once() {
+        let d = tempfile::tempdir().unwrap();
+        let e = error(d.path(), &BASE.replace("t.clf", "/dev/zero"), "");
+        assert!(
+            e.contains("/dev/zero: cannot read: not a regular file (it is a device)"),
+            "{e}"
+        );
+        let p: PathBuf = d.path().join("t.toml");
+        std::fs::write(&p, BASE.replace("t.clf", "missing.clf")).unwrap();
+        let e = load_experiment(&p).err().unwrap();
+        assert!(std::error::Error::source(&e).is_none(), "{e}");
+        assert_eq!(e.to_string().matches("No such file").count(), 1, "{e}");
     }
 }

@@ -248,7 +248,9 @@ fn coefficient(p: &Path, key: &str, name: &str, v: f64) -> Result<f64, ConfigErr
             p,
             key,
             v,
-            format!("variant \"{name}\": must be a finite number in [-{MAX_COEFFICIENT:e}, {MAX_COEFFICIENT:e}]"),
+            format!(
+                "variant \"{name}\": must be a finite number in [-{MAX_COEFFICIENT:e}, {MAX_COEFFICIENT:e}]"
+            ),
         ))
     }
 }
@@ -340,7 +342,10 @@ fn check_variant(
             };
             for j in 0..base.alphabet.len() {
                 let u = f.apply(&base.alphabet, j);
-                if !u.iter().all(|x| x.is_finite() && x.abs() <= MAX_COEFFICIENT) {
+                if !u
+                    .iter()
+                    .all(|x| x.is_finite() && x.abs() <= MAX_COEFFICIENT)
+                {
                     return Err(invalid(
                         p,
                         &k,
@@ -402,7 +407,10 @@ fn check_variant(
                             p,
                             &format!("{k}.scale"),
                             scale,
-                            format!("variant \"{}\": must be nonzero, at least {MIN_SCALE:e} in magnitude", v.name),
+                            format!(
+                                "variant \"{}\": must be nonzero, at least {MIN_SCALE:e} in magnitude",
+                                v.name
+                            ),
                         ));
                     }
                     (
@@ -426,7 +434,10 @@ fn check_variant(
                             p,
                             &format!("{k}.period"),
                             period,
-                            format!("variant \"{}\": must be positive, at least {MIN_SCALE:e}", v.name),
+                            format!(
+                                "variant \"{}\": must be positive, at least {MIN_SCALE:e}",
+                                v.name
+                            ),
                         ));
                     }
                     (ObservationMap::Sine { period }, &["period"])
