@@ -392,22 +392,23 @@ impl<R: BufRead> Reader<R> {
     }
 
     fn parse_breezy(&mut self, text: &str) -> Result<Option<Scan>, ReadError> {
-        let toks: Vec<&str> = text.split_whitespace().collect();
-        if toks.is_empty() {
+        // count before collecting: no allocation for a damaged line
+        let n = text.split_whitespace().count();
+        if n == 0 {
             return Ok(None);
         }
         const FIRST_RANGE: usize = 24;
         let beams = match self.beams {
             Some(b) => b,
-            None => toks.len().saturating_sub(FIRST_RANGE),
+            None => n.saturating_sub(FIRST_RANGE),
         };
-        if beams == 0 || toks.len() != FIRST_RANGE + beams {
+        if beams == 0 || beams > MAX_BEAMS || n != FIRST_RANGE + beams {
             return Err(self.err(format!(
-                "{} fields where a scan of {beams} beams has {} (timestamp, 23 fields, ranges)",
-                toks.len(),
+                "{n} fields where a scan of {beams} beams has {} (timestamp, 23 fields, ranges; at most {MAX_BEAMS} beams)",
                 FIRST_RANGE + beams
             )));
         }
+        let toks: Vec<&str> = text.split_whitespace().collect();
         self.check_beams(beams)?;
         let t_us = self.num(Some(toks[0]), "timestamp_us")?;
         self.num(Some(toks[1]), "field 1")?;
@@ -649,6 +650,25 @@ mod hostile_tests {
         assert_eq!(
             e,
             "t.log:1: ROBOTLASER1 announces 300 ranges but has only 3 values (before the 15 fields that follow the ranges; truncated line?)"
+        );
+    }
+
+    #[test]
+    fn breezyslam_beam_count_is_bounded() {
+        let line = format!("{}\n", vec!["1"; 24 + MAX_BEAMS + 1].join(" "));
+        let e = Reader::new(
+            Path::new("b.dat"),
+            line.as_bytes(),
+            Format::BreezySlam,
+            None,
+            80.0,
+        )
+        .find_map(|r| r.err())
+        .expect("an error")
+        .to_string();
+        assert!(
+            e.starts_with("b.dat:1: 100025 fields where a scan of 100001 beams"),
+            "{e}"
         );
     }
 
