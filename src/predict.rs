@@ -43,16 +43,12 @@ pub fn predict(y: &[f32], maps: &[&Diffeo]) -> Vec<(Vec<f32>, Vec<f32>)> {
     out
 }
 
-/// The longest command sequence the CLI should accept for `predict`: the
-/// output holds one image and one Γ per step (10000 steps of a 90×64 code
-/// are about 460 MB of f32 before any JSON), so this bounds memory and time.
-pub const MAX_PREDICT_STEPS: usize = 10_000;
-
-/// The first steps of [`predict_with_flows`] that chain the flows exactly
-/// (the cost of step `k` grows with `k`); later steps evaluate the earlier
-/// part of the chain through its composed displacement field (cost
-/// independent of `k`).
-pub const EXACT_FLOW_STEPS: usize = 100;
+/// The longest command sequence the CLI should accept for `predict`.
+/// [`predict_with_flows`] chains every flow of the prefix for every step, so
+/// its cost grows with the square of the length (about 25 s for 1000 steps
+/// of a 90×64 code on 2 cores); 1000 steps also make about 46 MB of f32
+/// images and Γ before any JSON. Longer horizons predict nothing useful.
+pub const MAX_PREDICT_STEPS: usize = 1000;
 
 /// As [`predict`], with the values taken through sub-cell flows (one per
 /// command of the sequence, refining its map; see [`crate::flow`]): after
@@ -60,41 +56,18 @@ pub const EXACT_FLOW_STEPS: usize = 100;
 /// `φ_1(φ_2(… φ_k(x)))`, the pull-back of "first command first". Γ is the
 /// integer maps' ([`predict`]).
 ///
-/// Linear in the sequence length: the composition `P_k = P_{k−1} ∘ φ_k` is
-/// kept as a displacement field and one more flow is applied per step,
-/// `P_{k−1}` being interpolated (bilinear) between cells. The first
-/// [`EXACT_FLOW_STEPS`] steps are chained exactly, point by point, as
-/// before; after them the result equals the exact chain for integer flows
-/// and differs by the interpolation of the composed field for sub-cell
-/// flows.
+/// Quadratic in the sequence length, on purpose: each cell's chain is
+/// followed point by point from the cell, newest flow first. Keeping the
+/// composition as a displacement field and applying one more flow per step
+/// (linear) needs the composed field between cells, and its bilinear
+/// interpolation is not the chain: on a population code (bumps narrower
+/// than a cell, displacement fields with jumps) it moves values by whole
+/// bumps. The cells are chained in parallel; the result does not depend on
+/// the thread count.
 pub fn predict_with_flows(
     y: &[f32],
     maps: &[&Diffeo],
     flows: &[&crate::flow::Flow],
-) -> Vec<(Vec<f32>, Vec<f32>)> {
-    predict_with_flows_exact_for(y, maps, flows, EXACT_FLOW_STEPS)
-}
-
-/// The source positions of `φ_1(φ_2(… φ_k(x)))` for every cell, chained
-/// point by point (cost `k` per cell).
-fn chained_positions(d: crate::domain::Domain, flows: &[&crate::flow::Flow]) -> Vec<[f32; 2]> {
-    (0..d.len())
-        .map(|i| {
-            let (r, c) = d.coords(i);
-            let mut p = [r as f32, c as f32];
-            for f in flows.iter().rev() {
-                p = f.step(p);
-            }
-            p
-        })
-        .collect()
-}
-
-fn predict_with_flows_exact_for(
-    y: &[f32],
-    maps: &[&Diffeo],
-    flows: &[&crate::flow::Flow],
-    exact_steps: usize,
 ) -> Vec<(Vec<f32>, Vec<f32>)> {
     assert_eq!(maps.len(), flows.len(), "one flow per map");
     let steps = predict(y, maps);
@@ -102,44 +75,30 @@ fn predict_with_flows_exact_for(
         return steps;
     };
     let d = first.domain();
-    // The unwrapped displacement of the composition so far: P(x) = x + D(x),
-    // wrapped or clamped; a flow itself, so P(z) = composed.step(z).
-    let mut composed: Option<crate::flow::Flow> = None;
-    let delta = |axis: crate::domain::Axis, x: f32, z: f32, v: f32| {
-        if axis.wraps { v } else { z - x }
-    };
     steps
         .into_iter()
         .enumerate()
         .map(|(k, (_, g))| {
-            let f = flows[k];
-            let disp: Vec<[f32; 2]> = (0..d.len())
-                .map(|i| {
-                    let (r, c) = d.coords(i);
-                    let x = [r as f32, c as f32];
-                    let v = f.displacement_at(x);
-                    let z = f.step(x);
-                    let step = [
-                        delta(d.rows, x[0], z[0], v[0]),
-                        delta(d.cols, x[1], z[1], v[1]),
-                    ];
-                    match &composed {
-                        None => step,
-                        Some(c) => {
-                            let e = c.displacement_at(z);
-                            [step[0] + e[0], step[1] + e[1]]
-                        }
-                    }
-                })
-                .collect();
-            let next = crate::flow::Flow::new(d, disp);
-            let positions = if k < exact_steps {
-                chained_positions(d, &flows[..=k])
-            } else {
-                next.positions(1)
-            };
-            composed = Some(next);
+            let positions = chained_positions(d, &flows[..=k]);
             (crate::flow::Flow::sample(d, y, &positions), g)
+        })
+        .collect()
+}
+
+/// The source positions of `φ_1(φ_2(… φ_k(x)))` for every cell, chained
+/// point by point (cost `k` per cell), cells in parallel.
+fn chained_positions(d: crate::domain::Domain, flows: &[&crate::flow::Flow]) -> Vec<[f32; 2]> {
+    use rayon::prelude::*;
+    (0..d.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| {
+            let (r, c) = d.coords(i);
+            let mut p = [r as f32, c as f32];
+            for f in flows.iter().rev() {
+                p = f.step(p);
+            }
+            p
         })
         .collect()
 }
@@ -437,9 +396,8 @@ mod tests {
         assert_eq!(with, plain);
     }
 
-    /// The algorithm before the composed field: every step chains all
-    /// flows from scratch (quadratic in the length).
-    fn chained_from_scratch(
+    /// The algorithm before: every cell chained sequentially.
+    fn chained_sequentially(
         y: &[f32],
         maps: &[&Diffeo],
         flows: &[&crate::flow::Flow],
@@ -449,38 +407,24 @@ mod tests {
             .into_iter()
             .enumerate()
             .map(|(k, (_, g))| {
-                let p = chained_positions(d, &flows[..=k]);
+                let p: Vec<[f32; 2]> = (0..d.len())
+                    .map(|i| {
+                        let (r, c) = d.coords(i);
+                        let mut p = [r as f32, c as f32];
+                        for f in flows[..=k].iter().rev() {
+                            p = f.step(p);
+                        }
+                        p
+                    })
+                    .collect();
                 (crate::flow::Flow::sample(d, y, &p), g)
             })
             .collect()
     }
 
     #[test]
-    fn composed_flows_equal_the_chained_ones() {
-        // integer flows, a torus and a domain with borders: bitwise equal
-        for d in [
-            Domain::new_2d(8, true, 12, true),
-            Domain::new_2d(9, true, 11, false),
-        ] {
-            let a = Diffeo::translation(d, 1, 0);
-            let b = Diffeo::translation(d, 0, -2);
-            let c = Diffeo::translation(d, 0, 3);
-            let (fa, fb, fc) = (
-                crate::flow::Flow::from_diffeo(&a),
-                crate::flow::Flow::from_diffeo(&b),
-                crate::flow::Flow::from_diffeo(&c),
-            );
-            let y = crate::synthetic::random_image(d, 4);
-            let maps = [&a, &b, &c, &c, &a, &b, &b, &c, &a, &a];
-            let flows = [&fa, &fb, &fc, &fc, &fa, &fb, &fb, &fc, &fa, &fa];
-            let want = chained_from_scratch(&y, &maps, &flows);
-            assert_eq!(predict_with_flows_exact_for(&y, &maps, &flows, 0), want);
-            assert_eq!(predict_with_flows_exact_for(&y, &maps, &flows, 3), want);
-            assert_eq!(predict_with_flows(&y, &maps, &flows), want);
-        }
-        // sub-cell flows: bitwise for the first EXACT_FLOW_STEPS steps,
-        // close after (interpolated composition of a smooth field)
-        let d = Domain::new_2d(16, true, 20, false);
+    fn parallel_chains_equal_the_sequential_ones_bitwise() {
+        let d = Domain::new_2d(30, true, 40, false);
         let f = crate::flow::Flow::new(
             d,
             (0..d.len())
@@ -493,34 +437,14 @@ mod tests {
         );
         let g = crate::flow::Flow::new(d, vec![[-0.45, 0.25]; d.len()]);
         let id = Diffeo::identity(d);
-        let y: Vec<f32> = (0..d.len())
-            .map(|i| {
-                let (r, c) = d.coords(i);
-                (r as f32 * std::f32::consts::TAU / 16.0).cos() + 0.05 * c as f32
-            })
-            .collect();
-        let flows: Vec<&crate::flow::Flow> = (0..EXACT_FLOW_STEPS + 5)
-            .map(|k| if k % 3 == 0 { &g } else { &f })
-            .collect();
+        let y = crate::synthetic::random_image(d, 4);
+        let flows: Vec<&crate::flow::Flow> =
+            (0..12).map(|k| if k % 3 == 0 { &g } else { &f }).collect();
         let maps = vec![&id; flows.len()];
-        let want = chained_from_scratch(&y, &maps, &flows);
-        let got = predict_with_flows(&y, &maps, &flows);
-        assert_eq!(got[..EXACT_FLOW_STEPS], want[..EXACT_FLOW_STEPS]);
-        let fast = predict_with_flows_exact_for(&y, &maps, &flows, 0);
-        // the interpolated composition drifts from the chain (about 0.005
-        // per step on this field of period 16 cells)
-        for (k, (a, b)) in fast.iter().zip(&want).enumerate().take(12) {
-            let err =
-                a.0.iter()
-                    .zip(&b.0)
-                    .map(|(p, q)| (p - q).abs())
-                    .fold(0.0, f32::max);
-            assert!(
-                err < 0.005 * (k + 1) as f32,
-                "step {k}: max difference {err}"
-            );
-            assert_eq!(a.1, b.1);
-        }
+        assert_eq!(
+            predict_with_flows(&y, &maps, &flows),
+            chained_sequentially(&y, &maps, &flows)
+        );
     }
 
     #[test]
