@@ -34,7 +34,6 @@
 
 use super::check::{
     ConfigError, Experiment, Single, check_name, invalid, load_experiment, popcode_centres,
-    read_toml,
 };
 use super::config::{SweepFile, VariantSection};
 use super::pipeline::{self, Outcome, RunError};
@@ -80,7 +79,7 @@ pub struct Sweep {
 /// Whether a TOML file looks like a sweep file (it has `[[variant]]`), so
 /// the CLI can point to `sweep` when it is given to `run`.
 pub fn is_sweep_file(path: &Path) -> bool {
-    std::fs::read_to_string(path)
+    crate::bounded::read_text(path, crate::bounded::MAX_CONFIG_BYTES)
         .ok()
         .and_then(|t| t.parse::<toml::Table>().ok())
         .is_some_and(|t| t.contains_key("variant"))
@@ -120,7 +119,16 @@ fn random_keyword(p: &Path, key: &str, v: &str) -> Result<(), ConfigError> {
 
 /// Load and check a sweep; `seed` overrides the file's (and the base's).
 pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> {
-    let f: SweepFile = read_toml(path)?;
+    let text = crate::bounded::read_text(path, crate::bounded::MAX_CONFIG_BYTES).map_err(|e| {
+        ConfigError::Parse {
+            file: path.to_path_buf(),
+            message: format!("cannot read: {e}"),
+        }
+    })?;
+    let f: SweepFile = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
     check_name(path, &f.name)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut base = match load_experiment(&dir.join(&f.experiment))? {
@@ -225,6 +233,28 @@ pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> 
     })
 }
 
+/// The largest magnitude of a sweep coefficient (linear mixing entries,
+/// observation-map scale, offset, fold point and period).
+pub const MAX_COEFFICIENT: f64 = 1e6;
+/// The smallest magnitude of a scale or period (and of the mixing
+/// determinant): smaller ones squash the values into rounding noise.
+pub const MIN_SCALE: f64 = 1e-6;
+
+fn coefficient(p: &Path, key: &str, name: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() && v.abs() <= MAX_COEFFICIENT {
+        Ok(v)
+    } else {
+        Err(invalid(
+            p,
+            key,
+            v,
+            format!(
+                "variant \"{name}\": must be a finite number in [-{MAX_COEFFICIENT:e}, {MAX_COEFFICIENT:e}]"
+            ),
+        ))
+    }
+}
+
 fn check_variant(
     p: &Path,
     key: &str,
@@ -293,6 +323,11 @@ fn check_variant(
                 }
                 _ => {
                     let m = c.linear.expect("given");
+                    for (r, row) in m.iter().enumerate() {
+                        for (c, x) in row.iter().enumerate() {
+                            coefficient(p, &format!("{k}.linear[{r}][{c}]"), &v.name, *x)?;
+                        }
+                    }
                     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
                     if !m.iter().flatten().all(|x| x.is_finite()) || det.abs() < 1e-9 {
                         return Err(invalid(
@@ -305,6 +340,23 @@ fn check_variant(
                     CommandMap::Linear(m)
                 }
             };
+            for j in 0..base.alphabet.len() {
+                let u = f.apply(&base.alphabet, j);
+                if !u
+                    .iter()
+                    .all(|x| x.is_finite() && x.abs() <= MAX_COEFFICIENT)
+                {
+                    return Err(invalid(
+                        p,
+                        &k,
+                        format!("{u:?}"),
+                        format!(
+                            "variant \"{}\": command {:?} maps to {u:?}; mapped command values must be finite, at most {MAX_COEFFICIENT:e} in magnitude",
+                            v.name, base.alphabet[j]
+                        ),
+                    ));
+                }
+            }
             if let Err(e) = Relabeling::new(&f, &base.alphabet) {
                 return Err(invalid(p, &k, "(given)", e.to_string()));
             }
@@ -332,15 +384,16 @@ fn check_variant(
                 ("at", o.at.is_some()),
                 ("period", o.period.is_some()),
             ];
-            let need = |name: &str, v: Option<f64>| {
-                v.filter(|x| x.is_finite()).ok_or_else(|| {
+            let need = |name: &str, x: Option<f64>| {
+                let x = x.filter(|x| x.is_finite()).ok_or_else(|| {
                     invalid(
                         p,
                         &format!("{k}.{name}"),
-                        v.map_or("(missing)".to_string(), |x| x.to_string()),
+                        x.map_or("(missing)".to_string(), |x| x.to_string()),
                         format!("map \"{}\" needs a finite {name}", o.map),
                     )
-                })
+                })?;
+                coefficient(p, &format!("{k}.{name}"), &v.name, x)
             };
             let (g, allowed): (ObservationMap, &[&str]) = match o.map.as_str() {
                 "log" => (ObservationMap::Log, &[]),
@@ -349,8 +402,16 @@ fn check_variant(
                 "nearness" => (ObservationMap::Nearness, &[]),
                 "affine" => {
                     let scale = need("scale", o.scale)?;
-                    if scale == 0.0 {
-                        return Err(invalid(p, &format!("{k}.scale"), 0, "must be nonzero"));
+                    if scale.abs() < MIN_SCALE {
+                        return Err(invalid(
+                            p,
+                            &format!("{k}.scale"),
+                            scale,
+                            format!(
+                                "variant \"{}\": must be nonzero, at least {MIN_SCALE:e} in magnitude",
+                                v.name
+                            ),
+                        ));
                     }
                     (
                         ObservationMap::Affine {
@@ -368,12 +429,15 @@ fn check_variant(
                 ),
                 "sine" => {
                     let period = need("period", o.period)?;
-                    if period <= 0.0 {
+                    if period < MIN_SCALE {
                         return Err(invalid(
                             p,
                             &format!("{k}.period"),
                             period,
-                            "must be positive",
+                            format!(
+                                "variant \"{}\": must be positive, at least {MIN_SCALE:e}",
+                                v.name
+                            ),
                         ));
                     }
                     (ObservationMap::Sine { period }, &["period"])
@@ -396,6 +460,19 @@ fn check_variant(
                     format!("\"{}\"", o.map),
                     format!(
                         "is not defined on the sensor's range [{lo}, {hi}] m; give the scenario a positive sensor.min_range"
+                    ),
+                ));
+            }
+            let [a, b] = g.range(rf.min_range, rf.max_range);
+            if !(a.is_finite() && b.is_finite()) {
+                return Err(invalid(
+                    p,
+                    &k,
+                    format!("\"{}\"", o.map),
+                    format!(
+                        "variant \"{}\": {} maps the sensor's range [{lo}, {hi}] m to [{a}, {b}]; the mapped readings must be finite",
+                        v.name,
+                        g.formula()
                     ),
                 ));
             }
@@ -622,4 +699,98 @@ pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, R
         variants,
         seconds: t0.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error(variant: &str) -> String {
+        let d = tempfile::tempdir().unwrap();
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/unicycle.toml");
+        let p = d.path().join("s.toml");
+        std::fs::write(
+            &p,
+            format!(
+                "name = \"s\"\nexperiment = \"{}\"\n[[variant]]\nname = \"v\"\n{variant}\n",
+                base.display()
+            ),
+        )
+        .unwrap();
+        match load_sweep(&p, None) {
+            Err(e) => e.to_string(),
+            Ok(_) => "(accepted)".into(),
+        }
+    }
+
+    #[test]
+    fn coefficients_are_finite_and_bounded() {
+        let cases = [
+            (
+                "commands = { linear = [[1e308, 0], [0, 1]] }",
+                "variant[0].commands.linear[0][0] = 100000000000000000000",
+            ),
+            (
+                "commands = { linear = [[1, 0], [0, nan]] }",
+                "variant[0].commands.linear[1][1] = NaN: variant \"v\": must be a finite number",
+            ),
+            (
+                "observations = { map = \"affine\", scale = 1e308 }",
+                "variant[0].observations.scale = 1000000000",
+            ),
+            (
+                "observations = { map = \"affine\", scale = 1e-300 }",
+                "variant[0].observations.scale = 0.000000",
+            ),
+            (
+                "observations = { map = \"affine\", scale = 1, offset = -inf }",
+                "variant[0].observations.offset = -inf",
+            ),
+            (
+                "observations = { map = \"fold\", at = 1e300 }",
+                "variant[0].observations.at",
+            ),
+            (
+                "observations = { map = \"sine\", period = 1e-300 }",
+                "variant[0].observations.period",
+            ),
+            (
+                "domain = { beam_warp = nan }",
+                "variant[0].domain.beam_warp = NaN",
+            ),
+        ];
+        for (variant, want) in cases {
+            let e = error(variant);
+            assert!(e.contains("s.toml: ") && e.contains(want), "{variant}: {e}");
+        }
+        assert_eq!(
+            error("commands = { linear = [[1, -1], [1, 1]] }"),
+            "(accepted)"
+        );
+    }
+
+    #[test]
+    fn mapped_values_must_be_finite() {
+        // a big but valid coefficient on a mixing that maps commands far
+        // beyond the bound is reported with the command
+        let e = error("commands = { linear = [[1e6, 1e6], [0, 1]] }");
+        assert!(
+            e.contains("variant[0].commands")
+                && e.contains("command [-1.0, -1.0] maps to [-2000000.0, -1.0]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn sweep_files_are_read_bounded() {
+        let e = load_sweep(Path::new("/dev/zero"), None)
+            .err()
+            .unwrap()
+            .to_string();
+        assert_eq!(
+            e,
+            "/dev/zero: cannot read: not a regular file (it is a device); give a file"
+        );
+        assert!(!is_sweep_file(Path::new("/dev/zero")));
+    }
 }

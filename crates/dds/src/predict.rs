@@ -42,11 +42,27 @@ pub fn predict(y: &[f32], maps: &[&Diffeo]) -> Vec<(Vec<f32>, Vec<f32>)> {
     out
 }
 
+/// The longest command sequence the CLI should accept for `predict`.
+/// [`predict_with_flows`] chains every flow of the prefix for every step, so
+/// its cost grows with the square of the length (about 25 s for 1000 steps
+/// of a 90×64 code on 2 cores); 1000 steps also make about 46 MB of f32
+/// images and Γ before any JSON. Longer horizons predict nothing useful.
+pub const MAX_PREDICT_STEPS: usize = 1000;
+
 /// As [`predict`], with the values taken through sub-cell flows (one per
 /// command of the sequence, refining its map; see [`crate::flow`]): after
 /// `k` commands cell `x` reads the start image at
 /// `φ_1(φ_2(… φ_k(x)))`, the pull-back of "first command first". Γ is the
 /// integer maps' ([`predict`]).
+///
+/// Quadratic in the sequence length, on purpose: each cell's chain is
+/// followed point by point from the cell, newest flow first. Keeping the
+/// composition as a displacement field and applying one more flow per step
+/// (linear) needs the composed field between cells, and its bilinear
+/// interpolation is not the chain: on a population code (bumps narrower
+/// than a cell, displacement fields with jumps) it moves values by whole
+/// bumps. The cells are chained in parallel; the result does not depend on
+/// the thread count.
 pub fn predict_with_flows(
     y: &[f32],
     maps: &[&Diffeo],
@@ -62,17 +78,26 @@ pub fn predict_with_flows(
         .into_iter()
         .enumerate()
         .map(|(k, (_, g))| {
-            let positions: Vec<[f32; 2]> = (0..d.len())
-                .map(|i| {
-                    let (r, c) = d.coords(i);
-                    let mut p = [r as f32, c as f32];
-                    for f in flows[..=k].iter().rev() {
-                        p = f.step(p);
-                    }
-                    p
-                })
-                .collect();
+            let positions = chained_positions(d, &flows[..=k]);
             (crate::flow::Flow::sample(d, y, &positions), g)
+        })
+        .collect()
+}
+
+/// The source positions of `φ_1(φ_2(… φ_k(x)))` for every cell, chained
+/// point by point (cost `k` per cell), cells in parallel.
+fn chained_positions(d: crate::domain::Domain, flows: &[&crate::flow::Flow]) -> Vec<[f32; 2]> {
+    use rayon::prelude::*;
+    (0..d.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| {
+            let (r, c) = d.coords(i);
+            let mut p = [r as f32, c as f32];
+            for f in flows.iter().rev() {
+                p = f.step(p);
+            }
+            p
         })
         .collect()
 }
@@ -369,6 +394,57 @@ mod tests {
         let with = predict_with_flows(&y, &[&a, &b, &b], &[&fa, &fb, &fb]);
         let plain = predict(&y, &[&a, &b, &b]);
         assert_eq!(with, plain);
+    }
+
+    /// The algorithm before: every cell chained sequentially.
+    fn chained_sequentially(
+        y: &[f32],
+        maps: &[&Diffeo],
+        flows: &[&crate::flow::Flow],
+    ) -> Vec<(Vec<f32>, Vec<f32>)> {
+        let d = flows[0].domain();
+        predict(y, maps)
+            .into_iter()
+            .enumerate()
+            .map(|(k, (_, g))| {
+                let p: Vec<[f32; 2]> = (0..d.len())
+                    .map(|i| {
+                        let (r, c) = d.coords(i);
+                        let mut p = [r as f32, c as f32];
+                        for f in flows[..=k].iter().rev() {
+                            p = f.step(p);
+                        }
+                        p
+                    })
+                    .collect();
+                (crate::flow::Flow::sample(d, y, &p), g)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn parallel_chains_equal_the_sequential_ones_bitwise() {
+        let d = Domain::new_2d(30, true, 40, false);
+        let f = crate::flow::Flow::new(
+            d,
+            (0..d.len())
+                .map(|i| {
+                    let (r, c) = d.coords(i);
+                    let s = (r as f32 * std::f32::consts::TAU / 16.0).sin();
+                    [0.3 + 0.1 * s, -0.2 + 0.01 * c as f32]
+                })
+                .collect(),
+        );
+        let g = crate::flow::Flow::new(d, vec![[-0.45, 0.25]; d.len()]);
+        let id = Diffeo::identity(d);
+        let y = crate::synthetic::random_image(d, 4);
+        let flows: Vec<&crate::flow::Flow> =
+            (0..12).map(|k| if k % 3 == 0 { &g } else { &f }).collect();
+        let maps = vec![&id; flows.len()];
+        assert_eq!(
+            predict_with_flows(&y, &maps, &flows),
+            chained_sequentially(&y, &maps, &flows)
+        );
     }
 
     #[test]
