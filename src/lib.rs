@@ -13,14 +13,13 @@
 #![deny(unsafe_code)]
 
 pub use ::sim::simulator as sim;
-pub use ::sim::{dynamics, logfile, policy, sensor, world};
+pub use ::sim::{bounded, dynamics, logfile, policy, sensor, world};
 pub use dds::{
     diffeo, domain, encoding, estimator, estimator_u8, flow, popcode, predict, structure,
     synthetic, tuples,
 };
 
 pub mod bench;
-pub mod bounded;
 pub mod experiment;
 pub mod nuisance;
 pub mod odometry;

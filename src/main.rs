@@ -74,7 +74,7 @@ enum Command {
         experiment: PathBuf,
         /// The command sequence, first command first: "a,b a,b ...", each
         /// command as values from the alphabet, e.g. "0,1 0,1 1,0" or
-        /// "-1,0 1,0".
+        /// "-1,0 1,0"; at most 200 commands (one tuple interval each).
         #[arg(long, allow_hyphen_values = true)]
         commands: String,
         /// Which held-out frame to start from (0 = the first).
@@ -253,6 +253,13 @@ fn dispatch(cli: Cli) -> Result<bool> {
             }
             if seq.is_empty() {
                 bail!("--commands: give at least one command, e.g. --commands \"0,1 0,1\"");
+            }
+            if seq.len() > diffeolab::predict::MAX_PREDICT_STEPS {
+                bail!(
+                    "--commands: {} commands; at most {} (the cost grows with the square of the length)",
+                    seq.len(),
+                    diffeolab::predict::MAX_PREDICT_STEPS
+                );
             }
             let Some(pcfg) = exp.prediction.clone() else {
                 bail!(

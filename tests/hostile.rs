@@ -115,10 +115,8 @@ fn check_message(err: &str, names: &Names) -> Result<(), String> {
         return Err(format!("more than one line of error: {err}"));
     }
     let ok = match names {
-        Names::Key(k) => {
-            let last = k.rsplit('.').next().unwrap();
-            line.contains(last)
-        }
+        // The key, or the section it is in (a whole section can be wrong).
+        Names::Key(k) => k.split('.').any(|part| line.contains(part)),
         Names::Line => line.contains("line ") || has_file_line(line),
         Names::Text(_) => unreachable!(),
     };
@@ -306,8 +304,9 @@ fn config_cases(root: &Path, exp_file: &Path, scen_file: &Path, tag: &str) -> Ve
             set(t, &key, idx, v.clone());
             let dir = write_case(root, CASE.fetch_add(1, Ordering::Relaxed), &e, &s);
             let label = format!(
-                "{tag} {file} {key}{} = {v}",
-                idx.map_or(String::new(), |i| format!("[{i}]"))
+                "{tag} {file} {key}{} = {}",
+                idx.map_or(String::new(), |i| format!("[{i}]")),
+                show(&v)
             );
             cases.push(Case {
                 label,
@@ -502,8 +501,10 @@ fn bad_flags_are_rejected_by_name() {
     let root = tempfile::tempdir().unwrap();
     let small = fixture("small.toml").to_str().unwrap().to_string();
     let sweep = fixture("small-sweep.toml").to_str().unwrap().to_string();
+    let long = vec!["0,1"; 100_000].join(" ");
     let flag_cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["predict", &small, "--commands", "1 0"], "--commands"),
+        (vec!["predict", &small, "--commands", &long], "at most"),
         (vec!["predict", &small, "--commands", "9,9"], "--commands"),
         (vec!["predict", &small, "--commands", "nan,0"], "--commands"),
         (vec!["predict", &small, "--commands", ""], "--commands"),

@@ -423,8 +423,27 @@ pub(super) fn read_config_text(path: &Path) -> Result<String, ConfigError> {
 fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, ConfigError> {
     toml::from_str(text).map_err(|e| ConfigError::Parse {
         file: path.to_path_buf(),
-        message: e.to_string().trim_end().to_string(),
+        message: one_line_toml_error(&e, text),
     })
+}
+
+/// A TOML error on one line: "line L, column C: `the line`: what is wrong".
+fn one_line_toml_error(e: &toml::de::Error, text: &str) -> String {
+    let what = e.message().trim().replace('\n', "; ");
+    let Some(span) = e.span() else {
+        return what;
+    };
+    let at = span.start.min(text.len());
+    let line_start = text[..at].rfind('\n').map_or(0, |p| p + 1);
+    let line_end = text[at..].find('\n').map_or(text.len(), |p| at + p);
+    let line_no = text[..at].matches('\n').count() + 1;
+    let column = text[line_start..at].chars().count() + 1;
+    let shown: String = text[line_start..line_end]
+        .trim()
+        .chars()
+        .take(120)
+        .collect();
+    format!("line {line_no}, column {column}: `{shown}`: {what}")
 }
 
 /// Reject a key that was given but is not a parameter of this kind.

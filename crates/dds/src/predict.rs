@@ -42,12 +42,14 @@ pub fn predict(y: &[f32], maps: &[&Diffeo]) -> Vec<(Vec<f32>, Vec<f32>)> {
     out
 }
 
-/// The longest command sequence the CLI should accept for `predict`.
-/// [`predict_with_flows`] chains every flow of the prefix for every step, so
-/// its cost grows with the square of the length (about 25 s for 1000 steps
-/// of a 90×64 code on 2 cores); 1000 steps also make about 46 MB of f32
-/// images and Γ before any JSON. Longer horizons predict nothing useful.
-pub const MAX_PREDICT_STEPS: usize = 1000;
+/// The longest command sequence the CLI accepts for `predict`.
+/// [`predict_with_flows`] chains every flow of the prefix for every step
+/// (exactly: composing the bilinear flows first would not give the same
+/// prediction), so its cost grows with the square of the length: about
+/// 180 s and 1 GB for 1000 steps of a 90×64 code on 2 cores, about 7 s for
+/// 200. Uncertainty has long covered every cell by then (Γ grows with each
+/// step), so longer horizons predict nothing useful.
+pub const MAX_PREDICT_STEPS: usize = 200;
 
 /// As [`predict`], with the values taken through sub-cell flows (one per
 /// command of the sequence, refining its map; see [`crate::flow`]): after

@@ -6,6 +6,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod bounded;
 pub mod dynamics;
 pub mod logfile;
 pub mod policy;

@@ -17,7 +17,7 @@ pub const MAX_LINE_BYTES: usize = 64 << 20;
 #[derive(Debug, thiserror::Error)]
 pub enum BoundedError {
     /// The OS refused (missing file, no permission, …).
-    #[error("{0}")]
+    #[error(transparent)]
     Io(#[from] std::io::Error),
     /// A directory, device, FIFO or socket.
     #[error("not a regular file (it is {0}); give a file")]
