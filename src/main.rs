@@ -320,10 +320,9 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     .collect::<Vec<_>>()
                     .join(" "),
                 start: y0.clone(),
-                steps: steps
-                    .iter()
-                    .enumerate()
-                    .map(|(h, (y, g))| (h + 1, y.clone(), g.clone()))
+                steps: shown_steps(steps.len())
+                    .into_iter()
+                    .map(|h| (h, steps[h - 1].0.clone(), steps[h - 1].1.clone()))
                     .collect(),
             };
             diffeolab::plot::prediction_grid(
@@ -566,6 +565,19 @@ fn dispatch(cli: Cli) -> Result<bool> {
             Ok(ok || !check)
         }
     }
+}
+
+/// The steps a prediction plot shows: all of up to 12, else 1, 2, 4, 8, …
+/// and the last.
+fn shown_steps(n: usize) -> Vec<usize> {
+    if n <= 12 {
+        return (1..=n).collect();
+    }
+    let mut v: Vec<usize> = std::iter::successors(Some(1usize), |h| Some(h * 2))
+        .take_while(|&h| h < n)
+        .collect();
+    v.push(n);
+    v
 }
 
 /// `learn` takes logs written by `simulate`; a real-log experiment is run
