@@ -681,7 +681,17 @@ fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<(bool, serde_json
         arena: world.params().arena,
         obstacles: &obstacles,
     };
-    let ok = finish_single(exp, &o, Some(&view), "simulation", dir)?;
+    let (placed, requested) = world.placed();
+    let source = if placed < requested {
+        eprintln!(
+            "{}: placed {placed} of {requested} obstacles (the others found no free place)",
+            exp.name
+        );
+        format!("simulation (placed {placed} of {requested} obstacles)")
+    } else {
+        "simulation".to_string()
+    };
+    let ok = finish_single(exp, &o, Some(&view), &source, dir)?;
     let sum = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)?;
     Ok((ok, sum))
 }
