@@ -247,7 +247,7 @@ fn coefficient(p: &Path, key: &str, name: &str, v: f64) -> Result<f64, ConfigErr
         Err(invalid(
             p,
             key,
-            v,
+            super::check::num(v),
             format!(
                 "variant \"{name}\": must be a finite number in [-{MAX_COEFFICIENT:e}, {MAX_COEFFICIENT:e}]"
             ),
