@@ -4,8 +4,6 @@
 use super::check::Single;
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
-use crate::estimator::DdsEstimator;
-use crate::estimator_u8::{self, DdsEstimatorU8};
 use crate::flow::Flow;
 use crate::policy::{Cycle, Policy, RandomHold};
 use crate::predict::{Evaluator, PredictionStat};
@@ -13,6 +11,7 @@ use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
 use crate::tuples::{TupleLearner, TupleStats};
 use crate::world::World;
+use dds::learn::{Images, LearnError, LearnerParams};
 use std::time::Instant;
 
 /// Why a run failed.
@@ -169,55 +168,25 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
     })
 }
 
-/// The f32 learner, or the exact 8-bit one with the range it quantises.
-#[derive(Clone)]
-enum Learner {
-    F32(DdsEstimator),
-    U8(DdsEstimatorU8, [f32; 2], (Vec<u8>, Vec<u8>)),
-}
-
-impl Learner {
-    fn update(&mut self, u: usize, y0: &[f32], y1: &[f32]) {
-        match self {
-            Learner::F32(e) => e.update(u, y0, y1),
-            Learner::U8(e, [lo, hi], (q0, q1)) => {
-                q0.clear();
-                q0.extend(y0.iter().map(|&v| estimator_u8::quantise(v, *lo, *hi)));
-                q1.clear();
-                q1.extend(y1.iter().map(|&v| estimator_u8::quantise(v, *lo, *hi)));
-                e.update(u, q0, q1);
-            }
-        }
-    }
-    fn estimate_with_margin(&mut self, j: usize) -> Option<(Diffeo, Vec<f32>)> {
-        match self {
-            Learner::F32(e) => e.estimate_with_margin(j),
-            Learner::U8(e, ..) => e.estimate_with_margin(j),
-        }
-    }
-    fn flow(&mut self, j: usize, map: &Diffeo) -> Option<crate::flow::Flow> {
-        match self {
-            Learner::F32(e) => e.flow(j, map),
-            Learner::U8(e, ..) => e.flow(j, map),
-        }
-    }
-    fn still_cost(&mut self, j: usize) -> Option<f64> {
-        match self {
-            Learner::F32(e) => e.still_cost(j),
-            Learner::U8(e, ..) => e.still_cost(j),
-        }
-    }
-    fn counts(&self) -> Vec<u64> {
-        match self {
-            Learner::F32(e) => e.counts(),
-            Learner::U8(e, ..) => e.counts(),
-        }
-    }
-    fn memory_bytes(&self) -> usize {
-        match self {
-            Learner::F32(e) => e.memory_bytes(),
-            Learner::U8(e, ..) => e.memory_bytes(),
-        }
+/// The learner's parameters of an experiment: maps and inverses, sub-cell
+/// flows when prediction uses them, 8-bit images over the code's range.
+fn learner_params(exp: &Single, encoding: &Encoding) -> LearnerParams {
+    let images = if exp.images_u8 {
+        let range = match encoding {
+            Encoding::PopCode(_) => [0.0, 1.0],
+            Encoding::Raw(_) => exp.scenario.sensor.range(),
+        };
+        Images::U8 { range }
+    } else {
+        Images::F32
+    };
+    LearnerParams {
+        search_radius: [exp.window.rows, exp.window.cols],
+        still_preference: exp.still_preference,
+        images,
+        learn_inverses: true,
+        flows: exp.prediction.as_ref().is_some_and(|p| p.subcell),
+        ..LearnerParams::default()
     }
 }
 
@@ -262,28 +231,10 @@ where
         (e, _) => e.clone(),
     };
     let frames = buffered.into_iter().map(Ok).chain(frames);
-    let domain = encoding.domain();
-    let mut est = if exp.images_u8 {
-        let range = match &encoding {
-            Encoding::PopCode(_) => [0.0, 1.0],
-            Encoding::Raw(_) => exp.scenario.sensor.range(),
-        };
-        Learner::U8(
-            DdsEstimatorU8::new(domain, exp.window, exp.alphabet.len())
-                .expect("window checked against the domain at load time")
-                .with_still_preference(exp.still_preference),
-            range,
-            (Vec::new(), Vec::new()),
-        )
-    } else {
-        Learner::F32(
-            DdsEstimator::new(domain, exp.window, exp.alphabet.len())
-                .expect("window checked against the domain at load time")
-                .with_still_preference(exp.still_preference),
-        )
-    };
-    // The same learner on the reversed tuples estimates the inverses.
-    let mut inv_est = est.clone();
+    let mut learner = learner_params(exp, &encoding)
+        .check(encoding.domain(), exp.alphabet.len())
+        .map_err(|e| RunError::Source(format!("learner: {e}")))?
+        .learner();
     let mut tuples = TupleLearner::new(encoding.clone(), exp.interval_frames, exp.skip_contacts);
     let mut trajectory = Vec::new();
     let mut sample = Vec::new();
@@ -301,8 +252,7 @@ where
         }
         k += 1;
         tuples.push(&f.readings, f.command, f.contact, |u, y0, y1| {
-            est.update(u, y0, y1);
-            inv_est.update(u, y1, y0);
+            learner.update(u, y0, y1);
         });
         trajectory.push([f.pose.x as f32, f.pose.y as f32]);
         contacts += f.contact as u64;
@@ -314,51 +264,22 @@ where
         }
     }
     progress(tuples.stats().frames);
-    let counts = est.counts();
-    let mut maps = Vec::new();
-    let mut inverses = Vec::new();
-    let mut margins = Vec::new();
-    let mut inv_margins = Vec::new();
-    let mut still = 0.0;
-    for j in 0..exp.alphabet.len() {
-        match (est.estimate_with_margin(j), inv_est.estimate_with_margin(j)) {
-            (Some((m, mm)), Some((inv, im))) => {
-                maps.push(m);
-                inverses.push(inv);
-                margins.push(mm);
-                inv_margins.push(im);
-                still += est.still_cost(j).unwrap_or(0.0);
-            }
-            _ => {
-                return Err(RunError::NoTuples {
-                    command: format!("[{}, {}]", exp.alphabet[j][0], exp.alphabet[j][1]),
-                    frames: tuples.stats().frames,
-                });
-            }
-        }
-    }
-    // The scale of Γ: the mean one-step change of the signal ("nothing
-    // changes" predicts with this error).
-    let tau = (still / exp.alphabet.len() as f64).max(1e-12) as f32;
+    let model = learner
+        .finish()
+        .map_err(|LearnError::NoTuples { command }| RunError::NoTuples {
+            command: format!(
+                "[{}, {}]",
+                exp.alphabet[command][0], exp.alphabet[command][1]
+            ),
+            frames: tuples.stats().frames,
+        })?;
+    let tau = model.tau();
     let learn_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let analyses: Vec<Analysis> = Method::ALL
         .iter()
         .map(|&method| {
-            let learned = matches!(
-                method,
-                Method::LearnedInverse | Method::WeightedLearnedInverse
-            );
-            let weighted = matches!(method, Method::Weighted | Method::WeightedLearnedInverse);
-            let weights = structure::Weights {
-                maps: &margins,
-                inverses: learned.then_some(inv_margins.as_slice()),
-            };
-            let tables = structure::tables_with(
-                &maps,
-                learned.then_some(inverses.as_slice()),
-                weighted.then_some(weights),
-            );
+            let tables = model.tables(method).expect("inverses are learned");
             let structure = structure::detect(&tables, exp.contrast);
             Analysis {
                 method,
@@ -378,17 +299,20 @@ where
     // Sub-cell flows refining the maps, for prediction. A null command's
     // map is the identity up to noise: refining it would only blur, so it
     // keeps its integer map.
-    let flows: Vec<Flow> = match &exp.prediction {
-        Some(p) if p.subcell => (0..maps.len())
-            .map(|j| {
+    let maps = model.maps;
+    let flows: Vec<Flow> = match model.flows {
+        Some(refined) => refined
+            .into_iter()
+            .enumerate()
+            .map(|(j, f)| {
                 if chosen.structure.null_commands.contains(&j) {
                     Flow::from_diffeo(&maps[j])
                 } else {
-                    est.flow(j, &maps[j]).expect("every command has tuples")
+                    f
                 }
             })
             .collect(),
-        _ => Vec::new(),
+        None => Vec::new(),
     };
     let prediction = match (&exp.prediction, first_held_out) {
         (Some(p), Some(first)) => {
@@ -426,17 +350,17 @@ where
         tables: chosen.tables,
         analyses,
         prediction,
-        counts,
+        counts: model.counts,
         encoding,
         maps,
-        inverses,
+        inverses: model.inverses.expect("inverses are learned"),
         flows,
         tau,
         tuple_stats: tuples.stats().clone(),
         contacts,
         trajectory,
         sample_readings: sample,
-        estimator_bytes: est.memory_bytes() + inv_est.memory_bytes(),
+        estimator_bytes: model.learner_bytes,
         learn_seconds,
         structure_seconds,
     })
