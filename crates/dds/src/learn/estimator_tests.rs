@@ -1,0 +1,228 @@
+//! Tests of the f32 learner, among them the bitwise check of every kernel
+//! against the plain algorithm.
+
+use super::*;
+use rand::{RngExt, SeedableRng};
+
+fn random_image(n: usize, seed: u64) -> Vec<f32> {
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
+    (0..n).map(|_| rng.random_range(0.0..1.0f32)).collect()
+}
+
+#[test]
+fn recovers_known_shift_exactly_on_torus() {
+    let d = Domain::new_2d(12, true, 10, true);
+    let truth = Diffeo::translation(d, 2, -1);
+    let mut est = DdsEstimator::with_batch(d, SearchWindow { rows: 3, cols: 3 }, 1, 4).unwrap();
+    for k in 0..10 {
+        let y0 = random_image(d.len(), k);
+        let y1 = truth.apply(&y0);
+        est.update(0, &y0, &y1);
+    }
+    let phi = est.estimate(0).unwrap();
+    assert_eq!(phi.map(), truth.map());
+    assert!(phi.gamma().iter().all(|&g| g == 0.0));
+}
+
+#[test]
+fn bounded_borders_give_large_uncertainty() {
+    // Content moves right by 2 columns; the first 2 columns come from
+    // outside the domain and cannot be predicted.
+    let d = Domain::new_2d(6, true, 12, false);
+    let mut est = DdsEstimator::new(d, SearchWindow { rows: 1, cols: 3 }, 1).unwrap();
+    for k in 0..20 {
+        let wide = random_image(6 * 14, 100 + k);
+        let y0: Vec<f32> = (0..6)
+            .flat_map(|r| wide[r * 14 + 2..r * 14 + 14].to_vec())
+            .collect();
+        let y1: Vec<f32> = (0..6)
+            .flat_map(|r| wide[r * 14..r * 14 + 12].to_vec())
+            .collect();
+        est.update(0, &y0, &y1);
+    }
+    let phi = est.estimate(0).unwrap();
+    let max_inside = (0..d.len())
+        .filter(|&i| d.coords(i).1 >= 2)
+        .map(|i| phi.gamma()[i])
+        .fold(0.0f32, f32::max);
+    let min_border = (0..d.len())
+        .filter(|&i| d.coords(i).1 < 2)
+        .map(|i| phi.gamma()[i])
+        .fold(f32::INFINITY, f32::min);
+    assert_eq!(max_inside, 0.0);
+    assert!(min_border > 0.1, "border Γ {min_border}");
+    for i in 0..d.len() {
+        let (r, c) = d.coords(i);
+        if c >= 2 {
+            assert_eq!(phi.map()[i] as usize, d.cell(r, c - 2));
+        }
+    }
+}
+
+#[test]
+fn empty_cells_map_to_themselves() {
+    let d = Domain::new_2d(5, true, 5, false);
+    let mut est = DdsEstimator::new(d, SearchWindow { rows: 2, cols: 2 }, 1).unwrap();
+    let z = vec![0.0; d.len()];
+    est.update(0, &z, &z);
+    let phi = est.estimate(0).unwrap();
+    assert_eq!(phi.map(), Diffeo::identity(d).map());
+}
+
+#[test]
+fn batch_size_and_threads_do_not_change_the_result() {
+    let d = Domain::new_2d(9, true, 11, false);
+    let w = SearchWindow { rows: 2, cols: 3 };
+    let truth = Diffeo::translation(d, 1, 1);
+    let run = |batch: usize| {
+        let mut est = DdsEstimator::with_batch(d, w, 2, batch).unwrap();
+        for k in 0..13 {
+            let y0 = random_image(d.len(), k);
+            let mut y1 = truth.apply(&y0);
+            for (j, v) in y1.iter_mut().enumerate() {
+                *v += 0.01 * ((j * 31 + k as usize) % 7) as f32;
+            }
+            est.update((k % 2) as usize, &y0, &y1);
+        }
+        (est.estimate(0).unwrap(), est.estimate(1).unwrap())
+    };
+    let a = run(1);
+    let b = run(5);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let c = pool.install(|| run(64));
+    assert_eq!(a, b);
+    assert_eq!(a, c);
+}
+
+/// The plain algorithm, straight from the definition: per tuple, per
+/// cell, per offset.
+fn plain_estimate(d: Domain, w: SearchWindow, tuples: &[(Vec<f32>, Vec<f32>)]) -> Diffeo {
+    // the tie order written out, not taken from SearchWindow
+    let mut offs = Vec::new();
+    for dr in -(w.rows as i32)..=w.rows as i32 {
+        for dc in -(w.cols as i32)..=w.cols as i32 {
+            offs.push((dr, dc));
+        }
+    }
+    offs.sort_by_key(|&(dr, dc)| (dr * dr + dc * dc, dr.abs(), dc.abs(), dr, dc));
+    let mut acc = vec![vec![0.0f32; offs.len()]; d.len()];
+    for (y0, y1) in tuples {
+        for i in 0..d.len() {
+            let (r, c) = d.coords(i);
+            for (o, &(dr, dc)) in offs.iter().enumerate() {
+                if let Some(j) = d.offset(r, c, dr, dc) {
+                    acc[i][o] += (y1[i] - y0[j]).abs();
+                }
+            }
+        }
+    }
+    let inv = 1.0 / tuples.len() as f32;
+    let mut map = Vec::new();
+    let mut gamma = Vec::new();
+    for i in 0..d.len() {
+        let (r, c) = d.coords(i);
+        let mut best = (f32::INFINITY, i);
+        for (o, &(dr, dc)) in offs.iter().enumerate() {
+            if let Some(j) = d.offset(r, c, dr, dc)
+                && acc[i][o] < best.0
+            {
+                best = (acc[i][o], j);
+            }
+        }
+        map.push(best.1 as u32);
+        gamma.push(best.0 * inv);
+    }
+    Diffeo::from_parts(d, map, gamma)
+}
+
+#[test]
+fn fast_update_equals_plain_algorithm_bitwise() {
+    for (d, w) in [
+        (
+            Domain::new_2d(13, true, 11, false),
+            SearchWindow { rows: 3, cols: 2 },
+        ),
+        (
+            Domain::new_2d(9, false, 17, true),
+            SearchWindow { rows: 2, cols: 4 },
+        ),
+        (Domain::new_1d(40, true), SearchWindow { rows: 0, cols: 6 }),
+        (
+            Domain::new_2d(5, true, 40, false),
+            SearchWindow { rows: 1, cols: 12 },
+        ),
+    ] {
+        // a warp that is not a pure shift, plus noise, so costs differ
+        let truth = Diffeo::translation(d, 1, -1);
+        let mut tuples = crate::synthetic::pairs(&truth, 21, 7);
+        for (k, (_, y1)) in tuples.iter_mut().enumerate() {
+            for (i, v) in y1.iter_mut().enumerate() {
+                *v += 0.05 * (((i * 13 + k * 7) % 11) as f32 / 11.0 - 0.5);
+            }
+        }
+        let plain = plain_estimate(d, w, &tuples);
+        let bits = |g: &[f32]| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let kernels: Vec<KernelPath> = KernelPath::ALL
+            .into_iter()
+            .filter(|k| k.is_available())
+            .collect();
+        assert!(
+            kernels.len() > 1
+                || !cfg!(target_arch = "x86_64")
+                || !std::is_x86_feature_detected!("avx2")
+        );
+        for k in kernels {
+            let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
+            est.geom.kernel = k;
+            for (y0, y1) in &tuples {
+                est.update(0, y0, y1);
+            }
+            let fast = est.estimate(0).unwrap();
+            assert_eq!(fast.map(), plain.map(), "kernel {k:?}");
+            assert_eq!(bits(fast.gamma()), bits(plain.gamma()), "kernel {k:?}");
+        }
+    }
+}
+
+#[test]
+fn reversed_tuples_learn_the_inverse_and_margins_mark_empty_cells() {
+    let d = Domain::new_2d(10, true, 12, true);
+    let truth = Diffeo::translation(d, 1, 2);
+    let mut inv = DdsEstimator::new(d, SearchWindow { rows: 3, cols: 3 }, 1).unwrap();
+    for (y0, y1) in crate::synthetic::pairs(&truth, 12, 4) {
+        inv.update(0, &y1, &y0);
+    }
+    let (psi, margin) = inv.estimate_with_margin(0).unwrap();
+    assert_eq!(truth.then(&psi).map(), Diffeo::identity(d).map());
+    assert!(margin.iter().all(|&m| m > 0.0));
+    let mut empty = DdsEstimator::new(d, SearchWindow { rows: 1, cols: 1 }, 1).unwrap();
+    empty.update(0, &vec![0.0; d.len()], &vec![0.0; d.len()]);
+    let (_, margin) = empty.estimate_with_margin(0).unwrap();
+    assert!(margin.iter().all(|&m| m == 0.0));
+    assert_eq!(empty.still_cost(0), Some(0.0));
+}
+
+#[test]
+fn window_larger_than_domain_is_an_error() {
+    let d = Domain::new_2d(10, true, 5, false);
+    let e = DdsEstimator::new(d, SearchWindow { rows: 2, cols: 3 }, 1).unwrap_err();
+    assert!(e.to_string().contains("columns"), "{e}");
+}
+
+#[test]
+fn one_dimensional_domain() {
+    let d = Domain::new_1d(30, false);
+    let truth = Diffeo::translation(d, 0, -2);
+    let mut est = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 4 }, 1).unwrap();
+    for k in 0..8 {
+        let y0 = random_image(30, k);
+        est.update(0, &y0, &truth.apply(&y0));
+    }
+    let phi = est.estimate(0).unwrap();
+    for i in 0..28 {
+        assert_eq!(phi.map()[i], truth.map()[i]);
+    }
+}
