@@ -1,7 +1,7 @@
 //! Running a checked experiment: frames (from the simulator or a log) →
 //! population code → tuples → DDS learner → tables → structure.
 
-use super::check::Single;
+use super::check::{Prediction, Single};
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::flow::Flow;
@@ -11,7 +11,7 @@ use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
 use crate::tuples::{TupleLearner, TupleStats};
 use crate::world::World;
-use dds::learn::{Images, LearnError, LearnerParams};
+use dds::learn::{Images, LearnError, Learner, LearnerParams, Model};
 use std::time::Instant;
 
 /// Why a run failed.
@@ -190,6 +190,180 @@ fn learner_params(exp: &Single, encoding: &Encoding) -> LearnerParams {
     }
 }
 
+/// What the training frames left besides the learner's statistics.
+struct Training {
+    tuples: TupleLearner,
+    trajectory: Vec<[f32; 2]>,
+    sample: Vec<f32>,
+    contacts: u64,
+    frames_seen: u64,
+    first_held_out: Option<Frame>,
+}
+
+fn source_error(e: impl std::fmt::Display) -> RunError {
+    RunError::Source(e.to_string())
+}
+
+/// The experiment's encoding; a quantile population code is calibrated on
+/// the first training frames, which are returned to be learned from like
+/// the others.
+fn calibrated_encoding<I, E>(
+    exp: &Single,
+    frames: &mut std::iter::Peekable<I>,
+    holdout_from: Option<u64>,
+) -> Result<(Encoding, Vec<Frame>), RunError>
+where
+    I: Iterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let (Encoding::PopCode(pc), Some(n)) = (&exp.encoding, exp.calibration_frames) else {
+        return Ok((exp.encoding.clone(), Vec::new()));
+    };
+    let mut buffered = Vec::new();
+    while (buffered.len() as u64) < n {
+        let training = |f: &Result<Frame, E>| {
+            f.as_ref()
+                .map_or(true, |f| holdout_from.is_none_or(|h| f.index < h))
+        };
+        match frames.next_if(training) {
+            Some(f) => buffered.push(f.map_err(source_error)?),
+            None => break,
+        }
+    }
+    let samples = buffered.iter().flat_map(|f| f.readings.iter().copied());
+    let code = pc.calibrated(samples).ok_or_else(|| {
+        RunError::Source(format!(
+            "the first {} frames have fewer than two valid readings to calibrate the population code's quantile centres on",
+            buffered.len()
+        ))
+    })?;
+    Ok((Encoding::PopCode(code), buffered))
+}
+
+/// Feed the training frames (up to `holdout_from`) to the learner.
+fn train<I, E>(
+    exp: &Single,
+    encoding: &Encoding,
+    frames: &mut I,
+    holdout_from: Option<u64>,
+    learner: &mut dyn Learner,
+    progress: &mut impl FnMut(u64),
+) -> Result<Training, RunError>
+where
+    I: Iterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let mut t = Training {
+        tuples: TupleLearner::new(encoding.clone(), exp.interval_frames, exp.skip_contacts),
+        trajectory: Vec::new(),
+        sample: Vec::new(),
+        contacts: 0,
+        frames_seen: 0,
+        first_held_out: None,
+    };
+    let mid = exp.frames / 2;
+    for f in frames.by_ref() {
+        let f = f.map_err(source_error)?;
+        if holdout_from.is_some_and(|h| f.index >= h) {
+            t.first_held_out = Some(f);
+            break;
+        }
+        t.frames_seen += 1;
+        t.tuples
+            .push(&f.readings, f.command, f.contact, |u, y0, y1| {
+                learner.update(u, y0, y1)
+            });
+        t.trajectory.push([f.pose.x as f32, f.pose.y as f32]);
+        t.contacts += f.contact as u64;
+        if t.frames_seen == mid || t.sample.is_empty() {
+            t.sample = f.readings.clone();
+        }
+        if t.frames_seen % 256 == 0 {
+            progress(t.frames_seen);
+        }
+    }
+    progress(t.tuples.stats().frames);
+    Ok(t)
+}
+
+/// Tables and structure by every method.
+fn analyse(exp: &Single, model: &Model) -> Vec<Analysis> {
+    Method::ALL
+        .iter()
+        .map(|&method| {
+            let tables = model.tables(method).expect("inverses are learned");
+            let structure = structure::detect(&tables, exp.contrast);
+            Analysis {
+                method,
+                matches_expected: structure == exp.expected,
+                tables,
+                structure,
+            }
+        })
+        .collect()
+}
+
+/// Sub-cell flows refining the maps, for prediction. A null command's map
+/// is the identity up to noise: refining it would only blur, so it keeps
+/// its integer map.
+fn prediction_flows(refined: Option<Vec<Flow>>, maps: &[Diffeo], nulls: &[usize]) -> Vec<Flow> {
+    let Some(refined) = refined else {
+        return Vec::new();
+    };
+    refined
+        .into_iter()
+        .enumerate()
+        .map(|(j, f)| {
+            if nulls.contains(&j) {
+                Flow::from_diffeo(&maps[j])
+            } else {
+                f
+            }
+        })
+        .collect()
+}
+
+/// Held-out prediction: the frames after the training part, never learned.
+#[allow(clippy::too_many_arguments)]
+fn predict_held_out<I, E>(
+    p: &Prediction,
+    exp: &Single,
+    code: &Encoding,
+    maps: &[Diffeo],
+    flows: &[Flow],
+    first: Frame,
+    rest: I,
+    mut progress: impl FnMut(u64),
+) -> Result<PredictionOutcome, RunError>
+where
+    I: Iterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let mut ev = Evaluator::new(maps, &p.horizons, exp.interval_frames, p.known_per_step);
+    if !flows.is_empty() {
+        ev = ev.with_flows(flows);
+    }
+    let push = |f: Frame, ev: &mut Evaluator| {
+        let mut img = Vec::new();
+        code.encode(&f.readings, &mut img);
+        ev.push(img, f.readings, f.command, f.contact);
+    };
+    push(first, &mut ev);
+    let mut held = 1u64;
+    for f in rest {
+        push(f.map_err(source_error)?, &mut ev);
+        held += 1;
+        if held % 256 == 0 {
+            progress(held);
+        }
+    }
+    Ok(PredictionOutcome {
+        frames: held,
+        stats: ev.results(),
+        evaluator: ev,
+    })
+}
+
 /// Learn from a stream of frames. `progress` is called with the number of
 /// frames consumed so far.
 pub fn learn<I, E>(
@@ -204,66 +378,21 @@ where
 {
     let t0 = Instant::now();
     let mut frames = frames.into_iter().peekable();
-    // A quantile population code is calibrated on the first training
-    // frames, which are then learned from like the others.
-    let mut buffered = Vec::new();
-    let encoding = match (&exp.encoding, exp.calibration_frames) {
-        (Encoding::PopCode(pc), Some(n)) => {
-            while (buffered.len() as u64) < n {
-                match frames.next_if(|f| {
-                    f.as_ref()
-                        .map_or(true, |f| holdout_from.is_none_or(|h| f.index < h))
-                }) {
-                    Some(f) => buffered.push(f.map_err(|e| RunError::Source(e.to_string()))?),
-                    None => break,
-                }
-            }
-            let samples = buffered
-                .iter()
-                .flat_map(|f: &Frame| f.readings.iter().copied());
-            Encoding::PopCode(pc.calibrated(samples).ok_or_else(|| {
-                RunError::Source(format!(
-                    "the first {} frames have fewer than two valid readings to calibrate the population code's quantile centres on",
-                    buffered.len()
-                ))
-            })?)
-        }
-        (e, _) => e.clone(),
-    };
-    let frames = buffered.into_iter().map(Ok).chain(frames);
+    let (encoding, buffered) = calibrated_encoding(exp, &mut frames, holdout_from)?;
+    let mut frames = buffered.into_iter().map(Ok).chain(frames);
     let mut learner = learner_params(exp, &encoding)
         .check(encoding.domain(), exp.alphabet.len())
         .map_err(|e| RunError::Source(format!("learner: {e}")))?
         .learner();
-    let mut tuples = TupleLearner::new(encoding.clone(), exp.interval_frames, exp.skip_contacts);
-    let mut trajectory = Vec::new();
-    let mut sample = Vec::new();
-    let mut contacts = 0;
-    let mid = exp.frames / 2;
-    let code = tuples.code().clone();
-    let mut frames = frames.into_iter();
-    let mut first_held_out = None;
-    let mut k = 0u64;
-    while let Some(f) = frames.next() {
-        let f = f.map_err(|e| RunError::Source(e.to_string()))?;
-        if holdout_from.is_some_and(|h| f.index >= h) {
-            first_held_out = Some(f);
-            break;
-        }
-        k += 1;
-        tuples.push(&f.readings, f.command, f.contact, |u, y0, y1| {
-            learner.update(u, y0, y1);
-        });
-        trajectory.push([f.pose.x as f32, f.pose.y as f32]);
-        contacts += f.contact as u64;
-        if k == mid || sample.is_empty() {
-            sample = f.readings.clone();
-        }
-        if k % 256 == 0 {
-            progress(k);
-        }
-    }
-    progress(tuples.stats().frames);
+    let t = train(
+        exp,
+        &encoding,
+        &mut frames,
+        holdout_from,
+        &mut *learner,
+        &mut progress,
+    )?;
+    let seen = t.tuples.stats().frames;
     let model = learner
         .finish()
         .map_err(|LearnError::NoTuples { command }| RunError::NoTuples {
@@ -271,77 +400,32 @@ where
                 "[{}, {}]",
                 exp.alphabet[command][0], exp.alphabet[command][1]
             ),
-            frames: tuples.stats().frames,
+            frames: seen,
         })?;
-    let tau = model.tau();
     let learn_seconds = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let analyses: Vec<Analysis> = Method::ALL
-        .iter()
-        .map(|&method| {
-            let tables = model.tables(method).expect("inverses are learned");
-            let structure = structure::detect(&tables, exp.contrast);
-            Analysis {
-                method,
-                matches_expected: structure == exp.expected,
-                tables,
-                structure,
-            }
-        })
-        .collect();
+    let analyses = analyse(exp, &model);
     let structure_seconds = t1.elapsed().as_secs_f64();
-    // Held-out prediction: the frames after `holdout_from`, never learned.
     let chosen = analyses
         .iter()
         .find(|a| a.method == exp.method)
         .expect("every method analysed")
         .clone();
-    // Sub-cell flows refining the maps, for prediction. A null command's
-    // map is the identity up to noise: refining it would only blur, so it
-    // keeps its integer map.
+    let tau = model.tau();
     let maps = model.maps;
-    let flows: Vec<Flow> = match model.flows {
-        Some(refined) => refined
-            .into_iter()
-            .enumerate()
-            .map(|(j, f)| {
-                if chosen.structure.null_commands.contains(&j) {
-                    Flow::from_diffeo(&maps[j])
-                } else {
-                    f
-                }
-            })
-            .collect(),
-        None => Vec::new(),
-    };
-    let prediction = match (&exp.prediction, first_held_out) {
-        (Some(p), Some(first)) => {
-            let mut ev = Evaluator::new(&maps, &p.horizons, exp.interval_frames, p.known_per_step);
-            if !flows.is_empty() {
-                ev = ev.with_flows(&flows);
-            }
-            let mut held = 0u64;
-            let push = |f: Frame, ev: &mut Evaluator| {
-                let mut img = Vec::new();
-                code.encode(&f.readings, &mut img);
-                ev.push(img, f.readings, f.command, f.contact);
-            };
-            push(first, &mut ev);
-            held += 1;
-            for f in frames {
-                let f = f.map_err(|e| RunError::Source(e.to_string()))?;
-                push(f, &mut ev);
-                held += 1;
-                if held % 256 == 0 {
-                    progress(k + held);
-                }
-            }
-            Some(PredictionOutcome {
-                frames: held,
-                stats: ev.results(),
-                evaluator: ev,
-            })
-        }
+    let flows = prediction_flows(model.flows, &maps, &chosen.structure.null_commands);
+    let code = t.tuples.code().clone();
+    let prediction = match (&exp.prediction, t.first_held_out) {
+        (Some(p), Some(first)) => Some(predict_held_out(
+            p,
+            exp,
+            &code,
+            &maps,
+            &flows,
+            first,
+            frames,
+            |held| progress(t.frames_seen + held),
+        )?),
         _ => None,
     };
     Ok(Outcome {
@@ -356,10 +440,10 @@ where
         inverses: model.inverses.expect("inverses are learned"),
         flows,
         tau,
-        tuple_stats: tuples.stats().clone(),
-        contacts,
-        trajectory,
-        sample_readings: sample,
+        tuple_stats: t.tuples.stats().clone(),
+        contacts: t.contacts,
+        trajectory: t.trajectory,
+        sample_readings: t.sample,
         estimator_bytes: model.learner_bytes,
         learn_seconds,
         structure_seconds,

@@ -33,5 +33,8 @@ fn main() {
     let s = model.structure(Method::Paper, 4.0).unwrap();
     assert_eq!(s.null_commands, vec![2]);
     assert_eq!(s.reversible_pairs, vec![(0, 1)]);
-    println!("null commands {:?}, reversible pairs {:?}", s.null_commands, s.reversible_pairs);
+    println!(
+        "null commands {:?}, reversible pairs {:?}",
+        s.null_commands, s.reversible_pairs
+    );
 }
