@@ -1,0 +1,225 @@
+//! Tests of the real-log readers: formats, and damaged or hostile input.
+
+mod reading {
+    use super::super::*;
+
+    fn flaser(n: usize) -> String {
+        let r: Vec<String> = (0..n)
+            .map(|i| format!("{:.2}", 1.0 + i as f64 * 0.1))
+            .collect();
+        format!(
+            "FLASER {n} {} 1.0 2.0 0.5 1.0 2.0 0.5 100.25 host 100.3",
+            r.join(" ")
+        )
+    }
+
+    fn read(text: &str, f: Format) -> Vec<Result<Scan, ReadError>> {
+        Reader::new(Path::new("t.log"), text.as_bytes(), f, None, 80.0).collect()
+    }
+
+    #[test]
+    fn reads_flaser_and_marks_no_return() {
+        let text = format!(
+            "# comment\n{}\nODOM 1 2 0.5 0 0 0 100.2 host 100.2\n{}\n",
+            flaser(3),
+            flaser(3).replace("1.10", "81.91")
+        );
+        let scans: Vec<Scan> = read(&text, Format::Carmen)
+            .into_iter()
+            .map(|s| s.unwrap())
+            .collect();
+        assert_eq!(scans.len(), 2);
+        assert_eq!(scans[0].ranges, vec![1.0, 1.1, 1.2]);
+        assert!(scans[1].ranges[1].is_nan());
+        assert_eq!(scans[0].odometry, Odometry::Pose([1.0, 2.0, 0.5]));
+        assert_eq!(scans[1].line, 4);
+        assert_eq!(scans[0].t, 100.25);
+    }
+
+    #[test]
+    fn reads_breezyslam() {
+        let fields: Vec<String> = (0..24).map(|i| i.to_string()).collect();
+        let line = format!("5000000 1 {} 0 1500 0 2500", fields[3..24].join(" "))
+            .replacen(" 3 ", " 9 ", 1);
+        let scans: Vec<Scan> = read(&format!("{line}\n{line}\n"), Format::BreezySlam)
+            .into_iter()
+            .map(|s| s.unwrap())
+            .collect();
+        assert_eq!(scans.len(), 2);
+        assert_eq!(scans[0].t, 5.0);
+        // fields 24.. are the ranges in mm: 1500 0 2500
+        assert_eq!(scans[0].ranges.len(), 3);
+        assert_eq!(scans[0].ranges[0], 1.5);
+        assert!(scans[0].ranges[1].is_nan());
+        assert_eq!(scans[0].odometry, Odometry::Ticks([9.0, 4.0]));
+    }
+
+    #[test]
+    fn malformed_lines_name_the_line() {
+        let good = flaser(4);
+        let cases = [
+            (
+                format!("{good}\n{}\n", good.replacen("FLASER 4", "FLASER 5", 1)),
+                2,
+                "FLASER announces 5 ranges but has only 4 values",
+            ),
+            (
+                format!("{good}\n{}\n", good.replacen("1.20", "x1.2", 1)),
+                2,
+                "not a number",
+            ),
+            (
+                format!("{good}\n{}\n", &good[..good.len() - 20]),
+                2,
+                "FLASER announces 4 ranges but has only 1 values",
+            ),
+            (
+                format!("{}\n", good.replacen("FLASER", "BOGUS", 1)),
+                1,
+                "unknown message",
+            ),
+        ];
+        for (text, line, what) in cases {
+            let e = read(&text, Format::Carmen)
+                .into_iter()
+                .find_map(|r| r.err())
+                .expect("an error");
+            let msg = e.to_string();
+            assert!(
+                msg.contains(&format!("t.log:{line}:")) && msg.contains(what),
+                "{msg}"
+            );
+        }
+    }
+}
+
+mod hostile {
+    use super::super::*;
+
+    fn first_error(text: &[u8], beams: Option<usize>) -> String {
+        Reader::new(Path::new("t.log"), text, Format::Carmen, beams, 80.0)
+            .find_map(|r| r.err())
+            .expect("an error")
+            .to_string()
+    }
+
+    fn flaser(t: f64) -> String {
+        format!("FLASER 3 1.0 1.1 1.2 1.0 2.0 0.5 1.0 2.0 0.5 {t} host {t}\n")
+    }
+
+    #[test]
+    fn reversed_times_name_the_line_and_equal_times_pass() {
+        let text = format!("{}{}{}", flaser(2.0), flaser(2.0), flaser(1.5));
+        let e = first_error(text.as_bytes(), None);
+        assert_eq!(
+            e,
+            "t.log:3: time 1.5 is before the previous scan's 2 (line 2); a log's time stamps must not decrease"
+        );
+        let e = first_error(flaser(f64::INFINITY).replace("inf", "inf").as_bytes(), None);
+        assert!(e.contains("t.log:1:") && e.contains("not finite"), "{e}");
+    }
+
+    #[test]
+    fn short_flaser_lines_say_how_many_values() {
+        let e = first_error(
+            b"FLASER 5 1.0 1.1 1.0 2.0 0.5 1.0 2.0 0.5 7.0 host 7.0\n",
+            None,
+        );
+        assert_eq!(
+            e,
+            "t.log:1: FLASER announces 5 ranges but has only 2 values (before the 9 fields that follow the ranges; truncated line?)"
+        );
+        let e = first_error(b"FLASER 1000000000 1.0\n", None);
+        assert!(
+            e.contains("t.log:1: beam count 1000000000 is not an integer in [1, 100000]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn beam_count_mismatch_names_both_sides() {
+        let e = first_error(flaser(1.0).as_bytes(), Some(100_000_000));
+        assert_eq!(
+            e,
+            "t.log:1: the log's scans have 3 beams; log.beams = 100000000"
+        );
+        let text = format!(
+            "{}FLASER 2 1.0 1.1 1.0 2.0 0.5 1.0 2.0 0.5 3.0 host 3.0\n",
+            flaser(1.0)
+        );
+        let e = first_error(text.as_bytes(), None);
+        assert_eq!(e, "t.log:2: 2 beams where the log's earlier scans have 3");
+    }
+
+    #[test]
+    fn two_laser_messages_per_scan_are_detected_and_choosable() {
+        let robot = "ROBOTLASER1 0 -1.57 3.14 0.01 80 0.1 0 3 1.0 1.1 1.2 0 0 0 0 1.0 2.0 0.5 0 0 0 0 0 1.0 host 1.0\n";
+        let text = format!("{}{robot}", flaser(1.0));
+        let e = first_error(text.as_bytes(), None);
+        assert!(
+            e.starts_with("t.log:2: a ROBOTLASER1 message after FLASER messages (first at line 1)")
+                && e.contains("log.laser = \"FLASER\" or \"ROBOTLASER1\""),
+            "{e}"
+        );
+        for (laser, line) in [(Laser::Flaser, 1), (Laser::RobotLaser1, 2)] {
+            let scans: Vec<Scan> =
+                Reader::new(Path::new("t"), text.as_bytes(), Format::Carmen, None, 80.0)
+                    .laser(Some(laser))
+                    .map(|s| s.unwrap())
+                    .collect();
+            assert_eq!(scans.len(), 1);
+            assert_eq!(scans[0].line, line);
+        }
+        // a short ROBOTLASER1 line
+        let e = first_error(b"ROBOTLASER1 0 -1.57 3.14 0.01 80 0.1 0 300 1.0 1.1 1.2 0 0 0 0 1.0 2.0 0.5 0 0 0 0 0 1.0 host 1.0\n", None);
+        assert_eq!(
+            e,
+            "t.log:1: ROBOTLASER1 announces 300 ranges but has only 3 values (before the 15 fields that follow the ranges; truncated line?)"
+        );
+    }
+
+    #[test]
+    fn breezyslam_beam_count_is_bounded() {
+        let line = format!("{}\n", vec!["1"; 24 + MAX_BEAMS + 1].join(" "));
+        let e = Reader::new(
+            Path::new("b.dat"),
+            line.as_bytes(),
+            Format::BreezySlam,
+            None,
+            80.0,
+        )
+        .find_map(|r| r.err())
+        .expect("an error")
+        .to_string();
+        assert!(
+            e.starts_with("b.dat:1: 100025 fields where a scan of 100001 beams"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn bytes_devices_and_missing_files() {
+        let text = format!("{}FLASER 3 1.0 xx", flaser(1.0));
+        let mut bytes = text.into_bytes();
+        let n = bytes.len();
+        bytes[n - 2] = 0xff;
+        let e = first_error(&bytes, None);
+        assert!(
+            e.starts_with("t.log: line 2, byte ") && e.contains("not UTF-8"),
+            "{e}"
+        );
+        let e = Reader::open(Path::new("/dev/zero"), Format::Carmen, None, 80.0)
+            .err()
+            .expect("refused")
+            .to_string();
+        assert_eq!(
+            e,
+            "/dev/zero: not a regular file (it is a device); give a file"
+        );
+        let e = Reader::open(Path::new("/nonexistent/x.clf"), Format::Carmen, None, 80.0)
+            .err()
+            .expect("missing");
+        assert!(std::error::Error::source(&e).is_none());
+        assert_eq!(e.to_string().matches("No such file").count(), 1, "{e}");
+    }
+}
