@@ -21,6 +21,7 @@ pub use dds::{
 
 pub mod bench;
 pub mod experiment;
+pub mod model_file;
 pub mod nuisance;
 pub mod odometry;
 pub mod plot;

@@ -1,0 +1,420 @@
+//! The learned model as a file: `model.npz`, readable with plain NumPy
+//! (`np.load(path)`, no pickles).
+//!
+//! Arrays, for `n` commands on an `H × W` domain (a 1D domain has `H = 1`,
+//! one row, `W` cells):
+//!
+//! | name | shape, dtype | what |
+//! |---|---|---|
+//! | `commands` | (n, 2) float64 | the command values, in alphabet order |
+//! | `phi` | (n, H, W, 2) int32 | source cell (row, column) of the pull-back map: `y_{k+1}[i] ≈ y_k[phi[j, i]]` |
+//! | `gamma` | (n, H, W) float32 | Γ, larger = less certain |
+//! | `certainty` | (n, H, W) float32 | the argmin margin (second-best minus best mean cost) |
+//! | `phi_inverse`, `gamma_inverse`, `certainty_inverse` | as above | the inverses learned from the reversed tuples, when learned |
+//! | `flow` | (n, H, W, 2) float32 | the sub-cell pull-back displacement (rows, columns): the source of cell `i` is at `i + flow[j, i]`, when computed |
+//! | `counts` | (n,) uint64 | tuples learned from, per command |
+//! | `domain_shape` | (2,) int64 | `[H, W]` |
+//! | `domain_wraps` | (2,) uint8 | whether rows, columns wrap (1) or are bounded (0) |
+//! | `format_version` | (1,) int64 | [`FORMAT_VERSION`] |
+//! | `meta` | (1,) unicode | JSON: experiment, seed, encoding, learner parameters, Γ scale, the layout above |
+//!
+//! The archive is stored uncompressed with fixed timestamps, so the same
+//! model gives the same bytes.
+
+use dds::diffeo::Diffeo;
+use dds::domain::{Axis, Domain};
+use dds::flow::Flow;
+use npyz::WriterBuilder;
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
+
+/// The version written in `format_version`.
+pub const FORMAT_VERSION: i64 = 1;
+
+/// A model as stored: everything `model.npz` holds.
+#[derive(Clone, Debug)]
+pub struct ModelFile {
+    /// Command values in alphabet order.
+    pub commands: Vec<[f64; 2]>,
+    /// The maps with Γ.
+    pub maps: Vec<Diffeo>,
+    /// Their argmin margins.
+    pub certainty: Vec<Vec<f32>>,
+    /// The learned inverses and their margins, when learned.
+    pub inverses: Option<(Vec<Diffeo>, Vec<Vec<f32>>)>,
+    /// Sub-cell flows, when computed.
+    pub flows: Option<Vec<Flow>>,
+    /// Tuples per command.
+    pub counts: Vec<u64>,
+    /// Free-form metadata (JSON object).
+    pub meta: serde_json::Value,
+}
+
+/// Why a model file could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelFileError {
+    /// The OS refused.
+    #[error("{file}: {cause}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        cause: std::io::Error,
+    },
+    /// Not a model file of ours, or damaged.
+    #[error("{file}: {message}")]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn zip_options() -> zip::write::SimpleFileOptions {
+    zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .last_modified_time(zip::DateTime::default())
+        .unix_permissions(0o644)
+}
+
+fn put<T: npyz::AutoSerialize, W: Write + Seek>(
+    zip: &mut zip::ZipWriter<W>,
+    name: &str,
+    shape: &[u64],
+    data: impl IntoIterator<Item = T>,
+) -> std::io::Result<()> {
+    zip.start_file(npyz::npz::file_name_from_array_name(name), zip_options())
+        .map_err(std::io::Error::other)?;
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(zip)
+        .begin_nd()?;
+    w.extend(data)?;
+    w.finish()
+}
+
+fn put_str<W: Write + Seek>(
+    zip: &mut zip::ZipWriter<W>,
+    name: &str,
+    s: &str,
+) -> std::io::Result<()> {
+    zip.start_file(npyz::npz::file_name_from_array_name(name), zip_options())
+        .map_err(std::io::Error::other)?;
+    let n = s.chars().count().max(1);
+    let dtype = npyz::DType::Plain(format!("<U{n}").parse().map_err(std::io::Error::other)?);
+    let mut w = npyz::WriteOptions::<str>::new()
+        .dtype(dtype)
+        .shape(&[1])
+        .writer(zip)
+        .begin_nd()?;
+    w.push(s)?;
+    w.finish()
+}
+
+fn shape_of(d: Domain, n: usize) -> [u64; 3] {
+    [n as u64, d.rows.len as u64, d.cols.len as u64]
+}
+
+fn write_maps<W: Write + Seek>(
+    zip: &mut zip::ZipWriter<W>,
+    suffix: &str,
+    maps: &[Diffeo],
+    certainty: &[Vec<f32>],
+) -> std::io::Result<()> {
+    let d = maps[0].domain();
+    let [n, h, w] = shape_of(d, maps.len());
+    let cols = d.cols.len as u32;
+    let phi = maps.iter().flat_map(|m| {
+        m.map()
+            .iter()
+            .flat_map(move |&s| [(s / cols) as i32, (s % cols) as i32])
+    });
+    put(zip, &format!("phi{suffix}"), &[n, h, w, 2], phi)?;
+    let gamma = maps.iter().flat_map(|m| m.gamma().iter().copied());
+    put(zip, &format!("gamma{suffix}"), &[n, h, w], gamma)?;
+    let c = certainty.iter().flat_map(|c| c.iter().copied());
+    put(zip, &format!("certainty{suffix}"), &[n, h, w], c)
+}
+
+impl ModelFile {
+    /// The domain of the maps.
+    pub fn domain(&self) -> Domain {
+        self.maps[0].domain()
+    }
+
+    /// Write to `path` (replacing it).
+    pub fn write(&self, path: &Path) -> Result<(), ModelFileError> {
+        let io = |cause| ModelFileError::Io {
+            file: path.to_path_buf(),
+            cause,
+        };
+        let f = std::fs::File::create(path).map_err(io)?;
+        let mut zip = zip::ZipWriter::new(std::io::BufWriter::new(f));
+        self.write_to(&mut zip).map_err(io)?;
+        let mut inner = zip.finish().map_err(|e| io(std::io::Error::other(e)))?;
+        inner.flush().map_err(io)
+    }
+
+    fn write_to<W: Write + Seek>(&self, zip: &mut zip::ZipWriter<W>) -> std::io::Result<()> {
+        let d = self.domain();
+        let n = self.maps.len() as u64;
+        put(
+            zip,
+            "commands",
+            &[n, 2],
+            self.commands.iter().flatten().copied(),
+        )?;
+        write_maps(zip, "", &self.maps, &self.certainty)?;
+        if let Some((inv, c)) = &self.inverses {
+            write_maps(zip, "_inverse", inv, c)?;
+        }
+        if let Some(flows) = &self.flows {
+            let [n, h, w] = shape_of(d, flows.len());
+            let disp = flows
+                .iter()
+                .flat_map(|f| f.displacements().iter().flatten().copied());
+            put(zip, "flow", &[n, h, w, 2], disp)?;
+        }
+        put(zip, "counts", &[n], self.counts.iter().copied())?;
+        put(
+            zip,
+            "domain_shape",
+            &[2],
+            [d.rows.len as i64, d.cols.len as i64],
+        )?;
+        put(
+            zip,
+            "domain_wraps",
+            &[2],
+            [d.rows.wraps as u8, d.cols.wraps as u8],
+        )?;
+        put(zip, "format_version", &[1], [FORMAT_VERSION])?;
+        let meta = serde_json::to_string(&self.meta).expect("JSON values serialise");
+        put_str(zip, "meta", &meta)
+    }
+
+    /// Read and check a model file written by [`ModelFile::write`].
+    pub fn read(path: &Path) -> Result<ModelFile, ModelFileError> {
+        let invalid = |message: String| ModelFileError::Invalid {
+            file: path.to_path_buf(),
+            message,
+        };
+        let f = sim::bounded::open_regular(path).map_err(|e| invalid(e.to_string()))?;
+        let mut zip = zip::ZipArchive::new(std::io::BufReader::new(f))
+            .map_err(|e| invalid(format!("not an .npz (zip) archive: {e}")))?;
+        read_from(&mut zip).map_err(invalid)
+    }
+}
+
+/// One array: its shape and values.
+fn get<T: npyz::Deserialize, R: Read + Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    name: &str,
+) -> Result<Option<(Vec<u64>, Vec<T>)>, String> {
+    let file = match zip.by_name(&npyz::npz::file_name_from_array_name(name)) {
+        Ok(f) => f,
+        Err(zip::result::ZipError::FileNotFound) => return Ok(None),
+        Err(e) => return Err(format!("array `{name}`: {e}")),
+    };
+    let npy = npyz::NpyFile::new(file).map_err(|e| format!("array `{name}`: {e}"))?;
+    let shape = npy.shape().to_vec();
+    let count: u64 = shape.iter().product();
+    if count > 1 << 32 {
+        return Err(format!("array `{name}`: shape {shape:?} is too large"));
+    }
+    let data = npy
+        .into_vec::<T>()
+        .map_err(|e| format!("array `{name}`: {e}"))?;
+    Ok(Some((shape, data)))
+}
+
+fn need<T: npyz::Deserialize, R: Read + Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    name: &str,
+    shape: &[u64],
+) -> Result<Vec<T>, String> {
+    let (s, v) = get::<T, R>(zip, name)?.ok_or_else(|| format!("no array `{name}`"))?;
+    if s != shape {
+        return Err(format!(
+            "array `{name}` has shape {s:?}, expected {shape:?}"
+        ));
+    }
+    Ok(v)
+}
+
+fn read_maps<R: Read + Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    suffix: &str,
+    d: Domain,
+    n: usize,
+) -> Result<Option<(Vec<Diffeo>, Vec<Vec<f32>>)>, String> {
+    let [n64, h, w] = shape_of(d, n);
+    let name = format!("phi{suffix}");
+    let Some((s, phi)) = get::<i32, R>(zip, &name)? else {
+        return Ok(None);
+    };
+    if s != [n64, h, w, 2] {
+        return Err(format!(
+            "array `{name}` has shape {s:?}, expected {:?}",
+            [n64, h, w, 2]
+        ));
+    }
+    let gamma: Vec<f32> = need(zip, &format!("gamma{suffix}"), &[n64, h, w])?;
+    let cert: Vec<f32> = need(zip, &format!("certainty{suffix}"), &[n64, h, w])?;
+    let cells = d.len();
+    let mut maps = Vec::with_capacity(n);
+    for j in 0..n {
+        let mut map = Vec::with_capacity(cells);
+        for i in 0..cells {
+            let (r, c) = (phi[2 * (j * cells + i)], phi[2 * (j * cells + i) + 1]);
+            if !(0..h as i32).contains(&r) || !(0..w as i32).contains(&c) {
+                return Err(format!(
+                    "array `{name}`: command {j}, cell {i}: source ({r}, {c}) is outside the {h}×{w} domain"
+                ));
+            }
+            map.push(d.cell(r as usize, c as usize) as u32);
+        }
+        let g = gamma[j * cells..(j + 1) * cells].to_vec();
+        if let Some(x) = g.iter().find(|x| x.is_nan() || **x < 0.0) {
+            return Err(format!(
+                "array `gamma{suffix}`: command {j}: Γ = {x}, must be ≥ 0"
+            ));
+        }
+        maps.push(Diffeo::from_parts(d, map, g));
+    }
+    let cert = cert.chunks(cells).map(|c| c.to_vec()).collect();
+    Ok(Some((maps, cert)))
+}
+
+fn read_domain<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<Domain, String> {
+    let v: Vec<i64> = need(zip, "format_version", &[1])?;
+    if v[0] != FORMAT_VERSION {
+        return Err(format!(
+            "format_version {}: this diffeolab reads version {FORMAT_VERSION}",
+            v[0]
+        ));
+    }
+    let shape: Vec<i64> = need(zip, "domain_shape", &[2])?;
+    let wraps: Vec<u8> = need(zip, "domain_wraps", &[2])?;
+    if shape.iter().any(|&s| !(1..=1 << 20).contains(&s)) || shape[0] * shape[1] > 1 << 26 {
+        return Err(format!(
+            "domain_shape {shape:?}: each side must be in [1, 2^20]"
+        ));
+    }
+    let axis = |k: usize| Axis {
+        len: shape[k] as usize,
+        wraps: wraps[k] != 0,
+    };
+    Ok(Domain {
+        rows: axis(0),
+        cols: axis(1),
+    })
+}
+
+fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<ModelFile, String> {
+    let d = read_domain(zip)?;
+    let (s, cmds) = get::<f64, R>(zip, "commands")?.ok_or("no array `commands`")?;
+    if s.len() != 2 || s[1] != 2 || s[0] == 0 {
+        return Err(format!(
+            "array `commands` has shape {s:?}, expected (n, 2) with n ≥ 1"
+        ));
+    }
+    let n = s[0] as usize;
+    let commands: Vec<[f64; 2]> = cmds.chunks(2).map(|c| [c[0], c[1]]).collect();
+    let (maps, certainty) = read_maps(zip, "", d, n)?.ok_or("no array `phi`")?;
+    let inverses = read_maps(zip, "_inverse", d, n)?;
+    let [n64, h, w] = shape_of(d, n);
+    let flows = match get::<f32, R>(zip, "flow")? {
+        None => None,
+        Some((s, v)) if s == [n64, h, w, 2] => Some(
+            v.chunks(2 * d.len())
+                .map(|f| Flow::new(d, f.chunks(2).map(|p| [p[0], p[1]]).collect()))
+                .collect(),
+        ),
+        Some((s, _)) => {
+            return Err(format!(
+                "array `flow` has shape {s:?}, expected {:?}",
+                [n64, h, w, 2]
+            ));
+        }
+    };
+    let counts: Vec<u64> = need(zip, "counts", &[n64])?;
+    let (_, meta) = get::<String, R>(zip, "meta")?.ok_or("no array `meta`")?;
+    let meta = serde_json::from_str(meta.first().map_or("", |s| s.as_str()))
+        .map_err(|e| format!("array `meta`: not JSON: {e}"))?;
+    Ok(ModelFile {
+        commands,
+        maps,
+        certainty,
+        inverses,
+        flows,
+        counts,
+        meta,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(d: Domain) -> ModelFile {
+        let maps = vec![Diffeo::translation(d, 1, -2), Diffeo::identity(d)];
+        let cert = vec![vec![0.5; d.len()], vec![0.25; d.len()]];
+        let inv = vec![Diffeo::translation(d, -1, 2), Diffeo::identity(d)];
+        ModelFile {
+            commands: vec![[1.0, -1.0], [0.0, 0.0]],
+            flows: Some(maps.iter().map(Flow::from_diffeo).collect()),
+            maps,
+            certainty: cert.clone(),
+            inverses: Some((inv, cert)),
+            counts: vec![7, 9],
+            meta: serde_json::json!({"experiment": "t", "seed": 3}),
+        }
+    }
+
+    #[test]
+    fn a_model_reads_back_as_written_and_the_bytes_are_reproducible() {
+        let dir = tempfile::tempdir().unwrap();
+        for d in [Domain::new_2d(5, true, 7, false), Domain::new_1d(9, true)] {
+            let m = sample(d);
+            let (a, b) = (dir.path().join("a.npz"), dir.path().join("b.npz"));
+            m.write(&a).unwrap();
+            m.write(&b).unwrap();
+            assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+            let r = ModelFile::read(&a).unwrap();
+            assert_eq!(r.domain(), d);
+            assert_eq!(r.commands, m.commands);
+            for j in 0..2 {
+                assert_eq!(r.maps[j].map(), m.maps[j].map());
+                assert_eq!(r.maps[j].gamma(), m.maps[j].gamma());
+                assert_eq!(
+                    r.inverses.as_ref().unwrap().0[j].map(),
+                    m.inverses.as_ref().unwrap().0[j].map()
+                );
+                assert_eq!(
+                    r.flows.as_ref().unwrap()[j].displacements(),
+                    m.flows.as_ref().unwrap()[j].displacements()
+                );
+            }
+            assert_eq!(r.certainty, m.certainty);
+            assert_eq!(r.counts, m.counts);
+            assert_eq!(r.meta, m.meta);
+        }
+    }
+
+    #[test]
+    fn damaged_or_foreign_files_are_refused_with_the_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.npz");
+        std::fs::write(&p, b"not a zip").unwrap();
+        let e = ModelFile::read(&p).unwrap_err().to_string();
+        assert!(e.contains("not an .npz"), "{e}");
+        sample(Domain::new_1d(6, false)).write(&p).unwrap();
+        let bytes = std::fs::read(&p).unwrap();
+        std::fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
+        assert!(ModelFile::read(&p).is_err());
+        assert!(ModelFile::read(Path::new("/dev/zero")).is_err());
+    }
+}
