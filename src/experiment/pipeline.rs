@@ -69,6 +69,10 @@ pub struct Outcome {
     pub maps: Vec<Diffeo>,
     /// Inverses learned from the reversed tuples, one per command.
     pub inverses: Vec<Diffeo>,
+    /// The argmin margin of every cell of each map (larger = more certain).
+    pub certainty: Vec<Vec<f32>>,
+    /// The same for the inverses.
+    pub inverse_certainty: Vec<Vec<f32>>,
     /// Sub-cell flows refining the maps (empty unless prediction uses them).
     pub flows: Vec<Flow>,
     /// The scale of Γ (mean one-step change of the signal).
@@ -438,6 +442,8 @@ where
         encoding,
         maps,
         inverses: model.inverses.expect("inverses are learned"),
+        certainty: model.certainty,
+        inverse_certainty: model.inverse_certainty.expect("inverses are learned"),
         flows,
         tau,
         tuple_stats: t.tuples.stats().clone(),
