@@ -24,8 +24,8 @@
 use crate::experiment::check::Single;
 use crate::experiment::pipeline::Outcome;
 use dds::diffeo::Diffeo;
-use dds::encoding::Encoding;
 use dds::domain::{Axis, Domain};
+use dds::encoding::Encoding;
 use dds::flow::Flow;
 use npyz::WriterBuilder;
 use std::io::{Read, Seek, Write};
@@ -161,6 +161,7 @@ impl ModelFile {
                 "images": if exp.images_u8 { "u8" } else { "f32" },
                 "skip_contacts": exp.skip_contacts,
             },
+            "structure": {"method": exp.method.name(), "contrast": exp.contrast},
             "tau": o.tau,
             "layout": "phi[j, r, c] = (row, column) of the source cell: y_{k+1}[r, c] ≈ y_k[phi[j, r, c]]; a 1D domain has H = 1; flow[j, r, c] = sub-cell pull-back displacement (rows, columns); Γ larger = less certain",
         });

@@ -1,6 +1,7 @@
 //! The experiment layer: reads TOML configs, checks them once, runs them,
 //! and writes results. The core (simulator, learner) knows nothing of this.
 
+pub mod analyse;
 pub mod check;
 pub mod config;
 pub mod outdir;
