@@ -6,7 +6,7 @@
 //!
 //! | name | shape, dtype | what |
 //! |---|---|---|
-//! | `commands` | (n, 2) float64 | the command values, in alphabet order |
+//! | `commands` | (n, d) float64 | the command values, in alphabet order |
 //! | `phi` | (n, H, W, 2) int32 | source cell (row, column) of the pull-back map: `y_{k+1}[i] ≈ y_k[phi[j, i]]` |
 //! | `gamma` | (n, H, W) float32 | Γ, larger = less certain |
 //! | `certainty` | (n, H, W) float32 | the argmin margin (second-best minus best mean cost) |
@@ -37,8 +37,8 @@ pub const FORMAT_VERSION: i64 = 1;
 /// A model as stored: everything `model.npz` holds.
 #[derive(Clone, Debug)]
 pub struct ModelFile {
-    /// Command values in alphabet order.
-    pub commands: Vec<[f64; 2]>,
+    /// Command values in alphabet order (each of the same dimension).
+    pub commands: Vec<Vec<f64>>,
     /// The maps with Γ.
     pub maps: Vec<Diffeo>,
     /// Their argmin margins.
@@ -166,7 +166,7 @@ impl ModelFile {
             "layout": "phi[j, r, c] = (row, column) of the source cell: y_{k+1}[r, c] ≈ y_k[phi[j, r, c]]; a 1D domain has H = 1; flow[j, r, c] = sub-cell pull-back displacement (rows, columns); Γ larger = less certain",
         });
         ModelFile {
-            commands: exp.alphabet.clone(),
+            commands: exp.alphabet.iter().map(|u| u.to_vec()).collect(),
             maps: o.maps.clone(),
             certainty: o.certainty.clone(),
             inverses: Some((o.inverses.clone(), o.inverse_certainty.clone())),
@@ -401,7 +401,7 @@ mod tests {
         let cert = vec![vec![0.5; d.len()], vec![0.25; d.len()]];
         let inv = vec![Diffeo::translation(d, -1, 2), Diffeo::identity(d)];
         ModelFile {
-            commands: vec![[1.0, -1.0], [0.0, 0.0]],
+            commands: vec![vec![1.0, -1.0], vec![0.0, 0.0]],
             flows: Some(maps.iter().map(Flow::from_diffeo).collect()),
             maps,
             certainty: cert.clone(),

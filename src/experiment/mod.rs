@@ -4,6 +4,7 @@
 pub mod analyse;
 pub mod check;
 pub mod config;
+pub mod fit;
 pub mod outdir;
 pub mod output;
 pub mod pipeline;

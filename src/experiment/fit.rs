@@ -1,0 +1,432 @@
+//! Learning from any data (`diffeolab fit`): frames from a NumPy `.npy`
+//! file, commands from a CSV file, no simulator and no experiment file.
+//!
+//! Frames are (T, H, W) or (T, N) float32 or uint8; a (T, N) array is a 1D
+//! domain of one row and N cells. The CSV has one row per frame (T rows,
+//! or T − 1: the last frame has no command after it), comma-separated
+//! command values of any dimension, and an optional header line; row k is
+//! the command applied between frames k and k + 1. The alphabet is the
+//! distinct rows, sorted by value; a tuple `(y_k, u_k, y_{k+K})` is used
+//! when the command is the same on rows k … k + K − 1 (K = `--interval`).
+
+use dds::domain::Domain;
+use dds::encoding::Encoding;
+use dds::learn::{Images, LearnerParams, Model};
+use dds::tuples::{TupleLearner, TupleStats};
+use std::path::{Path, PathBuf};
+
+/// The largest frames file read: 8 GiB of values.
+pub const MAX_VALUES: u64 = 1 << 31;
+
+/// Why fitting failed, naming the file and what is wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum FitError {
+    /// A file could not be read or is malformed.
+    #[error("{file}: {message}")]
+    File {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong and what would be valid.
+        message: String,
+    },
+    /// The data do not fit together or are too few.
+    #[error("{0}")]
+    Data(String),
+}
+
+fn file_err(file: &Path, message: impl Into<String>) -> FitError {
+    FitError::File {
+        file: file.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Frames as read: the domain, the values frame after frame, and whether
+/// they were 8-bit.
+#[derive(Clone, Debug)]
+pub struct Frames {
+    /// The domain of one frame.
+    pub domain: Domain,
+    /// T × domain.len() values.
+    pub values: Vec<f32>,
+    /// Read from uint8.
+    pub u8: bool,
+}
+
+impl Frames {
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.values.len() / self.domain.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Frame `k`.
+    pub fn frame(&self, k: usize) -> &[f32] {
+        let n = self.domain.len();
+        &self.values[k * n..(k + 1) * n]
+    }
+}
+
+/// Which axes wrap (`--wrap rows|cols|both|none`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Wrap {
+    /// Rows wrap.
+    pub rows: bool,
+    /// Columns wrap.
+    pub cols: bool,
+}
+
+impl std::str::FromStr for Wrap {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (rows, cols) = match s {
+            "rows" => (true, false),
+            "cols" => (false, true),
+            "both" => (true, true),
+            "none" => (false, false),
+            _ => return Err(format!("\"{s}\": must be rows, cols, both or none")),
+        };
+        Ok(Wrap { rows, cols })
+    }
+}
+
+/// Read frames from a `.npy` file (shape checked before the data are read).
+pub fn read_frames(path: &Path, wrap: Wrap) -> Result<Frames, FitError> {
+    let f = sim::bounded::open_regular(path).map_err(|e| file_err(path, e.to_string()))?;
+    let npy = npyz::NpyFile::new(std::io::BufReader::new(f))
+        .map_err(|e| file_err(path, format!("not a NumPy .npy file: {e}")))?;
+    let shape = npy.shape().to_vec();
+    let (t, h, w) = match shape[..] {
+        [t, n] => (t, 1, n),
+        [t, h, w] => (t, h, w),
+        _ => {
+            return Err(file_err(
+                path,
+                format!("shape {shape:?}: frames must be (T, H, W) or (T, N)"),
+            ));
+        }
+    };
+    if t < 2 || h == 0 || w == 0 || t.saturating_mul(h).saturating_mul(w) > MAX_VALUES {
+        return Err(file_err(
+            path,
+            format!(
+                "shape {shape:?}: need T ≥ 2 frames of at least one cell, at most {MAX_VALUES} values"
+            ),
+        ));
+    }
+    let descr = npy.dtype().descr();
+    let (values, u8) = match descr.as_str() {
+        "'<f4'" => (
+            npy.into_vec::<f32>()
+                .map_err(|e| file_err(path, e.to_string()))?,
+            false,
+        ),
+        "'|u1'" => (
+            npy.into_vec::<u8>()
+                .map_err(|e| file_err(path, e.to_string()))?
+                .into_iter()
+                .map(f32::from)
+                .collect(),
+            true,
+        ),
+        other => {
+            return Err(file_err(
+                path,
+                format!("dtype {other}: frames must be float32 or uint8"),
+            ));
+        }
+    };
+    let domain = Domain::new_2d(h as usize, wrap.rows && h > 1, w as usize, wrap.cols);
+    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        let n = domain.len();
+        return Err(file_err(
+            path,
+            format!(
+                "frame {}, cell {}: {} is not a finite value",
+                i / n,
+                i % n,
+                values[i]
+            ),
+        ));
+    }
+    Ok(Frames { domain, values, u8 })
+}
+
+/// Read commands, one row per frame, with an optional header line.
+pub fn read_commands(path: &Path) -> Result<Vec<Vec<f64>>, FitError> {
+    let text = sim::bounded::read_text(path, 1 << 30).map_err(|e| file_err(path, e.to_string()))?;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let vals: Result<Vec<f64>, _> = line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+        match vals {
+            Ok(v) if v.iter().all(|x| x.is_finite()) => rows.push((k + 1, v)),
+            Ok(_) => {
+                return Err(file_err(
+                    path,
+                    format!("line {}: values must be finite", k + 1),
+                ));
+            }
+            Err(_) if rows.is_empty() && k == 0 => continue, // header
+            Err(_) => {
+                return Err(file_err(
+                    path,
+                    format!(
+                        "line {}: \"{}\" is not comma-separated numbers",
+                        k + 1,
+                        line.chars().take(60).collect::<String>()
+                    ),
+                ));
+            }
+        }
+    }
+    let Some((_, first)) = rows.first() else {
+        return Err(file_err(path, "no command rows"));
+    };
+    let d = first.len();
+    if let Some((line, v)) = rows.iter().find(|(_, v)| v.len() != d) {
+        return Err(file_err(
+            path,
+            format!(
+                "line {line}: {} values where the first row has {d}",
+                v.len()
+            ),
+        ));
+    }
+    Ok(rows.into_iter().map(|(_, v)| v).collect())
+}
+
+/// The sorted distinct commands and each row's index into them.
+pub fn alphabet(commands: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<usize>) {
+    let mut a: Vec<Vec<f64>> = commands.to_vec();
+    a.sort_by(|x, y| x.partial_cmp(y).expect("finite values"));
+    a.dedup();
+    let index = commands
+        .iter()
+        .map(|c| {
+            a.binary_search_by(|x| x.partial_cmp(c).expect("finite"))
+                .expect("in the alphabet")
+        })
+        .collect();
+    (a, index)
+}
+
+/// What fitting learned.
+#[derive(Debug)]
+pub struct Fitted {
+    /// The distinct commands, sorted.
+    pub alphabet: Vec<Vec<f64>>,
+    /// The model.
+    pub model: Model,
+    /// Tuple counts and drops.
+    pub stats: TupleStats,
+}
+
+/// Learn one map per distinct command.
+pub fn fit(
+    frames: &Frames,
+    commands: &[Vec<f64>],
+    interval: usize,
+    mut params: LearnerParams,
+    min_tuples: u64,
+) -> Result<Fitted, FitError> {
+    let t = frames.len();
+    if commands.len() != t && commands.len() + 1 != t {
+        return Err(FitError::Data(format!(
+            "{} command rows for {t} frames: give one row per frame (or one fewer)",
+            commands.len()
+        )));
+    }
+    if interval == 0 || interval >= t {
+        return Err(FitError::Data(format!(
+            "--interval {interval}: must be in [1, {}] (frames − 1)",
+            t - 1
+        )));
+    }
+    let (alphabet, index) = alphabet(commands);
+    if frames.u8 && params.images == Images::F32 {
+        params.images = Images::U8 {
+            range: [0.0, 255.0],
+        };
+    }
+    let mut learner = params
+        .check(frames.domain, alphabet.len())
+        .map_err(|e| FitError::Data(format!("learner: {e}")))?
+        .learner();
+    let mut tuples = TupleLearner::new(Encoding::Raw(frames.domain), interval, false);
+    for k in 0..t {
+        // the last frame has no command after it: never the start of a tuple
+        let u = index.get(k).copied().unwrap_or(usize::MAX);
+        tuples.push(frames.frame(k), u, false, |j, y0, y1| {
+            learner.update(j, y0, y1)
+        });
+    }
+    let counts = learner.counts();
+    let few: Vec<String> = counts
+        .iter()
+        .enumerate()
+        .filter(|&(_, &c)| c < min_tuples)
+        .map(|(j, c)| format!("{:?}: {c}", alphabet[j]))
+        .collect();
+    if !few.is_empty() {
+        return Err(FitError::Data(format!(
+            "too few tuples (at least {min_tuples} per command) for {}; record longer holds of each command or shorten --interval",
+            few.join(", ")
+        )));
+    }
+    let model = learner
+        .finish()
+        .map_err(|e| FitError::Data(e.to_string()))?;
+    Ok(Fitted {
+        alphabet,
+        model,
+        stats: tuples.stats().clone(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dds::diffeo::Diffeo;
+    use dds::structure::Method;
+
+    fn write_npy_f32(path: &Path, shape: &[u64], data: &[f32]) {
+        use npyz::WriterBuilder;
+        let f = std::fs::File::create(path).unwrap();
+        let mut w = npyz::WriteOptions::new()
+            .default_dtype()
+            .shape(shape)
+            .writer(std::io::BufWriter::new(f))
+            .begin_nd()
+            .unwrap();
+        w.extend(data.iter().copied()).unwrap();
+        w.finish().unwrap();
+    }
+
+    /// Frames of a random-looking scene moved by known shifts per command.
+    fn synthetic(
+        d: Domain,
+        shifts: &[(i32, i32)],
+        hold: usize,
+        t: usize,
+    ) -> (Vec<f32>, Vec<Vec<f64>>) {
+        let mut y = dds::synthetic::random_image(d, 11);
+        let (mut values, mut cmds) = (Vec::new(), Vec::new());
+        for k in 0..t {
+            values.extend_from_slice(&y);
+            let j = (k / hold) % shifts.len();
+            cmds.push(vec![j as f64, -(j as f64) * 0.5]);
+            let (dr, dc) = shifts[j];
+            let m = Diffeo::translation(d, dr, dc);
+            y = m.apply(&y);
+            // fresh texture where the map has no source (none on a torus)
+            if k % 7 == 0 {
+                let n = dds::synthetic::random_image(d, k as u64);
+                for (a, b) in y.iter_mut().zip(n) {
+                    *a = 0.9 * *a + 0.1 * b;
+                }
+            }
+        }
+        (values, cmds)
+    }
+
+    #[test]
+    fn known_shifts_are_recovered_and_the_identity_is_null() {
+        let d = Domain::new_2d(16, true, 20, true);
+        let shifts = [(0, 0), (1, 0), (0, -2), (-1, 1)];
+        let (values, cmds) = synthetic(d, &shifts, 5, 400);
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("frames.npy");
+        write_npy_f32(&p, &[400, 16, 20], &values);
+        let frames = read_frames(
+            &p,
+            Wrap {
+                rows: true,
+                cols: true,
+            },
+        )
+        .unwrap();
+        assert_eq!(frames.domain, d);
+        let params = LearnerParams {
+            search_radius: [3, 3],
+            ..LearnerParams::default()
+        };
+        let fit = fit(&frames, &cmds, 1, params, 10).unwrap();
+        assert_eq!(fit.alphabet.len(), 4);
+        for (j, &(dr, dc)) in shifts.iter().enumerate() {
+            let truth = Diffeo::translation(d, dr, dc);
+            let right = (0..d.len())
+                .filter(|&i| fit.model.maps[j].map()[i] == truth.map()[i])
+                .count();
+            assert!(
+                right as f64 >= 0.99 * d.len() as f64,
+                "command {j}: {right} of {}",
+                d.len()
+            );
+        }
+        let s = fit.model.structure(Method::Paper, 4.0).unwrap();
+        assert_eq!(s.null_commands, vec![0]);
+    }
+
+    #[test]
+    fn bad_files_and_mismatches_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("f.npy");
+        write_npy_f32(&p, &[3, 2, 2, 1], &[0.0; 12]);
+        let e = read_frames(
+            &p,
+            Wrap {
+                rows: false,
+                cols: false,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("(T, H, W) or (T, N)"), "{e}");
+        let mut v = vec![0.0; 12];
+        v[7] = f32::NAN;
+        write_npy_f32(&p, &[3, 4], &v);
+        let e = read_frames(
+            &p,
+            Wrap {
+                rows: false,
+                cols: false,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("frame 1, cell 3"), "{e}");
+        let c = dir.path().join("c.csv");
+        std::fs::write(&c, "v,w\n1,2\n1\n").unwrap();
+        let e = read_commands(&c).unwrap_err().to_string();
+        assert!(
+            e.contains("line 3: 1 values where the first row has 2"),
+            "{e}"
+        );
+        std::fs::write(&c, "v,w\n1,2\nx,3\n").unwrap();
+        assert!(
+            read_commands(&c)
+                .unwrap_err()
+                .to_string()
+                .contains("line 3")
+        );
+        write_npy_f32(&p, &[3, 4], &[0.0; 12]);
+        let frames = read_frames(
+            &p,
+            Wrap {
+                rows: false,
+                cols: false,
+            },
+        )
+        .unwrap();
+        let e = fit(&frames, &vec![vec![0.0]; 5], 1, LearnerParams::default(), 1).unwrap_err();
+        assert!(e.to_string().contains("5 command rows for 3 frames"), "{e}");
+    }
+}
