@@ -353,13 +353,13 @@ fn read_domain<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<Domain, S
 fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<ModelFile, String> {
     let d = read_domain(zip)?;
     let (s, cmds) = get::<f64, R>(zip, "commands")?.ok_or("no array `commands`")?;
-    if s.len() != 2 || s[1] != 2 || s[0] == 0 {
+    if s.len() != 2 || s[0] == 0 || s[1] == 0 {
         return Err(format!(
-            "array `commands` has shape {s:?}, expected (n, 2) with n ≥ 1"
+            "array `commands` has shape {s:?}, expected (n, d) with n, d ≥ 1"
         ));
     }
     let n = s[0] as usize;
-    let commands: Vec<[f64; 2]> = cmds.chunks(2).map(|c| [c[0], c[1]]).collect();
+    let commands: Vec<Vec<f64>> = cmds.chunks(s[1] as usize).map(|c| c.to_vec()).collect();
     let (maps, certainty) = read_maps(zip, "", d, n)?.ok_or("no array `phi`")?;
     let inverses = read_maps(zip, "_inverse", d, n)?;
     let [n64, h, w] = shape_of(d, n);
