@@ -728,7 +728,7 @@ mod tests {
         let cases = [
             (
                 "commands = { linear = [[1e308, 0], [0, 1]] }",
-                "variant[0].commands.linear[0][0] = 100000000000000000000",
+                "variant[0].commands.linear[0][0] = 1e308",
             ),
             (
                 "commands = { linear = [[1, 0], [0, nan]] }",
