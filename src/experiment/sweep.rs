@@ -736,7 +736,7 @@ mod tests {
             ),
             (
                 "observations = { map = \"affine\", scale = 1e308 }",
-                "variant[0].observations.scale = 1000000000",
+                "variant[0].observations.scale = 1e308",
             ),
             (
                 "observations = { map = \"affine\", scale = 1e-300 }",
