@@ -15,7 +15,7 @@
 pub use ::sim::simulator as sim;
 pub use ::sim::{bounded, dynamics, logfile, policy, sensor, world};
 pub use dds::{
-    diffeo, domain, encoding, estimator, estimator_u8, flow, popcode, predict, structure,
+    command, diffeo, domain, encoding, estimator, estimator_u8, flow, popcode, predict, structure,
     synthetic, tuples,
 };
 

@@ -5,6 +5,7 @@
 //! Text is rendered from the DejaVu Sans font shipped in `assets/fonts/`,
 //! so no system font library is needed.
 
+use crate::command::Command;
 use crate::diffeo::Diffeo;
 use crate::domain::Domain;
 use plotters::prelude::*;
@@ -310,7 +311,7 @@ pub fn diffeo_grid(
             .map_err(&e)?;
         }
         root.draw_text(
-            &format!("({}, {})", u[0], u[1]),
+            &Command(*u).to_string(),
             &small.color(&BLACK),
             (x0, y0 + ph + 4),
         )

@@ -46,6 +46,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod command;
 pub mod diffeo;
 pub mod domain;
 pub mod encoding;

@@ -104,6 +104,34 @@ fn chained_positions(d: crate::domain::Domain, flows: &[&crate::flow::Flow]) -> 
         .collect()
 }
 
+/// Whether a cell whose predicted Γ is `gamma` is known after `steps`
+/// steps: `gamma ≤ steps · known_per_step`.
+///
+/// ```
+/// use dds::predict::is_known;
+/// assert!(is_known(0.1, 2, 0.05));
+/// assert!(!is_known(0.11, 2, 0.05));
+/// assert!(!is_known(f32::INFINITY, 200, 0.05));
+/// ```
+pub fn is_known(gamma: f32, steps: usize, known_per_step: f32) -> bool {
+    gamma <= steps as f32 * known_per_step
+}
+
+/// The fraction of cells known ([`is_known`]) after `steps` steps, given
+/// their predicted Γ.
+///
+/// ```
+/// use dds::predict::certain_fraction;
+/// assert_eq!(certain_fraction(&[0.0, 0.04, 0.2, f32::INFINITY], 1, 0.05), 0.5);
+/// ```
+pub fn certain_fraction(gamma: &[f32], steps: usize, known_per_step: f32) -> f64 {
+    gamma
+        .iter()
+        .filter(|&&g| is_known(g, steps, known_per_step))
+        .count() as f64
+        / gamma.len() as f64
+}
+
 /// Accumulated prediction statistics of one command at one horizon.
 #[derive(Clone, Debug, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -240,7 +268,7 @@ impl Evaluator {
             a.samples += 1;
             a.cells += start.len() as u64;
             for i in 0..start.len() {
-                if phi.gamma()[i] <= h as f32 * self.known_per_step {
+                if is_known(phi.gamma()[i], h, self.known_per_step) {
                     a.known += 1;
                     a.err += (pred[i] - truth[i]).abs() as f64;
                     a.err_int += (int[i] - truth[i]).abs() as f64;
