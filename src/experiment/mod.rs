@@ -7,5 +7,6 @@ pub mod outdir;
 pub mod output;
 pub mod pipeline;
 pub mod real;
+pub mod summary;
 pub mod sweep;
 pub mod sweep_output;

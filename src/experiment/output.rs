@@ -6,11 +6,12 @@
 
 use super::check::Single;
 use super::pipeline::Outcome;
+use super::summary::Summary;
+use crate::command::Command;
 use crate::encoding::Encoding;
 use crate::plot;
 use crate::popcode::Centres;
 use crate::structure::{Method, Structure};
-use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -47,26 +48,7 @@ pub(super) fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
 
 /// A command as its values, `(a, b)` for reports.
 pub fn label(u: &[f64; 2]) -> String {
-    format!("({}, {})", u[0], u[1])
-}
-
-pub(super) fn cmd_json(u: &[f64; 2]) -> Value {
-    let num = |v: f64| {
-        if v.fract() == 0.0 && v.abs() < 1e15 {
-            json!(v as i64)
-        } else {
-            json!(v)
-        }
-    };
-    json!([num(u[0]), num(u[1])])
-}
-
-pub(super) fn structure_json(s: &Structure, a: &[[f64; 2]]) -> Value {
-    json!({
-        "null_commands": s.null_commands.iter().map(|&j| cmd_json(&a[j])).collect::<Vec<_>>(),
-        "redundant_groups": s.redundant_groups.iter().map(|g| g.iter().map(|&j| cmd_json(&a[j])).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "reversible_pairs": s.reversible_pairs.iter().map(|&(j, k)| json!([cmd_json(&a[j]), cmd_json(&a[k])])).collect::<Vec<_>>(),
-    })
+    Command(*u).to_string()
 }
 
 /// Round for reports: 6 significant decimals keep files readable and stable.
@@ -74,114 +56,9 @@ pub(super) fn r6(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
 }
 
-/// The machine-readable summary of one run.
-pub fn summary(exp: &Single, o: &Outcome) -> Value {
-    let a = &exp.alphabet;
-    let mut v = json!({
-        "experiment": exp.name,
-        "seed": exp.seed,
-        "robot": exp.scenario.robot.dynamics().name(),
-        "commands": a.iter().map(cmd_json).collect::<Vec<_>>(),
-        "identity_distance": a.iter().zip(&o.tables.identity).map(|(u, &d)| json!({"command": cmd_json(u), "value": r6(d)})).collect::<Vec<_>>(),
-        "identity_distance_cells": a.iter().zip(&o.tables.identity_raw).map(|(u, &d)| json!({"command": cmd_json(u), "value": r6(d)})).collect::<Vec<_>>(),
-        "distance": o.tables.distance.iter().map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "anti_distance": o.tables.anti_distance.iter().map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "expected": structure_json(&exp.expected, a),
-        "matches_expected": o.matches_expected,
-        "tuples_per_command": a.iter().zip(&o.counts).map(|(u, &c)| json!({"command": cmd_json(u), "tuples": c})).collect::<Vec<_>>(),
-        "frames": o.tuple_stats.frames,
-        "tuples": o.tuple_stats.tuples,
-        "dropped_command_change": o.tuple_stats.dropped_command_change,
-        "dropped_contact": o.tuple_stats.dropped_contact,
-        "contact_frames": o.contacts,
-        "duration_s": exp.duration_s,
-        "tuple_interval_frames": exp.interval_frames,
-        "domain": {"rows": exp.encoding.domain().rows.len, "cols": exp.encoding.domain().cols.len, "rows_wrap": exp.encoding.domain().rows.wraps, "cols_wrap": exp.encoding.domain().cols.wraps},
-        "sensor": exp.scenario.sensor.describe(),
-        "search_radius_cells": [exp.window.rows, exp.window.cols],
-        "learner_images": if exp.images_u8 { "u8" } else { "f32" },
-        "contrast": exp.contrast,
-        "estimator_bytes": o.estimator_bytes,
-    });
-    let s = structure_json(&o.structure, a);
-    for k in ["null_commands", "redundant_groups", "reversible_pairs"] {
-        v[k] = s[k].clone();
-    }
-    if let Some(real) = &exp.real {
-        let st = &real.stats;
-        v["log"] = json!({
-            "path": real.path.display().to_string(),
-            "scans": st.scans,
-            "beams": st.beams,
-            "duration_s": r6(st.duration_s),
-            "median_period_s": r6(st.median_period_s),
-            "invalid_fraction": r6(st.invalid_fraction),
-            "holdout_from_scan": real.holdout_from,
-            "deadband": [r6(real.deadband[0]), r6(real.deadband[1])],
-            "deadband_from_data": real.deadband_from_data,
-            "max_gap_s": r6(real.max_gap_s),
-            "min_pairs": st.min_pairs,
-            "dropped_gap": st.dropped_gap,
-            "dropped_rare_command": st.dropped_rare_command,
-            "dropped_unsettled": st.dropped_unsettled,
-            "settle_pairs": st.settle_pairs,
-            "pairs_per_command": st.pairs_per_command.iter().map(|(u, tr, ho)| json!({
-                "command": cmd_json(u),
-                "training": tr,
-                "held_out": ho,
-                "learned": exp.alphabet.contains(u),
-            })).collect::<Vec<_>>(),
-        });
-    }
-    v["method"] = json!(exp.method.name());
-    v["gamma_scale"] = json!(r6(o.tau as f64));
-    let mut methods = serde_json::Map::new();
-    for an in &o.analyses {
-        let mut m = structure_json(&an.structure, a);
-        m["matches_expected"] = json!(an.matches_expected);
-        m["identity_distance"] = json!(
-            a.iter()
-                .zip(&an.tables.identity)
-                .map(|(u, &d)| json!({"command": cmd_json(u), "value": r6(d)}))
-                .collect::<Vec<_>>()
-        );
-        m["distance"] = json!(
-            an.tables
-                .distance
-                .iter()
-                .map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>())
-                .collect::<Vec<_>>()
-        );
-        m["anti_distance"] = json!(
-            an.tables
-                .anti_distance
-                .iter()
-                .map(|r| r.iter().map(|&x| r6(x)).collect::<Vec<_>>())
-                .collect::<Vec<_>>()
-        );
-        methods.insert(an.method.name().to_string(), m);
-    }
-    v["methods"] = Value::Object(methods);
-    if let Some(p) = &o.prediction {
-        v["prediction"] = json!(
-            p.stats
-                .iter()
-                .map(|st| json!({
-                    "command": cmd_json(&a[st.command]),
-                    "horizon": st.horizon,
-                    "error": r6(st.error),
-                    "baseline_error": r6(st.baseline_error),
-                    "error_integer_maps": r6(st.error_integer_maps),
-                    "certain_fraction": r6(st.certain_fraction),
-                    "samples": st.samples,
-                }))
-                .collect::<Vec<_>>()
-        );
-        v["prediction_holdout_frames"] = json!(p.frames);
-        v["prediction_known_per_step"] =
-            json!(exp.prediction.as_ref().map(|p| p.known_per_step as f64));
-    }
-    v
+/// The machine-readable summary of one run (`summary.json`).
+pub fn summary(exp: &Single, o: &Outcome) -> Summary {
+    Summary::new(exp, o)
 }
 
 fn write_matrix_csv(path: &Path, labels: &[String], m: &[Vec<f64>]) -> Result<(), OutputError> {
@@ -291,7 +168,7 @@ pub fn write_single(
     exp: &Single,
     o: &Outcome,
     world: Option<&WorldView>,
-) -> Result<Value, OutputError> {
+) -> Result<Summary, OutputError> {
     let labels: Vec<String> = exp.alphabet.iter().map(label).collect();
     write_matrix_csv(&dir.join("distance.csv"), &labels, &o.tables.distance)?;
     write_matrix_csv(
@@ -301,11 +178,7 @@ pub fn write_single(
     )?;
     let sum = summary(exp, o);
     let sp = dir.join("summary.json");
-    std::fs::write(
-        &sp,
-        serde_json::to_string_pretty(&sum).expect("json") + "\n",
-    )
-    .map_err(io(&sp))?;
+    std::fs::write(&sp, sum.to_json()).map_err(io(&sp))?;
 
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).map_err(io(&plots))?;
@@ -452,7 +325,7 @@ fn write_prediction_plots(
                 let row_g = &g[r * cols..(r + 1) * cols];
                 let row_y = &y[r * cols..(r + 1) * cols];
                 let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
-                v.filter(|_| row_g[arg] <= ex.horizon as f32 * cfg.known_per_step)
+                v.filter(|_| crate::predict::is_known(row_g[arg], ex.horizon, cfg.known_per_step))
             })
             .collect();
         let angles: Vec<f32> = (0..pc.rows())
@@ -495,6 +368,11 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
         robot.command_names()[1],
         exp.seed
     );
+    let overrides: &[String] = &[]; // TODO(merge): &exp.overrides
+    if !overrides.is_empty() {
+        let set: Vec<String> = overrides.iter().map(|o| format!("`--set {o}`")).collect();
+        let _ = writeln!(s, "Overrides: {}.\n", set.join(", "));
+    }
     let _ = writeln!(
         s,
         "**Structure {} the expected one.**\n",

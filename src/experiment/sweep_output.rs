@@ -2,27 +2,20 @@
 //! (the same table), `sweep.json` (machine-readable) and `sweep.png`. Every
 //! file is reproducible byte for byte (no timings).
 
-use super::output::{OutputError, cmd_json, io, list_or_none, r6, structure_items, structure_json};
+use super::output::{OutputError, io, list_or_none, structure_items};
+use super::summary::SweepSummary;
 use super::sweep::{Sweep, SweepOutcome, VariantResult};
+use crate::command::Command;
 use crate::nuisance::Kind;
 use crate::plot;
 use crate::structure::Structure;
-use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
 
-fn num(v: f64) -> String {
-    if v.fract() == 0.0 && v.abs() < 1e15 {
-        format!("{}", v as i64)
-    } else {
-        let s = format!("{v:.3}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
-}
-
-/// A command for tables: `(a, b)`, values to 3 decimals.
+/// A command for tables: `(a, b)`, values to 3 decimals (trailing zeros
+/// dropped, integers as integers).
 pub fn short(u: &[f64; 2]) -> String {
-    format!("({}, {})", num(u[0]), num(u[1]))
+    format!("{:.3}", Command(*u))
 }
 
 fn items(s: &Structure, a: &[[f64; 2]]) -> [Vec<String>; 3] {
@@ -94,43 +87,9 @@ pub fn all_nuisances_preserved(o: &SweepOutcome) -> bool {
         .all(|r| r.preserved)
 }
 
-/// The machine-readable summary.
-pub fn summary(s: &Sweep, o: &SweepOutcome) -> Value {
-    let b = &s.base;
-    json!({
-        "sweep": s.name,
-        "description": s.description,
-        "experiment": b.name,
-        "seed": b.seed,
-        "method": b.method.name(),
-        "frames": b.frames,
-        "base": {
-            "commands": b.alphabet.iter().map(cmd_json).collect::<Vec<_>>(),
-            "structure": structure_json(&o.base.structure, &b.alphabet),
-            "expected": structure_json(&b.expected, &b.alphabet),
-            "matches_expected": o.base.matches_expected,
-        },
-        "all_nuisances_preserved": all_nuisances_preserved(o),
-        "variants": o.variants.iter().map(|r| {
-            let a = &r.exp.alphabet;
-            json!({
-                "name": r.variant.name,
-                "kind": r.variant.kind.name(),
-                "nuisance": r.variant.description,
-                "preserved": r.preserved,
-                "structure": structure_json(&r.outcome.structure, a),
-                "expected": structure_json(&r.exp.expected, a),
-                "same_as_base": r.same_as_base,
-                "rank_correlation_distance": r.rank_distance.map(r6),
-                "rank_correlation_anti_distance": r.rank_anti_distance.map(r6),
-                "commands": b.alphabet.iter().enumerate().map(|(j, u)| json!({
-                    "base": cmd_json(u),
-                    "variant": cmd_json(&a[r.relabel.index[j]]),
-                })).collect::<Vec<_>>(),
-                "tuples": r.outcome.tuple_stats.tuples,
-            })
-        }).collect::<Vec<_>>(),
-    })
+/// The machine-readable summary (`sweep.json`).
+pub fn summary(s: &Sweep, o: &SweepOutcome) -> SweepSummary {
+    SweepSummary::new(s, o)
 }
 
 /// The Markdown report: the table, how to read it, and the details.
@@ -250,7 +209,7 @@ fn csv_table(path: &Path, o: &SweepOutcome) -> Result<(), OutputError> {
 }
 
 /// Write every result file of a sweep into `dir` (which must exist).
-pub fn write(dir: &Path, s: &Sweep, o: &SweepOutcome) -> Result<Value, OutputError> {
+pub fn write(dir: &Path, s: &Sweep, o: &SweepOutcome) -> Result<SweepSummary, OutputError> {
     csv_table(&dir.join("sweep.csv"), o)?;
     let md = dir.join("sweep.md");
     std::fs::write(&md, report(s, o)).map_err(io(&md))?;
@@ -272,7 +231,6 @@ pub fn write(dir: &Path, s: &Sweep, o: &SweepOutcome) -> Result<Value, OutputErr
     )?;
     let v = summary(s, o);
     let js = dir.join("sweep.json");
-    let text = serde_json::to_string_pretty(&v).expect("JSON values serialise");
-    std::fs::write(&js, text + "\n").map_err(io(&js))?;
+    std::fs::write(&js, v.to_json()).map_err(io(&js))?;
     Ok(v)
 }
