@@ -1,0 +1,155 @@
+//! `diffeolab learn`: learn from a log written by `simulate`.
+
+use super::{bar, finish_single, load, single};
+use anyhow::{Context, Result, bail};
+use diffeolab::experiment::check::Single;
+use diffeolab::experiment::outdir::{Kind, OutDir};
+use diffeolab::experiment::output::WorldView;
+use diffeolab::experiment::pipeline;
+use diffeolab::logfile::{Header, LogReader};
+use std::path::{Path, PathBuf};
+
+/// Learn the log `log` with the settings of the experiment file
+/// `experiment`, into `out` [default: results/<experiment name>/]; false
+/// when `check` and the structure found is not the expected one.
+pub fn learn(
+    experiment: &Path,
+    log: &Path,
+    out: Option<PathBuf>,
+    quiet: bool,
+    check: bool,
+) -> Result<bool> {
+    refuse_real_log_experiment(experiment)?;
+    let reader = LogReader::open(log)?;
+    let h = reader.header().clone();
+    let mut exp = single(load(experiment, None)?, experiment)?;
+    check_log_matches(log, &h, &exp, experiment)?;
+    if h.alphabet != exp.alphabet {
+        bail!(
+            "{}: the log's command alphabet {:?} differs from the experiment's {:?}",
+            log.display(),
+            h.alphabet,
+            exp.alphabet
+        );
+    }
+    if h.readings != exp.scenario.sensor.readings() {
+        bail!(
+            "{}: the log has {} readings per frame; the experiment's sensor has {}",
+            log.display(),
+            h.readings,
+            exp.scenario.sensor.readings()
+        );
+    }
+    let period = 1.0 / exp.scenario.rate_hz;
+    if (h.frame_period_s - period).abs() > 1e-9 {
+        bail!(
+            "{}: the log's frame period is {} s; the experiment expects {} s",
+            log.display(),
+            h.frame_period_s,
+            period
+        );
+    }
+    exp.seed = h.seed;
+    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
+    let outdir = OutDir::prepare(&dir, Kind::Run)?;
+    let tmp = outdir.path().to_path_buf();
+    let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
+    let o = pipeline::learn(&exp, reader, h.holdout_from, |k| pb.set_position(k))?;
+    pb.finish_and_clear();
+    exp.frames = o.tuple_stats.frames;
+    let view = WorldView {
+        arena: h.arena,
+        obstacles: &h.obstacles,
+    };
+    let sum = finish_single(
+        &exp,
+        &o,
+        Some(&view),
+        &format!("log `{}`", log.display()),
+        &tmp,
+    )?;
+    outdir.commit()?;
+    eprintln!("results in {}", dir.display());
+    Ok(sum.matches_expected || !check)
+}
+
+/// `learn` takes logs written by `simulate`; a real-log experiment is run
+/// with `run` (checked before its log is read).
+fn refuse_real_log_experiment(path: &Path) -> Result<()> {
+    let text = diffeolab::bounded::read_text(path, diffeolab::bounded::MAX_CONFIG_BYTES)
+        .with_context(|| path.display().to_string())?;
+    if text
+        .parse::<toml::Table>()
+        .is_ok_and(|t| t.contains_key("log"))
+    {
+        bail!(
+            "{}: a real-log experiment (it has a [log] section); `learn` takes logs written by `diffeolab simulate` — run it with `diffeolab run {} [--log FILE]`",
+            path.display(),
+            path.display()
+        );
+    }
+    Ok(())
+}
+/// The log must come from this experiment: name, robot, sensor, rate,
+/// alphabet and (at the log's seed) world.
+fn check_log_matches(log: &Path, h: &Header, exp: &Single, experiment: &Path) -> Result<()> {
+    let fail = |what: &str, in_log: String, in_exp: String| {
+        anyhow::anyhow!(
+            "{}: the log was simulated with {what} {in_log}, but {} has {in_exp}; learn it with the experiment that wrote it",
+            log.display(),
+            experiment.display()
+        )
+    };
+    if h.experiment != exp.name {
+        return Err(fail(
+            "experiment",
+            format!("\"{}\"", h.experiment),
+            format!("\"{}\"", exp.name),
+        ));
+    }
+    let robot = exp.scenario.robot.dynamics().name();
+    if h.robot != robot {
+        return Err(fail("robot", h.robot.clone(), robot.to_string()));
+    }
+    if h.alphabet != exp.alphabet {
+        return Err(fail(
+            "command alphabet",
+            format!("{:?}", h.alphabet),
+            format!("{:?}", exp.alphabet),
+        ));
+    }
+    if h.readings != exp.scenario.sensor.readings() {
+        return Err(fail(
+            "readings per frame",
+            h.readings.to_string(),
+            exp.scenario.sensor.readings().to_string(),
+        ));
+    }
+    if h.range != exp.scenario.sensor.range() {
+        return Err(fail(
+            "sensor range",
+            format!("{:?}", h.range),
+            format!("{:?}", exp.scenario.sensor.range()),
+        ));
+    }
+    let period = 1.0 / exp.scenario.rate_hz;
+    if (h.frame_period_s - period).abs() > 1e-9 {
+        return Err(fail(
+            "frame period",
+            format!("{} s", h.frame_period_s),
+            format!("{period} s"),
+        ));
+    }
+    let mut at_seed = exp.clone();
+    at_seed.seed = h.seed;
+    let world = pipeline::world_of(&at_seed);
+    let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
+    if h.arena != world.params().arena || h.obstacles != obstacles {
+        return Err(fail(
+            "a world",
+            format!("(seed {})", h.seed),
+            "another world at that seed".into(),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,104 @@
+//! One module per subcommand (`run`, `simulate`, `learn`, `predict`,
+//! `sweep`, `bench`), each with the function `main.rs` dispatches to, and
+//! what they share: the kernel check, the progress bar, loading an
+//! experiment and finishing one run.
+
+pub mod bench;
+pub mod learn;
+pub mod predict;
+pub mod run;
+pub mod simulate;
+pub mod sweep;
+
+use anyhow::{Result, bail};
+use dds::learn::kernel::KernelPath;
+use diffeolab::experiment::check::{self, Experiment, Single};
+use diffeolab::experiment::output::{self, Timings, WorldView};
+use diffeolab::experiment::pipeline::Outcome;
+use diffeolab::experiment::summary::Summary;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::Instant;
+
+/// `DIFFEOLAB_KERNEL`, if set, must name a path this CPU has (checked
+/// before any subcommand starts; otherwise the learners would fall back
+/// silently or fail midway).
+pub fn check_kernel() -> Result<()> {
+    KernelPath::from_env()?;
+    Ok(())
+}
+
+/// A progress bar of `total` frames, hidden when `quiet` or stderr is not
+/// a terminal.
+pub fn bar(total: u64, quiet: bool, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(total);
+    if quiet || !std::io::stderr().is_terminal() {
+        pb.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    pb.set_style(
+        ProgressStyle::with_template("{prefix:>20} [{bar:40}] {pos}/{len} frames ({eta})")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    pb.set_prefix(what.to_string());
+    pb
+}
+
+/// Load and check an experiment, with its seed overridden by `seed`.
+pub fn load(path: &Path, seed: Option<u64>) -> Result<Experiment> {
+    load_with(path, seed, None)
+}
+
+/// As [`load`], for a real-log experiment with its log at `log`.
+pub fn load_with(path: &Path, seed: Option<u64>, log: Option<&Path>) -> Result<Experiment> {
+    let mut e = check::load_experiment_with(path, log)?;
+    if let Some(s) = seed {
+        e.set_seed(s);
+    }
+    Ok(e)
+}
+
+/// The single experiment, or an error for a combined one.
+pub fn single(e: Experiment, path: &Path) -> Result<Single> {
+    match e {
+        Experiment::Single(s) => Ok(*s),
+        Experiment::Combined { .. } => bail!(
+            "{}: a combined experiment (with `runs`) cannot be used here; give one of its parts",
+            path.display()
+        ),
+    }
+}
+
+/// Write every result of one run `o` into `dir` (report.md, summary.json,
+/// tables, plots) and say whether it found the expected structure.
+pub fn finish_single(
+    exp: &Single,
+    o: &Outcome,
+    view: Option<&WorldView>,
+    source: &str,
+    dir: &Path,
+) -> Result<Summary> {
+    let t = Instant::now();
+    let sum = output::write_single(dir, exp, o, view)?;
+    let timings = Timings {
+        learn_s: o.learn_seconds,
+        structure_s: o.structure_seconds,
+        output_s: t.elapsed().as_secs_f64(),
+    };
+    output::write_text(
+        &dir.join("report.md"),
+        &output::report(exp, o, source, &timings),
+    )?;
+    eprintln!(
+        "{}: {} (learning {:.1} s)",
+        exp.name,
+        if o.matches_expected {
+            "structure matches the expected one"
+        } else {
+            "structure does NOT match the expected one"
+        },
+        o.learn_seconds
+    );
+    Ok(sum)
+}
