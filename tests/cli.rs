@@ -1,7 +1,8 @@
 //! End-to-end tests through the command line.
 
 mod common;
-use common::{bin, fixture, ok, read_json};
+use common::{bin, fixture, ok, read, summary};
+use diffeolab::experiment::summary::{Cmd, PredictionFile};
 use std::path::Path;
 use std::process::Command;
 
@@ -39,35 +40,34 @@ fn run_writes_results_and_finds_the_structure() {
         assert!(dir.join(f).is_file(), "missing {f}");
     }
     assert!(!out.path().join("small.partial").exists());
-    let s = read_json(&dir.join("summary.json"));
-    assert_eq!(s["experiment"], "small");
-    assert_eq!(s["seed"], 3);
-    assert_eq!(s["commands"].as_array().unwrap().len(), 9);
-    assert_eq!(s["commands"][0], serde_json::json!([-1, -1]));
-    assert_eq!(s["null_commands"], serde_json::json!([[0, 0]]));
-    assert_eq!(s["redundant_groups"], serde_json::json!([]));
-    assert_eq!(s["reversible_pairs"].as_array().unwrap().len(), 4);
-    assert_eq!(s["matches_expected"], true);
-    assert_eq!(s["method"], "paper");
-    for m in [
-        "paper",
-        "learned-inverse",
-        "weighted",
-        "weighted-learned-inverse",
-    ] {
-        assert!(
-            s["methods"][m]["reversible_pairs"].is_array(),
-            "method {m} missing"
-        );
-    }
-    let id = s["identity_distance"].as_array().unwrap();
-    let still = id
-        .iter()
-        .find(|e| e["command"] == serde_json::json!([0, 0]))
-        .unwrap();
-    assert!(
-        id.iter()
-            .all(|e| e["value"].as_f64().unwrap() >= still["value"].as_f64().unwrap())
+    let s = summary(&dir);
+    assert_eq!(s.experiment, "small");
+    assert_eq!(s.seed, 3);
+    assert!(s.overrides.is_empty());
+    assert_eq!(s.commands.len(), 9);
+    assert_eq!(s.commands[0], [-1.0, -1.0]);
+    assert_eq!(s.structure.null_commands, [Cmd::from([0.0, 0.0])]);
+    assert!(s.structure.redundant_groups.is_empty());
+    assert_eq!(s.structure.reversible_pairs.len(), 4);
+    assert!(s.matches_expected);
+    assert_eq!(s.method, "paper");
+    let methods: Vec<&str> = s.methods.iter().map(|(m, _)| m.as_str()).collect();
+    assert_eq!(
+        methods,
+        [
+            "paper",
+            "learned-inverse",
+            "weighted",
+            "weighted-learned-inverse"
+        ]
+    );
+    assert_eq!(s.method("paper").unwrap().structure, s.structure);
+    let still = s.identity_distance_of([0.0, 0.0]).unwrap();
+    assert!(s.identity_distance.iter().all(|e| e.value >= still));
+    // the file is exactly what the type writes
+    assert_eq!(
+        s.to_json(),
+        std::fs::read_to_string(dir.join("summary.json")).unwrap()
     );
     let csv = std::fs::read_to_string(dir.join("distance.csv")).unwrap();
     assert!(csv.starts_with("command,\"(-1, -1)\""), "{csv}");
@@ -106,7 +106,7 @@ fn simulate_then_learn_equals_run_and_seeds_are_reproducible() {
         a, b,
         "learning from the log must equal learning from the simulator"
     );
-    assert_eq!(read_json(&ran.join("summary.json"))["seed"], 5);
+    assert_eq!(summary(&ran).seed, 5);
     // same seed, one thread: same bytes
     let st = bin()
         .env("RAYON_NUM_THREADS", "1")
@@ -283,8 +283,9 @@ fn eight_bit_images_find_the_structure() {
         "--out",
         d.path().join("out").to_str().unwrap(),
     ]);
-    let s = read_json(&d.path().join("out/summary.json"));
-    assert_eq!(s["matches_expected"], true);
+    let s = summary(&d.path().join("out"));
+    assert!(s.matches_expected);
+    assert_eq!(s.learner_images, "u8");
 }
 
 #[test]
@@ -418,13 +419,11 @@ fn predict_writes_a_sequence_with_uncertainty() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    let p = read_json(&dir.join("prediction.json"));
-    let steps = p["steps"].as_array().unwrap();
-    assert_eq!(steps.len(), 4);
-    let f: Vec<f64> = steps
-        .iter()
-        .map(|s| s["certain_fraction"].as_f64().unwrap())
-        .collect();
+    let p: PredictionFile = read(&dir.join("prediction.json"));
+    assert_eq!(p.steps.len(), 4);
+    assert_eq!(p.predicted.len(), 4);
+    assert_eq!(p.steps[3].command.values(), [0.0, -1.0]);
+    let f: Vec<f64> = p.steps.iter().map(|s| s.certain_fraction).collect();
     assert!(f[0] > f[2], "rotating on, less is known: {f:?}");
     assert!(dir.join("prediction.png").is_file());
     let st = bin()
@@ -439,4 +438,53 @@ fn predict_writes_a_sequence_with_uncertainty() {
         .unwrap();
     assert_eq!(st.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&st.stderr).contains("not in the command alphabet"));
+}
+
+#[test]
+fn an_unknown_kernel_path_is_refused_before_any_subcommand_starts() {
+    let out = tempfile::tempdir().unwrap();
+    let small = fixture("small.toml");
+    let small = small.to_str().unwrap();
+    let res = out.path().join("res");
+    let res = res.to_str().unwrap();
+    for args in [
+        vec!["run", small, "--quiet", "--out", res],
+        vec!["simulate", small, "--quiet", "--out", res],
+        vec!["learn", small, "--log", "no-such.jsonl", "--out", res],
+        vec!["predict", small, "--commands", "0,1", "--out", res],
+        vec!["sweep", "no-such-sweep.toml", "--out", res],
+        vec!["bench", "learn", "--frames", "2"],
+    ] {
+        let st = bin()
+            .env("DIFFEOLAB_KERNEL", "avx512f")
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.starts_with(
+                "error: DIFFEOLAB_KERNEL = \"avx512f\": must be exactly scalar, avx2 or avx512"
+            ),
+            "{args:?}: {err}"
+        );
+        assert!(st.stdout.is_empty(), "{args:?}");
+        assert!(!Path::new(res).exists(), "{args:?} wrote results");
+    }
+    // `scalar` is on every CPU; an empty value means "unset"
+    for k in ["scalar", ""] {
+        let st = bin()
+            .env("DIFFEOLAB_KERNEL", k)
+            .args([
+                "bench", "learn", "--height", "8", "--width", "8", "--window", "3", "--frames",
+                "4", "--repeat", "1",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{k:?}: {}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+    }
 }

@@ -167,10 +167,7 @@ fn a_second_writer_fails_at_once_and_the_first_result_is_whole() {
             "{}",
             stderr(&o)
         );
-        let s: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(work.join("res/summary.json")).unwrap())
-                .unwrap();
-        assert_eq!(s["seed"], 1);
+        assert_eq!(common::summary(&work.join("res")).seed, 1);
         assert!(
             std::fs::read_to_string(work.join("res/report.md"))
                 .unwrap()

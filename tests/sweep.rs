@@ -2,7 +2,8 @@
 //! and errors on bad sweep files.
 
 mod common;
-use common::{bin, fixture, read_json};
+use common::{bin, fixture, sweep_summary};
+use diffeolab::experiment::summary::Cmd;
 use std::path::Path;
 
 #[test]
@@ -29,40 +30,35 @@ fn sweep_writes_the_table_and_keeps_the_structure() {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     assert!(!out.path().join("s.partial").exists());
-    let j = read_json(&dir.join("sweep.json"));
-    assert_eq!(j["base"]["matches_expected"], true);
-    let variants = j["variants"].as_array().unwrap();
-    assert_eq!(variants.len(), 7);
-    for v in variants {
-        for key in ["name", "kind", "preserved", "structure"] {
-            assert!(v.get(key).is_some(), "{key} missing in {v}");
-        }
-        let kind = v["kind"].as_str().unwrap();
-        assert!(["commands", "observations", "domain", "control"].contains(&kind));
-        if kind != "control" {
-            assert_eq!(v["preserved"], true, "{v}");
+    let j = sweep_summary(&dir);
+    assert!(j.base.matches_expected);
+    assert_eq!(j.variants.len(), 7);
+    for v in &j.variants {
+        assert!(["commands", "observations", "domain", "control"].contains(&v.kind.as_str()));
+        if v.kind != "control" {
+            assert!(v.preserved, "{v:?}");
         }
     }
-    let by = |n: &str| variants.iter().find(|v| v["name"] == n).unwrap();
     // the permuted sensels are a control, and it breaks
-    assert_eq!(by("sensels")["kind"], "control");
-    assert_eq!(by("sensels")["preserved"], false);
+    let sensels = j.variant("sensels").unwrap();
+    assert_eq!(sensels.kind, "control");
+    assert!(!sensels.preserved);
     // the learner saw the new values: (1, 1) became (0, 2) under the mixing
-    let wheels = by("wheels");
-    let pairs = wheels["structure"]["reversible_pairs"].as_array().unwrap();
+    let wheels = j.variant("wheels").unwrap();
+    let pairs = &wheels.structure.reversible_pairs;
     assert!(
-        pairs
-            .iter()
-            .any(|p| p == &serde_json::json!([[0, -2], [0, 2]])),
+        pairs.contains(&(Cmd::from([0.0, -2.0]), Cmd::from([0.0, 2.0]))),
         "{pairs:?}"
     );
     assert!(
-        wheels["commands"]
-            .as_array()
-            .unwrap()
+        wheels
+            .commands
             .iter()
-            .any(|c| c["base"] == serde_json::json!([1, 1])
-                && c["variant"] == serde_json::json!([0, 2]))
+            .any(|c| c.base == [1.0, 1.0] && c.variant == [0.0, 2.0])
+    );
+    assert_eq!(
+        j.to_json(),
+        std::fs::read_to_string(dir.join("sweep.json")).unwrap()
     );
     // the table has one line per variant plus the header
     let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
@@ -109,7 +105,7 @@ fn sweep_is_reproducible_across_thread_counts_and_seeds_change_it() {
         );
     }
     let c = run("c", None, "5");
-    assert_eq!(read_json(&c.join("sweep.json"))["seed"], 5);
+    assert_eq!(sweep_summary(&c).seed, 5);
     assert_ne!(
         std::fs::read(a.join("sweep.json")).unwrap(),
         std::fs::read(c.join("sweep.json")).unwrap()

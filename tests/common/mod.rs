@@ -26,6 +26,18 @@ where
     err
 }
 
-pub fn read_json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+/// Read a JSON result file as its type (`Summary`, `SweepSummary`, …).
+pub fn read<T: serde::de::DeserializeOwned>(p: &Path) -> T {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// `summary.json` in `dir`.
+pub fn summary(dir: &Path) -> diffeolab::experiment::summary::Summary {
+    read(&dir.join("summary.json"))
+}
+
+/// `sweep.json` in `dir`.
+pub fn sweep_summary(dir: &Path) -> diffeolab::experiment::summary::SweepSummary {
+    read(&dir.join("sweep.json"))
 }
