@@ -488,3 +488,54 @@ fn an_unknown_kernel_path_is_refused_before_any_subcommand_starts() {
         );
     }
 }
+
+#[test]
+fn a_combined_run_summarises_each_run_as_its_own_summary() {
+    use diffeolab::experiment::summary::CombinedSummary;
+    let d = tempfile::tempdir().unwrap();
+    let combined = d.path().join("both.toml");
+    std::fs::write(
+        &combined,
+        format!(
+            "name = \"both\"\ndescription = \"two\"\nruns = [\"{}\", \"{}\"]\n",
+            fixture("small.toml").display(),
+            fixture("camera-small.toml").display()
+        ),
+    )
+    .unwrap();
+    let dir = d.path().join("out");
+    ok([
+        "run",
+        combined.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let c: CombinedSummary = serde_json::from_str(&text).unwrap();
+    assert_eq!(c.to_json(), text, "the type writes exactly the file");
+    assert_eq!(c.experiment, "both");
+    // (camera-small is a prediction fixture; its structure is not graded here)
+    assert_eq!(
+        c.matches_expected,
+        c.runs.iter().all(|r| r.matches_expected)
+    );
+    let names: Vec<&str> = c.runs.iter().map(|r| r.experiment.as_str()).collect();
+    assert_eq!(names, ["small", "camera-small"]);
+    for r in &c.runs {
+        assert_eq!(r, &summary(&dir.join(&r.experiment)), "{}", r.experiment);
+        assert!(r.log.is_none());
+    }
+    // the camera experiment predicts on held-out frames
+    let p = c.runs[1]
+        .prediction
+        .as_ref()
+        .expect("camera-small predicts");
+    assert_eq!(p.prediction_known_per_step, Some(0.025f32 as f64));
+    assert!(p.prediction.iter().all(|row| row.horizon >= 1));
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("| [small](small/report.md) | 3 | yes | [[0,0]] | 4 |"),
+        "{md}"
+    );
+}

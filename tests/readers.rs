@@ -124,6 +124,14 @@ fn real_log_experiments_predict_better_than_no_change() {
         let frames = diffeolab::experiment::real::frames(&real).unwrap();
         let o = diffeolab::experiment::pipeline::learn(&e, frames, Some(real.holdout_from), |_| {})
             .unwrap();
+        // its summary.json, with the log section, reads back as written
+        let s = diffeolab::experiment::summary::Summary::new(&e, &o);
+        let text = s.to_json();
+        let back: diffeolab::experiment::summary::Summary = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, s, "{exp}");
+        assert_eq!(back.to_json(), text, "{exp}");
+        assert_eq!(back.log.as_ref().unwrap().scans, real.stats.scans, "{exp}");
+        assert!(back.prediction.is_some(), "{exp}");
         let still = e.alphabet.iter().position(|u| *u == [0.0, 0.0]).unwrap();
         assert_eq!(o.structure.null_commands, vec![still], "{exp}");
         let nearest = (0..e.alphabet.len())
