@@ -69,6 +69,16 @@ fn run_writes_results_and_finds_the_structure() {
         s.to_json(),
         std::fs::read_to_string(dir.join("summary.json")).unwrap()
     );
+    // overrides are written after the seed, only when there are some
+    assert!(!s.to_json().contains("overrides"));
+    let mut with = s.clone();
+    with.overrides = vec!["seed=4".into(), "learner.contrast=3".into()];
+    assert!(with.to_json().contains(
+        "\"seed\": 3,\n  \"overrides\": [\n    \"seed=4\",\n    \"learner.contrast=3\"\n  ],\n  \"robot\""
+    ));
+    let back: diffeolab::experiment::summary::Summary =
+        serde_json::from_str(&with.to_json()).unwrap();
+    assert_eq!(back, with);
     let csv = std::fs::read_to_string(dir.join("distance.csv")).unwrap();
     assert!(csv.starts_with("command,\"(-1, -1)\""), "{csv}");
     assert_eq!(csv.lines().count(), 10);
