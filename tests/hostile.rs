@@ -501,7 +501,9 @@ fn bad_flags_are_rejected_by_name() {
     let root = tempfile::tempdir().unwrap();
     let small = fixture("small.toml").to_str().unwrap().to_string();
     let sweep = fixture("small-sweep.toml").to_str().unwrap().to_string();
-    let long = vec!["0,1"; 100_000].join(" ");
+    // 20 000 commands (80 kB): far above the 200 taken, below Linux's
+    // 128 KiB limit on one argument (MAX_ARG_STRLEN; more fails to spawn).
+    let long = vec!["0,1"; 20_000].join(" ");
     let flag_cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["predict", &small, "--commands", "1 0"], "--commands"),
         (vec!["predict", &small, "--commands", &long], "at most"),
