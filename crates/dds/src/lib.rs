@@ -24,6 +24,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod command;
 pub mod diffeo;
 pub mod domain;
 pub mod encoding;
