@@ -20,6 +20,7 @@ pub use dds::{
 };
 
 pub mod bench;
+pub mod config;
 pub mod experiment;
 pub mod nuisance;
 pub mod odometry;

@@ -39,6 +39,11 @@ enum Command {
         /// the experiment's `log.path`.
         #[arg(long)]
         log: Option<PathBuf>,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         #[command(flatten)]
         results: ResultArgs,
     },
@@ -52,6 +57,11 @@ enum Command {
         /// Override the experiment's seed.
         #[arg(long, allow_hyphen_values = true)]
         seed: Option<u64>,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -63,6 +73,11 @@ enum Command {
         /// The log to learn from.
         #[arg(long)]
         log: PathBuf,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         #[command(flatten)]
         results: ResultArgs,
     },
@@ -83,6 +98,11 @@ enum Command {
         /// Override the experiment's seed.
         #[arg(long, allow_hyphen_values = true)]
         seed: Option<u64>,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// Output directory [default: results/<experiment name>/predict/].
         #[arg(long)]
         out: Option<PathBuf>,
@@ -110,6 +130,11 @@ enum Command {
         /// Override the seed (of the base run and of the random nuisances).
         #[arg(long, allow_hyphen_values = true)]
         seed: Option<u64>,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -193,12 +218,18 @@ fn bar(total: u64, quiet: bool, what: &str) -> ProgressBar {
     pb
 }
 
-fn load(path: &Path, seed: Option<u64>) -> Result<Experiment> {
-    load_with(path, seed, None)
+fn load(path: &Path, seed: Option<u64>, set: &[String]) -> Result<Experiment> {
+    load_with(path, seed, None, set)
 }
 
-fn load_with(path: &Path, seed: Option<u64>, log: Option<&Path>) -> Result<Experiment> {
-    let mut e = check::load_experiment_with(path, log)?;
+fn load_with(
+    path: &Path,
+    seed: Option<u64>,
+    log: Option<&Path>,
+    set: &[String],
+) -> Result<Experiment> {
+    let loaded = check::load_experiment_set(path, log, set)?;
+    let mut e = diffeolab::experiment::real::measure(loaded)?;
     if let Some(s) = seed {
         e.set_seed(s);
     }
@@ -222,10 +253,11 @@ fn dispatch(cli: Cli) -> Result<bool> {
             commands,
             frame,
             seed,
+            set,
             out,
             quiet,
         } => {
-            let exp = single(load(&experiment, seed)?, &experiment)?;
+            let exp = single(load(&experiment, seed, &set)?, &experiment)?;
             let mut seq = Vec::new();
             for tok in commands.split_whitespace() {
                 let vals: Vec<f64> = tok
@@ -369,10 +401,11 @@ fn dispatch(cli: Cli) -> Result<bool> {
             sweep,
             out,
             seed,
+            set,
             quiet,
             check,
         } => {
-            let sw = sweep::load_sweep(&sweep, seed)?;
+            let sw = sweep::load_sweep_set(&sweep, seed, &set)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&sw.name));
             let outdir = OutDir::prepare(&dir, Kind::Sweep)?;
             let pb = bar(sweep::total_frames(&sw), quiet, &sw.name);
@@ -408,6 +441,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
             experiment,
             seed,
             log,
+            set,
             results: ResultArgs { out, quiet, check },
         } => {
             if sweep::is_sweep_file(&experiment) {
@@ -417,7 +451,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                     experiment.display()
                 );
             }
-            let exp = load_with(&experiment, seed, log.as_deref())?;
+            let exp = load_with(&experiment, seed, log.as_deref(), &set)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
             let outdir = OutDir::prepare(&dir, Kind::Run)?;
             let tmp = outdir.path().to_path_buf();
@@ -468,9 +502,10 @@ fn dispatch(cli: Cli) -> Result<bool> {
             experiment,
             out,
             seed,
+            set,
             quiet,
         } => {
-            let exp = single(load(&experiment, seed)?, &experiment)?;
+            let exp = single(load(&experiment, seed, &set)?, &experiment)?;
             let path = out.unwrap_or_else(|| {
                 PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed))
             });
@@ -509,12 +544,13 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Learn {
             experiment,
             log,
+            set,
             results: ResultArgs { out, quiet, check },
         } => {
             refuse_real_log_experiment(&experiment)?;
             let reader = LogReader::open(&log)?;
             let h = reader.header().clone();
-            let mut exp = single(load(&experiment, None)?, &experiment)?;
+            let mut exp = single(load(&experiment, None, &set)?, &experiment)?;
             check_log_matches(&log, &h, &exp, &experiment)?;
             if h.alphabet != exp.alphabet {
                 bail!(

@@ -9,7 +9,10 @@ fn load(name: &str) -> check::Single {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
         .join(name);
-    match check::load_experiment(&p).unwrap_or_else(|e| panic!("{e}")) {
+    match check::load_experiment(&p)
+        .and_then(diffeolab::experiment::real::measure)
+        .unwrap_or_else(|e| panic!("{e}"))
+    {
         Experiment::Single(s) => *s,
         Experiment::Combined { .. } => panic!("a single experiment"),
     }

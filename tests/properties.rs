@@ -170,7 +170,10 @@ fn small() -> &'static (check::Single, Vec<Frame>, Structure) {
     static S: OnceLock<(check::Single, Vec<Frame>, Structure)> = OnceLock::new();
     S.get_or_init(|| {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/small.toml");
-        let check::Experiment::Single(exp) = check::load_experiment(&p).unwrap() else {
+        let check::Experiment::Single(exp) = check::load_experiment(&p)
+            .and_then(diffeolab::experiment::real::measure)
+            .unwrap()
+        else {
             panic!("single")
         };
         let mut exp = *exp;

@@ -116,7 +116,9 @@ fn real_log_experiments_predict_better_than_no_change() {
             .join("experiments")
             .join(exp);
         let diffeolab::experiment::check::Experiment::Single(e) =
-            diffeolab::experiment::check::load_experiment_with(&p, Some(&log)).unwrap()
+            diffeolab::experiment::check::load_experiment_with(&p, Some(&log))
+                .and_then(diffeolab::experiment::real::measure)
+                .unwrap()
         else {
             panic!("single")
         };

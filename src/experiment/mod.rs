@@ -1,11 +1,19 @@
-//! The experiment layer: reads TOML configs, checks them once, runs them,
-//! and writes results. The core (simulator, learner) knows nothing of this.
+//! The experiment layer: runs checked configs ([`crate::config`]) and
+//! writes results. The core (simulator, learner) knows nothing of this.
 
-pub mod check;
-pub mod config;
 pub mod outdir;
 pub mod output;
 pub mod pipeline;
 pub mod real;
 pub mod sweep;
 pub mod sweep_output;
+
+/// The checked configuration, under its former path.
+pub mod check {
+    pub use crate::config::*;
+}
+
+/// The TOML structures, under their former path.
+pub mod config {
+    pub use crate::config::file::*;
+}

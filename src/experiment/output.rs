@@ -4,8 +4,8 @@
 //! leaves a directory that looks whole. Everything but the timings section
 //! of `report.md` is byte-for-byte reproducible from the seed.
 
-use super::check::Single;
 use super::pipeline::Outcome;
+use crate::config::Single;
 use crate::encoding::Encoding;
 use crate::plot;
 use crate::popcode::Centres;
@@ -396,7 +396,7 @@ fn write_prediction_plots(
     exp: &Single,
     o: &Outcome,
     p: &super::pipeline::PredictionOutcome,
-    cfg: &super::check::Prediction,
+    cfg: &crate::config::Prediction,
 ) -> Result<(), OutputError> {
     let ev = &p.evaluator;
     let d = exp.encoding.domain();

@@ -1,7 +1,7 @@
 //! Running a checked experiment: frames (from the simulator or a log) →
 //! population code → tuples → DDS learner → tables → structure.
 
-use super::check::Single;
+use crate::config::Single;
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::estimator::DdsEstimator;

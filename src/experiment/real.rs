@@ -2,6 +2,10 @@
 //! (beams, rate, velocity statistics for the deadbands, the time split, the
 //! commands seen); the run then streams it a second time as frames.
 //!
+//! Loading an experiment ([`crate::config`]) reads no log: a `[log]`
+//! experiment loads as a [`LogRun`]; [`measure`] runs the first pass and
+//! finishes the check, right before the run.
+//!
 //! A pair of consecutive scans becomes a training tuple with the command
 //! discretised from the odometry between them. A pair is dropped (and
 //! counted) when the scans are further apart in time than
@@ -11,69 +15,19 @@
 //! first pass keeps each pair's outcome (one byte per scan); the second
 //! pass streams the scans and reads it.
 
-use super::check::{ConfigError, RobotKind, Scenario, SensorSpec, invalid};
-use super::config::{ExperimentFile, LogSection, OdometrySection};
+pub use crate::config::log::bounds;
+use crate::config::{
+    ConfigError, Experiment, Loaded, LogRun, RealLogSpec, RobotKind, Scenario, SensorSpec, Single,
+    canonical_commands, invalid,
+};
+pub use crate::config::{LogStats, RealLog};
 use crate::dynamics::{DifferentialDrive, Pose, Unicycle};
 use crate::odometry::{CommandModel, auto_deadband, discretize, velocity};
-use crate::reallog::{Format, Laser, MAX_BEAMS, ReadError, Reader, Scan};
+use crate::reallog::{ReadError, Reader, Scan};
 use crate::sensor::RangeFinder;
 use crate::sim::Frame;
 use crate::world::WorldParams;
-use std::path::{Path, PathBuf};
-
-/// A measured real log, ready to run.
-#[derive(Clone, Debug)]
-pub struct RealLog {
-    /// The log file.
-    pub path: PathBuf,
-    /// Its format.
-    pub format: Format,
-    /// Readings at or beyond this are invalid.
-    pub no_return_at: f32,
-    /// Deadbands used.
-    pub deadband: [f64; 2],
-    /// Whether they came from the data.
-    pub deadband_from_data: bool,
-    /// Pairs further apart than this (seconds) are dropped.
-    pub max_gap_s: f64,
-    /// Commands with at least `min_pairs` training pairs, canonical order.
-    pub alphabet: Vec<[f64; 2]>,
-    /// First held-out scan.
-    pub holdout_from: u64,
-    /// What the first pass measured.
-    pub stats: LogStats,
-    /// Per pair (scan k → k + 1): its command's index in `alphabet`, or
-    /// `None` when the pair is dropped (gap, rare or unsettled command).
-    /// One byte per scan: the only per-scan state kept between the passes.
-    pub pair_commands: Vec<Option<u8>>,
-}
-
-/// What the first pass measured.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct LogStats {
-    /// Scans.
-    pub scans: u64,
-    /// Beams per scan.
-    pub beams: usize,
-    /// Seconds from the first to the last scan.
-    pub duration_s: f64,
-    /// Median time between scans.
-    pub median_period_s: f64,
-    /// Fraction of invalid readings.
-    pub invalid_fraction: f64,
-    /// Pairs dropped for a time gap.
-    pub dropped_gap: u64,
-    /// Pairs dropped because their command is too rare (not in the alphabet).
-    pub dropped_rare_command: u64,
-    /// Pairs dropped next to a command change (`settle_pairs`).
-    pub dropped_unsettled: u64,
-    /// Pairs on each side that must share a pair's command.
-    pub settle_pairs: u64,
-    /// Per canonical command: (command, training pairs, held-out pairs).
-    pub pairs_per_command: Vec<([f64; 2], u64, u64)>,
-    /// The minimum training pairs for a command to be learned.
-    pub min_pairs: u64,
-}
+use std::path::Path;
 
 fn read_err(e: ReadError) -> ConfigError {
     match e {
@@ -94,326 +48,85 @@ fn read_err(e: ReadError) -> ConfigError {
     }
 }
 
-/// The valid ranges of the numeric keys of a real-log experiment.
-pub mod bounds {
-    /// `log.fov_deg`: (0, 360] degrees.
-    pub const FOV_DEG: (f64, f64) = (0.0, 360.0);
-    /// `log.no_return_at`: (0, 1e6] metres (or left out: no limit).
-    pub const MAX_NO_RETURN_AT: f64 = 1e6;
-    /// `log.max_gap_factor`: [1, 1000] median periods.
-    pub const GAP_FACTOR: (f64, f64) = (1.0, 1000.0);
-    /// `odometry.min_pairs`: [1, 1e9] pairs.
-    pub const MIN_PAIRS: (i64, i64) = (1, 1_000_000_000);
-    /// `odometry.ticks_per_turn`: (0, 1e9] ticks.
-    pub const MAX_TICKS_PER_TURN: f64 = 1e9;
-    /// `odometry.wheel_radius`: (0, 10] metres.
-    pub const MAX_WHEEL_RADIUS: f64 = 10.0;
-    /// `odometry.axle`: (0, 100] metres.
-    pub const MAX_AXLE: f64 = 100.0;
-    /// `odometry.deadband`: [0, 1000] (m/s, rad/s).
-    pub const MAX_DEADBAND: f64 = 1000.0;
-    /// `popcode.max_range`: (0, 1e4] metres.
-    pub const MAX_RANGE: f64 = 1e4;
+/// Measure the real logs of a loaded experiment and finish its check:
+/// the step between loading and running that reads the logs.
+pub fn measure(loaded: Loaded) -> Result<Experiment, ConfigError> {
+    loaded.finish(measure_run)
 }
 
-/// A positive finite number at most `max`, else an error naming the key.
-fn positive_at_most(p: &Path, key: &str, v: f64, max: f64, unit: &str) -> Result<f64, ConfigError> {
-    if v.is_finite() && v > 0.0 && v <= max {
-        Ok(v)
-    } else {
-        Err(invalid(
-            p,
-            key,
-            v,
-            format!("must be a positive number of {unit}, at most {max}"),
-        ))
-    }
+/// Measure one `[log]` run's log and check the experiment on it.
+pub fn measure_run(run: LogRun) -> Result<Single, ConfigError> {
+    let own =
+        crate::config::overrides::of(&run.overrides, crate::config::overrides::Target::Experiment);
+    let (scenario, real) = prepare_log(&run.spec)
+        .map_err(|e| crate::config::overrides::attribute(e, &run.path, &own))?;
+    crate::config::experiment::finish_log_run(run, scenario, real)
 }
 
-/// Measure a real log and build the scenario that describes it.
-///
-/// Valid values: `log.fov_deg` in (0, 360]; `log.beams` in [1, 100000];
-/// `log.no_return_at` in (0, 1e6] m; `log.holdout_fraction` in (0, 1);
-/// `log.max_gap_factor` in [1, 1000]; `odometry.min_pairs` in [1, 1e9];
-/// `odometry.settle_pairs` in [0, 100]; `odometry.ticks_per_turn` in
-/// (0, 1e9]; `odometry.wheel_radius` in (0, 10] m; `odometry.axle` in
-/// (0, 100] m; `odometry.deadband` in [0, 1000]; `popcode.max_range` in
-/// (0, 1e4] m; `learner.tuple_interval_s` at most the training part of the
-/// log. Time stamps must not decrease and must increase at least once.
-pub fn prepare(
-    p: &Path,
-    f: &ExperimentFile,
-    log_override: Option<&Path>,
-) -> Result<(Scenario, RealLog), ConfigError> {
-    let l: &LogSection = f.log.as_ref().expect("called for [log] experiments");
-    let o: OdometrySection = f.odometry.clone().ok_or_else(|| {
-        invalid(
-            p,
-            "odometry",
-            "(missing)",
-            "a [log] experiment needs [odometry] model = \"unicycle\" or \"differential-drive\"",
-        )
-    })?;
-    let format = match l.format.as_str() {
-        "carmen" => Format::Carmen,
-        "breezyslam" => Format::BreezySlam,
-        other => {
-            return Err(invalid(
-                p,
-                "log.format",
-                format!("\"{other}\""),
-                "valid formats are \"carmen\", \"breezyslam\"",
-            ));
-        }
-    };
-    if o.model == "unicycle" {
-        super::check::only_keys_of(
-            p,
-            "odometry",
-            "unicycle odometry",
-            &[
-                ("ticks_per_turn", o.ticks_per_turn.is_some()),
-                ("wheel_radius", o.wheel_radius.is_some()),
-                ("commands", o.commands.is_some()),
-                ("axle", o.axle.is_some()),
-            ],
-            &["model", "deadband", "min_pairs", "settle_pairs"],
-        )?;
-    }
-    let model = match o.model.as_str() {
-        "unicycle" => CommandModel::Unicycle,
-        "differential-drive" => CommandModel::DifferentialDrive {
-            ticks_per_turn: positive_at_most(
-                p,
-                "odometry.ticks_per_turn",
-                o.ticks_per_turn.ok_or_else(|| {
-                    invalid(
-                        p,
-                        "odometry.ticks_per_turn",
-                        "(missing)",
-                        "a differential drive needs ticks_per_turn",
-                    )
-                })?,
-                bounds::MAX_TICKS_PER_TURN,
-                "ticks per wheel turn",
-            )?,
-            wheel_radius: positive_at_most(
-                p,
-                "odometry.wheel_radius",
-                o.wheel_radius.ok_or_else(|| {
-                    invalid(
-                        p,
-                        "odometry.wheel_radius",
-                        "(missing)",
-                        "a differential drive needs wheel_radius (m)",
-                    )
-                })?,
-                bounds::MAX_WHEEL_RADIUS,
-                "metres",
-            )?,
-            twist_axle: match o.commands.as_deref().unwrap_or("wheels") {
-                "wheels" => {
-                    if o.axle.is_some() {
-                        return Err(invalid(
-                            p,
-                            "odometry.axle",
-                            "(given)",
-                            "applies to commands = \"twist\" only",
-                        ));
-                    }
-                    None
-                }
-                "twist" => {
-                    let a = o.axle.ok_or_else(|| {
-                        invalid(
-                            p,
-                            "odometry.axle",
-                            "(missing)",
-                            "commands = \"twist\" needs the axle width (m) to turn wheel speeds into (v, ω)",
-                        )
-                    })?;
-                    Some(positive_at_most(
-                        p,
-                        "odometry.axle",
-                        a,
-                        bounds::MAX_AXLE,
-                        "metres (the axle width)",
-                    )?)
-                }
-                other => {
-                    return Err(invalid(
-                        p,
-                        "odometry.commands",
-                        format!("\"{other}\""),
-                        "must be \"wheels\" (signs of the wheel speeds) or \"twist\" (signs of v and ω)",
-                    ));
-                }
-            },
-        },
-        other => {
-            return Err(invalid(
-                p,
-                "odometry.model",
-                format!("\"{other}\""),
-                "valid models are \"unicycle\", \"differential-drive\"",
-            ));
-        }
-    };
-    if !(l.fov_deg > 0.0 && l.fov_deg <= 360.0) {
-        return Err(invalid(p, "log.fov_deg", l.fov_deg, "must be in (0, 360]"));
-    }
-    let no_return_at = l.no_return_at.unwrap_or(f64::INFINITY);
-    if !(no_return_at > 0.0
-        && (no_return_at <= bounds::MAX_NO_RETURN_AT || l.no_return_at.is_none()))
-    {
-        return Err(invalid(
-            p,
-            "log.no_return_at",
-            no_return_at,
-            format!(
-                "must be a positive range in metres, at most {}; leave it out for no limit",
-                bounds::MAX_NO_RETURN_AT
-            ),
-        ));
-    }
-    let hf = l.holdout_fraction.unwrap_or(0.25);
-    if !(hf > 0.0 && hf < 1.0) {
-        return Err(invalid(p, "log.holdout_fraction", hf, "must be in (0, 1)"));
-    }
-    let gap_factor = l.max_gap_factor.unwrap_or(3.0);
-    if !(gap_factor >= bounds::GAP_FACTOR.0 && gap_factor <= bounds::GAP_FACTOR.1) {
-        return Err(invalid(
-            p,
-            "log.max_gap_factor",
-            gap_factor,
-            format!(
-                "must be in [{}, {}] (median scan periods)",
-                bounds::GAP_FACTOR.0,
-                bounds::GAP_FACTOR.1
-            ),
-        ));
-    }
-    let min_pairs = o.min_pairs.unwrap_or(20);
-    if !(bounds::MIN_PAIRS.0..=bounds::MIN_PAIRS.1).contains(&min_pairs) {
-        return Err(invalid(
-            p,
-            "odometry.min_pairs",
-            min_pairs,
-            format!(
-                "must be an integer in [{}, {}]",
-                bounds::MIN_PAIRS.0,
-                bounds::MIN_PAIRS.1
-            ),
-        ));
-    }
-    let settle = o.settle_pairs.unwrap_or(1);
-    if !(0..=100).contains(&settle) {
-        return Err(invalid(
-            p,
-            "odometry.settle_pairs",
-            settle,
-            "must be an integer in [0, 100]",
-        ));
-    }
-    if let Some(d) = o.deadband
-        && !d.iter().all(|x| (0.0..=bounds::MAX_DEADBAND).contains(x))
-    {
-        return Err(invalid(
-            p,
-            "odometry.deadband",
-            format!("[{}, {}]", d[0], d[1]),
-            format!(
-                "deadbands are numbers in [0, {}] (m/s, rad/s or wheel m/s)",
-                bounds::MAX_DEADBAND
-            ),
-        ));
-    }
-    let max_range = f.popcode.as_ref().and_then(|x| x.max_range).unwrap_or(10.0);
-    positive_at_most(
-        p,
-        "popcode.max_range",
-        max_range,
-        bounds::MAX_RANGE,
-        "metres",
-    )?;
-    let laser = match l.laser.as_deref() {
-        None => None,
-        Some(_) if format != Format::Carmen => {
-            return Err(invalid(
-                p,
-                "log.laser",
-                "(given)",
-                "applies to CARMEN logs (format = \"carmen\") only",
-            ));
-        }
-        Some("FLASER") => Some(Laser::Flaser),
-        Some("ROBOTLASER1") => Some(Laser::RobotLaser1),
-        Some(other) => {
-            return Err(invalid(
-                p,
-                "log.laser",
-                format!("\"{other}\""),
-                "must be \"FLASER\" or \"ROBOTLASER1\" (the laser message that carries the scans)",
-            ));
-        }
-    };
-    let path = match log_override {
-        Some(x) => x.to_path_buf(),
-        None => p.parent().unwrap_or(Path::new(".")).join(&l.path),
-    };
+/// The first pass: per scan its time and the velocity since the previous.
+struct Pass {
+    times: Vec<f64>,
+    vels: Vec<Option<[f64; 2]>>,
+    beams: usize,
+    invalid_fraction: f64,
+    first_line: u64,
+    last_line: u64,
+}
 
-    // Pass 1: times, velocities, beams.
-    let mut times = Vec::new();
-    let mut vels: Vec<Option<[f64; 2]>> = Vec::new();
-    let mut beams = 0;
+/// Read the log once: times, velocities, beams.
+fn first_pass(s: &RealLogSpec) -> Result<Pass, ConfigError> {
+    let path = &s.path;
+    let mut pass = Pass {
+        times: Vec::new(),
+        vels: Vec::new(),
+        beams: 0,
+        invalid_fraction: 0.0,
+        first_line: 0,
+        last_line: 0,
+    };
     let (mut invalid_n, mut total_n) = (0u64, 0u64);
     let mut prev: Option<Scan> = None;
-    let (mut first_line, mut last_line) = (0u64, 0u64);
-    let want = match l.beams {
-        Some(b) if (1..=MAX_BEAMS as i64).contains(&b) => Some(b as usize),
-        Some(b) => {
-            return Err(invalid(
-                p,
-                "log.beams",
-                b,
-                format!("must be an integer in [1, {MAX_BEAMS}]"),
-            ));
-        }
-        None => None,
-    };
-    for s in Reader::open(&path, format, want, no_return_at as f32)
+    for scan in Reader::open(path, s.format, s.beams, s.no_return_at as f32)
         .map_err(read_err)?
-        .laser(laser)
+        .laser(s.laser)
     {
-        let s = s.map_err(read_err)?;
-        beams = s.ranges.len();
-        invalid_n += s.ranges.iter().filter(|r| r.is_nan()).count() as u64;
-        total_n += s.ranges.len() as u64;
+        let scan = scan.map_err(read_err)?;
+        pass.beams = scan.ranges.len();
+        invalid_n += scan.ranges.iter().filter(|r| r.is_nan()).count() as u64;
+        total_n += scan.ranges.len() as u64;
         if let Some(a) = &prev {
-            let v = velocity(model, a, &s);
-            if v.is_none() && s.t > a.t {
+            let v = velocity(s.model, a, &scan);
+            if v.is_none() && scan.t > a.t {
                 return Err(invalid(
-                    &path,
+                    path,
                     "odometry.model",
-                    format!("\"{}\"", o.model),
+                    format!("\"{}\"", s.model_name),
                     format!(
                         "line {}: the log's odometry does not fit this model (poses for \"unicycle\", wheel ticks for \"differential-drive\")",
-                        s.line
+                        scan.line
                     ),
                 ));
             }
-            vels.push(v);
+            pass.vels.push(v);
         }
-        times.push(s.t);
-        if first_line == 0 {
-            first_line = s.line;
+        pass.times.push(scan.t);
+        if pass.first_line == 0 {
+            pass.first_line = scan.line;
         }
-        last_line = s.line;
-        prev = Some(s);
+        pass.last_line = scan.line;
+        prev = Some(scan);
     }
+    pass.invalid_fraction = invalid_n as f64 / total_n.max(1) as f64;
+    Ok(pass)
+}
+
+/// The median period between scans (at least 10 scans, times increasing
+/// at least once).
+fn median_period(path: &Path, pass: &Pass) -> Result<f64, ConfigError> {
+    let times = &pass.times;
     if times.len() < 10 {
         return Err(invalid(
-            &path,
+            path,
             "log.path",
             path.display(),
             format!("only {} scans; a log needs at least 10", times.len()),
@@ -427,27 +140,37 @@ pub fn prepare(
     if dts.is_empty() {
         // the reader refuses decreasing times, so all are equal
         return Err(invalid(
-            &path,
+            path,
             "log.path",
             path.display(),
             format!(
                 "no increasing timestamps: all {} scans (lines {} to {}) have time {}; consecutive scans need increasing times",
                 times.len(),
-                first_line,
-                last_line,
+                pass.first_line,
+                pass.last_line,
                 times[0]
             ),
         ));
     }
     dts.sort_by(f64::total_cmp);
-    let median = dts[dts.len() / 2];
-    let max_gap_s = gap_factor * median;
-    let (t0, t1) = (times[0], times[times.len() - 1]);
-    let split = t0 + (1.0 - hf) * (t1 - t0);
-    let holdout_from = times
-        .iter()
-        .position(|&t| t >= split)
-        .unwrap_or(times.len()) as u64;
+    Ok(dts[dts.len() / 2])
+}
+
+/// The pairs' commands: per pair its canonical command (`None`: a gap)
+/// and whether it is settled.
+struct Commands {
+    deadband: [f64; 2],
+    from_data: bool,
+    /// Per pair, the index of its command in the canonical commands.
+    canonical: Vec<Option<usize>>,
+    /// Per pair, kept (not next to a command change).
+    settled: Vec<bool>,
+}
+
+/// Discretise the pairs' velocities; deadbands from the training pairs
+/// unless given.
+fn commands(s: &RealLogSpec, pass: &Pass, max_gap_s: f64, holdout_from: u64) -> Commands {
+    let (times, vels) = (&pass.times, &pass.vels);
     let ok_pair = |k: usize| {
         let dt = times[k + 1] - times[k];
         dt > 0.0 && dt <= max_gap_s && vels[k].is_some()
@@ -456,12 +179,11 @@ pub fn prepare(
         .filter(|&k| (k as u64) < holdout_from && ok_pair(k))
         .filter_map(|k| vels[k])
         .collect();
-    let (deadband, from_data) = match o.deadband {
+    let (deadband, from_data) = match s.deadband {
         Some(d) => (d, false),
         None => (auto_deadband(&train), true),
     };
-    let settle = settle as usize;
-    let canon = super::check::canonical_commands();
+    let canon = canonical_commands();
     let cmdv: Vec<Option<usize>> = (0..vels.len())
         .map(|k| {
             ok_pair(k).then(|| {
@@ -470,20 +192,47 @@ pub fn prepare(
             })
         })
         .collect();
-    let settled = |k: usize| {
-        k >= settle
-            && k + settle < cmdv.len()
-            && (k - settle..=k + settle).all(|m| cmdv[m] == cmdv[k])
-    };
+    let settle = s.settle_pairs;
+    let settled = (0..cmdv.len())
+        .map(|k| {
+            k >= settle
+                && k + settle < cmdv.len()
+                && (k - settle..=k + settle).all(|m| cmdv[m] == cmdv[k])
+        })
+        .collect();
+    Commands {
+        deadband,
+        from_data,
+        canonical: cmdv,
+        settled,
+    }
+}
+
+/// Measure a real log (the first pass) and build the scenario that
+/// describes it. Time stamps must not decrease and must increase at least
+/// once; `learner.tuple_interval_s`, if given, at most the training part.
+pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> {
+    let p = &s.experiment;
+    let pass = first_pass(s)?;
+    let median = median_period(&s.path, &pass)?;
+    let times = &pass.times;
+    let max_gap_s = s.max_gap_factor * median;
+    let (t0, t1) = (times[0], times[times.len() - 1]);
+    let split = t0 + (1.0 - s.holdout_fraction) * (t1 - t0);
+    let holdout_from = times
+        .iter()
+        .position(|&t| t >= split)
+        .unwrap_or(times.len()) as u64;
+    let c = commands(s, &pass, max_gap_s, holdout_from);
+    let canon = canonical_commands();
     let mut per = vec![(0u64, 0u64); canon.len()];
-    let mut gaps = 0;
-    let mut unsettled = 0;
-    for k in 0..vels.len() {
-        let Some(j) = cmdv[k] else {
+    let (mut gaps, mut unsettled) = (0, 0);
+    for k in 0..pass.vels.len() {
+        let Some(j) = c.canonical[k] else {
             gaps += 1;
             continue;
         };
-        if !settled(k) {
+        if !c.settled[k] {
             unsettled += 1;
             continue;
         }
@@ -496,14 +245,14 @@ pub fn prepare(
     let alphabet: Vec<[f64; 2]> = canon
         .iter()
         .zip(&per)
-        .filter(|(_, c)| c.0 >= min_pairs as u64)
+        .filter(|(_, c)| c.0 >= s.min_pairs)
         .map(|(u, _)| *u)
         .collect();
     if alphabet.len() < 2 {
         return Err(invalid(
             p,
             "odometry.min_pairs",
-            min_pairs,
+            s.min_pairs,
             format!("fewer than 2 commands have that many training pairs ({per:?})"),
         ));
     }
@@ -515,22 +264,22 @@ pub fn prepare(
         .sum();
     let stats = LogStats {
         scans: times.len() as u64,
-        beams,
+        beams: pass.beams,
         duration_s: t1 - t0,
         median_period_s: median,
-        invalid_fraction: invalid_n as f64 / total_n.max(1) as f64,
+        invalid_fraction: pass.invalid_fraction,
         dropped_gap: gaps,
         dropped_rare_command: rare,
         dropped_unsettled: unsettled,
-        settle_pairs: settle as u64,
+        settle_pairs: s.settle_pairs as u64,
         pairs_per_command: canon
             .iter()
             .zip(&per)
             .map(|(u, c)| (*u, c.0, c.1))
             .collect(),
-        min_pairs: min_pairs as u64,
+        min_pairs: s.min_pairs,
     };
-    if let Some(ti) = f.learner.as_ref().and_then(|x| x.tuple_interval_s) {
+    if let Some(ti) = s.tuple_interval_s {
         let train_s = times[(holdout_from as usize).min(times.len() - 1)] - t0;
         if !(ti.is_finite() && ti > 0.0 && ti <= train_s) {
             return Err(invalid(
@@ -543,30 +292,56 @@ pub fn prepare(
             ));
         }
     }
-    let fov = if l.fov_deg == 360.0 {
+    let pair_commands: Vec<Option<u8>> = (0..c.canonical.len())
+        .map(|k| {
+            let j = c.canonical[k].filter(|_| c.settled[k])?;
+            alphabet
+                .iter()
+                .position(|u| *u == canon[j])
+                .map(|x| x as u8)
+        })
+        .collect();
+    let scenario = log_scenario(s, pass.beams, median);
+    let real = RealLog {
+        pair_commands,
+        path: s.path.clone(),
+        format: s.format,
+        no_return_at: s.no_return_at as f32,
+        deadband: c.deadband,
+        deadband_from_data: c.from_data,
+        max_gap_s,
+        alphabet,
+        holdout_from,
+        stats,
+    };
+    Ok((scenario, real))
+}
+
+/// The scenario that describes a measured log: a range-finder of its
+/// beams at its median rate, on kinematics that match its commands.
+fn log_scenario(s: &RealLogSpec, beams: usize, median: f64) -> Scenario {
+    let fov = if s.fov_deg == 360.0 {
         std::f32::consts::TAU
     } else {
-        (l.fov_deg as f32).to_radians()
+        (s.fov_deg as f32).to_radians()
     };
-    let robot = match model {
-        CommandModel::Unicycle => RobotKind::Unicycle(Unicycle {
-            max_linear: 1.0,
-            max_angular: 1.0,
-        }),
+    let unicycle = RobotKind::Unicycle(Unicycle {
+        max_linear: 1.0,
+        max_angular: 1.0,
+    });
+    let robot = match s.model {
+        CommandModel::Unicycle => unicycle,
         CommandModel::DifferentialDrive {
             twist_axle: Some(_),
             ..
-        } => RobotKind::Unicycle(Unicycle {
-            max_linear: 1.0,
-            max_angular: 1.0,
-        }),
+        } => unicycle,
         CommandModel::DifferentialDrive { .. } => RobotKind::DifferentialDrive(DifferentialDrive {
             max_wheel: 1.0,
             axle: 1.0,
         }),
     };
-    let scenario = Scenario {
-        path: path.clone(),
+    Scenario {
+        path: s.path.clone(),
         world: WorldParams::default(),
         robot,
         radius: 0.2,
@@ -580,7 +355,7 @@ pub fn prepare(
             fov,
             rays: beams,
             min_range: 0.0,
-            max_range: max_range as f32,
+            max_range: s.max_range as f32,
             noise_std: 0.0,
             mount: [0.0; 3],
             occlusions: vec![],
@@ -588,29 +363,7 @@ pub fn prepare(
         }),
         rate_hz: 1.0 / median,
         steps_per_frame: 1,
-    };
-    let pair_commands: Vec<Option<u8>> = (0..cmdv.len())
-        .map(|k| {
-            let j = cmdv[k].filter(|_| settled(k))?;
-            alphabet
-                .iter()
-                .position(|c| *c == canon[j])
-                .map(|x| x as u8)
-        })
-        .collect();
-    let real = RealLog {
-        pair_commands,
-        path,
-        format,
-        no_return_at: no_return_at as f32,
-        deadband,
-        deadband_from_data: from_data,
-        max_gap_s,
-        alphabet,
-        holdout_from,
-        stats,
-    };
-    Ok((scenario, real))
+    }
 }
 
 /// Stream the log as frames: frame k carries scan k and the command of the
@@ -684,8 +437,13 @@ fn to_frame(s: &Scan, index: u64, command: usize, arrived_bad: bool) -> Frame {
 
 #[cfg(test)]
 mod tests {
-    use super::super::check::{ConfigError, load_experiment};
+    use crate::config::{ConfigError, Experiment};
     use std::path::{Path, PathBuf};
+
+    /// Load and measure, as a run does.
+    fn load_experiment(p: &Path) -> Result<Experiment, ConfigError> {
+        crate::config::load_experiment(p).and_then(super::measure)
+    }
 
     /// A CARMEN log of scans at `times`, driving forward.
     fn carmen(times: &[f64]) -> String {

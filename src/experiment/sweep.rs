@@ -32,11 +32,9 @@
 //! are compared with the base run's by Spearman rank correlation of the
 //! off-diagonal entries, aligned through `f`.
 
-use super::check::{
-    ConfigError, Experiment, Single, check_name, invalid, load_experiment, popcode_centres,
-};
-use super::config::{SweepFile, VariantSection};
 use super::pipeline::{self, Outcome, RunError};
+use crate::config::file::{SweepFile, VariantSection};
+use crate::config::{ConfigError, Experiment, Single, check_name, invalid, popcode_centres};
 use crate::encoding::Encoding;
 use crate::nuisance::{
     AxisMap, CommandMap, DomainMap, Kind, Nuisance, ObservationMap, Relabeling, aligned_upper,
@@ -119,6 +117,16 @@ fn random_keyword(p: &Path, key: &str, v: &str) -> Result<(), ConfigError> {
 
 /// Load and check a sweep; `seed` overrides the file's (and the base's).
 pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> {
+    load_sweep_set(path, seed, &[])
+}
+
+/// Load and check a sweep with `--set` overrides of its base experiment.
+/// A base on a real log is measured here (the sweep's checks need it).
+pub fn load_sweep_set(
+    path: &Path,
+    seed: Option<u64>,
+    set: &[String],
+) -> Result<Sweep, ConfigError> {
     let text = crate::bounded::read_text(path, crate::bounded::MAX_CONFIG_BYTES).map_err(|e| {
         ConfigError::Parse {
             file: path.to_path_buf(),
@@ -131,7 +139,8 @@ pub fn load_sweep(path: &Path, seed: Option<u64>) -> Result<Sweep, ConfigError> 
     })?;
     check_name(path, &f.name)?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut base = match load_experiment(&dir.join(&f.experiment))? {
+    let base = crate::config::load_experiment_set(&dir.join(&f.experiment), None, set)?;
+    let mut base = match super::real::measure(base)? {
         Experiment::Single(s) => *s,
         Experiment::Combined { .. } => {
             return Err(invalid(
@@ -247,7 +256,7 @@ fn coefficient(p: &Path, key: &str, name: &str, v: f64) -> Result<f64, ConfigErr
         Err(invalid(
             p,
             key,
-            super::check::num(v),
+            crate::config::num(v),
             format!(
                 "variant \"{name}\": must be a finite number in [-{MAX_COEFFICIENT:e}, {MAX_COEFFICIENT:e}]"
             ),
@@ -451,7 +460,7 @@ fn check_variant(
                     ));
                 }
             };
-            super::check::only_keys_of(p, &k, &format!("map \"{}\"", o.map), &given, allowed)?;
+            crate::config::only_keys_of(p, &k, &format!("map \"{}\"", o.map), &given, allowed)?;
             let (lo, hi) = (rf.min_range as f64, rf.max_range as f64);
             if !g.is_defined_from(lo) {
                 return Err(invalid(
@@ -555,7 +564,7 @@ pub fn variant_experiment(base: &Single, v: &Variant) -> (Single, Relabeling, bo
             }
         }
         Nuisance::Domain(DomainMap::BeamWarp(w)) => {
-            if let super::check::SensorSpec::RangeFinder(rf) = &mut exp.scenario.sensor {
+            if let crate::config::SensorSpec::RangeFinder(rf) = &mut exp.scenario.sensor {
                 rf.beam_warp = *w;
             }
             own_simulation = true;
@@ -728,7 +737,7 @@ mod tests {
         let cases = [
             (
                 "commands = { linear = [[1e308, 0], [0, 1]] }",
-                "variant[0].commands.linear[0][0] = 100000000000000000000",
+                "variant[0].commands.linear[0][0] = 1e308: ",
             ),
             (
                 "commands = { linear = [[1, 0], [0, nan]] }",
@@ -736,7 +745,7 @@ mod tests {
             ),
             (
                 "observations = { map = \"affine\", scale = 1e308 }",
-                "variant[0].observations.scale = 1000000000",
+                "variant[0].observations.scale = 1e308: ",
             ),
             (
                 "observations = { map = \"affine\", scale = 1e-300 }",

@@ -1,6 +1,7 @@
 //! Experiment and scenario files: TOML → unchecked config (this file) →
-//! checked config ([`super::check`]). Unknown keys are rejected. A config
-//! file must be a regular UTF-8 file of at most 1 MiB
+//! checked config ([`super::checked`]). Every section's `Default` is the
+//! section left out; the values of left-out keys are in [`super::defaults`].
+//! Unknown keys are rejected. A config file must be a regular UTF-8 file of at most 1 MiB
 //! ([`crate::bounded::MAX_CONFIG_BYTES`]). Every number is checked finite
 //! and within the range documented on its key; a value outside it is an
 //! error naming the file, the key, the value and the valid range.
@@ -212,7 +213,7 @@ pub struct OdometrySection {
 }
 
 /// `[prediction]`
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize, Clone, Default)]
 #[serde(deny_unknown_fields)]
 pub struct PredictionSection {
     /// Evaluate prediction on held-out data (default true).
@@ -232,7 +233,7 @@ pub struct PredictionSection {
 }
 
 /// `[policy]`
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize, Clone, Default)]
 #[serde(deny_unknown_fields)]
 pub struct PolicySection {
     /// Shortest hold, seconds, in (0, duration_s] (default 2).
@@ -242,7 +243,7 @@ pub struct PolicySection {
 }
 
 /// `[popcode]`
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize, Clone, Default)]
 #[serde(deny_unknown_fields)]
 pub struct PopCodeSection {
     /// Rows of the image; consecutive rays are grouped into rows. In
@@ -263,7 +264,7 @@ pub struct PopCodeSection {
 }
 
 /// `[learner]`
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize, Clone, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LearnerSection {
     /// Seconds between the two observations of a tuple: a whole number of
@@ -293,7 +294,7 @@ pub struct LearnerSection {
 }
 
 /// `[structure]`
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize, Clone, Default)]
 #[serde(deny_unknown_fields)]
 pub struct StructureSection {
     /// The dimensionless contrast of the decision rule (> 1, at most 1e6).

@@ -1,0 +1,245 @@
+//! Config errors as unit tests of the text entry points.
+
+use super::learner::check_learner_memory;
+use super::rules::frames_of;
+use super::*;
+use crate::estimator::SearchWindow;
+use std::path::Path;
+
+const ORIGIN: &str = "scenarios/test.toml";
+
+/// The shipped unicycle scenario with `key = value` set in `[section]`
+/// (replacing the key's line if it has one).
+fn scenario_with(section: &str, line: &str) -> String {
+    let base = std::fs::read_to_string("scenarios/unicycle-360.toml").unwrap();
+    let key = line.split('=').next().unwrap().trim();
+    let mut current = String::new();
+    let mut replaced = false;
+    let mut out = Vec::new();
+    for l in base.lines() {
+        if l.starts_with('[') {
+            current = l.trim_matches(['[', ']']).to_string();
+        }
+        let k = l.split('=').next().unwrap_or("").trim();
+        if current == section && !key.is_empty() && k == key {
+            out.push(line.to_string());
+            replaced = true;
+        } else {
+            out.push(l.to_string());
+        }
+    }
+    let mut text = out.join("\n") + "\n";
+    if !replaced {
+        text = text.replace(&format!("[{section}]\n"), &format!("[{section}]\n{line}\n"));
+    }
+    text
+}
+
+fn scenario_err(section: &str, line: &str) -> String {
+    load_scenario_str(&scenario_with(section, line), Path::new(ORIGIN))
+        .unwrap_err()
+        .to_string()
+}
+
+/// An experiment in `experiments/` on the unicycle scenario.
+fn experiment_err(body: &str) -> String {
+    let text = format!("name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\n{body}\n");
+    match load_experiment_str(&text, Path::new("experiments/test.toml")) {
+        Ok(_) => panic!("accepted: {body}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn shipped_scenario_is_accepted() {
+    let text = std::fs::read_to_string("scenarios/unicycle-360.toml").unwrap();
+    assert!(load_scenario_str(&text, Path::new(ORIGIN)).is_ok());
+}
+
+#[test]
+fn non_finite_and_off_world_start_are_refused() {
+    let e = scenario_err("robot", "start = [nan, 1, 0]");
+    assert!(
+        e.starts_with("scenarios/test.toml: robot.start = [NaN, 1, 0]:"),
+        "{e}"
+    );
+    let e = scenario_err("robot", "start = [50, 50, 0]");
+    assert!(
+        e.contains("robot.start = [50, 50, 0]") && e.contains("x in [0.2, 9.8]"),
+        "{e}"
+    );
+    let e = scenario_err("sensor", "mount = [0, inf, 0]");
+    assert!(e.contains("sensor.mount = [0, inf, 0]"), "{e}");
+}
+
+#[test]
+fn huge_values_are_refused_with_their_bound() {
+    let e = scenario_err("sensor", "noise_std = 1e308");
+    assert!(
+        e.contains("sensor.noise_std = 1e308") && e.contains("[0, 8] m"),
+        "{e}"
+    );
+    let e = scenario_err("robot", "max_linear = 1e308");
+    assert!(
+        e.contains("robot.max_linear = 1e308") && e.contains("(0, 100] m/s"),
+        "{e}"
+    );
+    let e = scenario_err("robot", "dt = 1e-9");
+    assert!(
+        e.contains("robot.dt = 1e-9") && e.contains("[0.0001, 1] s"),
+        "{e}"
+    );
+    let e = scenario_err("world", "obstacle_size = [100, 200]");
+    assert!(e.contains("world.obstacle_size = [100, 200]"), "{e}");
+    let e = scenario_err("world", "min_free_space = 5");
+    assert!(
+        e.contains("world.min_free_space = 5") && e.contains("[0, 4] m"),
+        "{e}"
+    );
+}
+
+#[test]
+fn robot_must_fit_in_the_arena() {
+    let e = scenario_err("robot", "radius = 100");
+    assert!(
+        e.starts_with("scenarios/test.toml: robot.radius = 100:"),
+        "{e}"
+    );
+    assert!(e.contains("must fit in the 10 m × 8 m arena"), "{e}");
+}
+
+#[test]
+fn huge_durations_are_refused() {
+    let e = experiment_err("duration_s = 1e9");
+    assert!(
+        e.contains("duration_s = 1000000000") && e.contains("at most 1e6"),
+        "{e}"
+    );
+    let e = experiment_err("duration_s = 1e308");
+    assert!(e.contains("duration_s = 1e308"), "{e}");
+    let e = experiment_err("duration_s = 60.0\n[prediction]\nholdout_s = 1e308");
+    assert!(e.contains("prediction.holdout_s = 1e308"), "{e}");
+    let e = experiment_err("duration_s = 60.0\n[policy]\nmax_hold_s = 1e308");
+    assert!(
+        e.contains("policy.max_hold_s = 1e308") && e.contains("at most duration_s"),
+        "{e}"
+    );
+    let e = experiment_err("duration_s = 60.0\n[popcode]\nsigma_fraction = 1e308");
+    assert!(
+        e.contains("popcode.sigma_fraction = 1e308") && e.contains("(0, 10]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn frames_are_counted_without_overflow() {
+    // 1e6 s at 1000 Hz is 1e9 frames: above the frame bound.
+    let e = frames_of(Path::new("x.toml"), "duration_s", 1e6, 1000.0, MAX_FRAMES)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("duration_s = 1000000") && e.contains("1e9 frames"),
+        "{e}"
+    );
+    assert_eq!(
+        frames_of(Path::new("x.toml"), "duration_s", 1200.0, 10.0, MAX_FRAMES).unwrap(),
+        12000
+    );
+}
+
+#[test]
+fn oversized_learner_is_refused() {
+    let d = crate::domain::Domain::new_2d(90, true, 64, false);
+    let w = SearchWindow { rows: 7, cols: 7 };
+    let p = Path::new("e.toml");
+    let key = "learner.search_radius_cells";
+    assert!(check_learner_memory(p, key, &d, &w, 9, false, 11, 1 << 30).is_ok());
+    let e = check_learner_memory(p, key, &d, &w, 9, false, 11, 1 << 20)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("e.toml: learner.search_radius_cells = [7, 7]:"),
+        "{e}"
+    );
+    assert!(
+        e.contains("would need") && e.contains("the limit is 0.0 GB"),
+        "{e}"
+    );
+}
+
+#[test]
+fn combined_experiment_that_includes_itself_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("a.toml"),
+        "name = \"a\"\nruns = [\"b.toml\"]\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.path().join("b.toml"),
+        "name = \"b\"\nruns = [\"a.toml\"]\n",
+    )
+    .unwrap();
+    let e = load_experiment(&d.path().join("a.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("runs = \"a.toml\": includes itself:"), "{e}");
+    assert!(e.contains("a.toml → ") && e.contains("b.toml → "), "{e}");
+    std::fs::write(
+        d.path().join("s.toml"),
+        "name = \"s\"\nruns = [\"s.toml\"]\n",
+    )
+    .unwrap();
+    let e = load_experiment(&d.path().join("s.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("runs = \"s.toml\": includes itself"), "{e}");
+}
+
+#[test]
+fn file_errors_are_one_line_without_a_repeated_cause() {
+    let e = load_scenario(Path::new("/dev/zero")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "/dev/zero: not a regular file (it is a device); give a file"
+    );
+    let e = load_scenario(Path::new("/nonexistent/x.toml")).unwrap_err();
+    assert!(std::error::Error::source(&e).is_none());
+    let shown = format!("{:#}", anyhow::Error::from(e));
+    assert_eq!(shown.matches("No such file").count(), 1, "{shown}");
+}
+
+#[test]
+fn too_few_obstacles_placed_is_an_error_naming_the_scenario() {
+    let text = scenario_with("world", "")
+        .replace("obstacle_size = [0.3, 1.2]", "obstacle_size = [3.0, 4.0]");
+    let scenario = load_scenario_str(&text, Path::new(ORIGIN)).unwrap();
+    let exp = experiment_with(scenario);
+    let e = crate::experiment::pipeline::simulator(&exp)
+        .err()
+        .expect("too few obstacles")
+        .to_string();
+    assert!(
+        e.starts_with("scenarios/test.toml: world.obstacles = 28: placed "),
+        "{e}"
+    );
+    assert!(
+        e.contains("of 28 obstacles") && e.contains("world.obstacle_size"),
+        "{e}"
+    );
+}
+
+fn experiment_with(scenario: Scenario) -> Single {
+    let text = "name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\nduration_s = 30.0\n[prediction]\nenabled = false\n";
+    match load_experiment_str(text, Path::new("experiments/test.toml"))
+        .unwrap()
+        .ready()
+        .unwrap()
+    {
+        Experiment::Single(mut s) => {
+            s.scenario = scenario;
+            *s
+        }
+        _ => unreachable!(),
+    }
+}
