@@ -440,3 +440,62 @@ fn predict_writes_a_sequence_with_uncertainty() {
     assert_eq!(st.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&st.stderr).contains("not in the command alphabet"));
 }
+
+#[test]
+fn set_overrides_change_the_run_and_bad_ones_name_the_flag() {
+    let out = tempfile::tempdir().unwrap();
+    let run = |dir: &str, set: &[&str]| {
+        let mut c = bin();
+        c.args([
+            "run",
+            fixture("small.toml").to_str().unwrap(),
+            "--quiet",
+            "--out",
+        ])
+        .arg(out.path().join(dir));
+        for s in set {
+            c.args(["--set", s]);
+        }
+        c.output().unwrap()
+    };
+    let st = run("plain", &[]);
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let set = ["duration_s=300", "scenario.robot.max_linear=0.25"];
+    let st = run("set", &set);
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let read =
+        |dir: &str| std::fs::read_to_string(out.path().join(dir).join("distance.csv")).unwrap();
+    assert_ne!(
+        read("plain"),
+        read("set"),
+        "the overrides must change the result"
+    );
+    let s = read_json(&out.path().join("set").join("summary.json"));
+    assert_eq!(s["experiment"], "small");
+    for (flag, want) in [
+        ("colour=3", "unknown field `colour`"),
+        (
+            "learner.search_radius_cells=[500,5]",
+            "learner.search_radius_cells",
+        ),
+        ("scenario.robot.max_linear=-1", "robot.max_linear = -1"),
+        ("duration_s", "expected KEY=VALUE"),
+    ] {
+        let st = run("bad", &[flag]);
+        let e = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{flag}: {e}");
+        assert!(
+            e.contains(&format!("--set {flag}: ")) && e.contains(want),
+            "{flag}: {e}"
+        );
+        assert!(!out.path().join("bad").exists(), "{flag}");
+    }
+}

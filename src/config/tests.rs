@@ -243,3 +243,278 @@ fn experiment_with(scenario: Scenario) -> Single {
         _ => unreachable!(),
     }
 }
+
+/// The error an experiment on the shipped unicycle scenario gives with
+/// `set`, or "(accepted)".
+fn experiment_set_err(body: &str, set: &[&str]) -> String {
+    let text = format!("name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\n{body}\n");
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    match load_experiment_str_set(&text, Path::new("experiments/test.toml"), &set) {
+        Ok(_) => "(accepted)".into(),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn each_error_family_names_the_origin_key_and_value() {
+    let o = "experiments/test.toml";
+    let cases = [
+        // unknown key
+        ("colour = 3", vec![o, "colour", "unknown field"]),
+        ("[learner]\nradius = 3", vec![o, "radius", "unknown field"]),
+        // malformed TOML
+        ("duration_s = = 3", vec![o, "line 3", "duration_s = = 3"]),
+        // wrong type
+        (
+            "[learner]\ntuple_interval_s = \"one\"",
+            vec![o, "tuple_interval_s", "\"one\""],
+        ),
+        // out of range
+        (
+            "duration_s = 1e9",
+            vec![o, "duration_s = 1000000000", "at most 1e6"],
+        ),
+        (
+            "[learner]\nsearch_radius_cells = [500000, 5]",
+            vec![o, "learner.search_radius_cells[0] = 500000", "[0, 10000]"],
+        ),
+        // NaN and infinity
+        ("duration_s = nan", vec![o, "duration_s = NaN"]),
+        (
+            "[structure]\ncontrast = inf",
+            vec![o, "structure.contrast = inf"],
+        ),
+        // a bad name
+        (
+            "[learner]\nimages = \"u16\"",
+            vec![o, "learner.images = \"u16\"", "\"f32\""],
+        ),
+        // inconsistent keys
+        (
+            "[policy]\nmin_hold_s = 5.0\nmax_hold_s = 3.0",
+            vec![o, "policy.max_hold_s = 3", "≥ policy.min_hold_s (5)"],
+        ),
+    ];
+    for (body, wants) in cases {
+        let e = experiment_set_err(body, &[]);
+        for w in wants {
+            assert!(e.contains(w), "{body}: want {w:?} in {e}");
+        }
+    }
+    // missing key
+    let e = match load_experiment_str("scenario = \"x.toml\"\n", Path::new(o)) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted"),
+    };
+    assert!(e.contains(o) && e.contains("missing field `name`"), "{e}");
+    let e = experiment_set_err("", &[]);
+    assert_eq!(e, "(accepted)");
+    let e = match load_experiment_str("name = \"t\"\n", Path::new(o)) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted"),
+    };
+    assert!(e.contains("scenario = (missing)"), "{e}");
+}
+
+#[test]
+fn scenario_error_families_name_the_origin_key_and_value() {
+    for (section, line, wants) in [
+        (
+            "robot",
+            "colour = 3",
+            vec![ORIGIN, "colour", "unknown field"],
+        ),
+        (
+            "robot",
+            "max_linear = \"fast\"",
+            vec![ORIGIN, "max_linear", "\"fast\""],
+        ),
+        (
+            "robot",
+            "max_linear = nan",
+            vec![ORIGIN, "robot.max_linear = NaN"],
+        ),
+        (
+            "robot",
+            "max_linear = 1e9",
+            vec![ORIGIN, "robot.max_linear = 1000000000", "(0, 100]"],
+        ),
+        (
+            "robot",
+            "kind = \"tank\"",
+            vec![ORIGIN, "robot.kind = \"tank\"", "valid kinds"],
+        ),
+        (
+            "sensor",
+            "rays = -1",
+            vec![ORIGIN, "sensor.rays = -1", "[1, 100000]"],
+        ),
+        (
+            "sensor",
+            "pixels = 10",
+            vec![ORIGIN, "sensor.pixels", "not a parameter of a range-finder"],
+        ),
+        (
+            "world",
+            "obstacles = [1]",
+            vec![ORIGIN, "obstacles", "invalid type"],
+        ),
+    ] {
+        let e = scenario_err(section, line);
+        for w in wants {
+            assert!(e.contains(w), "{line}: want {w:?} in {e}");
+        }
+    }
+    let e = load_scenario_str("[world\n", Path::new(ORIGIN))
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with(ORIGIN) && e.contains("line 1"), "{e}");
+    let e = load_scenario_str("[world]\n[sensor]\nkind = \"camera\"\n", Path::new(ORIGIN))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(ORIGIN) && e.contains("missing field `robot`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn overrides_are_checked_like_the_file_and_name_the_flag() {
+    let ok = |set: &[&str]| {
+        let text = "name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\n";
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let l = load_experiment_str_set(text, Path::new("experiments/test.toml"), &set)
+            .unwrap_or_else(|e| panic!("{e}"));
+        match l.ready().unwrap() {
+            Experiment::Single(s) => *s,
+            _ => unreachable!(),
+        }
+    };
+    let s = ok(&[
+        "duration_s=300",
+        "learner.search_radius_cells=[5,5]",
+        "learner.images=u8",
+        "scenario.robot.max_linear=0.2",
+    ]);
+    assert_eq!(s.duration_s, 300.0);
+    assert_eq!((s.window.rows, s.window.cols), (5, 5));
+    assert!(s.images_u8);
+    match &s.scenario.robot {
+        RobotKind::Unicycle(u) => assert_eq!(u.max_linear, 0.2),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        s.overrides,
+        [
+            "duration_s=300",
+            "learner.search_radius_cells=[5,5]",
+            "learner.images=u8",
+            "scenario.robot.max_linear=0.2"
+        ]
+    );
+    assert!(ok(&[]).overrides.is_empty());
+    // the last of two overrides of a key wins
+    assert_eq!(ok(&["seed=4", "seed=5"]).seed, 5);
+    for (set, wants) in [
+        (
+            "learner.search_radius_cells=[500000,5]",
+            vec![
+                "--set learner.search_radius_cells=[500000,5]: experiments/test.toml: learner.search_radius_cells[0] = 500000",
+            ],
+        ),
+        (
+            "colour=3",
+            vec!["--set colour=3: experiments/test.toml: unknown field `colour`"],
+        ),
+        (
+            "learner.radius=3",
+            vec!["--set learner.radius=3: experiments/test.toml: unknown field `radius`"],
+        ),
+        (
+            "duration_s=nan",
+            vec!["--set duration_s=nan: experiments/test.toml: duration_s = NaN"],
+        ),
+        (
+            "duration_s=long",
+            vec!["--set duration_s=long: experiments/test.toml: ", "\"long\""],
+        ),
+        (
+            "scenario.robot.max_linear=1e9",
+            vec![
+                "--set scenario.robot.max_linear=1e9: ",
+                "unicycle-360.toml: robot.max_linear = 1000000000",
+            ],
+        ),
+        (
+            "scenario.robot.wheels=4",
+            vec![
+                "--set scenario.robot.wheels=4: ",
+                "unicycle-360.toml: unknown field `wheels`",
+            ],
+        ),
+        ("duration_s", vec!["--set duration_s: expected KEY=VALUE"]),
+        ("=1", vec!["--set =1: the key is empty"]),
+    ] {
+        let e = experiment_set_err("", &[set]);
+        for w in wants {
+            assert!(e.contains(w), "{set}: want {w:?} in {e}");
+        }
+    }
+    // an error of the file itself is not the flag's
+    let e = experiment_set_err("duration_s = nan", &["seed=4"]);
+    assert!(
+        e.starts_with("experiments/test.toml: duration_s = NaN"),
+        "{e}"
+    );
+}
+
+#[test]
+fn overrides_apply_to_each_part_of_a_combined_experiment() {
+    let d = tempfile::tempdir().unwrap();
+    let root = std::fs::canonicalize(".").unwrap();
+    let part = format!(
+        "name = \"p\"\nscenario = \"{}/scenarios/unicycle-360.toml\"\n",
+        root.display()
+    );
+    std::fs::write(d.path().join("a.toml"), &part).unwrap();
+    std::fs::write(d.path().join("b.toml"), part.replace("\"p\"", "\"q\"")).unwrap();
+    let all = d.path().join("all.toml");
+    std::fs::write(&all, "name = \"all\"\nruns = [\"a.toml\", \"b.toml\"]\n").unwrap();
+    let set = vec!["duration_s=300".to_string()];
+    let Some(Experiment::Combined { runs, .. }) =
+        load_experiment_set(&all, None, &set).unwrap().ready()
+    else {
+        panic!("combined")
+    };
+    assert!(
+        runs.iter()
+            .all(|r| r.duration_s == 300.0 && r.overrides == set)
+    );
+}
+
+#[test]
+fn a_log_experiment_loads_without_reading_its_log() {
+    let text = "name = \"t\"\n[log]\nformat = \"carmen\"\npath = \"/nonexistent/t.clf\"\nfov_deg = 180.0\n[odometry]\nmodel = \"unicycle\"\n";
+    let l = load_experiment_str(text, Path::new("experiments/t.toml")).unwrap();
+    match &l.runs[..] {
+        [Run::Log(r)] => {
+            assert_eq!(r.spec.path, Path::new("/nonexistent/t.clf"));
+            assert_eq!(r.spec.min_pairs, 20);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(l.ready().is_none());
+    // its sections are still checked at load time
+    let e = load_experiment_str(
+        &text.replace("fov_deg = 180.0", "fov_deg = 400.0"),
+        Path::new("experiments/t.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("log.fov_deg = 400"), "{e}");
+    let set = vec!["scenario.robot.max_linear=1".to_string()];
+    let e = load_experiment_str_set(text, Path::new("experiments/t.toml"), &set)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("has no scenario file"), "{e}");
+}
