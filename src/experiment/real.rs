@@ -208,6 +208,39 @@ fn commands(s: &RealLogSpec, pass: &Pass, max_gap_s: f64, holdout_from: u64) -> 
     }
 }
 
+/// Per canonical command its (training, held-out) settled pairs, and the
+/// pairs dropped for a gap or next to a command change.
+struct Counts {
+    per: Vec<(u64, u64)>,
+    gaps: u64,
+    unsettled: u64,
+}
+
+fn count_pairs(c: &Commands, holdout_from: u64) -> Counts {
+    let mut per = vec![(0u64, 0u64); canonical_commands().len()];
+    let (mut gaps, mut unsettled) = (0, 0);
+    for (k, cmd) in c.canonical.iter().enumerate() {
+        let Some(j) = *cmd else {
+            gaps += 1;
+            continue;
+        };
+        if !c.settled[k] {
+            unsettled += 1;
+            continue;
+        }
+        if (k as u64) < holdout_from {
+            per[j].0 += 1;
+        } else {
+            per[j].1 += 1;
+        }
+    }
+    Counts {
+        per,
+        gaps,
+        unsettled,
+    }
+}
+
 /// Measure a real log (the first pass) and build the scenario that
 /// describes it. Time stamps must not decrease and must increase at least
 /// once; `learner.tuple_interval_s`, if given, at most the training part.
@@ -225,23 +258,11 @@ pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> 
         .unwrap_or(times.len()) as u64;
     let c = commands(s, &pass, max_gap_s, holdout_from);
     let canon = canonical_commands();
-    let mut per = vec![(0u64, 0u64); canon.len()];
-    let (mut gaps, mut unsettled) = (0, 0);
-    for k in 0..pass.vels.len() {
-        let Some(j) = c.canonical[k] else {
-            gaps += 1;
-            continue;
-        };
-        if !c.settled[k] {
-            unsettled += 1;
-            continue;
-        }
-        if (k as u64) < holdout_from {
-            per[j].0 += 1;
-        } else {
-            per[j].1 += 1;
-        }
-    }
+    let Counts {
+        per,
+        gaps,
+        unsettled,
+    } = count_pairs(&c, holdout_from);
     let alphabet: Vec<[f64; 2]> = canon
         .iter()
         .zip(&per)
