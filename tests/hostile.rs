@@ -501,7 +501,8 @@ fn bad_flags_are_rejected_by_name() {
     let root = tempfile::tempdir().unwrap();
     let small = fixture("small.toml").to_str().unwrap().to_string();
     let sweep = fixture("small-sweep.toml").to_str().unwrap().to_string();
-    let long = vec!["0,1"; 100_000].join(" ");
+    // under Linux's 128 KiB limit of one argument (MAX_ARG_STRLEN)
+    let long = vec!["0,1"; 30_000].join(" ");
     let flag_cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["predict", &small, "--commands", "1 0"], "--commands"),
         (vec!["predict", &small, "--commands", &long], "at most"),
@@ -521,6 +522,23 @@ fn bad_flags_are_rejected_by_name() {
         ),
         (vec!["run", &small, "--seed", "-1"], "--seed"),
         (vec!["run", &small, "--seed", "1e3"], "--seed"),
+        (
+            vec!["run", &small, "--set", "duration_s"],
+            "--set duration_s",
+        ),
+        (vec!["run", &small, "--set", "colour=3"], "--set colour=3"),
+        (vec!["sweep", &sweep, "--set", "=3"], "--set =3"),
+        (
+            vec![
+                "predict",
+                &small,
+                "--commands",
+                "0,1",
+                "--set",
+                "duration_s=-1",
+            ],
+            "--set duration_s=-1",
+        ),
         (vec!["run", "/dev/zero"], "/dev/zero"),
         (vec!["run", "/nonexistent.toml"], "/nonexistent.toml"),
         (vec!["run", &sweep], "sweep"),

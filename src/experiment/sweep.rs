@@ -198,8 +198,25 @@ pub fn load_sweep_set(
             "list at least one [[variant]] with a name and one of commands, observations, domain",
         ));
     }
+    let variants = check_variants(path, &f.variant, &base)?;
+    Ok(Sweep {
+        name: f.name.clone(),
+        description: f.description.clone().unwrap_or_default(),
+        path: path.to_path_buf(),
+        base,
+        variants,
+    })
+}
+
+/// The `[[variant]]`s: unique names, one nuisance each (random ones drawn
+/// from the base's seed).
+fn check_variants(
+    path: &Path,
+    given: &[VariantSection],
+    base: &Single,
+) -> Result<Vec<Variant>, ConfigError> {
     let mut variants: Vec<Variant> = Vec::new();
-    for (i, v) in f.variant.iter().enumerate() {
+    for (i, v) in given.iter().enumerate() {
         let key = format!("variant[{i}]");
         if v.name.is_empty() || v.name == "base" || v.name.contains(['/', '\\', ',']) {
             return Err(invalid(
@@ -218,7 +235,7 @@ pub fn load_sweep_set(
             ));
         }
         let seed = derive_seed(derive_seed(base.seed, purpose::NUISANCE), i as u64);
-        let nuisance = check_variant(path, &key, v, &base, seed)?;
+        let nuisance = check_variant(path, &key, v, base, seed)?;
         let (lo, hi) = base
             .scenario
             .sensor
@@ -233,13 +250,7 @@ pub fn load_sweep_set(
             nuisance,
         });
     }
-    Ok(Sweep {
-        name: f.name.clone(),
-        description: f.description.clone().unwrap_or_default(),
-        path: path.to_path_buf(),
-        base,
-        variants,
-    })
+    Ok(variants)
 }
 
 /// The largest magnitude of a sweep coefficient (linear mixing entries,
@@ -282,255 +293,281 @@ fn check_variant(
         "nuisance",
     )?;
     match which {
+        0 => commands_nuisance(p, key, v, base, seed),
+        1 => observations_nuisance(p, key, v, base),
+        _ => domain_nuisance(p, key, v, base, seed),
+    }
+}
+
+/// A variant's `commands = { ... }`.
+fn commands_nuisance(
+    p: &Path,
+    key: &str,
+    v: &VariantSection,
+    base: &Single,
+    seed: u64,
+) -> Result<Nuisance, ConfigError> {
+    let c = v.commands.as_ref().expect("given");
+    let k = format!("{key}.commands");
+    let f = match exactly_one(
+        p,
+        &k,
+        &[
+            ("permute", c.permute.is_some()),
+            ("per_axis", c.per_axis.is_some()),
+            ("linear", c.linear.is_some()),
+        ],
+        "command map",
+    )? {
         0 => {
-            let c = v.commands.as_ref().expect("given");
-            let k = format!("{key}.commands");
-            let f = match exactly_one(
+            random_keyword(
                 p,
-                &k,
-                &[
-                    ("permute", c.permute.is_some()),
-                    ("per_axis", c.per_axis.is_some()),
-                    ("linear", c.linear.is_some()),
-                ],
-                "command map",
-            )? {
-                0 => {
-                    random_keyword(
-                        p,
-                        &format!("{k}.permute"),
-                        c.permute.as_deref().expect("given"),
-                    )?;
-                    CommandMap::Permute(random_permutation(base.alphabet.len(), seed))
-                }
-                1 => {
-                    let names = c.per_axis.as_ref().expect("given");
-                    let valid: Vec<&str> = AxisMap::ALL.iter().map(|m| m.name()).collect();
-                    if names.len() != 2 {
-                        return Err(invalid(
-                            p,
-                            &format!("{k}.per_axis"),
-                            format!("{names:?}"),
-                            format!(
-                                "must list two axis maps, one per command axis, from {}",
-                                valid.join(", ")
-                            ),
-                        ));
-                    }
-                    let mut m = [AxisMap::Identity; 2];
-                    for (a, n) in names.iter().enumerate() {
-                        m[a] = AxisMap::from_name(n).ok_or_else(|| {
-                            invalid(
-                                p,
-                                &format!("{k}.per_axis[{a}]"),
-                                format!("\"{n}\""),
-                                format!("must be one of {}", valid.join(", ")),
-                            )
-                        })?;
-                    }
-                    CommandMap::PerAxis(m)
-                }
-                _ => {
-                    let m = c.linear.expect("given");
-                    for (r, row) in m.iter().enumerate() {
-                        for (c, x) in row.iter().enumerate() {
-                            coefficient(p, &format!("{k}.linear[{r}][{c}]"), &v.name, *x)?;
-                        }
-                    }
-                    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-                    if !m.iter().flatten().all(|x| x.is_finite()) || det.abs() < 1e-9 {
-                        return Err(invalid(
-                            p,
-                            &format!("{k}.linear"),
-                            format!("{m:?}"),
-                            "must be an invertible 2×2 matrix of finite numbers (nonzero determinant)",
-                        ));
-                    }
-                    CommandMap::Linear(m)
-                }
-            };
-            for j in 0..base.alphabet.len() {
-                let u = f.apply(&base.alphabet, j);
-                if !u
-                    .iter()
-                    .all(|x| x.is_finite() && x.abs() <= MAX_COEFFICIENT)
-                {
-                    return Err(invalid(
-                        p,
-                        &k,
-                        format!("{u:?}"),
-                        format!(
-                            "variant \"{}\": command {:?} maps to {u:?}; mapped command values must be finite, at most {MAX_COEFFICIENT:e} in magnitude",
-                            v.name, base.alphabet[j]
-                        ),
-                    ));
-                }
-            }
-            if let Err(e) = Relabeling::new(&f, &base.alphabet) {
-                return Err(invalid(p, &k, "(given)", e.to_string()));
-            }
-            Ok(Nuisance::Commands(f))
+                &format!("{k}.permute"),
+                c.permute.as_deref().expect("given"),
+            )?;
+            CommandMap::Permute(random_permutation(base.alphabet.len(), seed))
         }
         1 => {
-            let o = v.observations.as_ref().expect("given");
-            let k = format!("{key}.observations");
-            let Encoding::PopCode(_) = &base.encoding else {
+            let names = c.per_axis.as_ref().expect("given");
+            let valid: Vec<&str> = AxisMap::ALL.iter().map(|m| m.name()).collect();
+            if names.len() != 2 {
                 return Err(invalid(
                     p,
-                    &k,
-                    "(given)",
-                    "observation maps apply to range-finder experiments (population code)",
+                    &format!("{k}.per_axis"),
+                    format!("{names:?}"),
+                    format!(
+                        "must list two axis maps, one per command axis, from {}",
+                        valid.join(", ")
+                    ),
                 ));
-            };
-            let rf = base
-                .scenario
-                .sensor
-                .range_finder()
-                .expect("a population code has a range-finder");
-            let given = [
-                ("scale", o.scale.is_some()),
-                ("offset", o.offset.is_some()),
-                ("at", o.at.is_some()),
-                ("period", o.period.is_some()),
-            ];
-            let need = |name: &str, x: Option<f64>| {
-                let x = x.filter(|x| x.is_finite()).ok_or_else(|| {
+            }
+            let mut m = [AxisMap::Identity; 2];
+            for (a, n) in names.iter().enumerate() {
+                m[a] = AxisMap::from_name(n).ok_or_else(|| {
                     invalid(
                         p,
-                        &format!("{k}.{name}"),
-                        x.map_or("(missing)".to_string(), |x| x.to_string()),
-                        format!("map \"{}\" needs a finite {name}", o.map),
+                        &format!("{k}.per_axis[{a}]"),
+                        format!("\"{n}\""),
+                        format!("must be one of {}", valid.join(", ")),
                     )
                 })?;
-                coefficient(p, &format!("{k}.{name}"), &v.name, x)
-            };
-            let (g, allowed): (ObservationMap, &[&str]) = match o.map.as_str() {
-                "log" => (ObservationMap::Log, &[]),
-                "sqrt" => (ObservationMap::Sqrt, &[]),
-                "square" => (ObservationMap::Square, &[]),
-                "nearness" => (ObservationMap::Nearness, &[]),
-                "affine" => {
-                    let scale = need("scale", o.scale)?;
-                    if scale.abs() < MIN_SCALE {
-                        return Err(invalid(
-                            p,
-                            &format!("{k}.scale"),
-                            scale,
-                            format!(
-                                "variant \"{}\": must be nonzero, at least {MIN_SCALE:e} in magnitude",
-                                v.name
-                            ),
-                        ));
-                    }
-                    (
-                        ObservationMap::Affine {
-                            scale,
-                            offset: o.offset.map_or(Ok(0.0), |x| need("offset", Some(x)))?,
-                        },
-                        &["scale", "offset"],
-                    )
-                }
-                "fold" => (
-                    ObservationMap::Fold {
-                        at: need("at", o.at)?,
-                    },
-                    &["at"],
-                ),
-                "sine" => {
-                    let period = need("period", o.period)?;
-                    if period < MIN_SCALE {
-                        return Err(invalid(
-                            p,
-                            &format!("{k}.period"),
-                            period,
-                            format!(
-                                "variant \"{}\": must be positive, at least {MIN_SCALE:e}",
-                                v.name
-                            ),
-                        ));
-                    }
-                    (ObservationMap::Sine { period }, &["period"])
-                }
-                other => {
-                    return Err(invalid(
-                        p,
-                        &format!("{k}.map"),
-                        format!("\"{other}\""),
-                        "must be one of log, sqrt, square, nearness, affine, fold, sine",
-                    ));
-                }
-            };
-            crate::config::only_keys_of(p, &k, &format!("map \"{}\"", o.map), &given, allowed)?;
-            let (lo, hi) = (rf.min_range as f64, rf.max_range as f64);
-            if !g.is_defined_from(lo) {
-                return Err(invalid(
-                    p,
-                    &format!("{k}.map"),
-                    format!("\"{}\"", o.map),
-                    format!(
-                        "is not defined on the sensor's range [{lo}, {hi}] m; give the scenario a positive sensor.min_range"
-                    ),
-                ));
             }
-            let [a, b] = g.range(rf.min_range, rf.max_range);
-            if !(a.is_finite() && b.is_finite()) {
-                return Err(invalid(
-                    p,
-                    &k,
-                    format!("\"{}\"", o.map),
-                    format!(
-                        "variant \"{}\": {} maps the sensor's range [{lo}, {hi}] m to [{a}, {b}]; the mapped readings must be finite",
-                        v.name,
-                        g.formula()
-                    ),
-                ));
-            }
-            Ok(Nuisance::Observations(g))
+            CommandMap::PerAxis(m)
         }
         _ => {
-            let d = v.domain.as_ref().expect("given");
-            let k = format!("{key}.domain");
-            match exactly_one(
-                p,
-                &k,
-                &[
-                    ("beam_warp", d.beam_warp.is_some()),
-                    ("permute", d.permute.is_some()),
-                ],
-                "domain map",
-            )? {
-                0 => {
-                    let w = d.beam_warp.expect("given");
-                    if !(w.is_finite() && w.abs() < 1.0) {
-                        return Err(invalid(
-                            p,
-                            &format!("{k}.beam_warp"),
-                            w,
-                            "must be in (-1, 1) so the warp stays monotone",
-                        ));
-                    }
-                    if base.real.is_some() || base.scenario.sensor.range_finder().is_none() {
-                        return Err(invalid(
-                            p,
-                            &format!("{k}.beam_warp"),
-                            w,
-                            "warps the beams of a simulated range-finder; the base experiment has none",
-                        ));
-                    }
-                    Ok(Nuisance::Domain(DomainMap::BeamWarp(w as f32)))
-                }
-                _ => {
-                    random_keyword(
-                        p,
-                        &format!("{k}.permute"),
-                        d.permute.as_deref().expect("given"),
-                    )?;
-                    Ok(Nuisance::Domain(DomainMap::Permute(random_permutation(
-                        base.scenario.sensor.readings(),
-                        seed,
-                    ))))
+            let m = c.linear.expect("given");
+            for (r, row) in m.iter().enumerate() {
+                for (c, x) in row.iter().enumerate() {
+                    coefficient(p, &format!("{k}.linear[{r}][{c}]"), &v.name, *x)?;
                 }
             }
+            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            if !m.iter().flatten().all(|x| x.is_finite()) || det.abs() < 1e-9 {
+                return Err(invalid(
+                    p,
+                    &format!("{k}.linear"),
+                    format!("{m:?}"),
+                    "must be an invertible 2×2 matrix of finite numbers (nonzero determinant)",
+                ));
+            }
+            CommandMap::Linear(m)
+        }
+    };
+    for j in 0..base.alphabet.len() {
+        let u = f.apply(&base.alphabet, j);
+        if !u
+            .iter()
+            .all(|x| x.is_finite() && x.abs() <= MAX_COEFFICIENT)
+        {
+            return Err(invalid(
+                p,
+                &k,
+                format!("{u:?}"),
+                format!(
+                    "variant \"{}\": command {:?} maps to {u:?}; mapped command values must be finite, at most {MAX_COEFFICIENT:e} in magnitude",
+                    v.name, base.alphabet[j]
+                ),
+            ));
+        }
+    }
+    if let Err(e) = Relabeling::new(&f, &base.alphabet) {
+        return Err(invalid(p, &k, "(given)", e.to_string()));
+    }
+    Ok(Nuisance::Commands(f))
+}
+
+/// A variant's `observations = { ... }`.
+fn observations_nuisance(
+    p: &Path,
+    key: &str,
+    v: &VariantSection,
+    base: &Single,
+) -> Result<Nuisance, ConfigError> {
+    let o = v.observations.as_ref().expect("given");
+    let k = format!("{key}.observations");
+    let Encoding::PopCode(_) = &base.encoding else {
+        return Err(invalid(
+            p,
+            &k,
+            "(given)",
+            "observation maps apply to range-finder experiments (population code)",
+        ));
+    };
+    let rf = base
+        .scenario
+        .sensor
+        .range_finder()
+        .expect("a population code has a range-finder");
+    let given = [
+        ("scale", o.scale.is_some()),
+        ("offset", o.offset.is_some()),
+        ("at", o.at.is_some()),
+        ("period", o.period.is_some()),
+    ];
+    let need = |name: &str, x: Option<f64>| {
+        let x = x.filter(|x| x.is_finite()).ok_or_else(|| {
+            invalid(
+                p,
+                &format!("{k}.{name}"),
+                x.map_or("(missing)".to_string(), |x| x.to_string()),
+                format!("map \"{}\" needs a finite {name}", o.map),
+            )
+        })?;
+        coefficient(p, &format!("{k}.{name}"), &v.name, x)
+    };
+    let (g, allowed): (ObservationMap, &[&str]) = match o.map.as_str() {
+        "log" => (ObservationMap::Log, &[]),
+        "sqrt" => (ObservationMap::Sqrt, &[]),
+        "square" => (ObservationMap::Square, &[]),
+        "nearness" => (ObservationMap::Nearness, &[]),
+        "affine" => {
+            let scale = need("scale", o.scale)?;
+            if scale.abs() < MIN_SCALE {
+                return Err(invalid(
+                    p,
+                    &format!("{k}.scale"),
+                    scale,
+                    format!(
+                        "variant \"{}\": must be nonzero, at least {MIN_SCALE:e} in magnitude",
+                        v.name
+                    ),
+                ));
+            }
+            (
+                ObservationMap::Affine {
+                    scale,
+                    offset: o.offset.map_or(Ok(0.0), |x| need("offset", Some(x)))?,
+                },
+                &["scale", "offset"],
+            )
+        }
+        "fold" => (
+            ObservationMap::Fold {
+                at: need("at", o.at)?,
+            },
+            &["at"],
+        ),
+        "sine" => {
+            let period = need("period", o.period)?;
+            if period < MIN_SCALE {
+                return Err(invalid(
+                    p,
+                    &format!("{k}.period"),
+                    period,
+                    format!(
+                        "variant \"{}\": must be positive, at least {MIN_SCALE:e}",
+                        v.name
+                    ),
+                ));
+            }
+            (ObservationMap::Sine { period }, &["period"])
+        }
+        other => {
+            return Err(invalid(
+                p,
+                &format!("{k}.map"),
+                format!("\"{other}\""),
+                "must be one of log, sqrt, square, nearness, affine, fold, sine",
+            ));
+        }
+    };
+    crate::config::only_keys_of(p, &k, &format!("map \"{}\"", o.map), &given, allowed)?;
+    let (lo, hi) = (rf.min_range as f64, rf.max_range as f64);
+    if !g.is_defined_from(lo) {
+        return Err(invalid(
+            p,
+            &format!("{k}.map"),
+            format!("\"{}\"", o.map),
+            format!(
+                "is not defined on the sensor's range [{lo}, {hi}] m; give the scenario a positive sensor.min_range"
+            ),
+        ));
+    }
+    let [a, b] = g.range(rf.min_range, rf.max_range);
+    if !(a.is_finite() && b.is_finite()) {
+        return Err(invalid(
+            p,
+            &k,
+            format!("\"{}\"", o.map),
+            format!(
+                "variant \"{}\": {} maps the sensor's range [{lo}, {hi}] m to [{a}, {b}]; the mapped readings must be finite",
+                v.name,
+                g.formula()
+            ),
+        ));
+    }
+    Ok(Nuisance::Observations(g))
+}
+
+/// A variant's `domain = { ... }`.
+fn domain_nuisance(
+    p: &Path,
+    key: &str,
+    v: &VariantSection,
+    base: &Single,
+    seed: u64,
+) -> Result<Nuisance, ConfigError> {
+    let d = v.domain.as_ref().expect("given");
+    let k = format!("{key}.domain");
+    match exactly_one(
+        p,
+        &k,
+        &[
+            ("beam_warp", d.beam_warp.is_some()),
+            ("permute", d.permute.is_some()),
+        ],
+        "domain map",
+    )? {
+        0 => {
+            let w = d.beam_warp.expect("given");
+            if !(w.is_finite() && w.abs() < 1.0) {
+                return Err(invalid(
+                    p,
+                    &format!("{k}.beam_warp"),
+                    w,
+                    "must be in (-1, 1) so the warp stays monotone",
+                ));
+            }
+            if base.real.is_some() || base.scenario.sensor.range_finder().is_none() {
+                return Err(invalid(
+                    p,
+                    &format!("{k}.beam_warp"),
+                    w,
+                    "warps the beams of a simulated range-finder; the base experiment has none",
+                ));
+            }
+            Ok(Nuisance::Domain(DomainMap::BeamWarp(w as f32)))
+        }
+        _ => {
+            random_keyword(
+                p,
+                &format!("{k}.permute"),
+                d.permute.as_deref().expect("given"),
+            )?;
+            Ok(Nuisance::Domain(DomainMap::Permute(random_permutation(
+                base.scenario.sensor.readings(),
+                seed,
+            ))))
         }
     }
 }
