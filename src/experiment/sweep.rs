@@ -492,6 +492,19 @@ fn observations_nuisance(
         }
     };
     crate::config::only_keys_of(p, &k, &format!("map \"{}\"", o.map), &given, allowed)?;
+    mapped_range_is_finite(p, &k, v, &g, rf)?;
+    Ok(Nuisance::Observations(g))
+}
+
+/// An observation map defined on the sensor's range, with finite values.
+fn mapped_range_is_finite(
+    p: &Path,
+    k: &str,
+    v: &VariantSection,
+    g: &ObservationMap,
+    rf: &crate::sensor::RangeFinder,
+) -> Result<(), ConfigError> {
+    let o = v.observations.as_ref().expect("given");
     let (lo, hi) = (rf.min_range as f64, rf.max_range as f64);
     if !g.is_defined_from(lo) {
         return Err(invalid(
@@ -516,7 +529,7 @@ fn observations_nuisance(
             ),
         ));
     }
-    Ok(Nuisance::Observations(g))
+    Ok(())
 }
 
 /// A variant's `domain = { ... }`.
