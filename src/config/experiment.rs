@@ -197,7 +197,7 @@ fn single_run(path: &Path, f: &ExperimentFile, ctx: &Ctx) -> Result<Run, ConfigE
             "give the scenario file, relative to this file",
         )
     })?;
-    let scenario = super::load_scenario_with(&dir.join(scenario_rel), &for_scenario)?;
+    let scenario = super::scenario::load_scenario_with(&dir.join(scenario_rel), &for_scenario)?;
     let mut s =
         check_single(path, f, scenario, None).map_err(|e| overrides::attribute(e, path, &own))?;
     s.overrides = overrides::flags(ctx.overrides);

@@ -42,30 +42,12 @@ use std::path::Path;
 
 /// Load and check a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario, ConfigError> {
-    load_scenario_with(path, &[])
-}
-
-/// Load and check a scenario file with `overrides` (keys inside it).
-pub(crate) fn load_scenario_with(
-    path: &Path,
-    overrides: &[&Override],
-) -> Result<Scenario, ConfigError> {
-    let text = read::read_config_text(path)?;
-    check_scenario_text(&text, path, overrides)
+    scenario::load_scenario_with(path, &[])
 }
 
 /// Check a scenario given as TOML text; `origin` names it in errors.
 pub fn load_scenario_str(text: &str, origin: &Path) -> Result<Scenario, ConfigError> {
-    check_scenario_text(text, origin, &[])
-}
-
-fn check_scenario_text(
-    text: &str,
-    origin: &Path,
-    overrides: &[&Override],
-) -> Result<Scenario, ConfigError> {
-    let f: ScenarioFile = read::parse_toml_with(origin, text, overrides)?;
-    scenario::check_scenario(origin, f).map_err(|e| overrides::attribute(e, origin, overrides))
+    scenario::check_scenario_text(text, origin, &[])
 }
 
 /// Load and check an experiment file (and its scenario, or its parts).

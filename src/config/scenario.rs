@@ -4,6 +4,7 @@ use super::checked::{RobotKind, Scenario, SensorSpec};
 use super::defaults as default;
 use super::error::{ConfigError, invalid, num};
 use super::file::{RobotSection, ScenarioFile, SensorSection, WorldSection};
+use super::overrides::Override;
 use super::rules::*;
 use crate::dynamics::{CarLike, DifferentialDrive, Pose, Unicycle};
 use crate::sensor::{Occlusion, RangeFinder};
@@ -101,6 +102,25 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
         }
     }
     Ok(sensor)
+}
+
+/// Load and check a scenario file with `overrides` (keys inside it).
+pub(crate) fn load_scenario_with(
+    path: &Path,
+    overrides: &[&Override],
+) -> Result<Scenario, ConfigError> {
+    let text = super::read::read_config_text(path)?;
+    check_scenario_text(&text, path, overrides)
+}
+
+/// Check a scenario given as TOML text with `overrides`.
+pub(crate) fn check_scenario_text(
+    text: &str,
+    origin: &Path,
+    overrides: &[&Override],
+) -> Result<Scenario, ConfigError> {
+    let f: ScenarioFile = super::read::parse_toml_with(origin, text, overrides)?;
+    check_scenario(origin, f).map_err(|e| super::overrides::attribute(e, origin, overrides))
 }
 
 /// Check a parsed scenario file.
