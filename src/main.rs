@@ -32,6 +32,11 @@ enum Command {
         /// the experiment's `log.path`.
         #[arg(long)]
         log: Option<PathBuf>,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         #[command(flatten)]
         results: ResultArgs,
     },
@@ -48,6 +53,11 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Learn from a log written by `simulate`, with the experiment's learner settings.
     Learn {
@@ -56,6 +66,11 @@ enum Command {
         /// The log to learn from.
         #[arg(long)]
         log: PathBuf,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         #[command(flatten)]
         results: ResultArgs,
     },
@@ -82,6 +97,11 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Rerun an experiment under reparametrisations of its commands,
     /// observations and sensel domain, and under negative controls (paper
@@ -106,6 +126,11 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+        /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+        /// prefix `scenario.`, into its scenario file; repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// Exit with status 3 unless every nuisance (controls aside) preserves the structure.
         #[arg(long)]
         check: bool,
@@ -180,19 +205,22 @@ fn dispatch(cli: Cli) -> Result<bool> {
             experiment,
             seed,
             log,
+            set,
             results: ResultArgs { out, quiet, check },
-        } => commands::run::run(&experiment, seed, log.as_deref(), out, quiet, check),
+        } => commands::run::run(&experiment, &set, seed, log.as_deref(), out, quiet, check),
         Command::Simulate {
             experiment,
             out,
             seed,
             quiet,
-        } => commands::simulate::simulate(&experiment, out, seed, quiet),
+            set,
+        } => commands::simulate::simulate(&experiment, &set, out, seed, quiet),
         Command::Learn {
             experiment,
             log,
+            set,
             results: ResultArgs { out, quiet, check },
-        } => commands::learn::learn(&experiment, &log, out, quiet, check),
+        } => commands::learn::learn(&experiment, &set, &log, out, quiet, check),
         Command::Predict {
             experiment,
             commands,
@@ -200,14 +228,16 @@ fn dispatch(cli: Cli) -> Result<bool> {
             seed,
             out,
             quiet,
-        } => commands::predict::predict(&experiment, &commands, frame, seed, out, quiet),
+            set,
+        } => commands::predict::predict(&experiment, &set, &commands, frame, seed, out, quiet),
         Command::Sweep {
             sweep,
             out,
             seed,
             quiet,
+            set,
             check,
-        } => commands::sweep::sweep(&sweep, out, seed, quiet, check),
+        } => commands::sweep::sweep(&sweep, &set, out, seed, quiet, check),
         Command::Bench(BenchCommand::Learn {
             height,
             width,

@@ -521,6 +521,23 @@ fn bad_flags_are_rejected_by_name() {
         ),
         (vec!["run", &small, "--seed", "-1"], "--seed"),
         (vec!["run", &small, "--seed", "1e3"], "--seed"),
+        (
+            vec!["run", &small, "--set", "duration_s"],
+            "--set duration_s",
+        ),
+        (vec!["run", &small, "--set", "colour=3"], "--set colour=3"),
+        (vec!["sweep", &sweep, "--set", "=3"], "--set =3"),
+        (
+            vec![
+                "predict",
+                &small,
+                "--commands",
+                "0,1",
+                "--set",
+                "duration_s=-1",
+            ],
+            "--set duration_s=-1",
+        ),
         (vec!["run", "/dev/zero"], "/dev/zero"),
         (vec!["run", "/nonexistent.toml"], "/nonexistent.toml"),
         (vec!["run", &sweep], "sweep"),

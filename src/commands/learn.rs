@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 /// when `check` and the structure found is not the expected one.
 pub fn learn(
     experiment: &Path,
+    set: &[String],
     log: &Path,
     out: Option<PathBuf>,
     quiet: bool,
@@ -22,7 +23,7 @@ pub fn learn(
     refuse_real_log_experiment(experiment)?;
     let reader = LogReader::open(log)?;
     let h = reader.header().clone();
-    let mut exp = single(load(experiment, None)?, experiment)?;
+    let mut exp = single(load(experiment, None, set)?, experiment)?;
     check_log_matches(log, &h, &exp, experiment)?;
     if h.alphabet != exp.alphabet {
         bail!(

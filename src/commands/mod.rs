@@ -46,13 +46,19 @@ pub fn bar(total: u64, quiet: bool, what: &str) -> ProgressBar {
 }
 
 /// Load and check an experiment, with its seed overridden by `seed`.
-pub fn load(path: &Path, seed: Option<u64>) -> Result<Experiment> {
-    load_with(path, seed, None)
+pub fn load(path: &Path, seed: Option<u64>, set: &[String]) -> Result<Experiment> {
+    load_with(path, seed, None, set)
 }
 
 /// As [`load`], for a real-log experiment with its log at `log`.
-pub fn load_with(path: &Path, seed: Option<u64>, log: Option<&Path>) -> Result<Experiment> {
-    let mut e = check::load_experiment_with(path, log)?;
+pub fn load_with(
+    path: &Path,
+    seed: Option<u64>,
+    log: Option<&Path>,
+    set: &[String],
+) -> Result<Experiment> {
+    let loaded = check::load_experiment_set(path, log, set)?;
+    let mut e = diffeolab::experiment::real::measure(loaded)?;
     if let Some(s) = seed {
         e.set_seed(s);
     }

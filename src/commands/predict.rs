@@ -15,13 +15,14 @@ use std::path::{Path, PathBuf};
 /// results/<experiment name>/predict/]: prediction.json and prediction.png.
 pub fn predict(
     experiment: &Path,
+    set: &[String],
     commands: &str,
     frame: u64,
     seed: Option<u64>,
     out: Option<PathBuf>,
     quiet: bool,
 ) -> Result<bool> {
-    let exp = single(load(experiment, seed)?, experiment)?;
+    let exp = single(load(experiment, seed, set)?, experiment)?;
     let seq = parse_sequence(commands, &exp.alphabet)?;
     let Some(pcfg) = exp.prediction.clone() else {
         bail!(

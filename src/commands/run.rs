@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 /// is not the expected one.
 pub fn run(
     experiment: &Path,
+    set: &[String],
     seed: Option<u64>,
     log: Option<&Path>,
     out: Option<PathBuf>,
@@ -28,7 +29,7 @@ pub fn run(
             experiment.display()
         );
     }
-    let exp = load_with(experiment, seed, log)?;
+    let exp = load_with(experiment, seed, log, set)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
     let outdir = OutDir::prepare(&dir, Kind::Run)?;
     let tmp = outdir.path().to_path_buf();

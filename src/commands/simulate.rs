@@ -11,11 +11,12 @@ use std::path::{Path, PathBuf};
 /// logs/<experiment name>-seed<N>.jsonl].
 pub fn simulate(
     experiment: &Path,
+    set: &[String],
     out: Option<PathBuf>,
     seed: Option<u64>,
     quiet: bool,
 ) -> Result<bool> {
-    let exp = single(load(experiment, seed)?, experiment)?;
+    let exp = single(load(experiment, seed, set)?, experiment)?;
     let path = out.unwrap_or_else(|| {
         PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed))
     });

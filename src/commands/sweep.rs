@@ -11,12 +11,13 @@ use std::time::Instant;
 /// false when `check` and some nuisance broke the structure.
 pub fn sweep(
     path: &Path,
+    set: &[String],
     out: Option<PathBuf>,
     seed: Option<u64>,
     quiet: bool,
     check: bool,
 ) -> Result<bool> {
-    let sw = sweep::load_sweep(path, seed)?;
+    let sw = sweep::load_sweep_set(path, seed, set)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&sw.name));
     let outdir = OutDir::prepare(&dir, Kind::Sweep)?;
     let pb = bar(sweep::total_frames(&sw), quiet, &sw.name);

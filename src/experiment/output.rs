@@ -4,10 +4,10 @@
 //! leaves a directory that looks whole. Everything but the timings section
 //! of `report.md` is byte-for-byte reproducible from the seed.
 
-use super::check::Single;
 use super::pipeline::Outcome;
 use super::summary::Summary;
 use crate::command::Command;
+use crate::config::Single;
 use crate::encoding::Encoding;
 use crate::plot;
 use crate::popcode::Centres;
@@ -269,7 +269,7 @@ fn write_prediction_plots(
     exp: &Single,
     o: &Outcome,
     p: &super::pipeline::PredictionOutcome,
-    cfg: &super::check::Prediction,
+    cfg: &crate::config::Prediction,
 ) -> Result<(), OutputError> {
     let ev = &p.evaluator;
     let d = exp.encoding.domain();
@@ -368,7 +368,7 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
         robot.command_names()[1],
         exp.seed
     );
-    let overrides: &[String] = &[]; // TODO(merge): &exp.overrides
+    let overrides: &[String] = &exp.overrides;
     if !overrides.is_empty() {
         let set: Vec<String> = overrides.iter().map(|o| format!("`--set {o}`")).collect();
         let _ = writeln!(s, "Overrides: {}.\n", set.join(", "));

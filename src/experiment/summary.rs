@@ -334,7 +334,7 @@ impl Summary {
         Summary {
             experiment: exp.name.clone(),
             seed: exp.seed,
-            overrides: Vec::new(), // TODO(merge): exp.overrides.clone()
+            overrides: exp.overrides.clone(),
             robot: exp.scenario.robot.dynamics().name().to_string(),
             commands: a.iter().map(Cmd::from).collect(),
             identity_distance: per_command(a, &o.tables.identity),
