@@ -587,8 +587,15 @@ fn set_overrides_change_the_run_and_bad_ones_name_the_flag() {
         read("set"),
         "the overrides must change the result"
     );
-    let s = read_json(&out.path().join("set").join("summary.json"));
-    assert_eq!(s["experiment"], "small");
+    let s = summary(&out.path().join("set"));
+    assert_eq!(s.experiment, "small");
+    assert_eq!(
+        s.overrides,
+        ["duration_s=300", "scenario.robot.max_linear=0.25"],
+        "the overrides are recorded"
+    );
+    let md = std::fs::read_to_string(out.path().join("set/report.md")).unwrap();
+    assert!(md.contains("Overrides: `--set duration_s=300`"), "{md}");
     for (flag, want) in [
         ("colour=3", "unknown field `colour`"),
         (

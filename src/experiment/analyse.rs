@@ -54,7 +54,9 @@ mod tests {
     #[test]
     fn a_saved_model_gives_the_runs_tables_and_structure_exactly() {
         let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/small.toml");
-        let check::Experiment::Single(exp) = check::load_experiment(&fixture).unwrap() else {
+        let loaded = check::load_experiment(&fixture).unwrap();
+        let check::Experiment::Single(exp) = crate::experiment::real::measure(loaded).unwrap()
+        else {
             panic!("single")
         };
         let o = pipeline::run(&exp, |_| {}).unwrap();
