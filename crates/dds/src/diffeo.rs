@@ -399,6 +399,102 @@ mod tests {
         assert_eq!(g, vec![1.0, 2.0, 3.0, 5.0]);
     }
 
+    /// "a then b" on three cells, by hand. With pull-backs,
+    /// `a.apply(y)[i] = y[a(i)]`, and then `b.apply(z)[i] = z[b(i)]`, so
+    /// applying a, then b gives `y[a(b(i))]`: the map of `a.then(&b)` is
+    /// `i ↦ a(b(i))`, not `b(a(i))`. The two maps do not commute, so the
+    /// other order would give a different result.
+    #[test]
+    fn then_on_three_cells_by_hand() {
+        let d = Domain::new_1d(3, true);
+        let a = Diffeo::from_parts(d, vec![1, 2, 0], vec![0.0; 3]); // a rotation
+        let b = Diffeo::from_parts(d, vec![0, 2, 1], vec![0.0; 3]); // a swap of cells 1, 2
+        let y = [10.0, 20.0, 30.0];
+        assert_eq!(a.apply(&y), vec![20.0, 30.0, 10.0]);
+        assert_eq!(b.apply(&a.apply(&y)), vec![20.0, 10.0, 30.0]);
+        // (a then b)(i) = a(b(i)): a(0), a(2), a(1) = 1, 0, 2
+        assert_eq!(a.then(&b).map(), &[1, 0, 2]);
+        assert_eq!(a.then(&b).apply(&y), vec![20.0, 10.0, 30.0]);
+        // b then a is another map: b(a(i)) = b(1), b(2), b(0) = 2, 1, 0
+        assert_eq!(b.then(&a).map(), &[2, 1, 0]);
+        assert_eq!(b.then(&a).apply(&y), vec![30.0, 20.0, 10.0]);
+    }
+
+    /// Γ of the inverse: where several cells share a source, their Γ are
+    /// averaged; a hole takes the mean Γ of its filled neighbours.
+    #[test]
+    fn inverse_gamma_averages_shared_sources_and_fills_holes() {
+        let d = Domain::new_1d(6, false);
+        // cells 2 and 3 both pull from 2; nothing pulls from 4 (a hole)
+        let a = Diffeo::from_parts(
+            d,
+            vec![0, 1, 2, 2, 3, 5],
+            vec![1.0, 2.0, 3.0, 5.0, 7.0, 11.0],
+        );
+        let inv = a.inverse();
+        assert_eq!(inv.map(), &[0, 1, 3, 4, 5, 5]);
+        // source 2: mean of Γ(2) = 3 and Γ(3) = 5; source 3 ← cell 4 (7);
+        // the hole 4 averages its neighbours 3 (7) and 5 (11)
+        assert_eq!(inv.gamma(), &[1.0, 2.0, 4.0, 7.0, 9.0, 11.0]);
+    }
+
+    /// Holes fill ring by ring: a constant map (every cell pulls from one
+    /// cell) leaves every other cell a hole, and the rings carry the mean Γ
+    /// outwards, finite everywhere. The ∞ fallback ("nothing maps anywhere
+    /// near") is never reached on a domain: at least one cell is always in
+    /// the image of φ and the grid is connected.
+    #[test]
+    fn inverse_of_a_constant_map_is_finite_everywhere() {
+        for d in [
+            Domain::new_2d(5, false, 7, false),
+            Domain::new_2d(4, true, 6, true),
+            Domain::new_1d(9, false),
+        ] {
+            let gamma: Vec<f32> = (0..d.len()).map(|i| (i % 4) as f32).collect();
+            let mean = gamma.iter().map(|&g| g as f64).sum::<f64>() / d.len() as f64;
+            let a = Diffeo::from_parts(d, vec![0; d.len()], gamma);
+            let inv = a.inverse();
+            for (i, &g) in inv.gamma().iter().enumerate() {
+                assert!(g.is_finite(), "{d:?} cell {i}");
+                assert!(
+                    (g as f64 - mean).abs() < 1e-5,
+                    "{d:?} cell {i}: {g} vs {mean}"
+                );
+            }
+        }
+    }
+
+    /// On a bounded axis: the translation's cells whose source fell off the
+    /// edge have Γ = ∞, and the inverse carries that ∞ to their source
+    /// (averaged with a finite Γ, still ∞); a cell of the inverse whose
+    /// displacement points off the edge is clamped into the domain.
+    #[test]
+    fn inverse_on_bounded_axes_carries_infinity_and_clamps() {
+        let d = Domain::new_1d(5, false);
+        let t = Diffeo::translation(d, 0, 1);
+        assert_eq!(t.map(), &[0, 0, 1, 2, 3]);
+        assert_eq!(t.gamma(), &[f32::INFINITY, 0.0, 0.0, 0.0, 0.0]);
+        let inv = t.inverse();
+        // source 0: cells 0 (disp 0, Γ ∞) and 1 (disp +1, Γ 0): mean 0.5 → 1, Γ ∞;
+        // cell 4 is a hole: disp +1 from cell 3, off the edge → clamped to 4
+        assert_eq!(inv.map(), &[1, 2, 3, 4, 4]);
+        assert_eq!(inv.gamma(), &[f32::INFINITY, 0.0, 0.0, 0.0, 0.0]);
+        // 2D corner: a displacement off both bounded axes keeps its row part
+        // if that fits, else its column part, else stays put
+        let d = Domain::new_2d(3, false, 3, false);
+        // every cell pulls from (0, 0): the inverse sends (0, 0) by the mean
+        // displacement (+1, +1) → (1, 1); the holes get the same displacement
+        let a = Diffeo::from_parts(d, vec![0; 9], vec![0.0; 9]);
+        let inv = a.inverse();
+        assert_eq!(inv.map()[d.cell(0, 0)] as usize, d.cell(1, 1));
+        // (2, 0): (+1, +1) falls off the rows; (+1, 0) too; (0, +1) fits
+        assert_eq!(inv.map()[d.cell(2, 0)] as usize, d.cell(2, 1));
+        // (0, 2): falls off the columns; (+1, 0) fits
+        assert_eq!(inv.map()[d.cell(0, 2)] as usize, d.cell(1, 2));
+        // (2, 2): nothing fits, stays
+        assert_eq!(inv.map()[d.cell(2, 2)] as usize, d.cell(2, 2));
+    }
+
     #[test]
     fn power_matches_repeated_application() {
         let d = Domain::new_2d(5, true, 4, false);
