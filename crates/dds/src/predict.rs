@@ -19,10 +19,16 @@ use std::collections::VecDeque;
 ///
 /// ```
 /// use dds::{diffeo::Diffeo, domain::Domain, predict::sequence};
-/// let d = Domain::new_1d(8, true);
-/// let a = Diffeo::translation(d, 0, 1);
-/// let b = Diffeo::translation(d, 0, 2);
-/// assert_eq!(sequence(d, &[&a, &b, &a]), Diffeo::translation(d, 0, 4));
+/// let d = Domain::new_1d(5, true);
+/// let a = Diffeo::translation(d, 0, 1); // a(i) = i − 1: content moves right
+/// let b = Diffeo::from_parts(d, vec![4, 3, 2, 1, 0], vec![0.0; 5]); // a mirror
+/// let y = [0.0, 1.0, 2.0, 3.0, 4.0];
+/// // a, a, then b: cell i reads y[a(a(b(i)))]
+/// let s = sequence(d, &[&a, &a, &b]);
+/// assert_eq!(s.map(), &[2, 1, 0, 4, 3]);
+/// assert_eq!(s.apply(&y), b.apply(&a.apply(&a.apply(&y))));
+/// // the other order is another map
+/// assert_eq!(sequence(d, &[&b, &a, &a]).map(), &[1, 0, 4, 3, 2]);
 /// ```
 pub fn sequence(domain: crate::domain::Domain, maps: &[&Diffeo]) -> Diffeo {
     maps.iter()
@@ -305,17 +311,52 @@ mod tests {
     use crate::domain::Domain;
     use crate::estimator::{DdsEstimator, SearchWindow};
 
+    /// The prediction after a whole sequence, chased cell by cell from the
+    /// pull-back convention: after `m_1, …, m_k` (first first), cell `i`
+    /// reads `y[m_1(m_2(… m_k(i)))]`, and its Γ sums the Γ of every map
+    /// along that chain, `Γ_{m_k}(i) + Γ_{m_{k−1}}(m_k(i)) + …`.
+    fn chased(y: &[f32], maps: &[&Diffeo]) -> (Vec<f32>, Vec<f32>) {
+        (0..y.len())
+            .map(|i| {
+                let (mut at, mut g) = (i, 0.0f32);
+                for m in maps.iter().rev() {
+                    g += m.gamma()[at];
+                    at = m.map()[at] as usize;
+                }
+                (y[at], g)
+            })
+            .unzip()
+    }
+
+    /// Non-commuting maps (a translation and a smooth warp that is not
+    /// one) in a non-palindromic order, against the cell-by-cell chase; the
+    /// reversed order predicts something else, so order errors show.
     #[test]
     fn composed_sequence_equals_stepwise_application() {
         let d = Domain::new_2d(7, true, 9, false);
         let a = Diffeo::translation(d, 1, 0);
-        let b = Diffeo::translation(d, 0, -2);
+        let w = crate::synthetic::smooth_warp(d, (2, 2), (0, 1), 11);
+        let b = Diffeo::from_parts(
+            d,
+            w.map().to_vec(),
+            (0..d.len()).map(|i| (i % 7) as f32 * 0.25).collect(),
+        );
+        assert_ne!(a.then(&b).map(), b.then(&a).map(), "the maps commute");
         let y = crate::synthetic::random_image(d, 3);
-        let steps = predict(&y, &[&a, &b, &b, &a]);
-        let sup = sequence(d, &[&a, &b, &b, &a]);
+        let seq = [&a, &b, &b, &a, &b];
+        let steps = predict(&y, &seq);
+        for h in 0..seq.len() {
+            assert_eq!(steps[h], chased(&y, &seq[..=h]), "step {h}");
+        }
+        let sup = sequence(d, &seq);
         let (yy, gg) = sup.apply_uncertain(&y, &vec![0.0; d.len()]);
-        assert_eq!(steps[3].0, yy);
-        assert_eq!(steps[3].1, gg);
+        let (cy, cg) = chased(&y, &seq);
+        assert_eq!(yy, cy);
+        for (g, c) in gg.iter().zip(&cg) {
+            assert!((g - c).abs() < 1e-5, "{g} vs {c}");
+        }
+        let rev: Vec<&Diffeo> = seq.iter().rev().copied().collect();
+        assert_ne!(sequence(d, &rev).apply(&y), yy, "order must matter");
         assert_eq!(steps[0].0, a.apply(&y));
     }
 
@@ -386,9 +427,12 @@ mod tests {
         let steps = predict_with_flows(&y, &[&id, &id, &id], &[&f, &f, &f]);
         let want = crate::flow::Flow::sample(d, &y, &f.positions(3));
         assert_eq!(steps[2].0, want);
-        // on a torus, integer flows predict exactly what their maps predict
+        // on a torus, integer flows predict exactly what their maps predict,
+        // also for maps that do not commute (a translation and a warp), in
+        // a non-palindromic order, and that is the cell-by-cell chase
         let a = Diffeo::translation(d, 1, 0);
-        let b = Diffeo::translation(d, 0, -2);
+        let b = crate::synthetic::smooth_warp(d, (2, 2), (0, -1), 5);
+        assert_ne!(a.then(&b).map(), b.then(&a).map(), "the maps commute");
         let (fa, fb) = (
             crate::flow::Flow::from_diffeo(&a),
             crate::flow::Flow::from_diffeo(&b),
@@ -396,6 +440,9 @@ mod tests {
         let with = predict_with_flows(&y, &[&a, &b, &b], &[&fa, &fb, &fb]);
         let plain = predict(&y, &[&a, &b, &b]);
         assert_eq!(with, plain);
+        assert_eq!(with[2].0, chased(&y, &[&a, &b, &b]).0);
+        let reversed = predict_with_flows(&y, &[&b, &b, &a], &[&fb, &fb, &fa]);
+        assert_ne!(reversed[2].0, with[2].0, "order must matter");
     }
 
     /// The algorithm before: every cell chained sequentially.
