@@ -292,6 +292,102 @@ mod tests {
         assert!((img[10 + 8] - 0.5).abs() < 1e-6);
     }
 
+    fn uniform(cells: usize, hi: f32, sigma: f32) -> PopCode {
+        PopCode {
+            readings: 1,
+            rows: 1,
+            cells,
+            lo: 0.0,
+            hi,
+            sigma,
+            wraps: false,
+            centres: Centres::Uniform,
+        }
+    }
+
+    fn code(pc: &PopCode, v: f32) -> Vec<f32> {
+        let mut img = vec![];
+        pc.encode(&[v], &mut img);
+        img
+    }
+
+    /// A reading exactly at the maximum (or minimum) of the range is in
+    /// range and activates the last (first) cell, half a cell from its
+    /// centre; the next float beyond activates nothing.
+    #[test]
+    fn readings_exactly_at_the_ends_of_the_range() {
+        let pc = uniform(8, 8.0, 0.25);
+        let e2 = (-2.0f32).exp(); // d = 0.5 = 2σ
+        let mut want = vec![0.0; 8];
+        want[7] = e2;
+        assert_eq!(code(&pc, 8.0), want);
+        want.reverse();
+        assert_eq!(code(&pc, 0.0), want);
+        let above = f32::from_bits(8.0f32.to_bits() + 1);
+        assert_eq!(code(&pc, above), vec![0.0; 8]);
+        assert_eq!(code(&pc, -f32::MIN_POSITIVE), vec![0.0; 8]);
+        assert_eq!(pc.decode(&code(&pc, 8.0)), vec![Some(7.5)]);
+        assert_eq!(pc.decode(&code(&pc, 0.0)), vec![Some(0.5)]);
+        assert_eq!(pc.decode(&code(&pc, above)), vec![None]);
+        // with 3σ below half a cell, the ends fall in the cut: nothing
+        assert_eq!(code(&uniform(8, 8.0, 0.1), 8.0), vec![0.0; 8]);
+    }
+
+    /// The kernel is cut at exactly 3σ: a centre at 3σ still reads
+    /// `exp(-4.5)`, one further reads exactly 0 — also at the edges, where
+    /// the window is clipped to the cells that exist.
+    #[test]
+    fn kernel_is_cut_at_three_sigma_also_at_the_edges() {
+        let pc = uniform(8, 8.0, 0.5); // centres 0.5, 1.5, …; 3σ = 1.5
+        let (e05, e45) = ((-0.5f32).exp(), (-4.5f32).exp());
+        let e = |d: f32| (-d * d / 0.5).exp();
+        // 2.0: centres 0.5 and 3.5 are exactly 3σ away, 4.5 is not
+        assert_eq!(
+            code(&pc, 2.0),
+            vec![e45, e(0.5), e(0.5), e45, 0.0, 0.0, 0.0, 0.0]
+        );
+        assert_eq!(code(&pc, 0.0), vec![e05, e45, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(code(&pc, 8.0), vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, e45, e05]);
+    }
+
+    /// Quantile centres at their limits: readings below the calibrated
+    /// minimum (above the maximum) are clamped to level 0 (1) and so
+    /// activate the first (last) cell, as the minimum (maximum) does; a
+    /// knot repeated at an end (few samples, many levels) maps to the middle
+    /// of its levels; `reading` clamps its argument to [0, 1].
+    #[test]
+    fn quantile_coordinates_are_clamped_at_the_ends() {
+        let base = PopCode {
+            cells: 32,
+            ..uniform(32, 1.0, 0.01)
+        };
+        // 4097 distinct samples: every knot is one sample
+        let pc = base.calibrated((0..=4096).map(|i| i as f32)).unwrap();
+        assert_eq!(pc.coordinate(0.0), 0.0);
+        assert_eq!(pc.coordinate(4096.0), 1.0);
+        assert_eq!(pc.coordinate(-5.0), 0.0);
+        assert_eq!(pc.coordinate(1e9), 1.0);
+        assert_eq!(pc.coordinate(2048.5), 2048.5 / 4096.0);
+        assert!(pc.coordinate(f32::NAN).is_nan());
+        assert_eq!(pc.reading(0.0), 0.0);
+        assert_eq!(pc.reading(1.0), 4096.0);
+        assert_eq!(pc.reading(-1.0), 0.0);
+        assert_eq!(pc.reading(2.0), 4096.0);
+        assert_eq!(code(&pc, 1e9), code(&pc, 4096.0));
+        assert_eq!(code(&pc, -5.0), code(&pc, 0.0));
+        assert!(code(&pc, 4096.0)[31] > 0.0);
+        assert_eq!(code(&pc, f32::INFINITY), vec![0.0; 32]);
+        // 100 samples over 4096 levels: the 21 lowest knots are all 1.0, so
+        // the minimum sits in the middle of levels 0..=20, and the maximum
+        // of 4076..=4096
+        let pc = base.calibrated((1..=100).map(|i| i as f32)).unwrap();
+        assert_eq!(pc.coordinate(1.0), 10.0 / 4096.0);
+        assert_eq!(pc.coordinate(100.0), 4086.0 / 4096.0);
+        assert_eq!(pc.coordinate(0.999), 0.0);
+        assert_eq!(pc.coordinate(100.001), 1.0);
+        assert!(base.calibrated([1.0, f32::NAN]).is_none());
+    }
+
     #[test]
     fn quantile_code_is_invariant_to_monotone_maps() {
         let uniform = PopCode {
