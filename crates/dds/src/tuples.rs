@@ -102,3 +102,103 @@ impl TupleLearner {
         self.stats.tuples += 1;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::Domain;
+
+    /// Frames carry their own index as their one reading, so every tuple
+    /// handed to the sink names the frames it spans.
+    fn run(
+        interval: usize,
+        skip_contacts: bool,
+        commands: &[usize],
+        contacts: &[bool],
+    ) -> (Vec<(usize, f32, f32)>, TupleStats) {
+        let mut t = TupleLearner::new(
+            Encoding::Raw(Domain::new_1d(1, false)),
+            interval,
+            skip_contacts,
+        );
+        let mut out = Vec::new();
+        for (f, (&u, &c)) in commands.iter().zip(contacts).enumerate() {
+            t.push(&[f as f32], u, c, |j, y0, y1| out.push((j, y0[0], y1[0])));
+        }
+        (out, t.stats().clone())
+    }
+
+    /// `L = 2`: the tuple of frame `k` is `(u_k, y_k, y_{k+2})`, kept when
+    /// the commands held after frames `k` and `k+1` equal `u_k` (the one
+    /// held after `k+2` does not matter) and, with `skip_contacts`, no
+    /// contact happened on arrival at `k+1` or `k+2` (a contact on arrival
+    /// at `k` does not matter). Command changes are counted first.
+    #[test]
+    fn tuples_hold_the_command_over_the_interval_and_skip_contacts() {
+        let commands = [0, 0, 0, 1, 1, 1, 1, 2, 2, 2];
+        let contacts = [
+            true, false, false, false, false, true, false, false, true, false,
+        ];
+        let (out, stats) = run(2, true, &commands, &contacts);
+        // k = 0: held 0, 0; no contact at 1, 2 (the one at 0 is before)
+        // k = 1: held 0, 0 (frame 3 switches to 1 after the interval)
+        // k = 2: 0 → 1 changes; k = 3, 4: contact at 5; k = 5: kept;
+        // k = 6: 1 → 2 changes; k = 7: contact at 8 (dropped as a contact)
+        assert_eq!(out, vec![(0, 0.0, 2.0), (0, 1.0, 3.0), (1, 5.0, 7.0)]);
+        assert_eq!(
+            stats,
+            TupleStats {
+                frames: 10,
+                tuples: 3,
+                dropped_command_change: 2,
+                dropped_contact: 3,
+            }
+        );
+        // without skip_contacts, only command changes drop tuples
+        let (out, stats) = run(2, false, &commands, &contacts);
+        assert_eq!(
+            out.iter().map(|t| t.1 as usize).collect::<Vec<_>>(),
+            vec![0, 1, 3, 4, 5, 7]
+        );
+        assert_eq!(
+            (
+                stats.tuples,
+                stats.dropped_command_change,
+                stats.dropped_contact
+            ),
+            (6, 2, 0)
+        );
+    }
+
+    /// A change of command together with a contact counts once, as a
+    /// command change; `L = 1` pairs consecutive frames; interval 0 is 1.
+    #[test]
+    fn drop_counters_and_short_intervals() {
+        let (out, stats) = run(1, true, &[0, 1, 1, 1], &[false, true, true, false]);
+        // k = 0: held 0 (after frame 0 only), contact at 1 → contact
+        // k = 1: held 1, contact at 2 → contact; k = 2: kept
+        assert_eq!(out, vec![(1, 2.0, 3.0)]);
+        assert_eq!(
+            (stats.dropped_command_change, stats.dropped_contact),
+            (0, 2)
+        );
+        let (out, stats) = run(2, true, &[0, 1, 1], &[false, true, false]);
+        assert!(out.is_empty());
+        assert_eq!(
+            (stats.dropped_command_change, stats.dropped_contact),
+            (1, 0)
+        );
+        let (out, _) = run(0, true, &[3, 3, 3], &[false; 3]);
+        assert_eq!(out, vec![(3, 0.0, 1.0), (3, 1.0, 2.0)]);
+        // fewer than L + 1 frames: nothing yet, nothing dropped
+        let (out, stats) = run(4, true, &[0, 0, 0], &[false; 3]);
+        assert!(out.is_empty());
+        assert_eq!(
+            stats,
+            TupleStats {
+                frames: 3,
+                ..Default::default()
+            }
+        );
+    }
+}
