@@ -174,6 +174,10 @@ fn fast_update_equals_plain_algorithm_bitwise() {
                 || !cfg!(target_arch = "x86_64")
                 || !std::is_x86_feature_detected!("avx2")
         );
+        eprintln!(
+            "f32 kernels compared with the plain algorithm on {d:?}: {:?}",
+            kernels.iter().map(|k| k.name()).collect::<Vec<_>>()
+        );
         for k in kernels {
             let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
             est.geom.kernel = k;
@@ -224,5 +228,57 @@ fn one_dimensional_domain() {
     let phi = est.estimate(0).unwrap();
     for i in 0..28 {
         assert_eq!(phi.map()[i], truth.map()[i]);
+    }
+}
+
+/// `still_preference = p`: a cell moves only if its best cost is *below*
+/// `(1 − p)` times the cost of staying put; at equality it stays, with Γ
+/// the cost of staying and margin 0. One tuple, exact values: at cell 0
+/// staying costs 0.5, the best move (from cell 1) 0.25, the other 0.75.
+#[test]
+fn still_preference_moves_a_cell_only_below_the_threshold() {
+    let d = Domain::new_1d(5, true);
+    let y0 = [0.25, 0.5, 0.0, 0.0, 0.0];
+    let y1 = [0.75, 0.0, 0.0, 0.0, 0.0];
+    let run = |p: f32| {
+        let mut est = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1)
+            .unwrap()
+            .with_still_preference(p);
+        est.update(0, &y0, &y1);
+        let (m, margin) = est.estimate_with_margin(0).unwrap();
+        (m.map()[0], m.gamma()[0], margin[0])
+    };
+    // the plain argmin, and a preference too weak to hold the cell
+    assert_eq!(run(0.0), (1, 0.25, 0.25));
+    assert_eq!(run(0.49), (1, 0.25, 0.25));
+    // 0.25 ≥ (1 − 0.5) · 0.5: stays
+    assert_eq!(run(0.5), (0, 0.5, 0.0));
+    assert_eq!(run(0.9), (0, 0.5, 0.0));
+}
+
+/// The Learner API hands `still_preference` to both learners.
+#[test]
+fn still_preference_reaches_both_learners() {
+    use crate::learner::{Images, LearnerParams};
+    let d = Domain::new_1d(5, true);
+    let y0 = [0.25, 0.5, 0.0, 0.0, 0.0];
+    let y1 = [0.75, 0.0, 0.0, 0.0, 0.0];
+    for images in [Images::F32, Images::U8 { range: [0.0, 1.0] }] {
+        let cell0 = |p: f32| {
+            let params = LearnerParams {
+                search_radius: [0, 1],
+                still_preference: p,
+                images,
+                learn_inverses: false,
+                flows: false,
+                ..LearnerParams::default()
+            };
+            let mut l = params.check(d, 1).unwrap().learner();
+            l.update(0, &y0, &y1);
+            let m = l.finish().unwrap();
+            (m.maps[0].map()[0], m.certainty[0][0] == 0.0)
+        };
+        assert_eq!(cell0(0.0), (1, false), "{images:?}");
+        assert_eq!(cell0(0.9), (0, true), "{images:?}");
     }
 }

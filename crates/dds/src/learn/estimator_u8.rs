@@ -483,6 +483,14 @@ mod tests {
             for (a, b) in &tuples {
                 slow.update(0, a, b);
             }
+            eprintln!(
+                "u8 kernels compared with the plain sums on {d:?}: {} and {}",
+                fast.kernel_path(),
+                slow.kernel_path()
+            );
+            if fast.kernel_path() == slow.kernel_path() {
+                eprintln!("  (no AVX-512BW here: only the scalar path was tested)");
+            }
             for i in 0..d.len() {
                 for dr in -(w.rows as i32)..=w.rows as i32 {
                     for dc in -(w.cols as i32)..=w.cols as i32 {
@@ -496,6 +504,52 @@ mod tests {
             assert_eq!(fast.estimate(0), slow.estimate(0));
             assert_eq!(fast.counts(), vec![n as u64]);
         }
+    }
+
+    /// Margins and `still_preference` of the 8-bit learner, exact: one
+    /// tuple on a ring of 5, window ±1, costs per cell in the tie order
+    /// (stay, from the left, from the right):
+    /// cell 0: 200, 150, 100 — each a new best; margin 150 − 100;
+    /// cell 2: 0, 90, 30 — the second is not the first runner-up: 30;
+    /// cell 3: 35, 5, 5 — an exact tie with staying: stays, margin 0.
+    #[test]
+    fn margins_and_still_preference_are_exact() {
+        let d = Domain::new_1d(5, true);
+        let y0 = [0u8, 100, 10, 40, 50];
+        let y1 = [200u8, 0, 10, 45, 0];
+        let run = |p: f32| {
+            let mut est = DdsEstimatorU8::new(d, SearchWindow { rows: 0, cols: 1 }, 1)
+                .unwrap()
+                .with_still_preference(p);
+            est.update(0, &y0, &y1);
+            assert_eq!(est.sum(0, 0, 0, 0), 200);
+            assert_eq!(est.sum(0, 0, 0, -1), 150);
+            assert_eq!(est.sum(0, 0, 0, 1), 100);
+            est.estimate_with_margin(0).unwrap()
+        };
+        let s = |v: u32| (v as f64 / 255.0) as f32;
+        let (m, margin) = run(0.0);
+        assert_eq!((m.map()[0], m.gamma()[0], margin[0]), (1, s(100), s(50)));
+        assert_eq!((m.map()[2], m.gamma()[2], margin[2]), (2, 0.0, s(30)));
+        assert_eq!((m.map()[3], m.gamma()[3], margin[3]), (3, s(5), 0.0));
+        // the f32 learner on the same values finds the same margins
+        let f = |v: &[u8]| v.iter().map(|&x| x as f32 / 255.0).collect::<Vec<_>>();
+        let mut e32 =
+            crate::estimator::DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1).unwrap();
+        e32.update(0, &f(&y0), &f(&y1));
+        let (m32, margin32) = e32.estimate_with_margin(0).unwrap();
+        assert_eq!(m32.map(), m.map());
+        for (a, b) in margin32.iter().zip(&margin) {
+            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        }
+        // 100 < (1 − 0.49) · 200: moves; 100 ≥ (1 − 0.5) · 200: stays,
+        // with the cost of staying as Γ and margin 0
+        let (m, margin) = run(0.49);
+        assert_eq!((m.map()[0], m.gamma()[0], margin[0]), (1, s(100), s(50)));
+        let (m, margin) = run(0.5);
+        assert_eq!((m.map()[0], m.gamma()[0], margin[0]), (0, s(200), 0.0));
+        // cell 2's best is staying: it stays, and a preference zeroes its margin
+        assert_eq!((m.map()[2], margin[2]), (2, 0.0));
     }
 
     #[test]
