@@ -175,7 +175,9 @@ fn fast_update_equals_plain_algorithm_bitwise() {
                 || !std::is_x86_feature_detected!("avx2")
         );
         eprintln!(
-            "f32 kernels compared with the plain algorithm on {d:?}: {:?}",
+            "f32 kernels compared with the plain algorithm ({}x{}): {:?}",
+            d.rows.len,
+            d.cols.len,
             kernels.iter().map(|k| k.name()).collect::<Vec<_>>()
         );
         for k in kernels {

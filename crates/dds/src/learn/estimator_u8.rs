@@ -484,7 +484,9 @@ mod tests {
                 slow.update(0, a, b);
             }
             eprintln!(
-                "u8 kernels compared with the plain sums on {d:?}: {} and {}",
+                "u8 kernels compared with the plain sums ({}x{}): {} and {}",
+                d.rows.len,
+                d.cols.len,
                 fast.kernel_path(),
                 slow.kernel_path()
             );
