@@ -11,10 +11,34 @@ use diffeolab::sim::Frame;
 use diffeolab::structure::{self, Structure, Weights};
 use diffeolab::synthetic;
 use proptest::prelude::*;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use std::path::Path;
 use std::sync::OnceLock;
+
+/// The proptest configuration: `cases` cases from a pinned seed, so every
+/// run tries the same cases and a failure reproduces with plain `cargo test`
+/// (`PROPTEST_RNG_SEED=N` explores other seeds); a failing case is also
+/// saved to `tests/properties.proptest-regressions`, to be committed, and
+/// replayed first on later runs.
+fn config(cases: u32) -> ProptestConfig {
+    let base = ProptestConfig::default();
+    ProptestConfig {
+        cases,
+        rng_seed: match base.rng_seed {
+            RngSeed::Random => RngSeed::Fixed(PINNED_SEED),
+            fixed => fixed,
+        },
+        failure_persistence: Some(Box::new(FileFailurePersistence::SourceParallel(
+            "proptest-regressions",
+        ))),
+        ..base
+    }
+}
+
+/// The seed of [`config`] unless `PROPTEST_RNG_SEED` is set.
+const PINNED_SEED: u64 = 20120514;
 
 /// The fraction of cells on which the learner must recover φ exactly.
 const RECOVERED: f64 = 0.99;
@@ -31,7 +55,7 @@ fn domain_strategy() -> impl Strategy<Value = Domain> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(config(128))]
 
     /// Random images, random smooth maps within the window (shifts, torus
     /// rotations, warps), noisy observations: φ comes back on ≥ 99 % of cells.
@@ -68,69 +92,161 @@ proptest! {
         prop_assert!(frac >= RECOVERED, "recovered {hits} of {} cells", d.len());
     }
 
-    /// D is symmetric with a zero diagonal, and so are D_cmd and A_cmd,
-    /// whichever method computes them.
+    /// D_cmd and A_cmd equal their definitions (the module docs of
+    /// `structure`), entry by entry, under every table method, computed
+    /// here from the maps directly: D the mean geodesic distance between
+    /// the sources (weighted: cell `i` counts `(w_a[i] + w_b[i]) / 2`),
+    /// `a(j,k) = ½ (D(φ_j, φ_k⁻¹) + D(φ_j⁻¹, φ_k))`, each divided by its
+    /// mean over `j ≠ k`. D_cmd is symmetric with a zero diagonal; A_cmd is
+    /// symmetric, but its diagonal is `D(φ_j, φ_j⁻¹) / mean`, not zero.
     #[test]
-    fn tables_are_symmetric_with_zero_diagonal(
+    fn tables_equal_their_definitions(
         d in domain_strategy(),
         n in 2usize..=6,
         seed in any::<u64>(),
     ) {
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
-        let maps: Vec<Diffeo> = (0..n)
-            .map(|_| {
-                let map = (0..d.len()).map(|_| rng.random_range(0..d.len() as u32)).collect();
-                let gamma = (0..d.len()).map(|_| rng.random_range(0.0..2.0f32)).collect();
-                Diffeo::from_parts(d, map, gamma)
-            })
-            .collect();
-        let w: Vec<Vec<f32>> = (0..n)
-            .map(|_| (0..d.len()).map(|_| rng.random_range(0.0..1.0f32)).collect())
-            .collect();
+        let random_map = |rng: &mut rand::rngs::ChaCha8Rng| {
+            let map = (0..d.len()).map(|_| rng.random_range(0..d.len() as u32)).collect();
+            let gamma = (0..d.len()).map(|_| rng.random_range(0.0..2.0f32)).collect();
+            Diffeo::from_parts(d, map, gamma)
+        };
+        let maps: Vec<Diffeo> = (0..n).map(|_| random_map(&mut rng)).collect();
+        // "learned" inverses: independent maps, so a mix-up of j and k shows
+        let learned_inv: Vec<Diffeo> = (0..n).map(|_| random_map(&mut rng)).collect();
+        let weights = |rng: &mut rand::rngs::ChaCha8Rng| -> Vec<Vec<f32>> {
+            (0..n)
+                .map(|_| (0..d.len()).map(|_| rng.random_range(0.0..1.0f32)).collect())
+                .collect()
+        };
+        let (w, wl) = (weights(&mut rng), weights(&mut rng));
         for (j, a) in maps.iter().enumerate() {
             prop_assert_eq!(a.distance(a), 0.0);
             for b in &maps[j + 1..] {
                 prop_assert!((a.distance(b) - b.distance(a)).abs() < 1e-9);
             }
         }
-        let inverses: Vec<Diffeo> = maps.iter().map(Diffeo::inverse).collect();
+        let computed_inv: Vec<Diffeo> = maps.iter().map(Diffeo::inverse).collect();
+        // the weights of a computed inverse: the mean weight of the cells
+        // that map to each source, 0 outside the image
+        let transported: Vec<Vec<f32>> = (0..n)
+            .map(|j| {
+                (0..d.len())
+                    .map(|s| {
+                        let hits: Vec<f32> = (0..d.len())
+                            .filter(|&l| maps[j].map()[l] as usize == s)
+                            .map(|l| w[j][l])
+                            .collect();
+                        if hits.is_empty() { 0.0 } else { hits.iter().sum::<f32>() / hits.len() as f32 }
+                    })
+                    .collect()
+            })
+            .collect();
+        let ones = vec![vec![1.0f32; d.len()]; n];
+        let id = Diffeo::identity(d);
         for (learned, weighted) in [(false, false), (true, false), (false, true), (true, true)] {
-            let weights = Weights { maps: &w, inverses: learned.then_some(w.as_slice()) };
+            let weights = Weights { maps: &w, inverses: learned.then_some(wl.as_slice()) };
             let t = structure::tables_with(
                 &maps,
-                learned.then_some(inverses.as_slice()),
+                learned.then_some(learned_inv.as_slice()),
                 weighted.then_some(weights),
             );
+            let inv = if learned { &learned_inv } else { &computed_inv };
+            let (wm, wi) = match (weighted, learned) {
+                (false, _) => (&ones, &ones),
+                (true, true) => (&w, &wl),
+                (true, false) => (&w, &transported),
+            };
+            let dd = |a: &Diffeo, wa: &[f32], b: &Diffeo, wb: &[f32]| {
+                let (mut num, mut den, mut plain) = (0.0, 0.0, 0.0);
+                for i in 0..d.len() {
+                    let (ra, ca) = d.coords(a.map()[i] as usize);
+                    let (rb, cb) = d.coords(b.map()[i] as usize);
+                    let axis = |x: usize, y: usize, len: usize, wraps: bool| {
+                        let t = x.abs_diff(y) as f64;
+                        if wraps { t.min(len as f64 - t) } else { t }
+                    };
+                    let dr = axis(ra, rb, d.rows.len, d.rows.wraps);
+                    let dc = axis(ca, cb, d.cols.len, d.cols.wraps);
+                    let g = (dr * dr + dc * dc).sqrt();
+                    let wt = 0.5 * (wa[i] as f64 + wb[i] as f64);
+                    num += wt * g;
+                    den += wt;
+                    plain += g;
+                }
+                if den > 0.0 { num / den } else { plain / d.len() as f64 }
+            };
+            let mut dist = vec![vec![0.0; n]; n];
+            let mut anti = vec![vec![0.0; n]; n];
+            for j in 0..n {
+                for k in 0..n {
+                    dist[j][k] = dd(&maps[j], &wm[j], &maps[k], &wm[k]);
+                    anti[j][k] = 0.5
+                        * (dd(&maps[j], &wm[j], &inv[k], &wi[k])
+                            + dd(&inv[j], &wi[j], &maps[k], &wm[k]));
+                }
+            }
+            let mean = |m: &Vec<Vec<f64>>| {
+                let s: f64 = (0..n)
+                    .flat_map(|j| (0..n).filter(move |&k| k != j).map(move |k| m[j][k]))
+                    .sum();
+                if s == 0.0 { 1.0 } else { s / (n * (n - 1)) as f64 }
+            };
+            let (nd, na) = (mean(&dist), mean(&anti));
+            let near = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + y.abs());
+            let case = (learned, weighted);
             for j in 0..n {
                 prop_assert_eq!(t.distance[j][j], 0.0);
+                let ident = dd(&maps[j], &wm[j], &id, &wm[j]);
+                prop_assert!(near(t.identity_raw[j], ident), "{:?} identity {}", case, j);
+                prop_assert!(near(t.identity[j], ident / nd), "{:?} identity {}", case, j);
                 for k in 0..n {
+                    prop_assert!(near(t.distance_raw[j][k], dist[j][k]), "{:?} D {} {}", case, j, k);
+                    prop_assert!(near(t.distance[j][k], dist[j][k] / nd), "{:?} D_cmd {} {}", case, j, k);
+                    prop_assert!(near(t.anti_distance_raw[j][k], anti[j][k]), "{:?} a {} {}", case, j, k);
+                    prop_assert!(near(t.anti_distance[j][k], anti[j][k] / na), "{:?} A_cmd {} {}", case, j, k);
                     prop_assert_eq!(t.distance[j][k], t.distance[k][j]);
                     prop_assert_eq!(t.anti_distance[j][k], t.anti_distance[k][j]);
-                    if j != k && !weighted {
-                        // the table holds D itself, whichever way it is computed
-                        let direct = maps[k].distance(&maps[j]);
-                        prop_assert!((t.distance_raw[j][k] - direct).abs() < 1e-9);
-                    }
                 }
+            }
+            // the diagonal of A is the distance of each map from its own
+            // inverse: not zero for these maps
+            if !weighted {
+                for j in 0..n {
+                    let own = maps[j].distance(&inv[j]);
+                    prop_assert!(near(t.anti_distance_raw[j][j], own));
+                }
+                prop_assert!((0..n).any(|j| t.anti_distance[j][j] > 0.0));
             }
         }
     }
 
     /// A bijective map composed with its inverse, either way round, is the
-    /// identity.
+    /// identity; and for two independent permutations p, q, "p then q"
+    /// applies as p, then q: with pull-backs `p.apply(y)[i] = y[p(i)]`, so
+    /// `q.apply(p.apply(y))[i] = y[p(q(i))]`.
     #[test]
     fn bijection_then_inverse_is_identity(d in domain_strategy(), seed in any::<u64>()) {
-        let p = diffeolab::nuisance::random_permutation(d.len(), seed);
-        let phi = Diffeo::from_parts(d, p.iter().map(|&k| k as u32).collect(), vec![0.0; d.len()]);
+        let perm = |s: u64| {
+            let p = diffeolab::nuisance::random_permutation(d.len(), s);
+            Diffeo::from_parts(d, p.iter().map(|&k| k as u32).collect(), vec![0.0; d.len()])
+        };
+        let phi = perm(seed);
         let inv = phi.inverse();
         let id = Diffeo::identity(d);
         let (a, b) = (phi.then(&inv), inv.then(&phi));
         prop_assert_eq!(a.map(), id.map());
         prop_assert_eq!(b.map(), id.map());
-        // and "a then b" equals applying a, then b
         let y = synthetic::random_image(d, seed);
-        prop_assert_eq!(phi.then(&inv).apply(&y), inv.apply(&phi.apply(&y)));
-        prop_assert_eq!(phi.then(&inv).apply(&y), y);
+        prop_assert_eq!(phi.then(&inv).apply(&y), y.clone());
+        let (p, q) = (phi, perm(seed ^ 0x9e37_79b9_7f4a_7c15));
+        let (pm, qm) = (p.map(), q.map());
+        let pq = p.then(&q);
+        let want: Vec<f32> = (0..d.len()).map(|i| y[pm[qm[i] as usize] as usize]).collect();
+        prop_assert_eq!(pq.apply(&y), want.clone());
+        prop_assert_eq!(q.apply(&p.apply(&y)), want);
+        let qp: Vec<f32> = (0..d.len()).map(|i| y[qm[pm[i] as usize] as usize]).collect();
+        prop_assert_eq!(q.then(&p).apply(&y), qp);
     }
 
     /// Detection is equivariant: relabelling the commands (any order) and
@@ -207,7 +323,7 @@ fn command_map() -> impl Strategy<Value = CommandMap> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+    #![proptest_config(config(16))]
 
     /// Through the whole pipeline: the learner sees only the relabelled
     /// commands, and the structure it finds is the base's, mapped through f.
