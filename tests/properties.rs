@@ -200,6 +200,8 @@ proptest! {
                 let ident = dd(&maps[j], &wm[j], &id, &wm[j]);
                 prop_assert!(near(t.identity_raw[j], ident), "{:?} identity {}", case, j);
                 prop_assert!(near(t.identity[j], ident / nd), "{:?} identity {}", case, j);
+                let back = 0.5 * (ident + dd(&inv[j], &wi[j], &id, &wi[j]));
+                prop_assert!(near(t.identity_reverse_raw[j], back), "{:?} reverse {}", case, j);
                 for k in 0..n {
                     prop_assert!(near(t.distance_raw[j][k], dist[j][k]), "{:?} D {} {}", case, j, k);
                     prop_assert!(near(t.distance[j][k], dist[j][k] / nd), "{:?} D_cmd {} {}", case, j, k);
