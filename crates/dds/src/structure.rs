@@ -198,9 +198,9 @@ fn transport(map: &Diffeo, w: &[f32]) -> Vec<f32> {
 /// Compute the tables with a learned inverse (`learned[j]` estimates
 /// φ_j⁻¹ from the reversed tuples `(y_{k+1}, y_k)`; `None`: the paper's
 /// computed inverse), and optionally with certainty weights: then every
-/// distance counts cell `i` by the product of both maps' weights there
-/// ([`Diffeo::distance_weighted_by`]); against the identity a map's cells
-/// count by that map's own weight.
+/// distance counts cell `i` by the mean of both maps' weights there,
+/// `(w_a[i] + w_b[i]) / 2` ([`Diffeo::distance_weighted_by`]); against the
+/// identity a map's cells count by that map's own weight.
 pub fn tables_with(
     maps: &[Diffeo],
     learned: Option<&[Diffeo]>,
