@@ -3,6 +3,7 @@
 //! what they share: the kernel check, the progress bar, loading an
 //! experiment and finishing one run.
 
+pub mod args;
 pub mod bench;
 pub mod learn;
 pub mod predict;

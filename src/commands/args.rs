@@ -1,0 +1,161 @@
+//! The command line's flags, one struct per subcommand.
+
+use clap::{Args, Subcommand};
+use std::path::PathBuf;
+
+/// Flags of `run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// Experiment file (experiments/*.toml).
+    pub experiment: PathBuf,
+    /// Override the experiment's seed (world, noise and policy).
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// For an experiment on a real robot log: the log file, instead of
+    /// the experiment's `log.path`.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+    /// prefix `scenario.`, into its scenario file; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    #[command(flatten)]
+    pub results: ResultArgs,
+}
+
+/// Flags of `simulate`.
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Experiment file (a single robot).
+    pub experiment: PathBuf,
+    /// Log file to write [default: logs/<experiment name>-seed<N>.jsonl].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override the experiment's seed.
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+    /// prefix `scenario.`, into its scenario file; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Flags of `learn`.
+#[derive(Args)]
+pub struct LearnArgs {
+    /// Experiment file (learner, population code and expected structure).
+    pub experiment: PathBuf,
+    /// The log to learn from.
+    #[arg(long)]
+    pub log: PathBuf,
+    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+    /// prefix `scenario.`, into its scenario file; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    #[command(flatten)]
+    pub results: ResultArgs,
+}
+
+/// Flags of `predict`.
+#[derive(Args)]
+pub struct PredictArgs {
+    /// Experiment file (a single robot).
+    pub experiment: PathBuf,
+    /// The command sequence, first command first: "a,b a,b ...", each
+    /// command as values from the alphabet, e.g. "0,1 0,1 1,0" or
+    /// "-1,0 1,0"; at most 200 commands (one tuple interval each).
+    #[arg(long, allow_hyphen_values = true)]
+    pub commands: String,
+    /// Which held-out frame to start from (0 = the first).
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    pub frame: u64,
+    /// Override the experiment's seed.
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// Output directory [default: results/<experiment name>/predict/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+    /// prefix `scenario.`, into its scenario file; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Flags of `sweep`.
+#[derive(Args)]
+pub struct SweepArgs {
+    /// Sweep file.
+    pub sweep: PathBuf,
+    /// Output directory [default: results/<sweep name>/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override the seed (of the base run and of the random nuisances).
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+    /// prefix `scenario.`, into its scenario file; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Exit with status 3 unless every nuisance (controls aside) preserves the structure.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// Benchmarks.
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Learner throughput on synthetic frames with a known shift (checked).
+    /// Prints one line with frames_per_s=, pairs_per_s=, memory_bytes=.
+    Learn {
+        /// Domain rows.
+        #[arg(long, default_value_t = 100)]
+        height: usize,
+        /// Domain columns.
+        #[arg(long, default_value_t = 100)]
+        width: usize,
+        /// Search window side in cells (odd: 2r + 1).
+        #[arg(long, default_value_t = 15)]
+        window: usize,
+        /// Frames to feed per repetition.
+        #[arg(long, default_value_t = 200)]
+        frames: usize,
+        /// Repetitions; frames_per_s is the best, frames_per_s_median the median.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// 8-bit images through the exact 8-bit learner (vpsadbw) instead
+        /// of f32 images.
+        #[arg(long)]
+        u8: bool,
+    },
+}
+
+/// Where results go and how the run reports.
+#[derive(Args)]
+pub struct ResultArgs {
+    /// Output directory [default: results/<experiment name>/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Exit with status 3 if the structure found does not match the expected one.
+    #[arg(long)]
+    pub check: bool,
+}
