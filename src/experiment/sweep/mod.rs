@@ -1,0 +1,261 @@
+//! Invariance sweeps (paper Section VI): one base experiment rerun under
+//! reparametrisations of its commands, observations and sensel domain
+//! ([`crate::nuisance`]), and under negative controls.
+//!
+//! A sweep file names the base experiment and lists `[[variant]]`s, each
+//! with exactly one nuisance:
+//!
+//! ```toml
+//! name = "invariance-unicycle"
+//! experiment = "unicycle.toml"
+//! seed = 1                                  # optional: the base's seed
+//! popcode_centres = "quantiles"             # optional: override the base's popcode.centres
+//!
+//! [[variant]]
+//! name = "commands-permuted"
+//! commands = { permute = "random" }         # or per_axis = ["exp", "quadratic"],
+//!                                           # or linear = [[1, -1], [1, 1]]
+//! [[variant]]
+//! name = "range-log"
+//! observations = { map = "log" }            # sqrt, square, nearness,
+//!                                           # affine (scale, offset), fold (at), sine (period)
+//! [[variant]]
+//! name = "beams-warped"
+//! domain = { beam_warp = 0.15 }             # or permute = "random"
+//! ```
+//!
+//! Every variant learns from the same robot trajectory as the base (the
+//! base's frames, transformed; a beam warp re-simulates the same seed with
+//! the warped sensor). A variant is **preserved** when the structure it
+//! finds equals the base experiment's expected structure mapped through the
+//! nuisance (for commands, through `f`; otherwise unchanged). Its tables
+//! are compared with the base run's by Spearman rank correlation of the
+//! off-diagonal entries, aligned through `f`.
+
+use super::pipeline::{self, Outcome, RunError};
+use crate::config::Single;
+use crate::encoding::Encoding;
+use crate::nuisance::{DomainMap, Kind, Nuisance, Relabeling, aligned_upper, spearman};
+use crate::sim::Frame;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+mod check;
+pub use check::{MAX_COEFFICIENT, MIN_SCALE, load_sweep, load_sweep_set};
+
+/// One checked variant.
+#[derive(Clone, Debug)]
+pub struct Variant {
+    /// Name.
+    pub name: String,
+    /// Its nuisance (random ones already drawn from the sweep's seed).
+    pub nuisance: Nuisance,
+    /// Nuisance or negative control.
+    pub kind: Kind,
+    /// A one-line description.
+    pub description: String,
+}
+
+/// A checked sweep.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// The sweep file.
+    pub path: PathBuf,
+    /// The base experiment (seed set; prediction off: a sweep compares
+    /// structure).
+    pub base: Single,
+    /// The variants, in file order.
+    pub variants: Vec<Variant>,
+}
+
+/// Whether a TOML file looks like a sweep file (it has `[[variant]]`), so
+/// the CLI can point to `sweep` when it is given to `run`.
+pub fn is_sweep_file(path: &Path) -> bool {
+    crate::bounded::read_text(path, crate::bounded::MAX_CONFIG_BYTES)
+        .ok()
+        .and_then(|t| t.parse::<toml::Table>().ok())
+        .is_some_and(|t| t.contains_key("variant"))
+}
+
+/// The experiment a variant runs, the relabelling of its commands (the
+/// identity unless the nuisance acts on commands), and whether it needs a
+/// simulation of its own (a changed sensor).
+pub fn variant_experiment(base: &Single, v: &Variant) -> (Single, Relabeling, bool) {
+    let mut exp = base.clone();
+    exp.name = format!("{}:{}", base.name, v.name);
+    let mut relabel = Relabeling {
+        alphabet: base.alphabet.clone(),
+        index: (0..base.alphabet.len()).collect(),
+    };
+    let mut own_simulation = false;
+    match &v.nuisance {
+        Nuisance::Commands(f) => {
+            relabel = Relabeling::new(f, &base.alphabet).expect("injective, checked at load time");
+            exp.alphabet = relabel.alphabet.clone();
+            exp.expected = relabel.structure(&base.expected);
+        }
+        Nuisance::Observations(g) => {
+            if let (Encoding::PopCode(pc), Some(rf)) =
+                (&mut exp.encoding, base.scenario.sensor.range_finder())
+            {
+                let fraction = pc.sigma / (pc.hi - pc.lo);
+                let [lo, hi] = g.range(rf.min_range, rf.max_range);
+                pc.lo = lo;
+                pc.hi = hi;
+                pc.sigma = fraction * (hi - lo);
+            }
+        }
+        Nuisance::Domain(DomainMap::BeamWarp(w)) => {
+            if let crate::config::SensorSpec::RangeFinder(rf) = &mut exp.scenario.sensor {
+                rf.beam_warp = *w;
+            }
+            own_simulation = true;
+        }
+        Nuisance::Domain(DomainMap::Permute(_)) => {}
+    }
+    (exp, relabel, own_simulation)
+}
+
+/// A frame as the variant's learner sees it.
+pub fn variant_frame(n: &Nuisance, relabel: &Relabeling, f: &Frame) -> Frame {
+    let readings = match n {
+        Nuisance::Observations(g) => f.readings.iter().map(|&r| g.apply(r)).collect(),
+        Nuisance::Domain(d) => d.apply(&f.readings),
+        Nuisance::Commands(_) => f.readings.clone(),
+    };
+    Frame {
+        command: relabel.index[f.command],
+        readings,
+        ..f.clone()
+    }
+}
+
+/// What one variant found.
+pub struct VariantResult {
+    /// The variant.
+    pub variant: Variant,
+    /// The experiment it ran (relabelled alphabet, expected structure).
+    pub exp: Single,
+    /// Where each base command went.
+    pub relabel: Relabeling,
+    /// The run.
+    pub outcome: Outcome,
+    /// Found = expected mapped through the nuisance.
+    pub preserved: bool,
+    /// Found = the base run's structure mapped through the nuisance.
+    pub same_as_base: bool,
+    /// Spearman correlation of D_cmd with the base run's.
+    pub rank_distance: Option<f64>,
+    /// Spearman correlation of A_cmd with the base run's.
+    pub rank_anti_distance: Option<f64>,
+}
+
+/// What a sweep found.
+pub struct SweepOutcome {
+    /// The base run.
+    pub base: Outcome,
+    /// Every variant, in file order.
+    pub variants: Vec<VariantResult>,
+    /// Wall time, seconds (not reproducible).
+    pub seconds: f64,
+}
+
+/// Frames a sweep learns from in all (for a progress bar).
+pub fn total_frames(s: &Sweep) -> u64 {
+    s.base.frames * (1 + s.variants.len() as u64)
+}
+
+/// Run the base and every variant, in parallel where cores allow.
+/// `progress` gets increments of frames learned. The results do not depend
+/// on the number of threads.
+pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, RunError> {
+    let t0 = Instant::now();
+    let base = &s.base;
+    let frames: Vec<Frame> = match &base.real {
+        Some(real) => super::real::frames(real)
+            .map_err(|e| RunError::Source(e.to_string()))?
+            .take_while(|f| f.as_ref().map_or(true, |f| f.index < real.holdout_from))
+            .collect::<Result<_, _>>()
+            .map_err(|e| RunError::Source(e.to_string()))?,
+        None => pipeline::simulated_frames(base)?.collect(),
+    };
+    let holdout = base.real.as_ref().map(|r| r.holdout_from);
+    let counter = |mut last: u64| {
+        move |k: u64| {
+            progress(k.saturating_sub(last));
+            last = k;
+        }
+    };
+    let jobs: Vec<Option<&Variant>> = std::iter::once(None)
+        .chain(s.variants.iter().map(Some))
+        .collect();
+    let results: Vec<Result<(Outcome, Option<(Single, Relabeling)>), RunError>> = jobs
+        .par_iter()
+        .map(|job| match job {
+            None => pipeline::learn(
+                base,
+                frames
+                    .iter()
+                    .cloned()
+                    .map(Ok::<_, std::convert::Infallible>),
+                holdout,
+                counter(0),
+            )
+            .map(|o| (o, None)),
+            Some(v) => {
+                let (exp, relabel, own) = variant_experiment(base, v);
+                let o = if own {
+                    let fr = pipeline::simulated_frames(&exp)?.map(|f| {
+                        Ok::<_, std::convert::Infallible>(variant_frame(&v.nuisance, &relabel, &f))
+                    });
+                    pipeline::learn(&exp, fr, holdout, counter(0))?
+                } else {
+                    let fr = frames.iter().map(|f| {
+                        Ok::<_, std::convert::Infallible>(variant_frame(&v.nuisance, &relabel, f))
+                    });
+                    pipeline::learn(&exp, fr, holdout, counter(0))?
+                };
+                Ok((o, Some((exp, relabel))))
+            }
+        })
+        .collect();
+    let mut results = results.into_iter();
+    let (base_outcome, _) = results.next().expect("the base job")?;
+    let mut variants = Vec::new();
+    for (v, r) in s.variants.iter().zip(results) {
+        let (outcome, extra) = r?;
+        let (exp, relabel) = extra.expect("a variant job");
+        let preserved = outcome.structure == exp.expected;
+        let same_as_base = outcome.structure == relabel.structure(&base_outcome.structure);
+        let rank = |a: &[Vec<f64>], b: &[Vec<f64>]| {
+            let (x, y) = aligned_upper(a, b, &relabel.index);
+            spearman(&x, &y)
+        };
+        variants.push(VariantResult {
+            rank_distance: rank(&base_outcome.tables.distance, &outcome.tables.distance),
+            rank_anti_distance: rank(
+                &base_outcome.tables.anti_distance,
+                &outcome.tables.anti_distance,
+            ),
+            variant: v.clone(),
+            exp,
+            relabel,
+            outcome,
+            preserved,
+            same_as_base,
+        });
+    }
+    Ok(SweepOutcome {
+        base: base_outcome,
+        variants,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+#[cfg(test)]
+mod tests;
