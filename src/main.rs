@@ -4,7 +4,9 @@ mod commands;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use commands::args::{BenchCommand, LearnArgs, PredictArgs, RunArgs, SimulateArgs, SweepArgs};
+use commands::args::{
+    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, PredictArgs, RunArgs, SimulateArgs, SweepArgs,
+};
 
 /// Learning diffeomorphism models of robotic sensorimotor cascades
 /// (Censi, ICRA 2012): simulate robots, learn their DDS, find the command
@@ -43,6 +45,12 @@ enum Command {
     /// A variant is preserved when the structure it finds equals the base's
     /// expected structure mapped through the nuisance.
     Sweep(SweepArgs),
+    /// Tables, structure and summary.json from a model file (model.npz)
+    /// alone, without learning again.
+    Analyse(AnalyseArgs),
+    /// Learn from any data: frames from a NumPy .npy file, commands from a
+    /// CSV file; writes model.npz, tables, summary.json and plots.
+    Fit(FitArgs),
     /// Measure speed (see `bench learn --help`).
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -88,6 +96,10 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Sweep(a) => {
             commands::sweep::sweep(&a.sweep, &a.set, a.out, a.seed, a.quiet, a.check)
         }
+        Command::Analyse(a) => {
+            commands::analyse::analyse(&a.model, a.out, a.method.as_deref(), a.contrast)
+        }
+        Command::Fit(a) => commands::fit::fit(a),
         Command::Bench(BenchCommand::Learn {
             height,
             width,

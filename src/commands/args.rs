@@ -159,3 +159,54 @@ pub struct ResultArgs {
     #[arg(long)]
     pub check: bool,
 }
+
+/// Flags of `analyse`.
+#[derive(Args)]
+pub struct AnalyseArgs {
+    /// A model file written by `run`, `learn` or `fit` (model.npz).
+    pub model: PathBuf,
+    /// Output directory [default: `analyse/` beside the model].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Table method: paper, learned-inverse, weighted or
+    /// weighted-learned-inverse [default: the model's].
+    #[arg(long)]
+    pub method: Option<String>,
+    /// Contrast c of the structure rule, > 1 [default: the model's, else 4].
+    #[arg(long, allow_hyphen_values = true)]
+    pub contrast: Option<f64>,
+}
+
+/// Flags of `fit`.
+#[derive(Args)]
+pub struct FitArgs {
+    /// Frames: a NumPy .npy file, (T, H, W) or (T, N), float32 or uint8.
+    #[arg(long)]
+    pub frames: PathBuf,
+    /// Commands: CSV, one row per frame (T or T − 1 rows), comma-separated
+    /// values of any dimension, optional header line; row k is the command
+    /// applied between frames k and k + 1.
+    #[arg(long)]
+    pub commands: PathBuf,
+    /// Frames per tuple: (y_k, u_k, y_{k+K}) with the command held on rows k … k+K−1.
+    #[arg(long, default_value_t = 1)]
+    pub interval: usize,
+    /// Search window radius R,C in cells [default: 7 on each axis longer than one cell].
+    #[arg(long)]
+    pub search_radius: Option<String>,
+    /// Which axes wrap around: rows, cols, both or none.
+    #[arg(long, default_value = "none")]
+    pub wrap: diffeolab::experiment::fit::Wrap,
+    /// Fewest tuples a command needs.
+    #[arg(long, default_value_t = 10)]
+    pub min_tuples: u64,
+    /// Table method of the structure.
+    #[arg(long, default_value = "paper")]
+    pub method: String,
+    /// Contrast c of the structure rule, > 1.
+    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true)]
+    pub contrast: f64,
+    /// Output directory [default: results/fit/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}

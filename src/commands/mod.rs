@@ -3,8 +3,10 @@
 //! what they share: the kernel check, the progress bar, loading an
 //! experiment and finishing one run.
 
+pub mod analyse;
 pub mod args;
 pub mod bench;
+pub mod fit;
 pub mod learn;
 pub mod predict;
 pub mod run;
@@ -88,6 +90,7 @@ pub fn finish_single(
 ) -> Result<Summary> {
     let t = Instant::now();
     let sum = output::write_single(dir, exp, o, view)?;
+    diffeolab::model_file::ModelFile::from_outcome(exp, o).write(&dir.join("model.npz"))?;
     let timings = Timings {
         learn_s: o.learn_seconds,
         structure_s: o.structure_seconds,

@@ -40,6 +40,10 @@ pub enum Kind {
     Predict,
     /// `sweep`.
     Sweep,
+    /// `analyse`.
+    Analyse,
+    /// `fit`.
+    Fit,
 }
 
 impl Kind {
@@ -49,13 +53,21 @@ impl Kind {
             Kind::Run => "run",
             Kind::Predict => "predict",
             Kind::Sweep => "sweep",
+            Kind::Analyse => "analyse",
+            Kind::Fit => "fit",
         }
     }
 
     fn from_name(s: &str) -> Option<Kind> {
-        [Kind::Run, Kind::Predict, Kind::Sweep]
-            .into_iter()
-            .find(|k| k.name() == s)
+        [
+            Kind::Run,
+            Kind::Predict,
+            Kind::Sweep,
+            Kind::Analyse,
+            Kind::Fit,
+        ]
+        .into_iter()
+        .find(|k| k.name() == s)
     }
 
     /// The file every output of this kind has.
@@ -64,6 +76,7 @@ impl Kind {
             Kind::Run => "summary.json",
             Kind::Predict => "prediction.json",
             Kind::Sweep => "sweep.json",
+            Kind::Analyse | Kind::Fit => "summary.json",
         }
     }
 
@@ -87,6 +100,7 @@ impl Kind {
             ],
             Kind::Predict => &["prediction.json", "prediction.png"],
             Kind::Sweep => &["sweep.md", "sweep.csv", "sweep.json", "sweep.png"],
+            Kind::Analyse | Kind::Fit => &[],
         }
     }
 }

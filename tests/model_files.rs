@@ -1,0 +1,154 @@
+//! Model files: `run` writes model.npz, `analyse` reproduces the run's
+//! tables and structure from it alone, `fit` learns from any data, and the
+//! Python example reads a model with plain NumPy.
+
+mod common;
+use common::{bin, fixture, ok};
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn analyse_reproduces_the_runs_tables_and_structure() {
+    let d = tempfile::tempdir().unwrap();
+    let run = d.path().join("run");
+    ok([
+        "run",
+        fixture("small.toml").to_str().unwrap(),
+        "--quiet",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([run.to_str().unwrap().to_string()]));
+    let model = run.join("model.npz");
+    assert!(model.is_file());
+    let an = d.path().join("an");
+    ok([
+        "analyse",
+        model.to_str().unwrap(),
+        "--out",
+        an.to_str().unwrap(),
+    ]);
+    for f in ["distance.csv", "anti_distance.csv"] {
+        assert_eq!(
+            std::fs::read(run.join(f)).unwrap(),
+            std::fs::read(an.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (a, b) = (
+        read(&run.join("summary.json")),
+        read(&an.join("summary.json")),
+    );
+    for k in [
+        "commands",
+        "null_commands",
+        "redundant_groups",
+        "reversible_pairs",
+        "method",
+    ] {
+        assert_eq!(a[k], b[k], "{k}");
+    }
+    for (m, x) in a["methods"].as_object().unwrap() {
+        for k in [
+            "distance",
+            "anti_distance",
+            "identity_distance",
+            "reversible_pairs",
+        ] {
+            assert_eq!(x[k], b["methods"][m][k], "{m} {k}");
+        }
+    }
+    // another method and a bad flag
+    ok([
+        "analyse",
+        model.to_str().unwrap(),
+        "--out",
+        an.to_str().unwrap(),
+        "--method",
+        "weighted",
+    ]);
+    let st = bin()
+        .args([
+            "analyse",
+            model.to_str().unwrap(),
+            "--out",
+            an.to_str().unwrap(),
+            "--contrast",
+            "0.5",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("--contrast 0.5"));
+    let st = bin()
+        .args(["analyse", fixture("small.toml").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("not an .npz"));
+}
+
+#[test]
+fn fit_rejects_bad_data_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let frames = d.path().join("f.npy");
+    let cmds = d.path().join("c.csv");
+    std::fs::write(&frames, b"not npy").unwrap();
+    std::fs::write(&cmds, "1,2\n").unwrap();
+    let out = d.path().join("out");
+    let st = bin()
+        .args([
+            "fit",
+            "--frames",
+            frames.to_str().unwrap(),
+            "--commands",
+            cmds.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        err.contains("f.npy") && err.contains("not a NumPy .npy file"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn the_python_example_fits_known_shifts() {
+    let have_numpy = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !have_numpy {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must provide python3 with numpy (see .ci/run)"
+        );
+        eprintln!("numpy not installed: the Python example is not exercised");
+        return;
+    }
+    let d = tempfile::tempdir().unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/python/fit_shifts.py");
+    let st = Command::new("python3")
+        .arg(script)
+        .args(["--diffeolab", env!("CARGO_BIN_EXE_diffeolab"), "--out"])
+        .arg(d.path())
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        st.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    assert_eq!(out.matches("on 100.0 % of cells").count(), 4, "{out}");
+    assert!(out.contains("null commands: [[0, 0]]"), "{out}");
+}
