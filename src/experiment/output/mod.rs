@@ -1,0 +1,166 @@
+//! Writing results: `distance.csv`, `anti_distance.csv`, `summary.json`,
+//! `report.md` and plots. A run writes into `<dir>.partial/` and renames it
+//! to `<dir>` only when everything is written, so an interrupted run never
+//! leaves a directory that looks whole. Everything but the timings section
+//! of `report.md` is byte-for-byte reproducible from the seed.
+
+mod plots;
+mod report;
+
+pub use report::report;
+
+use super::pipeline::Outcome;
+use super::summary::Summary;
+use crate::command::Command;
+use crate::config::Single;
+use crate::plot;
+use crate::structure::Structure;
+use std::path::{Path, PathBuf};
+
+/// An output error, naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// I/O.
+    #[error("{file}: {cause}")]
+    Io {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        cause: std::io::Error,
+    },
+    /// A plot failed.
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+    /// CSV.
+    #[error("{file}: {message}")]
+    Csv {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        message: String,
+    },
+}
+
+pub(super) fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+    move |cause| OutputError::Io {
+        file: file.to_path_buf(),
+        cause,
+    }
+}
+
+/// A command as its values, `(a, b)` for reports.
+pub fn label(u: &[f64; 2]) -> String {
+    Command(*u).to_string()
+}
+
+/// Round for reports: 6 significant decimals keep files readable and stable.
+pub(super) fn r6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+/// The machine-readable summary of one run (`summary.json`).
+pub fn summary(exp: &Single, o: &Outcome) -> Summary {
+    Summary::new(exp, o)
+}
+
+fn write_matrix_csv(path: &Path, labels: &[String], m: &[Vec<f64>]) -> Result<(), OutputError> {
+    let cerr = |e: csv::Error| OutputError::Csv {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut w = csv::Writer::from_path(path).map_err(cerr)?;
+    let mut head = vec!["command".to_string()];
+    head.extend(labels.iter().cloned());
+    w.write_record(&head).map_err(cerr)?;
+    for (l, row) in labels.iter().zip(m) {
+        let mut rec = vec![l.clone()];
+        rec.extend(row.iter().map(|v| format!("{v:.6}")));
+        w.write_record(&rec).map_err(cerr)?;
+    }
+    w.flush().map_err(|e| io(path)(e))?;
+    Ok(())
+}
+
+/// The items of a structure as text: null commands, redundant groups
+/// `{a, b}`, reversible pairs `⟨a, b⟩`, each command by `label` and the
+/// commands inside an item joined by `sep`.
+pub(super) fn structure_items(
+    s: &Structure,
+    a: &[[f64; 2]],
+    label: impl Fn(&[f64; 2]) -> String,
+    sep: &str,
+) -> [Vec<String>; 3] {
+    [
+        s.null_commands.iter().map(|&j| label(&a[j])).collect(),
+        s.redundant_groups
+            .iter()
+            .map(|g| {
+                let names: Vec<String> = g.iter().map(|&j| label(&a[j])).collect();
+                format!("{{{}}}", names.join(sep))
+            })
+            .collect(),
+        s.reversible_pairs
+            .iter()
+            .map(|&(j, k)| format!("⟨{}{sep}{}⟩", label(&a[j]), label(&a[k])))
+            .collect(),
+    ]
+}
+
+/// A list of items, or "none".
+pub(super) fn list_or_none(v: &[String], sep: &str) -> String {
+    if v.is_empty() {
+        "none".to_string()
+    } else {
+        v.join(sep)
+    }
+}
+
+pub(super) fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
+    structure_items(s, a, label, ", ").map(|v| list_or_none(&v, ", "))
+}
+
+/// Timings of a run (not reproducible; only in report.md).
+pub struct Timings {
+    /// Simulation and learning (interleaved), seconds.
+    pub learn_s: f64,
+    /// Tables and structure, seconds.
+    pub structure_s: f64,
+    /// Writing results and plots, seconds.
+    pub output_s: f64,
+}
+
+/// What to draw the world from.
+pub struct WorldView<'a> {
+    /// Arena size.
+    pub arena: [f32; 2],
+    /// Obstacles' convex parts.
+    pub obstacles: &'a [Vec<Vec<[f32; 2]>>],
+}
+
+/// Write every result file of one run into `dir` (which must exist).
+pub fn write_single(
+    dir: &Path,
+    exp: &Single,
+    o: &Outcome,
+    world: Option<&WorldView>,
+) -> Result<Summary, OutputError> {
+    let labels: Vec<String> = exp.alphabet.iter().map(label).collect();
+    write_matrix_csv(&dir.join("distance.csv"), &labels, &o.tables.distance)?;
+    write_matrix_csv(
+        &dir.join("anti_distance.csv"),
+        &labels,
+        &o.tables.anti_distance,
+    )?;
+    let sum = summary(exp, o);
+    let sp = dir.join("summary.json");
+    std::fs::write(&sp, sum.to_json()).map_err(io(&sp))?;
+
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).map_err(io(&plots))?;
+    plots::write_plots(&plots, exp, o, &labels, world)?;
+    Ok(sum)
+}
+/// Write a report file.
+pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
+    std::fs::write(path, text).map_err(io(path))
+}

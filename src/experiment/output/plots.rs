@@ -1,0 +1,223 @@
+//! The plots of one run, in `plots/`.
+
+use super::{OutputError, WorldView, label};
+use crate::config::{Prediction, Single};
+use crate::encoding::Encoding;
+use crate::experiment::pipeline::{Outcome, PredictionOutcome};
+use crate::plot;
+use crate::popcode::{Centres, PopCode};
+use std::path::Path;
+
+/// Every plot of one run into `plots` (which must exist).
+pub(super) fn write_plots(
+    plots: &Path,
+    exp: &Single,
+    o: &Outcome,
+    labels: &[String],
+    world: Option<&WorldView>,
+) -> Result<(), OutputError> {
+    tables(plots, exp, o, labels)?;
+    maps(plots, exp, o)?;
+    sample_observation(plots, exp, o)?;
+    if let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) {
+        prediction(plots, exp, o, p, cfg)?;
+    }
+    if let Some(world) = world {
+        plot::world_trajectory(
+            &plots.join("world.png"),
+            &format!(
+                "{}: world and trajectory ({} frames)",
+                exp.name, o.tuple_stats.frames
+            ),
+            world.arena,
+            world.obstacles,
+            &o.trajectory,
+        )?;
+    }
+    Ok(())
+}
+
+/// Heat maps of D_cmd and A_cmd.
+fn tables(plots: &Path, exp: &Single, o: &Outcome, labels: &[String]) -> Result<(), OutputError> {
+    plot::heatmap(
+        &plots.join("distance.png"),
+        &format!("{}: command distance D_cmd", exp.name),
+        labels,
+        &o.tables.distance,
+        "D_cmd",
+    )?;
+    plot::heatmap(
+        &plots.join("anti_distance.png"),
+        &format!("{}: anti-distance A_cmd", exp.name),
+        labels,
+        &o.tables.anti_distance,
+        "A_cmd",
+    )?;
+    Ok(())
+}
+
+/// The learned maps on a template, plain and with uncertain cells grayed.
+fn maps(plots: &Path, exp: &Single, o: &Outcome) -> Result<(), OutputError> {
+    let robot = exp.scenario.robot.dynamics();
+    let names = robot.command_names();
+    plot::diffeo_grid(
+        &plots.join("diffeomorphisms.png"),
+        &format!("{}: learned diffeomorphisms on a template", exp.name),
+        &o.maps,
+        &exp.alphabet,
+        names,
+        false,
+    )?;
+    plot::diffeo_grid(
+        &plots.join("uncertainty.png"),
+        &format!("{}: diffeomorphisms, uncertain cells grayed", exp.name),
+        &o.maps,
+        &exp.alphabet,
+        names,
+        true,
+    )?;
+    Ok(())
+}
+
+/// A sample scan with its population code, or a sample observation.
+fn sample_observation(plots: &Path, exp: &Single, o: &Outcome) -> Result<(), OutputError> {
+    let mut img = Vec::new();
+    o.encoding.encode(&o.sample_readings, &mut img);
+    if let (Some(rf), Encoding::PopCode(pc)) = (exp.scenario.sensor.range_finder(), &o.encoding) {
+        let angles: Vec<f32> = (0..rf.rays)
+            .map(|i| rf.ray_angle(i) + rf.mount[2])
+            .collect();
+        plot::scan_and_popcode(
+            &plots.join("scan_popcode.png"),
+            &exp.name,
+            &o.sample_readings,
+            &angles,
+            &img,
+            pc.domain(),
+            [pc.lo, pc.hi],
+            rf.max_range,
+            match pc.centres {
+                Centres::Uniform => "range cell centre (m)",
+                Centres::Quantiles(_) => "range cell centre (quantile of the readings)",
+            },
+        )?;
+    } else {
+        plot::observation(
+            &plots.join("observation.png"),
+            &format!(
+                "{}: a sample observation ({})",
+                exp.name,
+                exp.scenario.sensor.describe()
+            ),
+            &img,
+            exp.encoding.domain(),
+        )?;
+    }
+    Ok(())
+}
+
+/// The held-out prediction plots: Fig. 3's grid and Fig. 4's scan.
+fn prediction(
+    plots: &Path,
+    exp: &Single,
+    o: &Outcome,
+    p: &PredictionOutcome,
+    cfg: &Prediction,
+) -> Result<(), OutputError> {
+    let ev = &p.evaluator;
+    let d = exp.encoding.domain();
+    let zeros = vec![0.0f32; d.len()];
+    let mut rows = Vec::new();
+    for (j, ex) in ev.examples().iter().enumerate() {
+        let Some(ex) = ex else { continue };
+        let steps = ev
+            .horizons()
+            .iter()
+            .zip(&ev.powers()[j])
+            .map(|(&h, m)| {
+                let (y, g) = m.apply_uncertain(&ex.start, &zeros);
+                (h, y, g)
+            })
+            .collect();
+        rows.push(plot::PredictionRow {
+            label: label(&exp.alphabet[j]),
+            start: ex.start.clone(),
+            steps,
+        });
+    }
+    if rows.is_empty() {
+        return Ok(());
+    }
+    plot::prediction_grid(
+        &plots.join("prediction.png"),
+        &format!(
+            "{}: held-out prediction with uncertainty (Fig. 3 layout)",
+            exp.name
+        ),
+        &rows,
+        d,
+        cfg.known_per_step,
+    )?;
+    // Fig. 4: the moving command that moves most, predicted over the
+    // longest horizon, back to ranges.
+    let best = (0..exp.alphabet.len())
+        .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
+        .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]));
+    if let (Some(j), Some(pc)) = (best, o.popcode()) {
+        scan_prediction(plots, exp, p, cfg, j, pc, &zeros)?;
+    }
+    Ok(())
+}
+
+/// Fig. 4: command `j` over the longest horizon, decoded back to ranges
+/// beside the true scan (range-finder experiments only).
+fn scan_prediction(
+    plots: &Path,
+    exp: &Single,
+    p: &PredictionOutcome,
+    cfg: &Prediction,
+    j: usize,
+    pc: &PopCode,
+    zeros: &[f32],
+) -> Result<(), OutputError> {
+    let Some(sensor) = exp.scenario.sensor.range_finder() else {
+        return Ok(());
+    };
+    let ev = &p.evaluator;
+    let ex = ev.examples()[j].as_ref().expect("filtered");
+    let last = ev.powers()[j].len() - 1;
+    let (y, g) = ev.powers()[j][last].apply_uncertain(&ex.start, zeros);
+    let cols = pc.cells;
+    let decoded = pc.decode(&y);
+    let predicted: Vec<Option<f32>> = decoded
+        .iter()
+        .enumerate()
+        .map(|(r, v)| {
+            let row_g = &g[r * cols..(r + 1) * cols];
+            let row_y = &y[r * cols..(r + 1) * cols];
+            let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
+            v.filter(|_| crate::predict::is_known(row_g[arg], ex.horizon, cfg.known_per_step))
+        })
+        .collect();
+    let angles: Vec<f32> = (0..pc.rows())
+        .map(|r| {
+            let k = pc.readings_of(r).len();
+            pc.readings_of(r).map(|i| sensor.ray_angle(i)).sum::<f32>() / k as f32 + sensor.mount[2]
+        })
+        .collect();
+    plot::scan_prediction(
+        &plots.join("scan_prediction.png"),
+        &format!(
+            "{}: {} held for {} steps, predicted vs true (Fig. 4)",
+            exp.name,
+            label(&exp.alphabet[j]),
+            ex.horizon
+        ),
+        &angles,
+        &pc.decode(&ex.start),
+        &predicted,
+        &pc.decode(&ex.truth),
+        pc.reading(pc.hi),
+    )?;
+    Ok(())
+}
