@@ -1,0 +1,136 @@
+//! Plots for people: heat maps of the tables, the learned diffeomorphisms
+//! shown by their effect on a template image (the paper's Figs. 5–7), a
+//! scan with its population code, and the world with the trajectory.
+//! One file per kind of plot; this module holds what they share (font,
+//! titles, colour map, axis and image-size checks, [`PlotError`]).
+//!
+//! Text is rendered from the DejaVu Sans font shipped in `assets/fonts/`,
+//! so no system font library is needed.
+
+mod heatmap;
+mod maps;
+mod prediction;
+mod scan;
+mod sweep;
+mod world;
+
+pub use heatmap::heatmap;
+pub use maps::{diffeo_grid, template};
+pub use prediction::{PredictionRow, prediction_grid, scan_prediction};
+pub use scan::{observation, scan_and_popcode};
+pub use sweep::{SweepRow, sweep_bars};
+pub use world::world_trajectory;
+
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+use std::path::Path;
+use std::sync::Once;
+
+/// A plotting error, with the file.
+#[derive(Debug, thiserror::Error)]
+#[error("plot {file}: {message}")]
+pub struct PlotError {
+    file: String,
+    message: String,
+}
+
+static FONT: Once = Once::new();
+
+fn init_font() {
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+        for style in [FontStyle::Normal, FontStyle::Bold] {
+            // The shipped font is valid; a failure here is a build defect.
+            plotters::style::register_font("sans-serif", style, bytes)
+                .unwrap_or_else(|_| panic!("the bundled DejaVuSans.ttf is not a valid font"));
+        }
+    });
+}
+
+fn perr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
+    move |e| PlotError {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The largest axis extent plotted (metres or any unit): beyond it tick
+/// computation and pixel conversion stop being meaningful.
+pub const MAX_AXIS: f64 = 1e6;
+
+/// An axis range `lo..hi`: finite, `lo < hi`, both within ±[`MAX_AXIS`];
+/// anything else is an error, never a panic or an endless tick search.
+fn axis(path: &Path, name: &str, lo: f64, hi: f64) -> Result<std::ops::Range<f64>, PlotError> {
+    if lo.is_finite() && hi.is_finite() && lo < hi && lo >= -MAX_AXIS && hi <= MAX_AXIS {
+        Ok(lo..hi)
+    } else {
+        Err(PlotError {
+            file: path.display().to_string(),
+            message: format!(
+                "{name} axis [{lo}, {hi}] is not a finite increasing range within ±{MAX_AXIS:e}"
+            ),
+        })
+    }
+}
+
+/// The largest image side drawn, pixels.
+pub const MAX_PIXELS: i64 = 16_384;
+
+/// An image size within [`MAX_PIXELS`] a side (a huge domain or arena is
+/// an error, not a huge allocation).
+fn canvas(path: &Path, w: i64, h: i64) -> Result<(u32, u32), PlotError> {
+    if (1..=MAX_PIXELS).contains(&w) && (1..=MAX_PIXELS).contains(&h) {
+        Ok((w as u32, h as u32))
+    } else {
+        Err(PlotError {
+            file: path.display().to_string(),
+            message: format!("a {w}×{h} pixel image is larger than {MAX_PIXELS} pixels a side"),
+        })
+    }
+}
+
+/// A bold title at `pos`.
+fn draw_title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    size: u32,
+    pos: (i32, i32),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.draw_text(
+        title,
+        &("sans-serif", size)
+            .into_font()
+            .style(FontStyle::Bold)
+            .color(&BLACK),
+        pos,
+    )
+}
+
+fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {
+    let t = if hi > lo {
+        ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    ViridisRGB::get_color_normalized(t as f32, 0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn absurd_axes_and_images_are_errors() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("x.png");
+        let e = world_trajectory(&p, "w", [f32::INFINITY, 1.0], &[], &[]).unwrap_err();
+        assert!(e.to_string().contains("x axis [0, inf]"), "{e}");
+        let e = scan_prediction(&p, "s", &[0.0], &[None], &[None], &[None], 1e30).unwrap_err();
+        assert!(e.to_string().contains("scan axis"), "{e}");
+        let e = scan_prediction(&p, "s", &[0.0], &[None], &[None], &[None], f32::NAN).unwrap_err();
+        assert!(e.to_string().contains("scan axis"), "{e}");
+        assert!(canvas(&p, 100_000, 10).is_err());
+        assert_eq!(canvas(&p, 640, 480).unwrap(), (640, 480));
+        assert!(!p.exists(), "nothing is written on an error");
+    }
+}
