@@ -94,8 +94,17 @@ pub fn summary(s: &Sweep, o: &SweepOutcome) -> SweepSummary {
 
 /// The Markdown report: the table, how to read it, and the details.
 pub fn report(s: &Sweep, o: &SweepOutcome) -> String {
-    let b = &s.base;
     let mut m = String::new();
+    report_base(&mut m, s, o);
+    report_table(&mut m, o);
+    report_reading(&mut m, o);
+    report_variants(&mut m, s, o);
+    m
+}
+
+/// The title, the description and the base run.
+fn report_base(m: &mut String, s: &Sweep, o: &SweepOutcome) {
+    let b = &s.base;
     let _ = writeln!(m, "# Sweep `{}`\n", s.name);
     if !s.description.is_empty() {
         let _ = writeln!(m, "{}\n", s.description);
@@ -115,6 +124,10 @@ pub fn report(s: &Sweep, o: &SweepOutcome) -> String {
         one_line(&o.base.structure, &b.alphabet),
         one_line(&b.expected, &b.alphabet),
     );
+}
+
+/// One row per variant.
+fn report_table(m: &mut String, o: &SweepOutcome) {
     let _ = writeln!(
         m,
         "| variant | kind | nuisance | verdict | found vs expected | ρ(D_cmd) | ρ(A_cmd) | same as base |\n|---|---|---|---|---|---|---|---|"
@@ -134,6 +147,10 @@ pub fn report(s: &Sweep, o: &SweepOutcome) -> String {
             if r.same_as_base { "yes" } else { "no" },
         );
     }
+}
+
+/// How to read the table, and the verdict.
+fn report_reading(m: &mut String, o: &SweepOutcome) {
     let _ = writeln!(
         m,
         "\n**Reading the table.** Each variant reruns the base experiment on the same trajectory with one change of representation. *found vs expected* compares the structure the learner found with the base's expected structure mapped through the change (a command nuisance relabels it; the others leave it as is). ρ are Spearman rank correlations of the variant's D_cmd and A_cmd entries with the base run's, command pairs matched through the change: 1 means the same ordering of distances. *same as base* says whether the variant found exactly what the base run found. Rows of kind `control` are negative controls, changes the model class is not invariant to; a control that does not break is reported as such.\n"
@@ -143,6 +160,11 @@ pub fn report(s: &Sweep, o: &SweepOutcome) -> String {
         "\nAll nuisances preserved: **{}**.\n",
         all_nuisances_preserved(o)
     );
+}
+
+/// Each variant in detail.
+fn report_variants(m: &mut String, s: &Sweep, o: &SweepOutcome) {
+    let b = &s.base;
     let _ = writeln!(m, "## Variants\n");
     for r in &o.variants {
         let a = &r.exp.alphabet;
@@ -167,7 +189,6 @@ pub fn report(s: &Sweep, o: &SweepOutcome) -> String {
         }
         let _ = writeln!(m);
     }
-    m
 }
 
 fn csv_table(path: &Path, o: &SweepOutcome) -> Result<(), OutputError> {
