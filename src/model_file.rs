@@ -21,11 +21,8 @@
 //! The archive is stored uncompressed with fixed timestamps, so the same
 //! model gives the same bytes.
 
-use crate::experiment::check::Single;
-use crate::experiment::pipeline::Outcome;
 use dds::diffeo::Diffeo;
 use dds::domain::{Axis, Domain};
-use dds::encoding::Encoding;
 use dds::flow::Flow;
 use npyz::WriterBuilder;
 use std::io::{Read, Seek, Write};
@@ -142,40 +139,6 @@ fn write_maps<W: Write + Seek>(
 }
 
 impl ModelFile {
-    /// The model a run learned, with its experiment's settings as `meta`.
-    pub fn from_outcome(exp: &Single, o: &Outcome) -> ModelFile {
-        let encoding = match &o.encoding {
-            Encoding::PopCode(p) => serde_json::json!({"kind": "popcode", "popcode": p}),
-            Encoding::Raw(d) => serde_json::json!({"kind": "raw", "domain": d}),
-        };
-        let meta = serde_json::json!({
-            "format": "diffeolab-model",
-            "experiment": exp.name,
-            "seed": exp.seed,
-            "robot": exp.scenario.robot.dynamics().name(),
-            "encoding": encoding,
-            "learner": {
-                "search_radius_cells": [exp.window.rows, exp.window.cols],
-                "tuple_interval_frames": exp.interval_frames,
-                "still_preference": exp.still_preference,
-                "images": if exp.images_u8 { "u8" } else { "f32" },
-                "skip_contacts": exp.skip_contacts,
-            },
-            "structure": {"method": exp.method.name(), "contrast": exp.contrast},
-            "tau": o.tau,
-            "layout": "phi[j, r, c] = (row, column) of the source cell: y_{k+1}[r, c] ≈ y_k[phi[j, r, c]]; a 1D domain has H = 1; flow[j, r, c] = sub-cell pull-back displacement (rows, columns); Γ larger = less certain",
-        });
-        ModelFile {
-            commands: exp.alphabet.iter().map(|u| u.to_vec()).collect(),
-            maps: o.maps.clone(),
-            certainty: o.certainty.clone(),
-            inverses: Some((o.inverses.clone(), o.inverse_certainty.clone())),
-            flows: (!o.flows.is_empty()).then(|| o.flows.clone()),
-            counts: o.counts.clone(),
-            meta,
-        }
-    }
-
     /// The domain of the maps.
     pub fn domain(&self) -> Domain {
         self.maps[0].domain()

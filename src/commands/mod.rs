@@ -90,7 +90,7 @@ pub fn finish_single(
 ) -> Result<Summary> {
     let t = Instant::now();
     let sum = output::write_single(dir, exp, o, view)?;
-    diffeolab::model_file::ModelFile::from_outcome(exp, o).write(&dir.join("model.npz"))?;
+    output::model_file(exp, o).write(&dir.join("model.npz"))?;
     let timings = Timings {
         learn_s: o.learn_seconds,
         structure_s: o.structure_seconds,

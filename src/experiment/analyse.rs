@@ -62,7 +62,9 @@ mod tests {
         let o = pipeline::run(&exp, |_| {}).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("model.npz");
-        ModelFile::from_outcome(&exp, &o).write(&p).unwrap();
+        crate::experiment::output::model_file(&exp, &o)
+            .write(&p)
+            .unwrap();
         let back = ModelFile::read(&p).unwrap();
         let got = analyse(&back, exp.contrast, Some(&exp.expected));
         assert_eq!(got.len(), o.analyses.len());

@@ -81,10 +81,7 @@ fn verdict(r: &VariantResult) -> &'static str {
 
 /// Whether every nuisance (not the controls) preserved the structure.
 pub fn all_nuisances_preserved(o: &SweepOutcome) -> bool {
-    o.variants
-        .iter()
-        .filter(|r| r.variant.kind != Kind::Control)
-        .all(|r| r.preserved)
+    o.all_nuisances_preserved()
 }
 
 /// The machine-readable summary (`sweep.json`).

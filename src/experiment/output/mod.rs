@@ -13,6 +13,8 @@ use super::pipeline::Outcome;
 use super::summary::Summary;
 use crate::command::Command;
 use crate::config::Single;
+use crate::encoding::Encoding;
+use crate::model_file::ModelFile;
 use crate::plot;
 use crate::structure::Structure;
 use std::path::{Path, PathBuf};
@@ -51,11 +53,6 @@ pub(super) fn io(file: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
 /// A command as its values, `(a, b)` for reports.
 pub fn label(u: &[f64; 2]) -> String {
     Command(*u).to_string()
-}
-
-/// Round for reports: 6 significant decimals keep files readable and stable.
-pub(super) fn r6(v: f64) -> f64 {
-    (v * 1e6).round() / 1e6
 }
 
 /// The machine-readable summary of one run (`summary.json`).
@@ -163,4 +160,38 @@ pub fn write_single(
 /// Write a report file.
 pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
     std::fs::write(path, text).map_err(io(path))
+}
+
+/// The model a run learned, with its experiment's settings as `meta`.
+pub fn model_file(exp: &Single, o: &Outcome) -> ModelFile {
+    let encoding = match &o.encoding {
+        Encoding::PopCode(p) => serde_json::json!({"kind": "popcode", "popcode": p}),
+        Encoding::Raw(d) => serde_json::json!({"kind": "raw", "domain": d}),
+    };
+    let meta = serde_json::json!({
+        "format": "diffeolab-model",
+        "experiment": exp.name,
+        "seed": exp.seed,
+        "robot": exp.scenario.robot.dynamics().name(),
+        "encoding": encoding,
+        "learner": {
+            "search_radius_cells": [exp.window.rows, exp.window.cols],
+            "tuple_interval_frames": exp.interval_frames,
+            "still_preference": exp.still_preference,
+            "images": if exp.images_u8 { "u8" } else { "f32" },
+            "skip_contacts": exp.skip_contacts,
+        },
+        "structure": {"method": exp.method.name(), "contrast": exp.contrast},
+        "tau": o.tau,
+        "layout": "phi[j, r, c] = (row, column) of the source cell: y_{k+1}[r, c] ≈ y_k[phi[j, r, c]]; a 1D domain has H = 1; flow[j, r, c] = sub-cell pull-back displacement (rows, columns); Γ larger = less certain",
+    });
+    ModelFile {
+        commands: exp.alphabet.iter().map(|u| u.to_vec()).collect(),
+        maps: o.maps.clone(),
+        certainty: o.certainty.clone(),
+        inverses: Some((o.inverses.clone(), o.inverse_certainty.clone())),
+        flows: (!o.flows.is_empty()).then(|| o.flows.clone()),
+        counts: o.counts.clone(),
+        meta,
+    }
 }

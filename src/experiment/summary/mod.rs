@@ -24,7 +24,6 @@ pub use run::{
 };
 pub use sweep::{CommandPair, SweepBase, SweepSummary, VariantSummary};
 
-use super::output::r6;
 use crate::command::Command;
 use crate::structure::Structure;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -147,3 +146,8 @@ pub struct CommandValue {
 
 #[cfg(test)]
 mod tests;
+
+/// Round for reports: 6 significant decimals keep files readable and stable.
+pub fn r6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}

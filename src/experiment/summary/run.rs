@@ -1,10 +1,10 @@
 //! `summary.json`: [`Summary`] of one run, [`CombinedSummary`] of a
 //! combined experiment.
 
+use super::r6;
 use super::{Cmd, CommandValue, StructureSummary, in_order, per_command, rounded};
 use crate::config::{RealLog, Single};
 use crate::domain::Domain;
-use crate::experiment::output::r6;
 use crate::experiment::pipeline::{Analysis, Outcome, PredictionOutcome};
 use serde::{Deserialize, Serialize};
 

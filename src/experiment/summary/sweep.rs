@@ -1,7 +1,7 @@
 //! `sweep.json`: [`SweepSummary`].
 
+use super::r6;
 use super::{Cmd, StructureSummary};
-use crate::experiment::output::r6;
 use crate::experiment::sweep::{Sweep, SweepOutcome, VariantResult};
 use serde::{Deserialize, Serialize};
 
@@ -94,7 +94,7 @@ impl SweepSummary {
                 expected: StructureSummary::new(&b.expected, &b.alphabet),
                 matches_expected: o.base.matches_expected,
             },
-            all_nuisances_preserved: crate::experiment::sweep_output::all_nuisances_preserved(o),
+            all_nuisances_preserved: o.all_nuisances_preserved(),
             variants: o
                 .variants
                 .iter()

@@ -165,6 +165,16 @@ pub struct SweepOutcome {
     pub seconds: f64,
 }
 
+impl SweepOutcome {
+    /// Whether every nuisance (controls aside) preserves the structure.
+    pub fn all_nuisances_preserved(&self) -> bool {
+        self.variants
+            .iter()
+            .filter(|r| r.variant.kind != Kind::Control)
+            .all(|r| r.preserved)
+    }
+}
+
 /// Frames a sweep learns from in all (for a progress bar).
 pub fn total_frames(s: &Sweep) -> u64 {
     s.base.frames * (1 + s.variants.len() as u64)
