@@ -87,6 +87,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Predict(a) => commands::predict::predict(
             &a.experiment,
             &a.set,
+            a.model.as_deref(),
             &a.commands,
             a.frame,
             a.seed,

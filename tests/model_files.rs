@@ -93,6 +93,63 @@ fn analyse_reproduces_the_runs_tables_and_structure() {
 }
 
 #[test]
+fn predict_with_a_saved_model_equals_predicting_after_learning() {
+    let d = tempfile::tempdir().unwrap();
+    let small = fixture("small.toml");
+    let small = small.to_str().unwrap();
+    let run = d.path().join("run");
+    ok(["run", small, "--quiet", "--out", run.to_str().unwrap()]);
+    let model = run.join("model.npz");
+    let (a, b) = (d.path().join("a"), d.path().join("b"));
+    let cmds = "0,1 1,0 -1,1 0,1";
+    ok([
+        "predict",
+        small,
+        "--commands",
+        cmds,
+        "--quiet",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    ok([
+        "predict",
+        small,
+        "--commands",
+        cmds,
+        "--quiet",
+        "--out",
+        b.to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+    ]);
+    for f in ["prediction.json", "prediction.png"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // a model of another experiment is refused by name
+    let cam = d.path().join("cam");
+    ok([
+        "run",
+        fixture("camera-small.toml").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        cam.to_str().unwrap(),
+    ]);
+    let st = bin()
+        .args(["predict", small, "--commands", "0,1", "--quiet", "--out"])
+        .arg(d.path().join("c"))
+        .arg("--model")
+        .arg(cam.join("model.npz"))
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("learned by experiment"));
+}
+
+#[test]
 fn fit_rejects_bad_data_by_name() {
     let d = tempfile::tempdir().unwrap();
     let frames = d.path().join("f.npy");

@@ -67,6 +67,10 @@ pub struct LearnArgs {
 pub struct PredictArgs {
     /// Experiment file (a single robot).
     pub experiment: PathBuf,
+    /// Predict with this model (model.npz of a run of the same
+    /// experiment) instead of learning again.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
     /// The command sequence, first command first: "a,b a,b ...", each
     /// command as values from the alphabet, e.g. "0,1 0,1 1,0" or
     /// "-1,0 1,0"; at most 200 commands (one tuple interval each).

@@ -4,18 +4,24 @@
 use super::{bar, load, single};
 use anyhow::{Context, Result, anyhow, bail};
 use diffeolab::command::Command;
+use diffeolab::config::Single;
+use diffeolab::encoding::Encoding;
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::pipeline;
 use diffeolab::experiment::summary::{PredictionFile, PredictionStep};
+use diffeolab::model_file::ModelFile;
+use diffeolab::popcode::PopCode;
 use diffeolab::{diffeo::Diffeo, flow::Flow, plot, predict};
 use std::path::{Path, PathBuf};
 
 /// Predict from held-out frame `frame` of the experiment file `experiment`
 /// under `commands` ("a,b a,b …"), into `out` [default:
 /// results/<experiment name>/predict/]: prediction.json and prediction.png.
+#[allow(clippy::too_many_arguments)]
 pub fn predict(
     experiment: &Path,
     set: &[String],
+    model: Option<&Path>,
     commands: &str,
     frame: u64,
     seed: Option<u64>,
@@ -38,19 +44,29 @@ pub fn predict(
     }
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
     let outdir = OutDir::prepare(&dir, Kind::Predict)?;
-    let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
-    let o = pipeline::run(&exp, |k| pb.set_position(k))?;
-    pb.finish_and_clear();
+    let learned = match model {
+        Some(m) => from_model(m, &exp)?,
+        None => {
+            let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
+            let o = pipeline::run(&exp, |k| pb.set_position(k))?;
+            pb.finish_and_clear();
+            Learned {
+                encoding: o.encoding,
+                maps: o.maps,
+                flows: o.flows,
+            }
+        }
+    };
     let start = pipeline::simulated_frames(&exp)?
         .nth((exp.frames + frame) as usize)
         .expect("frame checked against the held-out length");
     let mut y0 = Vec::new();
-    o.encoding.encode(&start.readings, &mut y0);
-    let maps: Vec<&Diffeo> = seq.iter().map(|&j| &o.maps[j]).collect();
-    let steps = if o.flows.is_empty() {
+    learned.encoding.encode(&start.readings, &mut y0);
+    let maps: Vec<&Diffeo> = seq.iter().map(|&j| &learned.maps[j]).collect();
+    let steps = if learned.flows.is_empty() {
         predict::predict(&y0, &maps)
     } else {
-        let flows: Vec<&Flow> = seq.iter().map(|&j| &o.flows[j]).collect();
+        let flows: Vec<&Flow> = seq.iter().map(|&j| &learned.flows[j]).collect();
         predict::predict_with_flows(&y0, &maps, &flows)
     };
     let tmp = outdir.path();
@@ -100,6 +116,65 @@ pub fn predict(
     outdir.commit()?;
     eprintln!("prediction of {} steps in {}", seq.len(), dir.display());
     Ok(true)
+}
+
+/// What prediction needs of a learned model.
+struct Learned {
+    encoding: Encoding,
+    maps: Vec<Diffeo>,
+    flows: Vec<Flow>,
+}
+
+/// The maps, flows and encoding of a model file, checked against the
+/// experiment: same experiment name, alphabet and domain.
+fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
+    let m = ModelFile::read(path)?;
+    let name = m.meta.get("experiment").and_then(|v| v.as_str());
+    if name != Some(exp.name.as_str()) {
+        bail!(
+            "--model {}: learned by experiment {:?}, not \"{}\"; give that experiment's model",
+            path.display(),
+            name.unwrap_or("(none: a fit model)"),
+            exp.name
+        );
+    }
+    let alphabet: Vec<Vec<f64>> = exp.alphabet.iter().map(|u| u.to_vec()).collect();
+    if m.commands != alphabet {
+        bail!(
+            "--model {}: its commands {:?} are not the experiment's {:?}",
+            path.display(),
+            m.commands,
+            exp.alphabet
+        );
+    }
+    let encoding = match (&exp.encoding, m.meta.pointer("/encoding/popcode")) {
+        (Encoding::PopCode(_), Some(p)) => Encoding::PopCode(
+            serde_json::from_value::<PopCode>(p.clone())
+                .with_context(|| format!("--model {}: meta.encoding.popcode", path.display()))?,
+        ),
+        (e, _) => e.clone(),
+    };
+    if encoding.domain() != m.domain() {
+        bail!(
+            "--model {}: its domain is {}×{}, the experiment's {}×{}",
+            path.display(),
+            m.domain().rows.len,
+            m.domain().cols.len,
+            encoding.domain().rows.len,
+            encoding.domain().cols.len
+        );
+    }
+    let subcell = exp.prediction.as_ref().is_some_and(|p| p.subcell);
+    let flows = if subcell {
+        m.flows.unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    Ok(Learned {
+        encoding,
+        maps: m.maps,
+        flows,
+    })
 }
 
 /// The `--commands` sequence as indices into `alphabet`.

@@ -29,7 +29,7 @@ pub const TRUNCATE: f32 = 3.0;
 /// Population-code parameters (checked at the edge: `cells ≥ 1`,
 /// `1 ≤ rows ≤ readings`, `hi > lo`, `sigma > 0`).
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PopCode {
     /// Number of readings in an observation.
     pub readings: usize,
@@ -51,7 +51,7 @@ pub struct PopCode {
 
 /// Where a population code's cells lie.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Centres {
     /// Uniformly over `[lo, hi]` in the readings' units (the paper).
     Uniform,
