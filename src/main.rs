@@ -29,8 +29,9 @@ enum Command {
     Simulate(SimulateArgs),
     /// Learn from a log written by `simulate`, with the experiment's learner settings.
     Learn(LearnArgs),
-    /// Learn an experiment, then predict ahead from one of its held-out
-    /// observations under a command sequence, with uncertainty (Fig. 3).
+    /// Learn an experiment (or load its model with --model), then predict
+    /// ahead from one of its held-out observations under a command
+    /// sequence, with uncertainty (Fig. 3).
     /// Writes prediction.json and prediction.png.
     Predict(PredictArgs),
     /// Rerun an experiment under reparametrisations of its commands,
