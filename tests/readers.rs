@@ -163,3 +163,53 @@ fn real_log_experiments_predict_better_than_no_change() {
         assert!(moving >= 1, "{exp}: at least one moving command evaluated");
     }
 }
+
+/// A dropped pair (gap, unsettled or rare command) is never learned, also
+/// with `skip_contacts = false`: each command learns from its training
+/// pairs only (it once learned every dropped pair as the first command).
+#[test]
+fn dropped_pairs_are_not_learned_without_skip_contacts() {
+    if data("mit-csail.clf").is_none() {
+        return;
+    }
+    let exp = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/real-mit-csail.toml");
+    let out = tempfile::tempdir().unwrap();
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_diffeolab"))
+        .arg("run")
+        .arg(&exp)
+        .args(["--set", "learner.skip_contacts=false", "--quiet", "--out"])
+        .arg(out.path().join("r"))
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("r/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["tuple_interval_frames"], 1);
+    for t in s["tuples_per_command"].as_array().unwrap() {
+        let pairs = s["log"]["pairs_per_command"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["command"] == t["command"])
+            .unwrap();
+        let (tuples, training) = (
+            t["tuples"].as_u64().unwrap(),
+            pairs["training"].as_u64().unwrap(),
+        );
+        assert!(
+            tuples <= training,
+            "{}: {tuples} tuples from {training} training pairs",
+            t["command"]
+        );
+        assert!(
+            tuples + 2 >= training,
+            "{}: {tuples} of {training}",
+            t["command"]
+        );
+    }
+}

@@ -27,6 +27,7 @@ use crate::reallog::{ReadError, Reader, Scan};
 use crate::sensor::RangeFinder;
 use crate::sim::Frame;
 use crate::world::WorldParams;
+use dds::tuples::NO_COMMAND;
 use std::path::Path;
 
 fn read_err(e: ReadError) -> ConfigError {
@@ -388,8 +389,9 @@ fn log_scenario(s: &RealLogSpec, beams: usize, median: f64) -> Scenario {
 }
 
 /// Stream the log as frames: frame k carries scan k and the command of the
-/// pair (k, k + 1); a dropped pair marks frame k + 1 as arrived "with a
-/// contact", so no tuple or prediction spans it.
+/// pair (k, k + 1); a dropped pair has no command ([`NO_COMMAND`]: no tuple
+/// is learned from it, whatever `skip_contacts` says) and marks frame k + 1
+/// as arrived "with a contact", so no prediction spans it.
 pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadError>>, ReadError> {
     let reader = Reader::open(
         &real.path,
@@ -423,14 +425,16 @@ pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadE
                         .copied()
                         .flatten()
                         .map(|j| j as usize);
-                    let frame = to_frame(&a, index, cmd.unwrap_or(0), arrived_bad);
+                    let frame = to_frame(&a, index, cmd.unwrap_or(NO_COMMAND), arrived_bad);
                     index += 1;
                     prev = Some((s, cmd.is_none()));
                     return Some(Ok(frame));
                 }
                 None => {
                     finished = true;
-                    return prev.take().map(|(a, bad)| Ok(to_frame(&a, index, 0, bad)));
+                    return prev
+                        .take()
+                        .map(|(a, bad)| Ok(to_frame(&a, index, NO_COMMAND, bad)));
                 }
             }
         }

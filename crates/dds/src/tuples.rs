@@ -10,6 +10,10 @@
 use crate::encoding::Encoding;
 use std::collections::VecDeque;
 
+/// The command of a frame after which no valid command was held (a real
+/// log's dropped pair): no tuple starts there or spans it.
+pub const NO_COMMAND: usize = usize::MAX;
+
 /// Counts of what happened to the frames of a stream.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -22,6 +26,8 @@ pub struct TupleStats {
     pub dropped_command_change: u64,
     /// Tuples dropped because of a contact inside the interval.
     pub dropped_contact: u64,
+    /// Tuples dropped because no valid command was held ([`NO_COMMAND`]).
+    pub dropped_no_command: u64,
 }
 
 /// Buffers encoded frames and hands valid tuples to a sink (the learner).
@@ -91,6 +97,10 @@ impl TupleLearner {
             self.stats.dropped_command_change += 1;
             return;
         }
+        if first_cmd == NO_COMMAND {
+            self.stats.dropped_no_command += 1;
+            return;
+        }
         // contacts recorded on arrival at frames k+1 .. k+L
         if self.skip_contacts && self.window.iter().skip(1).any(|f| f.2) {
             self.stats.dropped_contact += 1;
@@ -128,6 +138,21 @@ mod tests {
         (out, t.stats().clone())
     }
 
+    /// A frame with no valid command never starts a tuple, with or without
+    /// `skip_contacts`, and breaks the tuples that span it.
+    #[test]
+    fn frames_without_a_command_are_never_learned() {
+        let n = NO_COMMAND;
+        for skip in [false, true] {
+            let (out, st) = run(1, skip, &[0, n, n, 1, 1], &[false; 5]);
+            assert_eq!(out, [(0, 0.0, 1.0), (1, 3.0, 4.0)], "skip_contacts {skip}");
+            assert_eq!(st.dropped_no_command, 2);
+            let (out, st) = run(2, skip, &[0, 0, n, 0, 0, 0], &[false; 6]);
+            assert_eq!(out, [(0, 0.0, 2.0), (0, 3.0, 5.0)]);
+            assert_eq!(st.dropped_command_change + st.dropped_no_command, 2);
+        }
+    }
+
     /// `L = 2`: the tuple of frame `k` is `(u_k, y_k, y_{k+2})`, kept when
     /// the commands held after frames `k` and `k+1` equal `u_k` (the one
     /// held after `k+2` does not matter) and, with `skip_contacts`, no
@@ -152,6 +177,7 @@ mod tests {
                 tuples: 3,
                 dropped_command_change: 2,
                 dropped_contact: 3,
+                dropped_no_command: 0,
             }
         );
         // without skip_contacts, only command changes drop tuples

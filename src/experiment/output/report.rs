@@ -202,13 +202,17 @@ fn run_parameters(s: &mut String, exp: &Single, o: &Outcome) {
     let _ = writeln!(s, "- scenario: `{}`", sc.path.display());
     let _ = writeln!(
         s,
-        "- duration: {} s at {} Hz = {} frames; {} tuples used, {} dropped (command change), {} dropped (contact); {} frames with a contact",
+        "- duration: {} s at {} Hz = {} frames; {} tuples used, {} dropped (command change), {} dropped (contact){}; {} frames with a contact",
         exp.duration_s,
         sc.rate_hz,
         o.tuple_stats.frames,
         o.tuple_stats.tuples,
         o.tuple_stats.dropped_command_change,
         o.tuple_stats.dropped_contact,
+        match o.tuple_stats.dropped_no_command {
+            0 => String::new(),
+            n => format!(", {n} dropped (no command: a dropped pair)"),
+        },
         o.contacts
     );
     let _ = writeln!(s, "- sensor: {}", sc.sensor.describe());

@@ -163,6 +163,10 @@ pub struct Summary {
     pub dropped_command_change: u64,
     /// Tuples dropped for a contact.
     pub dropped_contact: u64,
+    /// Tuples dropped because a real log's pair had no command (dropped
+    /// pairs; absent when zero).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub dropped_no_command: u64,
     /// Frames with a contact.
     pub contact_frames: u64,
     /// Duration, s.
@@ -220,6 +224,7 @@ impl Summary {
             tuples: o.tuple_stats.tuples,
             dropped_command_change: o.tuple_stats.dropped_command_change,
             dropped_contact: o.tuple_stats.dropped_contact,
+            dropped_no_command: o.tuple_stats.dropped_no_command,
             contact_frames: o.contacts,
             duration_s: exp.duration_s,
             tuple_interval_frames: exp.interval_frames,
@@ -375,4 +380,8 @@ impl PredictionSummary {
             prediction_known_per_step: exp.prediction.as_ref().map(|p| p.known_per_step as f64),
         }
     }
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }

@@ -129,7 +129,7 @@ pub fn variant_frame(n: &Nuisance, relabel: &Relabeling, f: &Frame) -> Frame {
         Nuisance::Commands(_) => f.readings.clone(),
     };
     Frame {
-        command: relabel.index[f.command],
+        command: relabel.index.get(f.command).copied().unwrap_or(f.command),
         readings,
         ..f.clone()
     }
