@@ -296,19 +296,88 @@ fn eight_bit_images_find_the_structure() {
     let s = summary(&d.path().join("out"));
     assert!(s.matches_expected);
     assert_eq!(s.learner_images, "u8");
+    // the 8-bit learner really ran: its memory and its (quantised) tables
+    // differ from the f32 learner's on the same frames
+    let f32_out = d.path().join("f32");
+    ok([
+        "run",
+        fixture("small.toml").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        f32_out.to_str().unwrap(),
+    ]);
+    let f = summary(&f32_out);
+    assert_eq!(f.learner_images, "f32");
+    assert_ne!(s.estimator_bytes, f.estimator_bytes);
+    assert_ne!(s.distance, f.distance);
 }
 
 #[test]
 fn every_command_has_help() {
-    for sub in [
-        vec!["--help"],
-        vec!["run", "--help"],
-        vec!["simulate", "--help"],
-        vec!["learn", "--help"],
+    // each subcommand's help names the flags it takes
+    for (sub, flags) in [
+        (
+            vec!["--help"],
+            &[
+                "run", "simulate", "learn", "predict", "sweep", "analyse", "fit", "bench",
+            ][..],
+        ),
+        (
+            vec!["run"],
+            &["--out", "--seed", "--log", "--set", "--quiet", "--check"][..],
+        ),
+        (
+            vec!["simulate"],
+            &["--out", "--seed", "--set", "--quiet"][..],
+        ),
+        (vec!["learn"], &["--log", "--out", "--set", "--check"][..]),
+        (
+            vec!["predict"],
+            &[
+                "--commands",
+                "--frame",
+                "--model",
+                "--seed",
+                "--set",
+                "--out",
+            ][..],
+        ),
+        (vec!["sweep"], &["--out", "--seed", "--set", "--check"][..]),
+        (vec!["analyse"], &["--out", "--method", "--contrast"][..]),
+        (
+            vec!["fit"],
+            &[
+                "--frames",
+                "--commands",
+                "--interval",
+                "--search-radius",
+                "--wrap",
+                "--out",
+            ][..],
+        ),
+        (
+            vec!["bench", "learn"],
+            &[
+                "--height",
+                "--width",
+                "--window",
+                "--frames",
+                "--threads",
+                "--u8",
+            ][..],
+        ),
     ] {
-        let st = bin().args(&sub).output().unwrap();
-        assert!(st.status.success());
-        assert!(String::from_utf8_lossy(&st.stdout).contains("Usage"));
+        let mut args = sub.clone();
+        if sub != ["--help"] {
+            args.push("--help");
+        }
+        let st = bin().args(&args).output().unwrap();
+        assert!(st.status.success(), "{args:?}");
+        let out = String::from_utf8_lossy(&st.stdout);
+        assert!(out.contains("Usage"), "{args:?}");
+        for f in flags {
+            assert!(out.contains(f), "{args:?} does not mention {f}:\n{out}");
+        }
     }
 }
 
