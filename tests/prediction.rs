@@ -59,7 +59,11 @@ fn camera_rotation_is_certain_where_it_turns_away_and_not_where_it_turns_to() {
     assert!(g[n / 2..].iter().all(|&x| x <= 8.0 * per_step));
     // and the model beats "nothing changes" on the cells it claims to know
     let p = o.prediction.as_ref().unwrap();
-    for s in p.stats.iter().filter(|s| s.command != 2) {
-        assert!(s.error < s.baseline_error, "{s:?}");
+    let moving: Vec<_> = p.stats.iter().filter(|s| s.command != 2).collect();
+    // both rotations, at every horizon the experiment asks for
+    let horizons = exp.prediction.as_ref().unwrap().horizons.len();
+    assert_eq!(moving.len(), 2 * horizons, "{:?}", p.stats);
+    for s in moving {
+        assert!(s.samples > 0 && s.error < s.baseline_error, "{s:?}");
     }
 }
