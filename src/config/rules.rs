@@ -208,7 +208,7 @@ pub(crate) fn count(
 }
 
 pub(crate) fn fmt_cmd(c: &[f64; 2]) -> String {
-    format!("[{}, {}]", c[0], c[1])
+    format!("{:#}", crate::command::Command(*c))
 }
 
 /// The bound of a duration key (a hold, the tuple interval): given longer

@@ -400,10 +400,7 @@ where
     let model = learner
         .finish()
         .map_err(|LearnError::NoTuples { command }| RunError::NoTuples {
-            command: format!(
-                "[{}, {}]",
-                exp.alphabet[command][0], exp.alphabet[command][1]
-            ),
+            command: format!("{:#}", crate::command::Command(exp.alphabet[command])),
             frames: seen,
         })?;
     let learn_seconds = t0.elapsed().as_secs_f64();
