@@ -76,18 +76,33 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Run(a) => {
             let r = a.results;
             let log = a.log.as_deref();
-            commands::run::run(&a.experiment, &a.set, a.seed, log, r.out, r.quiet, r.check)
+            commands::run::run(
+                &a.experiment,
+                &a.overrides.set,
+                a.seed,
+                log,
+                r.out,
+                r.quiet,
+                r.check,
+            )
         }
         Command::Simulate(a) => {
-            commands::simulate::simulate(&a.experiment, &a.set, a.out, a.seed, a.quiet)
+            commands::simulate::simulate(&a.experiment, &a.overrides.set, a.out, a.seed, a.quiet)
         }
         Command::Learn(a) => {
             let r = a.results;
-            commands::learn::learn(&a.experiment, &a.set, &a.log, r.out, r.quiet, r.check)
+            commands::learn::learn(
+                &a.experiment,
+                &a.overrides.set,
+                &a.log,
+                r.out,
+                r.quiet,
+                r.check,
+            )
         }
         Command::Predict(a) => commands::predict::predict(
             &a.experiment,
-            &a.set,
+            &a.overrides.set,
             a.model.as_deref(),
             &a.commands,
             a.frame,
@@ -96,7 +111,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
             a.quiet,
         ),
         Command::Sweep(a) => {
-            commands::sweep::sweep(&a.sweep, &a.set, a.out, a.seed, a.quiet, a.check)
+            commands::sweep::sweep(&a.sweep, &a.overrides.set, a.out, a.seed, a.quiet, a.check)
         }
         Command::Analyse(a) => {
             commands::analyse::analyse(&a.model, a.out, a.method.as_deref(), a.contrast)

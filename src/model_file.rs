@@ -28,6 +28,9 @@ use npyz::WriterBuilder;
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
+/// How to read the arrays, stored in `meta.layout`.
+pub const LAYOUT: &str = "phi[j, r, c] = (row, column) of the source cell: y_{k+1}[r, c] ≈ y_k[phi[j, r, c]]; a 1D domain (a (T, N) input of `fit`) has H = 1; flow[j, r, c] = sub-cell pull-back displacement (rows, columns); Γ larger = less certain";
+
 /// The version written in `format_version`.
 pub const FORMAT_VERSION: i64 = 1;
 

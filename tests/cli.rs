@@ -452,16 +452,7 @@ fn bench_learn_prints_a_checked_rate() {
 /// developer machine without it the test says so and passes.
 #[test]
 fn numpy_baseline_runs_and_checks_its_result() {
-    let have_numpy = Command::new("python3")
-        .args(["-c", "import numpy"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !have_numpy {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must provide python3 with numpy (see .ci/run)"
-        );
-        eprintln!("numpy not installed: baseline not exercised");
+    if !common::have_numpy("baseline") {
         return;
     }
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baseline/learn_numpy.py");

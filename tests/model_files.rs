@@ -180,16 +180,7 @@ fn fit_rejects_bad_data_by_name() {
 
 #[test]
 fn the_python_example_fits_known_shifts() {
-    let have_numpy = Command::new("python3")
-        .args(["-c", "import numpy"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !have_numpy {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must provide python3 with numpy (see .ci/run)"
-        );
-        eprintln!("numpy not installed: the Python example is not exercised");
+    if !common::have_numpy("the Python example") {
         return;
     }
     let d = tempfile::tempdir().unwrap();

@@ -92,11 +92,7 @@ fn a_foreign_file_in_an_old_output_is_never_touched() {
         &["run", &small(), "--quiet", "--out", "res", "--seed", "4"],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let mut names: Vec<_> = std::fs::read_dir(&work)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = common::names_in(&work);
     assert_eq!(
         names,
         ["res", "sentinel.txt"],
@@ -208,11 +204,7 @@ fn simulate_does_not_overwrite_a_file_it_did_not_write() {
         ],
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let mut names: Vec<_> = std::fs::read_dir(&work)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = common::names_in(&work);
     assert_eq!(names, ["a.jsonl", "sentinel.txt"]);
     sentinels_survive(d.path());
 }
@@ -236,10 +228,7 @@ fn a_late_error_leaves_no_partial_directory() {
         ],
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let names: Vec<_> = std::fs::read_dir(&work)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let names = common::names_in(&work);
     assert_eq!(names, ["sentinel.txt"]);
     sentinels_survive(d.path());
 }

@@ -68,7 +68,16 @@ fn corrupt(lines: &[String], which: usize, cut: usize, junk: &str, mode: u8) -> 
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+    // 64 cases from a pinned seed (as tests/properties.rs): every run tries
+    // the same corruptions; PROPTEST_RNG_SEED=N explores others
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: match ProptestConfig::default().rng_seed {
+            proptest::test_runner::RngSeed::Random => proptest::test_runner::RngSeed::Fixed(20120514),
+            fixed => fixed,
+        },
+        .. ProptestConfig::default()
+    })]
 
     #[test]
     fn corrupted_carmen_lines_are_rejected_with_their_line(which in 3usize..12, cut in 0usize..4000, mode in 0u8..3, junk in "[#%@xz]{1,4}") {
@@ -93,6 +102,14 @@ proptest! {
         let (text, line) = corrupt(&lines, which, cut, &junk, mode);
         let r: Vec<_> = Reader::new(&p, text.as_bytes(), Format::BreezySlam, Some(683), 80.0).collect();
         let e = r.iter().find_map(|s| s.as_ref().err());
+        // a cut of only trailing white space leaves the same fields: a valid line
+        let fields = |l: &str| l.split_whitespace().map(String::from).collect::<Vec<_>>();
+        let corrupted = text.lines().nth(line as usize - 1).unwrap_or("");
+        if fields(corrupted) == fields(&lines[line as usize - 1]) {
+            prop_assert!(e.is_none(), "an intact line was rejected: {:?}", e);
+            prop_assert_eq!(r.len(), 8);
+            return Ok(());
+        }
         prop_assert!(e.is_some(), "a corrupted line must be rejected");
         let msg = e.unwrap().to_string();
         prop_assert!(msg.contains(&format!(":{line}:")), "{msg}");

@@ -4,7 +4,9 @@
 use anyhow::{Context, Result, bail};
 use diffeolab::experiment::analyse::analyse as analyse_model;
 use diffeolab::experiment::outdir::{Kind, OutDir};
+use diffeolab::experiment::output;
 use diffeolab::experiment::pipeline::Analysis;
+use diffeolab::experiment::summary::r6;
 use diffeolab::model_file::ModelFile;
 use diffeolab::plot;
 use diffeolab::structure::{Method, Structure};
@@ -15,11 +17,6 @@ use std::path::{Path, PathBuf};
 fn label(u: &[f64]) -> String {
     let v: Vec<String> = u.iter().map(|x| x.to_string()).collect();
     format!("({})", v.join(", "))
-}
-
-/// Six decimals, as the run's summary.json.
-fn r6(v: f64) -> f64 {
-    (v * 1e6).round() / 1e6
 }
 
 fn r6m(m: &[Vec<f64>]) -> Vec<Vec<f64>> {
@@ -65,21 +62,6 @@ fn method_json(an: &Analysis, a: &[Vec<f64>]) -> Value {
     v
 }
 
-fn write_csv(path: &Path, labels: &[String], m: &[Vec<f64>]) -> Result<()> {
-    let ctx = || path.display().to_string();
-    let mut w = csv::Writer::from_path(path).with_context(ctx)?;
-    let mut head = vec!["command".to_string()];
-    head.extend(labels.iter().cloned());
-    w.write_record(&head).with_context(ctx)?;
-    for (l, row) in labels.iter().zip(m) {
-        let mut rec = vec![l.clone()];
-        rec.extend(row.iter().map(|v| format!("{v:.6}")));
-        w.write_record(&rec).with_context(ctx)?;
-    }
-    w.flush().with_context(ctx)?;
-    Ok(())
-}
-
 /// Write the analysis of model `m` into `dir`: distance.csv,
 /// anti_distance.csv, summary.json, report.md and the tables' plots.
 /// `extra` is merged into summary.json.
@@ -100,8 +82,8 @@ pub fn write_analysis(
     };
     let a = &m.commands;
     let labels: Vec<String> = a.iter().map(|u| label(u)).collect();
-    write_csv(&dir.join("distance.csv"), &labels, &chosen.tables.distance)?;
-    write_csv(
+    output::write_matrix_csv(&dir.join("distance.csv"), &labels, &chosen.tables.distance)?;
+    output::write_matrix_csv(
         &dir.join("anti_distance.csv"),
         &labels,
         &chosen.tables.anti_distance,

@@ -15,11 +15,8 @@ pub struct RunArgs {
     /// the experiment's `log.path`.
     #[arg(long)]
     pub log: Option<PathBuf>,
-    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
-    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
-    /// prefix `scenario.`, into its scenario file; repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub overrides: Overrides,
     #[command(flatten)]
     pub results: ResultArgs,
 }
@@ -38,11 +35,8 @@ pub struct SimulateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
-    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
-    /// prefix `scenario.`, into its scenario file; repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub overrides: Overrides,
 }
 
 /// Flags of `learn`.
@@ -53,11 +47,8 @@ pub struct LearnArgs {
     /// The log to learn from.
     #[arg(long)]
     pub log: PathBuf,
-    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
-    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
-    /// prefix `scenario.`, into its scenario file; repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub overrides: Overrides,
     #[command(flatten)]
     pub results: ResultArgs,
 }
@@ -88,11 +79,8 @@ pub struct PredictArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
-    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
-    /// prefix `scenario.`, into its scenario file; repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub overrides: Overrides,
 }
 
 /// Flags of `sweep`.
@@ -109,11 +97,8 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
-    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
-    /// prefix `scenario.`, into its scenario file; repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub overrides: Overrides,
     /// Exit with status 3 unless every nuisance (controls aside) preserves the structure.
     #[arg(long)]
     pub check: bool,
@@ -213,4 +198,14 @@ pub struct FitArgs {
     /// Output directory [default: results/fit/].
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// `--set KEY=VALUE`, on every command that loads an experiment.
+#[derive(Args)]
+pub struct Overrides {
+    /// Override a key, as TOML: `KEY=VALUE` with a dotted key into the
+    /// experiment (`learner.search_radius_cells=[5,5]`) or, with the
+    /// prefix `scenario.`, into its scenario file; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }

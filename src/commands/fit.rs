@@ -4,7 +4,7 @@
 use super::analyse::write_analysis;
 use super::args::FitArgs;
 use anyhow::{Result, bail};
-use dds::learn::{Images, LearnerParams};
+use dds::learn::LearnerParams;
 use diffeolab::experiment::fit::{self, Frames};
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::model_file::ModelFile;
@@ -48,13 +48,7 @@ pub fn fit(a: FitArgs) -> Result<bool> {
     let commands = fit::read_commands(&a.commands)?;
     let params = LearnerParams {
         search_radius: radius(&a, &frames)?,
-        images: if frames.u8 {
-            Images::U8 {
-                range: [0.0, 255.0],
-            }
-        } else {
-            Images::F32
-        },
+        // uint8 frames get the exact 8-bit learner in `fit::fit`
         ..LearnerParams::default()
     };
     let fitted = fit::fit(&frames, &commands, a.interval, params.clone(), a.min_tuples)?;
@@ -70,7 +64,7 @@ pub fn fit(a: FitArgs) -> Result<bool> {
         },
         "structure": {"method": a.method, "contrast": a.contrast},
         "tau": fitted.model.tau(),
-        "layout": "phi[j, r, c] = (row, column) of the source cell: y_{k+1}[r, c] ≈ y_k[phi[j, r, c]]; a (T, N) input is a 1D domain with H = 1; flow[j, r, c] = sub-cell pull-back displacement (rows, columns); Γ larger = less certain",
+        "layout": diffeolab::model_file::LAYOUT,
     });
     let (inv, inv_c) = (
         fitted.model.inverses.clone(),

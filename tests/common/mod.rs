@@ -41,3 +41,30 @@ pub fn summary(dir: &Path) -> diffeolab::experiment::summary::Summary {
 pub fn sweep_summary(dir: &Path) -> diffeolab::experiment::summary::SweepSummary {
     read(&dir.join("sweep.json"))
 }
+
+/// Whether python3 with NumPy is here. CI must have it (`.ci/run` installs
+/// it): there a missing NumPy is a failure, elsewhere the test is skipped.
+pub fn have_numpy(what: &str) -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must provide python3 with numpy (see .ci/run)"
+        );
+        eprintln!("numpy not installed: {what} not exercised");
+    }
+    ok
+}
+
+/// The sorted names of the entries of `dir`.
+pub fn names_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}

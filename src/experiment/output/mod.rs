@@ -60,7 +60,9 @@ pub fn summary(exp: &Single, o: &Outcome) -> Summary {
     Summary::new(exp, o)
 }
 
-fn write_matrix_csv(path: &Path, labels: &[String], m: &[Vec<f64>]) -> Result<(), OutputError> {
+/// A table as CSV: a `command` column of labels, then one column per label,
+/// values to 6 decimals.
+pub fn write_matrix_csv(path: &Path, labels: &[String], m: &[Vec<f64>]) -> Result<(), OutputError> {
     let cerr = |e: csv::Error| OutputError::Csv {
         file: path.to_path_buf(),
         message: e.to_string(),
@@ -183,7 +185,7 @@ pub fn model_file(exp: &Single, o: &Outcome) -> ModelFile {
         },
         "structure": {"method": exp.method.name(), "contrast": exp.contrast},
         "tau": o.tau,
-        "layout": "phi[j, r, c] = (row, column) of the source cell: y_{k+1}[r, c] ≈ y_k[phi[j, r, c]]; a 1D domain has H = 1; flow[j, r, c] = sub-cell pull-back displacement (rows, columns); Γ larger = less certain",
+        "layout": crate::model_file::LAYOUT,
     });
     ModelFile {
         commands: exp.alphabet.iter().map(|u| u.to_vec()).collect(),
