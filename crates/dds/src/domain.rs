@@ -54,6 +54,18 @@ impl Domain {
         Self::new_2d(1, false, len, wraps)
     }
 
+    /// The domain in words: `"90×64 (rows wrap, columns bounded)"`.
+    pub fn describe(&self) -> String {
+        let w = |a: Axis| if a.wraps { "wrap" } else { "bounded" };
+        format!(
+            "{}×{} (rows {}, columns {})",
+            self.rows.len,
+            self.cols.len,
+            w(self.rows),
+            w(self.cols)
+        )
+    }
+
     /// Number of cells.
     pub fn len(&self) -> usize {
         self.rows.len * self.cols.len

@@ -61,6 +61,16 @@ impl SearchWindow {
         (dr + self.rows as i32) as usize * (2 * self.cols + 1) + (dc + self.cols as i32) as usize
     }
 
+    /// The displacement `(dr, dc)` of storage index `o` (the inverse of
+    /// [`SearchWindow::index`]).
+    pub fn offset_of(&self, o: usize) -> (i32, i32) {
+        let w = 2 * self.cols + 1;
+        (
+            (o / w) as i32 - self.rows as i32,
+            (o % w) as i32 - self.cols as i32,
+        )
+    }
+
     /// Every offset `(dr, dc, storage index)`, smallest displacement first:
     /// the order in which a strict `<` argmin breaks ties toward zero
     /// displacement.
@@ -527,6 +537,50 @@ impl DdsEstimator {
             .map(|i| s.acc[self.acc_index(o0, i)] as f64)
             .sum();
         Some(total / (s.count as f64 * self.domain.len() as f64))
+    }
+}
+
+impl DdsEstimator {
+    /// Every command's sums `Σ |y1[i] − y0[i + o]|`, laid out (command,
+    /// cell, offset) with offsets in [`SearchWindow::index`] order and 0
+    /// where the source is outside the domain, and the tuple counts. Flushes
+    /// the buffered tuples first.
+    pub fn sums(&mut self) -> (Vec<f32>, Vec<u64>) {
+        self.flush();
+        let (n, no) = (self.domain.len(), self.geom.n_offsets());
+        let mut out = vec![0.0; self.stats.len() * n * no];
+        for (j, block) in out.chunks_mut(n * no).enumerate() {
+            let acc = &self.stats[j].acc;
+            block.par_chunks_mut(no).enumerate().for_each(|(i, cell)| {
+                for (o, v) in cell.iter_mut().enumerate() {
+                    if self.source(o, i).is_some() {
+                        *v = acc[self.acc_index(o, i)];
+                    }
+                }
+            });
+        }
+        (out, self.counts())
+    }
+
+    /// Replace every command's sums and counts by `sums` and `counts`, as
+    /// [`DdsEstimator::sums`] lays them out (buffered tuples are dropped).
+    pub fn set_sums(&mut self, sums: &[f32], counts: &[u64]) {
+        let (n, no) = (self.domain.len(), self.geom.n_offsets());
+        assert_eq!(sums.len(), self.stats.len() * n * no, "sums size");
+        assert_eq!(counts.len(), self.stats.len(), "counts size");
+        for j in 0..self.stats.len() {
+            let mut acc = std::mem::take(&mut self.stats[j].acc);
+            acc.fill(0.0);
+            for i in 0..n {
+                for o in 0..no {
+                    acc[self.acc_index(o, i)] = sums[(j * n + i) * no + o];
+                }
+            }
+            let s = &mut self.stats[j];
+            s.acc = acc;
+            s.count = counts[j];
+            s.pending = 0;
+        }
     }
 }
 

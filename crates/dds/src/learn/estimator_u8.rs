@@ -380,6 +380,41 @@ impl DdsEstimatorU8 {
     }
 }
 
+impl DdsEstimatorU8 {
+    /// Every command's sums in 8-bit units, laid out (command, cell,
+    /// offset) as [`DdsEstimator::sums`](crate::estimator::DdsEstimator::sums)
+    /// (0 where the source is outside the domain), and the tuple counts.
+    pub fn sums(&mut self) -> (Vec<u64>, Vec<u64>) {
+        self.flush();
+        let (d, no) = (self.domain, self.priority.len());
+        let mut out = Vec::with_capacity(self.stats.len() * d.len() * no);
+        for s in &self.stats {
+            out.extend_from_slice(&s.acc);
+        }
+        for (k, v) in out.iter_mut().enumerate() {
+            let (r, c) = d.coords(k / no % d.len());
+            let (dr, dc) = self.window.offset_of(k % no);
+            if d.offset(r, c, dr, dc).is_none() {
+                *v = 0;
+            }
+        }
+        (out, self.counts())
+    }
+
+    /// Replace every command's sums and counts, laid out as
+    /// [`DdsEstimatorU8::sums`] gives them (buffered tuples are dropped).
+    pub fn set_sums(&mut self, sums: &[u64], counts: &[u64]) {
+        let per = self.domain.len() * self.priority.len();
+        assert_eq!(sums.len(), self.stats.len() * per, "sums size");
+        assert_eq!(counts.len(), self.stats.len(), "counts size");
+        for (j, s) in self.stats.iter_mut().enumerate() {
+            s.acc.copy_from_slice(&sums[j * per..(j + 1) * per]);
+            s.count = counts[j];
+            s.pending = 0;
+        }
+    }
+}
+
 /// Quantise a value of `[lo, hi]` to 8 bits (`round(255 (v − lo)/(hi − lo))`,
 /// clamped; non-finite values read 0).
 pub fn quantise(v: f32, lo: f32, hi: f32) -> u8 {

@@ -38,6 +38,7 @@
 pub mod estimator;
 pub mod estimator_u8;
 pub mod kernel;
+pub mod state;
 
 use crate::diffeo::Diffeo;
 use crate::domain::Domain;
@@ -45,6 +46,7 @@ use crate::flow::Flow;
 use crate::structure::{self, Method, Structure, Tables};
 use estimator::{DdsEstimator, SearchWindow, WindowError};
 use estimator_u8::DdsEstimatorU8;
+pub use state::{LearnerState, StateError, Statistics, Sums};
 
 /// The images a learner works on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -183,8 +185,14 @@ impl CheckedParams {
 
     /// A fresh learner.
     pub fn learner(&self) -> Box<dyn Learner> {
-        let one = || -> Kernel {
-            match self.params.images {
+        self.learner_with(None)
+    }
+
+    /// A learner starting from `state` (learned with these parameters), or
+    /// fresh.
+    pub(crate) fn learner_with(&self, state: Option<&LearnerState>) -> Box<dyn Learner> {
+        let kernel = |stats: Option<&Statistics>| -> Kernel {
+            let mut k = match self.params.images {
                 Images::F32 => Kernel::F32(
                     DdsEstimator::with_batch(
                         self.domain,
@@ -202,13 +210,19 @@ impl CheckedParams {
                     range,
                     q: (Vec::new(), Vec::new()),
                 },
+            };
+            if let Some(s) = stats {
+                k.set_statistics(s);
             }
+            k
         };
         Box::new(Dds {
-            domain: self.domain,
-            forward: one(),
-            inverse: self.params.learn_inverses.then(one),
-            flows: self.params.flows,
+            checked: self.clone(),
+            forward: kernel(state.map(|s| s.forward())),
+            inverse: self
+                .params
+                .learn_inverses
+                .then(|| kernel(state.and_then(|s| s.inverse()))),
         })
     }
 }
@@ -297,6 +311,8 @@ pub trait Learner: Send {
     fn counts(&self) -> Vec<u64>;
     /// Bytes in use.
     fn memory_bytes(&self) -> usize;
+    /// The statistics summed so far (see [`state`]).
+    fn state(&mut self) -> LearnerState;
     /// The model.
     fn finish(self: Box<Self>) -> Result<Model, LearnError>;
 }
@@ -359,15 +375,34 @@ impl Kernel {
             Kernel::U8 { est, .. } => est.memory_bytes(),
         }
     }
+    fn statistics(&mut self) -> Statistics {
+        let (sums, counts) = match self {
+            Kernel::F32(e) => {
+                let (s, c) = e.sums();
+                (Sums::F32(s), c)
+            }
+            Kernel::U8 { est, .. } => {
+                let (s, c) = est.sums();
+                (Sums::U8(s), c)
+            }
+        };
+        Statistics { sums, counts }
+    }
+    fn set_statistics(&mut self, s: &Statistics) {
+        match (self, &s.sums) {
+            (Kernel::F32(e), Sums::F32(v)) => e.set_sums(v, &s.counts),
+            (Kernel::U8 { est, .. }, Sums::U8(v)) => est.set_sums(v, &s.counts),
+            _ => unreachable!("a checked state has the sums of its images"),
+        }
+    }
 }
 
 /// The DDS learner: the maps from the tuples, the inverses from the
 /// reversed tuples.
 struct Dds {
-    domain: Domain,
+    checked: CheckedParams,
     forward: Kernel,
     inverse: Option<Kernel>,
-    flows: bool,
 }
 
 impl Learner for Dds {
@@ -384,6 +419,14 @@ impl Learner for Dds {
 
     fn memory_bytes(&self) -> usize {
         self.forward.memory_bytes() + self.inverse.as_ref().map_or(0, |k| k.memory_bytes())
+    }
+
+    fn state(&mut self) -> LearnerState {
+        LearnerState::from_checked(
+            self.checked.clone(),
+            self.forward.statistics(),
+            self.inverse.as_mut().map(|k| k.statistics()),
+        )
     }
 
     fn finish(mut self: Box<Self>) -> Result<Model, LearnError> {
@@ -408,7 +451,7 @@ impl Learner for Dds {
             certainty.push(c);
             still_cost.push(self.forward.still_cost(j).unwrap_or(0.0));
         }
-        let flows = self.flows.then(|| {
+        let flows = self.checked.params.flows.then(|| {
             (0..n)
                 .map(|j| {
                     self.forward
@@ -419,7 +462,7 @@ impl Learner for Dds {
         });
         let (inverses, inverse_certainty) = inverses.unzip();
         Ok(Model {
-            domain: self.domain,
+            domain: self.checked.domain,
             maps,
             certainty,
             inverses,
