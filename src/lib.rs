@@ -23,6 +23,8 @@ pub mod bench;
 pub mod config;
 pub mod experiment;
 pub mod model_file;
+pub(crate) mod npz;
+pub mod state_file;
 pub mod nuisance;
 pub mod odometry;
 pub mod plot;

@@ -24,7 +24,7 @@
 use dds::diffeo::Diffeo;
 use dds::domain::{Axis, Domain};
 use dds::flow::Flow;
-use npyz::WriterBuilder;
+use crate::npz::{get, need, put, put_str};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
@@ -72,48 +72,6 @@ pub enum ModelFileError {
         /// What is wrong.
         message: String,
     },
-}
-
-fn zip_options() -> zip::write::SimpleFileOptions {
-    zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Stored)
-        .last_modified_time(zip::DateTime::default())
-        .unix_permissions(0o644)
-}
-
-fn put<T: npyz::AutoSerialize, W: Write + Seek>(
-    zip: &mut zip::ZipWriter<W>,
-    name: &str,
-    shape: &[u64],
-    data: impl IntoIterator<Item = T>,
-) -> std::io::Result<()> {
-    zip.start_file(npyz::npz::file_name_from_array_name(name), zip_options())
-        .map_err(std::io::Error::other)?;
-    let mut w = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(zip)
-        .begin_nd()?;
-    w.extend(data)?;
-    w.finish()
-}
-
-fn put_str<W: Write + Seek>(
-    zip: &mut zip::ZipWriter<W>,
-    name: &str,
-    s: &str,
-) -> std::io::Result<()> {
-    zip.start_file(npyz::npz::file_name_from_array_name(name), zip_options())
-        .map_err(std::io::Error::other)?;
-    let n = s.chars().count().max(1);
-    let dtype = npyz::DType::Plain(format!("<U{n}").parse().map_err(std::io::Error::other)?);
-    let mut w = npyz::WriteOptions::<str>::new()
-        .dtype(dtype)
-        .shape(&[1])
-        .writer(zip)
-        .begin_nd()?;
-    w.push(s)?;
-    w.finish()
 }
 
 fn shape_of(d: Domain, n: usize) -> [u64; 3] {
@@ -209,42 +167,6 @@ impl ModelFile {
             .map_err(|e| invalid(format!("not an .npz (zip) archive: {e}")))?;
         read_from(&mut zip).map_err(invalid)
     }
-}
-
-/// One array: its shape and values.
-fn get<T: npyz::Deserialize, R: Read + Seek>(
-    zip: &mut zip::ZipArchive<R>,
-    name: &str,
-) -> Result<Option<(Vec<u64>, Vec<T>)>, String> {
-    let file = match zip.by_name(&npyz::npz::file_name_from_array_name(name)) {
-        Ok(f) => f,
-        Err(zip::result::ZipError::FileNotFound) => return Ok(None),
-        Err(e) => return Err(format!("array `{name}`: {e}")),
-    };
-    let npy = npyz::NpyFile::new(file).map_err(|e| format!("array `{name}`: {e}"))?;
-    let shape = npy.shape().to_vec();
-    let count: u64 = shape.iter().product();
-    if count > 1 << 32 {
-        return Err(format!("array `{name}`: shape {shape:?} is too large"));
-    }
-    let data = npy
-        .into_vec::<T>()
-        .map_err(|e| format!("array `{name}`: {e}"))?;
-    Ok(Some((shape, data)))
-}
-
-fn need<T: npyz::Deserialize, R: Read + Seek>(
-    zip: &mut zip::ZipArchive<R>,
-    name: &str,
-    shape: &[u64],
-) -> Result<Vec<T>, String> {
-    let (s, v) = get::<T, R>(zip, name)?.ok_or_else(|| format!("no array `{name}`"))?;
-    if s != shape {
-        return Err(format!(
-            "array `{name}` has shape {s:?}, expected {shape:?}"
-        ));
-    }
-    Ok(v)
 }
 
 fn read_maps<R: Read + Seek>(

@@ -258,6 +258,53 @@ pub struct Single {
     pub real: Option<RealLog>,
     /// The `--set KEY=VALUE` overrides it was loaded with, as given, in order.
     pub overrides: Vec<String>,
+    /// The part of the simulation this run is, when split into shards.
+    pub shard: Option<Shard>,
+}
+
+/// Shard `index` of `count` (`0 ≤ index < count`): one part of a
+/// simulation split into `count` runs of `duration_s / count` each, in the
+/// same world, each with its own start pose, policy and noise streams.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// Which part, from 0.
+    pub index: u64,
+    /// How many parts.
+    pub count: u64,
+}
+
+/// The most shards a run is split into.
+pub const MAX_SHARDS: u64 = 4096;
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    /// `"I/N"`, `0 ≤ I < N ≤` [`MAX_SHARDS`].
+    fn from_str(s: &str) -> Result<Shard, String> {
+        let bad = || format!("\"{s}\": give I/N with 0 ≤ I < N ≤ {MAX_SHARDS}, e.g. 0/4");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: u64 = i.trim().parse().map_err(|_| bad())?;
+        let count: u64 = n.trim().parse().map_err(|_| bad())?;
+        if index >= count || count > MAX_SHARDS {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl Shard {
+    /// The training frames of this shard when `total` are split: shard `I`
+    /// of `N` gets frames `[⌊I·T/N⌋, ⌊(I+1)·T/N⌋)`, so the parts add up to
+    /// `T`.
+    pub fn frames_of(&self, total: u64) -> u64 {
+        let at = |i: u64| (i as u128 * total as u128 / self.count as u128) as u64;
+        at(self.index + 1) - at(self.index)
+    }
 }
 
 /// Checked `[prediction]`.
@@ -291,6 +338,17 @@ pub enum Experiment {
 }
 
 impl Single {
+    /// This experiment's shard `shard`: its share of the training frames,
+    /// no held-out part (predict with the merged model instead).
+    pub fn shard_part(&self, shard: Shard) -> Single {
+        let mut s = self.clone();
+        s.frames = shard.frames_of(self.frames);
+        s.duration_s = s.frames as f64 / self.scenario.rate_hz;
+        s.prediction = None;
+        s.shard = Some(shard);
+        s
+    }
+
     /// The population code, for a range-finder experiment.
     pub fn popcode(&self) -> Option<&PopCode> {
         match &self.encoding {

@@ -282,6 +282,7 @@ pub fn check_single(
         expected,
         scenario,
         overrides: Vec::new(),
+        shard: None,
     })
 }
 

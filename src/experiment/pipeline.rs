@@ -11,7 +11,7 @@ use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
 use crate::tuples::{TupleLearner, TupleStats};
 use crate::world::World;
-use dds::learn::{Images, LearnError, Learner, LearnerParams, Model};
+use dds::learn::{Images, LearnError, Learner, LearnerParams, LearnerState, Model};
 use std::time::Instant;
 
 /// Why a run failed.
@@ -118,6 +118,16 @@ pub fn world_of(exp: &Single) -> World {
     World::generate(&exp.scenario.world, derive_seed(exp.seed, purpose::WORLD))
 }
 
+/// The seed of the start, policy and noise streams: the experiment's, or
+/// for a shard one derived from (seed, shard index). The world and its
+/// appearance always come from the experiment's seed.
+pub fn simulation_seed(exp: &Single) -> u64 {
+    match exp.shard {
+        Some(s) => derive_seed(derive_seed(exp.seed, purpose::SHARD), s.index),
+        None => exp.seed,
+    }
+}
+
 /// A simulator for an experiment.
 pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
     let sc = &exp.scenario;
@@ -157,7 +167,7 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
         }),
         dt: sc.dt,
         steps_per_frame: sc.steps_per_frame,
-        seed: exp.seed,
+        seed: simulation_seed(exp),
         start: sc.start,
     });
     sim.map_err(|e| match e {
@@ -368,26 +378,108 @@ where
     })
 }
 
+/// What learning on one part of the data leaves, to be merged with the
+/// other parts: the learner's statistics and the bookkeeping of the frames.
+#[derive(Clone, Debug)]
+pub struct Part {
+    /// The learner's sufficient statistics.
+    pub state: LearnerState,
+    /// The encoding learned with.
+    pub encoding: Encoding,
+    /// Tuple bookkeeping.
+    pub tuple_stats: TupleStats,
+    /// Frames with a contact.
+    pub contacts: u64,
+    /// Robot positions, every frame.
+    pub trajectory: Vec<[f32; 2]>,
+    /// A sample observation (the readings of the middle frame).
+    pub sample_readings: Vec<f32>,
+}
+
+impl Part {
+    /// Add `other` (learned after this part, on other data): statistics
+    /// and counts add, trajectories follow each other, the sample stays.
+    pub fn add(&mut self, other: &Part) -> Result<(), dds::learn::StateError> {
+        self.state.add(&other.state)?;
+        let (a, b) = (&mut self.tuple_stats, &other.tuple_stats);
+        a.frames += b.frames;
+        a.tuples += b.tuples;
+        a.dropped_command_change += b.dropped_command_change;
+        a.dropped_contact += b.dropped_contact;
+        a.dropped_no_command += b.dropped_no_command;
+        self.contacts += other.contacts;
+        self.trajectory.extend_from_slice(&other.trajectory);
+        Ok(())
+    }
+}
+
+/// The encoding (calibrated on the first training frames unless
+/// `calibrated` gives it) and a learner for it; the frames used to
+/// calibrate are put back in front of the stream.
+#[allow(clippy::type_complexity)]
+fn start<I, E>(
+    exp: &Single,
+    frames: I,
+    holdout_from: Option<u64>,
+    calibrated: Option<Encoding>,
+) -> Result<(Encoding, impl Iterator<Item = Result<Frame, E>>, Box<dyn Learner>), RunError>
+where
+    I: IntoIterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let mut frames = frames.into_iter().peekable();
+    let (encoding, buffered) = match calibrated {
+        Some(e) => (e, Vec::new()),
+        None => calibrated_encoding(exp, &mut frames, holdout_from)?,
+    };
+    let frames = buffered.into_iter().map(Ok).chain(frames);
+    let learner = learner_params(exp, &encoding)
+        .check(encoding.domain(), exp.alphabet.len())
+        .map_err(|e| RunError::Source(format!("learner: {e}")))?
+        .learner();
+    Ok((encoding, frames, learner))
+}
+
+/// The model of a trained learner, or the error naming the command that
+/// got no tuples.
+fn finish(exp: &Single, learner: Box<dyn Learner>, frames: u64) -> Result<Model, RunError> {
+    learner
+        .finish()
+        .map_err(|LearnError::NoTuples { command }| RunError::NoTuples {
+            command: format!("{:#}", crate::command::Command(exp.alphabet[command])),
+            frames,
+        })
+}
+
 /// Learn from a stream of frames. `progress` is called with the number of
 /// frames consumed so far.
 pub fn learn<I, E>(
     exp: &Single,
     frames: I,
     holdout_from: Option<u64>,
-    mut progress: impl FnMut(u64),
+    progress: impl FnMut(u64),
 ) -> Result<Outcome, RunError>
 where
     I: IntoIterator<Item = Result<Frame, E>>,
     E: std::fmt::Display,
 {
+    learn_keeping(exp, frames, holdout_from, false, progress).map(|(o, _)| o)
+}
+
+/// As [`learn`]; with `keep`, also the [`Part`] learned (to save or merge).
+pub fn learn_keeping<I, E>(
+    exp: &Single,
+    frames: I,
+    holdout_from: Option<u64>,
+    keep: bool,
+    mut progress: impl FnMut(u64),
+) -> Result<(Outcome, Option<Part>), RunError>
+where
+    I: IntoIterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
     let t0 = Instant::now();
-    let mut frames = frames.into_iter().peekable();
-    let (encoding, buffered) = calibrated_encoding(exp, &mut frames, holdout_from)?;
-    let mut frames = buffered.into_iter().map(Ok).chain(frames);
-    let mut learner = learner_params(exp, &encoding)
-        .check(encoding.domain(), exp.alphabet.len())
-        .map_err(|e| RunError::Source(format!("learner: {e}")))?
-        .learner();
+    let (encoding, mut frames, mut learner) = start(exp, frames, holdout_from, None)?;
     let t = train(
         exp,
         &encoding,
@@ -396,14 +488,115 @@ where
         &mut *learner,
         &mut progress,
     )?;
-    let seen = t.tuples.stats().frames;
-    let model = learner
-        .finish()
-        .map_err(|LearnError::NoTuples { command }| RunError::NoTuples {
-            command: format!("{:#}", crate::command::Command(exp.alphabet[command])),
-            frames: seen,
-        })?;
+    let part = keep.then(|| Part {
+        state: learner.state(),
+        encoding: encoding.clone(),
+        tuple_stats: t.tuples.stats().clone(),
+        contacts: t.contacts,
+        trajectory: t.trajectory.clone(),
+        sample_readings: t.sample.clone(),
+    });
+    let model = finish(exp, learner, t.tuples.stats().frames)?;
     let learn_seconds = t0.elapsed().as_secs_f64();
+    let code = t.tuples.code().clone();
+    let frames_seen = t.frames_seen;
+    let extras = Extras {
+        encoding,
+        tuple_stats: t.tuples.stats().clone(),
+        contacts: t.contacts,
+        trajectory: t.trajectory,
+        sample_readings: t.sample,
+        learn_seconds,
+    };
+    let outcome = conclude(exp, model, extras, |maps, flows| {
+        match (&exp.prediction, t.first_held_out) {
+            (Some(p), Some(first)) => predict_held_out(p, exp, &code, maps, flows, first, frames, |held| {
+                progress(frames_seen + held)
+            })
+            .map(Some),
+            _ => Ok(None),
+        }
+    })?;
+    Ok((outcome, part))
+}
+
+/// Train on every frame of `frames` (no held-out part) into a [`Part`];
+/// `calibrated` is the encoding to use instead of calibrating one (the
+/// same for every shard of a simulation).
+pub fn learn_part<I, E>(
+    exp: &Single,
+    frames: I,
+    calibrated: Option<Encoding>,
+    mut progress: impl FnMut(u64),
+) -> Result<Part, RunError>
+where
+    I: IntoIterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let (encoding, mut frames, mut learner) = start(exp, frames, None, calibrated)?;
+    let t = train(exp, &encoding, &mut frames, None, &mut *learner, &mut progress)?;
+    Ok(Part {
+        state: learner.state(),
+        encoding,
+        tuple_stats: t.tuples.stats().clone(),
+        contacts: t.contacts,
+        trajectory: t.trajectory,
+        sample_readings: t.sample,
+    })
+}
+
+/// The outcome of merged parts: the model of their summed statistics, its
+/// tables and structure (no held-out prediction: predict with the model).
+pub fn conclude_part(exp: &Single, part: &Part) -> Result<Outcome, RunError> {
+    let t0 = Instant::now();
+    let model = finish(exp, part.state.learner(), part.tuple_stats.frames)?;
+    let extras = Extras {
+        encoding: part.encoding.clone(),
+        tuple_stats: part.tuple_stats.clone(),
+        contacts: part.contacts,
+        trajectory: part.trajectory.clone(),
+        sample_readings: part.sample_readings.clone(),
+        learn_seconds: t0.elapsed().as_secs_f64(),
+    };
+    conclude(exp, model, extras, |_, _| Ok(None))
+}
+
+/// The encoding every shard of `exp` learns with: a quantile population
+/// code calibrated on the first frames of shard 0 (so all shards share
+/// one code, and merging them is meaningful), or the experiment's fixed
+/// encoding (`None`: nothing to calibrate).
+pub fn shard_encoding(exp: &Single) -> Result<Option<Encoding>, RunError> {
+    let (Some(shard), Some(_)) = (exp.shard, exp.calibration_frames) else {
+        return Ok(None);
+    };
+    let first = exp.shard_part(crate::config::Shard {
+        index: 0,
+        count: shard.count,
+    });
+    let frames = simulated_frames(&first)?.map(Ok::<Frame, std::convert::Infallible>);
+    let mut frames = frames.peekable();
+    let (encoding, _) = calibrated_encoding(&first, &mut frames, None)?;
+    Ok(Some(encoding))
+}
+
+/// What the training left besides the model.
+struct Extras {
+    encoding: Encoding,
+    tuple_stats: TupleStats,
+    contacts: u64,
+    trajectory: Vec<[f32; 2]>,
+    sample_readings: Vec<f32>,
+    learn_seconds: f64,
+}
+
+/// Tables, structure, (with `predict`) held-out prediction, and the
+/// outcome of a learned model.
+fn conclude(
+    exp: &Single,
+    model: Model,
+    x: Extras,
+    predict: impl FnOnce(&[Diffeo], &[Flow]) -> Result<Option<PredictionOutcome>, RunError>,
+) -> Result<Outcome, RunError> {
     let t1 = Instant::now();
     let analyses = analyse(exp, &model);
     let structure_seconds = t1.elapsed().as_secs_f64();
@@ -415,20 +608,7 @@ where
     let tau = model.tau();
     let maps = model.maps;
     let flows = prediction_flows(model.flows, &maps, &chosen.structure.null_commands);
-    let code = t.tuples.code().clone();
-    let prediction = match (&exp.prediction, t.first_held_out) {
-        (Some(p), Some(first)) => Some(predict_held_out(
-            p,
-            exp,
-            &code,
-            &maps,
-            &flows,
-            first,
-            frames,
-            |held| progress(t.frames_seen + held),
-        )?),
-        _ => None,
-    };
+    let prediction = predict(&maps, &flows)?;
     Ok(Outcome {
         matches_expected: chosen.matches_expected,
         structure: chosen.structure,
@@ -436,19 +616,19 @@ where
         analyses,
         prediction,
         counts: model.counts,
-        encoding,
+        encoding: x.encoding,
         maps,
         inverses: model.inverses.expect("inverses are learned"),
         certainty: model.certainty,
         inverse_certainty: model.inverse_certainty.expect("inverses are learned"),
         flows,
         tau,
-        tuple_stats: t.tuples.stats().clone(),
-        contacts: t.contacts,
-        trajectory: t.trajectory,
-        sample_readings: t.sample,
+        tuple_stats: x.tuple_stats,
+        contacts: x.contacts,
+        trajectory: x.trajectory,
+        sample_readings: x.sample_readings,
         estimator_bytes: model.learner_bytes,
-        learn_seconds,
+        learn_seconds: x.learn_seconds,
         structure_seconds,
     })
 }

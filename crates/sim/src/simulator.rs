@@ -57,6 +57,9 @@ pub mod purpose {
     pub const APPEARANCE: u64 = 5;
     /// Random nuisances of a sweep (permutations of labels or sensels).
     pub const NUISANCE: u64 = 6;
+    /// The start, policy and noise streams of one shard of a simulation
+    /// (then derived again with the shard's index).
+    pub const SHARD: u64 = 7;
 }
 
 /// A running simulation.

@@ -1,0 +1,96 @@
+//! Arrays in an `.npz` archive (NumPy's zip of `.npy` files), through
+//! `npyz` and `zip`: stored uncompressed with fixed timestamps, so the same
+//! arrays give the same bytes; read with a size check before allocating.
+
+use npyz::WriterBuilder;
+use std::io::{Read, Seek, Write};
+
+/// The largest array read, in elements.
+pub(crate) const MAX_ELEMENTS: u64 = 1 << 32;
+
+pub(crate) fn zip_options() -> zip::write::SimpleFileOptions {
+    zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .last_modified_time(zip::DateTime::default())
+        .unix_permissions(0o644)
+}
+
+pub(crate) fn put<T: npyz::AutoSerialize, W: Write + Seek>(
+    zip: &mut zip::ZipWriter<W>,
+    name: &str,
+    shape: &[u64],
+    data: impl IntoIterator<Item = T>,
+) -> std::io::Result<()> {
+    zip.start_file(npyz::npz::file_name_from_array_name(name), zip_options())
+        .map_err(std::io::Error::other)?;
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(zip)
+        .begin_nd()?;
+    w.extend(data)?;
+    w.finish()
+}
+
+pub(crate) fn put_str<W: Write + Seek>(
+    zip: &mut zip::ZipWriter<W>,
+    name: &str,
+    s: &str,
+) -> std::io::Result<()> {
+    zip.start_file(npyz::npz::file_name_from_array_name(name), zip_options())
+        .map_err(std::io::Error::other)?;
+    let n = s.chars().count().max(1);
+    let dtype = npyz::DType::Plain(format!("<U{n}").parse().map_err(std::io::Error::other)?);
+    let mut w = npyz::WriteOptions::<str>::new()
+        .dtype(dtype)
+        .shape(&[1])
+        .writer(zip)
+        .begin_nd()?;
+    w.push(s)?;
+    w.finish()
+}
+
+/// One array: its shape and values.
+pub(crate) fn get<T: npyz::Deserialize, R: Read + Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    name: &str,
+) -> Result<Option<(Vec<u64>, Vec<T>)>, String> {
+    let file = match zip.by_name(&npyz::npz::file_name_from_array_name(name)) {
+        Ok(f) => f,
+        Err(zip::result::ZipError::FileNotFound) => return Ok(None),
+        Err(e) => return Err(format!("array `{name}`: {e}")),
+    };
+    let stored = file.size();
+    let npy = npyz::NpyFile::new(file).map_err(|e| format!("array `{name}`: {e}"))?;
+    let shape = npy.shape().to_vec();
+    let count = shape.iter().try_fold(1u64, |a, &b| a.checked_mul(b));
+    let bytes = count.zip(npy.dtype().num_bytes()).and_then(|(c, b)| c.checked_mul(b as u64));
+    match (count, bytes) {
+        (Some(c), Some(b)) if c <= MAX_ELEMENTS && b <= stored => {}
+        (Some(c), None) if c <= MAX_ELEMENTS => {}
+        _ => {
+            return Err(format!(
+                "array `{name}`: shape {shape:?} does not fit the {stored} bytes stored (truncated or damaged)"
+            ));
+        }
+    }
+    let data = npy
+        .into_vec::<T>()
+        .map_err(|e| format!("array `{name}`: {e}"))?;
+    Ok(Some((shape, data)))
+}
+
+pub(crate) fn need<T: npyz::Deserialize, R: Read + Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    name: &str,
+    shape: &[u64],
+) -> Result<Vec<T>, String> {
+    let (s, v) = get::<T, R>(zip, name)?.ok_or_else(|| format!("no array `{name}`"))?;
+    if s != shape {
+        return Err(format!(
+            "array `{name}` has shape {s:?}, expected {shape:?}"
+        ));
+    }
+    Ok(v)
+}
+
