@@ -5,7 +5,7 @@ mod commands;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use commands::args::{
-    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, PredictArgs, RunArgs, SimulateArgs, SweepArgs,
+    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, MergeArgs, PredictArgs, RunArgs, SimulateArgs, SweepArgs,
 };
 
 /// Learning diffeomorphism models of robotic sensorimotor cascades
@@ -29,6 +29,11 @@ enum Command {
     Simulate(SimulateArgs),
     /// Learn from a log written by `simulate`, with the experiment's learner settings.
     Learn(LearnArgs),
+    /// Add learner states (`--state` of run, learn, fit; shards of one
+    /// simulation in any order) and write what `learn` would have written
+    /// on all their data: state.npz, model.npz, tables, summary.json,
+    /// report.
+    Merge(MergeArgs),
     /// Learn an experiment (or load its model with --model), then predict
     /// ahead from one of its held-out observations under a command
     /// sequence, with uncertainty (Fig. 3).
@@ -73,33 +78,17 @@ fn main() {
 fn dispatch(cli: Cli) -> Result<bool> {
     commands::check_kernel()?;
     match cli.command {
-        Command::Run(a) => {
-            let r = a.results;
-            let log = a.log.as_deref();
-            commands::run::run(
-                &a.experiment,
-                &a.overrides.set,
-                a.seed,
-                log,
-                r.out,
-                r.quiet,
-                r.check,
-            )
-        }
-        Command::Simulate(a) => {
-            commands::simulate::simulate(&a.experiment, &a.overrides.set, a.out, a.seed, a.quiet)
-        }
-        Command::Learn(a) => {
-            let r = a.results;
-            commands::learn::learn(
-                &a.experiment,
-                &a.overrides.set,
-                &a.log,
-                r.out,
-                r.quiet,
-                r.check,
-            )
-        }
+        Command::Run(a) => commands::run::run(a),
+        Command::Simulate(a) => commands::simulate::simulate(
+            &a.experiment,
+            &a.overrides.set,
+            a.out,
+            a.seed,
+            a.shard,
+            a.quiet,
+        ),
+        Command::Learn(a) => commands::learn::learn(a),
+        Command::Merge(a) => commands::merge::merge(a),
         Command::Predict(a) => commands::predict::predict(
             &a.experiment,
             &a.overrides.set,

@@ -15,6 +15,17 @@ pub struct RunArgs {
     /// the experiment's `log.path`.
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// Also write the learner's sufficient statistics to this file (a
+    /// NumPy .npz; merge states with `diffeolab merge`).
+    #[arg(long)]
+    pub state: Option<PathBuf>,
+    /// Simulate the experiment as N shards (each `duration_s / N`, its own
+    /// start, policy and noise streams), learn each and merge them: the
+    /// same result, byte for byte, as `simulate --shard I/N` + `learn
+    /// --state` per shard and `merge`. No held-out prediction (predict
+    /// with the merged model: `predict --model`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=diffeolab::config::MAX_SHARDS))]
+    pub shards: Option<u64>,
     #[command(flatten)]
     pub overrides: Overrides,
     #[command(flatten)]
@@ -32,6 +43,12 @@ pub struct SimulateArgs {
     /// Override the experiment's seed.
     #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<u64>,
+    /// Simulate only shard I of N (0 ≤ I < N): `duration_s / N` of data in
+    /// the same world, with the shard's own start, policy and noise
+    /// streams derived from (seed, I); no held-out part. Learn it with
+    /// `learn --state` and merge the states with `merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<diffeolab::config::Shard>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -47,6 +64,10 @@ pub struct LearnArgs {
     /// The log to learn from.
     #[arg(long)]
     pub log: PathBuf,
+    /// Also write the learner's sufficient statistics to this file (merge
+    /// states with `diffeolab merge`).
+    #[arg(long)]
+    pub state: Option<PathBuf>,
     #[command(flatten)]
     pub overrides: Overrides,
     #[command(flatten)]
@@ -198,6 +219,28 @@ pub struct FitArgs {
     /// Output directory [default: results/fit/].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write the learner's sufficient statistics to this file (merge
+    /// states of other data with `diffeolab merge`).
+    #[arg(long)]
+    pub state: Option<PathBuf>,
+}
+
+/// Flags of `merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// State files written by `run`, `learn` or `fit --state` (all of one
+    /// experiment, or all of `fit` with the same settings), in any order.
+    #[arg(required = true)]
+    pub states: Vec<PathBuf>,
+    /// Output directory: state.npz, model.npz, tables, summary.json, report.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// No progress messages.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Exit with status 3 if the structure found does not match the expected one.
+    #[arg(long)]
+    pub check: bool,
 }
 
 /// `--set KEY=VALUE`, on every command that loads an experiment.

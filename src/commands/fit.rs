@@ -3,7 +3,12 @@
 
 use super::analyse::write_analysis;
 use super::args::FitArgs;
-use anyhow::{Result, bail};
+use super::write_state;
+use anyhow::{Context, Result, anyhow, bail};
+use diffeolab::experiment::outdir::OutFile;
+use diffeolab::state_file::StateFile;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
 use dds::learn::LearnerParams;
 use diffeolab::experiment::fit::{self, Frames};
 use diffeolab::experiment::outdir::{Kind, OutDir};
@@ -40,9 +45,37 @@ fn radius(a: &FitArgs, frames: &Frames) -> Result<[usize; 2]> {
     Ok(r)
 }
 
+/// What must agree between fit states to merge them, and what writes the
+/// outputs: the settings of one `fit`.
+fn settings(a: &FitArgs, radius: [usize; 2], u8: bool) -> Value {
+    json!({
+        "search_radius_cells": radius,
+        "tuple_interval_frames": a.interval,
+        "images": if u8 { "u8" } else { "f32" },
+        "wrap": format!("{:?}", a.wrap),
+        "min_tuples": a.min_tuples,
+        "method": a.method,
+        "contrast": a.contrast,
+    })
+}
+
+/// The method and contrast of `settings`, checked.
+fn method_of(settings: &Value) -> Result<(Method, f64)> {
+    let name = settings["method"].as_str().unwrap_or_default();
+    let Some(method) = Method::from_name(name) else {
+        bail!("--method {name}: must be paper, learned-inverse, weighted or weighted-learned-inverse");
+    };
+    let contrast = settings["contrast"].as_f64().unwrap_or(f64::NAN);
+    if !(contrast.is_finite() && contrast > 1.0 && contrast <= 1e6) {
+        bail!("--contrast {contrast}: must be a number in (1, 1e6]");
+    }
+    Ok((method, contrast))
+}
+
 /// `diffeolab fit`.
 pub fn fit(a: FitArgs) -> Result<bool> {
     let dir = a.out.clone().unwrap_or_else(|| "results/fit".into());
+    let state_out = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
     let outdir = OutDir::prepare(&dir, Kind::Fit)?;
     let frames = fit::read_frames(&a.frames, a.wrap)?;
     let commands = fit::read_commands(&a.commands)?;
@@ -51,59 +84,42 @@ pub fn fit(a: FitArgs) -> Result<bool> {
         // uint8 frames get the exact 8-bit learner in `fit::fit`
         ..LearnerParams::default()
     };
-    let fitted = fit::fit(&frames, &commands, a.interval, params.clone(), a.min_tuples)?;
-    let d = frames.domain;
-    let meta = json!({
-        "format": "diffeolab-model",
-        "source": {"frames": a.frames.display().to_string(), "commands": a.commands.display().to_string()},
-        "encoding": {"kind": "raw", "domain": d},
-        "learner": {
-            "search_radius_cells": params.search_radius,
-            "tuple_interval_frames": a.interval,
-            "images": if frames.u8 { "u8" } else { "f32" },
-        },
-        "structure": {"method": a.method, "contrast": a.contrast},
-        "tau": fitted.model.tau(),
-        "layout": diffeolab::model_file::LAYOUT,
-    });
-    let (inv, inv_c) = (
-        fitted.model.inverses.clone(),
-        fitted.model.inverse_certainty.clone(),
-    );
-    let m = ModelFile {
-        commands: fitted.alphabet.clone(),
-        maps: fitted.model.maps.clone(),
-        certainty: fitted.model.certainty.clone(),
-        inverses: inv.zip(inv_c),
-        flows: fitted.model.flows.clone(),
-        counts: fitted.model.counts.clone(),
-        meta,
+    let settings = settings(&a, params.search_radius, frames.u8);
+    method_of(&settings)?;
+    let keep = state_out.is_some();
+    let fitted = fit::fit(&frames, &commands, a.interval, params, a.min_tuples, keep)?;
+    let source = json!({"frames": a.frames.display().to_string(), "commands": a.commands.display().to_string()});
+    let stats = Stats {
+        frames: frames.len() as u64,
+        tuples: fitted.stats.tuples,
+        dropped_command_change: fitted.stats.dropped_command_change,
     };
-    m.write(&outdir.path().join("model.npz"))?;
-    let Some(method) = Method::from_name(&a.method) else {
-        bail!(
-            "--method {}: must be paper, learned-inverse, weighted or weighted-learned-inverse",
-            a.method
-        );
-    };
-    if !(a.contrast.is_finite() && a.contrast > 1.0 && a.contrast <= 1e6) {
-        bail!("--contrast {}: must be a number in (1, 1e6]", a.contrast);
+    if let (Some(f), Some(state)) = (&state_out, fitted.state) {
+        let meta = json!({"source": {"kind": "fit", "fit": source, "settings": settings}, "tuples": stats.json()});
+        let file = StateFile {
+            state,
+            commands: fitted.alphabet.clone(),
+            trajectory: Vec::new(),
+            sample_readings: Vec::new(),
+            meta,
+        };
+        write_state(f, &file)?;
     }
-    let source = format!(
+    let described = format!(
         "frames `{}`, commands `{}`",
         a.frames.display(),
         a.commands.display()
     );
-    let s = &fitted.stats;
-    let extra = json!({
-        "frames": frames.len(),
-        "domain": {"rows": d.rows.len, "cols": d.cols.len, "rows_wrap": d.rows.wraps, "cols_wrap": d.cols.wraps},
-        "tuple_interval_frames": a.interval,
-        "tuples": s.tuples,
-        "dropped_command_change": s.dropped_command_change,
-    });
-    write_analysis(outdir.path(), &m, method, a.contrast, &source, extra)?;
+    write_fit(
+        outdir.path(),
+        &fitted.alphabet,
+        &fitted.model,
+        &settings,
+        (source, &described),
+        &stats,
+    )?;
     outdir.commit()?;
+    let d = frames.domain;
     eprintln!(
         "fit {} commands on {} frames ({}×{}); model and tables in {}",
         fitted.alphabet.len(),
@@ -112,5 +128,128 @@ pub fn fit(a: FitArgs) -> Result<bool> {
         d.cols.len,
         dir.display()
     );
+    Ok(true)
+}
+
+/// The frame bookkeeping of a fit, added over merged fits.
+struct Stats {
+    frames: u64,
+    tuples: u64,
+    dropped_command_change: u64,
+}
+
+impl Stats {
+    fn json(&self) -> Value {
+        json!({"frames": self.frames, "tuples": self.tuples, "dropped_command_change": self.dropped_command_change})
+    }
+    fn of(meta: &Value, file: &Path) -> Result<Stats> {
+        let c = |k: &str| {
+            meta["tuples"][k]
+                .as_u64()
+                .ok_or_else(|| anyhow!("{}: meta.tuples.{k}: missing", file.display()))
+        };
+        Ok(Stats {
+            frames: c("frames")?,
+            tuples: c("tuples")?,
+            dropped_command_change: c("dropped_command_change")?,
+        })
+    }
+}
+
+/// model.npz and the analysis of a fitted (or merged) model.
+fn write_fit(
+    dir: &Path,
+    alphabet: &[Vec<f64>],
+    model: &dds::learn::Model,
+    settings: &Value,
+    (source, described): (Value, &str),
+    stats: &Stats,
+) -> Result<()> {
+    let d = model.domain;
+    let meta = json!({
+        "format": "diffeolab-model",
+        "source": source,
+        "encoding": {"kind": "raw", "domain": d},
+        "learner": {
+            "search_radius_cells": settings["search_radius_cells"],
+            "tuple_interval_frames": settings["tuple_interval_frames"],
+            "images": settings["images"],
+        },
+        "structure": {"method": settings["method"], "contrast": settings["contrast"]},
+        "tau": model.tau(),
+        "layout": diffeolab::model_file::LAYOUT,
+    });
+    let m = ModelFile {
+        commands: alphabet.to_vec(),
+        maps: model.maps.clone(),
+        certainty: model.certainty.clone(),
+        inverses: model.inverses.clone().zip(model.inverse_certainty.clone()),
+        flows: model.flows.clone(),
+        counts: model.counts.clone(),
+        meta,
+    };
+    m.write(&dir.join("model.npz"))?;
+    let (method, contrast) = method_of(settings)?;
+    let extra = json!({
+        "frames": stats.frames,
+        "domain": {"rows": d.rows.len, "cols": d.cols.len, "rows_wrap": d.rows.wraps, "cols_wrap": d.cols.wraps},
+        "tuple_interval_frames": settings["tuple_interval_frames"],
+        "tuples": stats.tuples,
+        "dropped_command_change": stats.dropped_command_change,
+    });
+    write_analysis(dir, &m, method, contrast, described, extra)?;
+    Ok(())
+}
+
+/// `merge` of fit states (in their merge order): same settings and
+/// alphabet, statistics added.
+pub fn merge_fits(files: &[(PathBuf, Value)], dir: &Path) -> Result<bool> {
+    let (first, m0) = &files[0];
+    let mut acc: Option<StateFile> = None;
+    let mut stats = Stats { frames: 0, tuples: 0, dropped_command_change: 0 };
+    let mut sources = Vec::new();
+    for (p, m) in files {
+        if m["source"]["kind"] != "fit" {
+            bail!("{}: not a `fit` state (source kind {}); merge states of one kind", p.display(), m["source"]["kind"]);
+        }
+        if m["source"]["settings"] != m0["source"]["settings"] {
+            bail!(
+                "{} and {}: fitted with other settings ({} vs {}); merge fits of the same flags",
+                first.display(),
+                p.display(),
+                m0["source"]["settings"],
+                m["source"]["settings"]
+            );
+        }
+        let f = StateFile::read(p)?;
+        let s = Stats::of(&f.meta, p)?;
+        stats.frames += s.frames;
+        stats.tuples += s.tuples;
+        stats.dropped_command_change += s.dropped_command_change;
+        sources.push(f.meta["source"]["fit"].clone());
+        match &mut acc {
+            None => acc = Some(f),
+            Some(a) => {
+                if a.commands != f.commands {
+                    bail!(
+                        "{} and {}: other command alphabets ({:?} vs {:?}); merge fits of the same commands",
+                        first.display(),
+                        p.display(),
+                        a.commands,
+                        f.commands
+                    );
+                }
+                a.state.add(&f.state).with_context(|| format!("{} and {}", first.display(), p.display()))?;
+            }
+        }
+    }
+    let mut merged = acc.expect("at least one state");
+    let settings = m0["source"]["settings"].clone();
+    merged.meta = json!({"source": {"kind": "fit", "fit": sources, "settings": settings}, "tuples": stats.json()});
+    merged.write(&dir.join("state.npz"))?;
+    let model = merged.state.learner().finish().map_err(|e| anyhow!("{e}"))?;
+    let described = format!("{} fit states, merged", files.len());
+    let source = merged.meta["source"]["fit"].clone();
+    write_fit(dir, &merged.commands, &model, &settings, (source, &described), &stats)?;
     Ok(true)
 }

@@ -1,25 +1,24 @@
 //! `diffeolab learn`: learn from a log written by `simulate`.
 
-use super::{bar, finish_single, load, single};
+use super::args::LearnArgs;
+use super::{bar, finish_single, load, single, write_state};
 use anyhow::{Context, Result, bail};
+use diffeolab::config::Shard;
 use diffeolab::experiment::check::Single;
-use diffeolab::experiment::outdir::{Kind, OutDir};
+use diffeolab::experiment::outdir::{Kind, OutDir, OutFile};
+use diffeolab::experiment::shards;
 use diffeolab::experiment::output::WorldView;
 use diffeolab::experiment::pipeline;
 use diffeolab::logfile::{Header, LogReader};
 use std::path::{Path, PathBuf};
 
-/// Learn the log `log` with the settings of the experiment file
-/// `experiment`, into `out` [default: results/<experiment name>/]; false
-/// when `check` and the structure found is not the expected one.
-pub fn learn(
-    experiment: &Path,
-    set: &[String],
-    log: &Path,
-    out: Option<PathBuf>,
-    quiet: bool,
-    check: bool,
-) -> Result<bool> {
+/// Learn the log `--log` with the settings of the experiment file, into
+/// `--out` [default: results/<experiment name>/] (and the state into
+/// `--state`); false when `--check` and the structure found is not the
+/// expected one.
+pub fn learn(a: LearnArgs) -> Result<bool> {
+    let (experiment, set, log) = (&a.experiment, &a.overrides.set, &a.log);
+    let (out, quiet, check) = (a.results.out, a.results.quiet, a.results.check);
     refuse_real_log_experiment(experiment)?;
     let reader = LogReader::open(log)?;
     let h = reader.header().clone();
@@ -51,12 +50,23 @@ pub fn learn(
         );
     }
     exp.seed = h.seed;
+    if let Some([index, count]) = h.shard {
+        exp = exp.shard_part(Shard { index, count });
+    }
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
+    let state = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
     let outdir = OutDir::prepare(&dir, Kind::Run)?;
     let tmp = outdir.path().to_path_buf();
     let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
-    let o = pipeline::learn(&exp, reader, h.holdout_from, |k| pb.set_position(k))?;
+    let calibrated = pipeline::shard_encoding(&exp)?;
+    let keep = state.is_some();
+    let (o, part) = pipeline::learn_keeping(&exp, reader, h.holdout_from, calibrated, keep, |k| {
+        pb.set_position(k)
+    })?;
     pb.finish_and_clear();
+    if let (Some(f), Some(part)) = (&state, &part) {
+        write_state(f, &shards::part_file(&exp, part)?)?;
+    }
     exp.frames = o.tuple_stats.frames;
     let view = WorldView {
         arena: h.arena,

@@ -8,6 +8,7 @@ pub mod args;
 pub mod bench;
 pub mod fit;
 pub mod learn;
+pub mod merge;
 pub mod predict;
 pub mod run;
 pub mod simulate;
@@ -111,4 +112,14 @@ pub fn finish_single(
         o.learn_seconds
     );
     Ok(sum)
+}
+
+/// Write a learner state to its checked place (beside it, then renamed).
+pub fn write_state(
+    f: &diffeolab::experiment::outdir::OutFile,
+    state: &diffeolab::state_file::StateFile,
+) -> Result<()> {
+    f.write_with(|tmp| state.write(tmp))?;
+    eprintln!("learner state in {}", f.path().display());
+    Ok(())
 }

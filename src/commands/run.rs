@@ -1,8 +1,11 @@
 //! `diffeolab run`: simulate (or read a real log) and learn an experiment,
 //! or each part of a combined one.
 
-use super::{bar, finish_single, load_with};
+use super::args::RunArgs;
+use super::{bar, finish_single, load_with, write_state};
 use anyhow::{Context, Result, bail};
+use diffeolab::experiment::outdir::OutFile;
+use diffeolab::experiment::shards;
 use diffeolab::experiment::check::{Experiment, Single};
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::{self, WorldView};
@@ -10,18 +13,20 @@ use diffeolab::experiment::summary::{CombinedSummary, Summary};
 use diffeolab::experiment::{pipeline, real, sweep};
 use std::path::{Path, PathBuf};
 
-/// Run the experiment file `experiment` into `out` [default:
-/// results/<experiment name>/]; false when `check` and a structure found
-/// is not the expected one.
-pub fn run(
-    experiment: &Path,
-    set: &[String],
-    seed: Option<u64>,
-    log: Option<&Path>,
-    out: Option<PathBuf>,
+/// How one run learns: whole, or in shards; and where its state goes.
+#[derive(Clone, Copy)]
+struct How<'a> {
+    shards: Option<u64>,
+    state: Option<&'a OutFile>,
     quiet: bool,
-    check: bool,
-) -> Result<bool> {
+}
+
+/// Run the experiment file of `a` into `--out` [default:
+/// results/<experiment name>/]; false when `--check` and a structure found
+/// is not the expected one.
+pub fn run(a: RunArgs) -> Result<bool> {
+    let (experiment, set, seed, log) = (&a.experiment, &a.overrides.set, a.seed, a.log.as_deref());
+    let (out, quiet, check) = (a.results.out, a.results.quiet, a.results.check);
     if sweep::is_sweep_file(experiment) {
         bail!(
             "{} is a sweep file (it has [[variant]]s); run it with `diffeolab sweep {}`",
@@ -30,16 +35,29 @@ pub fn run(
         );
     }
     let exp = load_with(experiment, seed, log, set)?;
+    if let (Experiment::Combined { .. }, Some(s)) = (&exp, &a.state) {
+        bail!(
+            "--state {}: {} is a combined experiment; save the state of one of its parts",
+            s.display(),
+            experiment.display()
+        );
+    }
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
+    let state = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
     let outdir = OutDir::prepare(&dir, Kind::Run)?;
     let tmp = outdir.path().to_path_buf();
+    let how = How {
+        shards: a.shards,
+        state: state.as_ref(),
+        quiet,
+    };
     let ok = match exp {
-        Experiment::Single(s) => run_single(&s, &tmp, quiet)?.matches_expected,
+        Experiment::Single(s) => run_single(&s, &tmp, how)?.matches_expected,
         Experiment::Combined {
             name,
             description,
             runs,
-        } => run_combined(name, &description, &runs, &tmp, quiet)?.matches_expected,
+        } => run_combined(name, &description, &runs, &tmp, how)?.matches_expected,
     };
     outdir.commit()?;
     eprintln!("results in {}", dir.display());
@@ -53,7 +71,7 @@ fn run_combined(
     description: &str,
     runs: &[Single],
     dir: &Path,
-    quiet: bool,
+    how: How,
 ) -> Result<CombinedSummary> {
     let mut md = format!(
         "# {name}\n\n{description}\n\n| experiment | seed | matches expected | null | reversible pairs found |\n|---|---:|---|---|---:|\n"
@@ -62,7 +80,7 @@ fn run_combined(
     for s in runs {
         let sub = dir.join(&s.name);
         std::fs::create_dir_all(&sub).with_context(|| sub.display().to_string())?;
-        let sum = run_single(s, &sub, quiet)?;
+        let sum = run_single(s, &sub, how)?;
         md.push_str(&format!(
             "| [{0}]({0}/report.md) | {1} | {2} | {3} | {4} |\n",
             s.name,
@@ -88,19 +106,45 @@ fn run_combined(
     Ok(sum)
 }
 
-/// One run, from its real log or simulated, into `dir`.
-fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<Summary> {
-    let pb = bar(pipeline::total_frames(exp), quiet, &exp.name);
+/// One run, from its real log or simulated (whole or in shards), into
+/// `dir`.
+fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
+    let pb = bar(pipeline::total_frames(exp), how.quiet, &exp.name);
     if let Some(real) = &exp.real {
+        if how.shards.is_some() || how.state.is_some() {
+            shards::source_meta(exp)?;
+        }
         let frames = real::frames(real)?;
         let o = pipeline::learn(exp, frames, Some(real.holdout_from), |k| pb.set_position(k))?;
         pb.finish_and_clear();
         let source = format!("real log `{}`", real.path.display());
         return finish_single(exp, &o, None, &source, dir);
     }
-    let o = pipeline::run(exp, |k| pb.set_position(k))?;
+    let (exp, o, source) = match how.shards {
+        Some(n) => {
+            pb.set_length(exp.frames);
+            let part = shards::run_shards(exp, n, |k| pb.set_position(k))?;
+            let merged = shards::merged_experiment(exp, &part);
+            let o = pipeline::conclude_part(&merged, &part)?;
+            if let Some(f) = how.state {
+                write_state(f, &shards::part_file(&merged, &part)?)?;
+            }
+            (merged, o, format!("simulation in {n} shards, merged"))
+        }
+        None => {
+            let keep = how.state.is_some();
+            let frames = pipeline::simulated_frames(exp)?.map(Ok::<_, std::convert::Infallible>);
+            let holdout = pipeline::holdout_from(exp);
+            let (o, part) =
+                pipeline::learn_keeping(exp, frames, holdout, None, keep, |k| pb.set_position(k))?;
+            if let (Some(f), Some(part)) = (how.state, part) {
+                write_state(f, &shards::part_file(exp, &part)?)?;
+            }
+            (exp.clone(), o, "simulation".to_string())
+        }
+    };
     pb.finish_and_clear();
-    let world = pipeline::world_of(exp);
+    let world = pipeline::world_of(&exp);
     let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
     let view = WorldView {
         arena: world.params().arena,
@@ -112,9 +156,9 @@ fn run_single(exp: &Single, dir: &Path, quiet: bool) -> Result<Summary> {
             "{}: placed {placed} of {requested} obstacles (the others found no free place)",
             exp.name
         );
-        format!("simulation (placed {placed} of {requested} obstacles)")
+        format!("{source} (placed {placed} of {requested} obstacles)")
     } else {
-        "simulation".to_string()
+        source
     };
-    finish_single(exp, &o, Some(&view), &source, dir)
+    finish_single(&exp, &o, Some(&view), &source, dir)
 }

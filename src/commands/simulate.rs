@@ -2,23 +2,30 @@
 
 use super::{bar, load, single};
 use anyhow::Result;
+use diffeolab::config::Shard;
 use diffeolab::experiment::outdir::OutFile;
 use diffeolab::experiment::pipeline;
 use diffeolab::logfile::{Header, LogWriter};
 use std::path::{Path, PathBuf};
 
-/// Simulate the experiment file `experiment` into the log `out` [default:
-/// logs/<experiment name>-seed<N>.jsonl].
+/// Simulate the experiment file `experiment` (shard `shard` of it, when
+/// given) into the log `out` [default: logs/<experiment
+/// name>-seed<N>[-shard<I>of<N>].jsonl].
 pub fn simulate(
     experiment: &Path,
     set: &[String],
     out: Option<PathBuf>,
     seed: Option<u64>,
+    shard: Option<Shard>,
     quiet: bool,
 ) -> Result<bool> {
-    let exp = single(load(experiment, seed, set)?, experiment)?;
+    let mut exp = single(load(experiment, seed, set)?, experiment)?;
+    if let Some(s) = shard {
+        exp = exp.shard_part(s);
+    }
     let path = out.unwrap_or_else(|| {
-        PathBuf::from("logs").join(format!("{}-seed{}.jsonl", exp.name, exp.seed))
+        let part = shard.map_or(String::new(), |s| format!("-shard{}of{}", s.index, s.count));
+        PathBuf::from("logs").join(format!("{}-seed{}{part}.jsonl", exp.name, exp.seed))
     });
     let outfile = OutFile::prepare(&path)?;
     let sim = pipeline::simulator(&exp)?;
@@ -38,6 +45,7 @@ pub fn simulate(
         arena: world.params().arena,
         obstacles: world.obstacles().iter().map(|o| o.parts.clone()).collect(),
         holdout_from: pipeline::holdout_from(&exp),
+        shard: shard.map(|s| [s.index, s.count]),
     };
     let mut w = LogWriter::create(outfile.path(), &header)?;
     let pb = bar(pipeline::total_frames(&exp), quiet, "simulating");

@@ -204,6 +204,35 @@ fn single_run(path: &Path, f: &ExperimentFile, ctx: &Ctx) -> Result<Run, ConfigE
     Ok(Run::Simulated(Box::new(s)))
 }
 
+/// A single simulated experiment from the texts of its experiment file
+/// (named `path`) and scenario file (named `scenario_path`), with `set`
+/// overrides: how a saved learner state names the experiment it came from.
+pub fn single_from_texts(
+    path: &Path,
+    text: &str,
+    scenario_path: &Path,
+    scenario_text: &str,
+    set: &[String],
+) -> Result<Single, ConfigError> {
+    let overrides = Override::parse_all(set)?;
+    let own = overrides::of(&overrides, Target::Experiment);
+    let for_scenario = overrides::of(&overrides, Target::Scenario);
+    let f: ExperimentFile = parse_toml_with(path, text, &own)?;
+    if f.runs.is_some() || f.log.is_some() {
+        return Err(invalid(
+            path,
+            if f.runs.is_some() { "runs" } else { "log" },
+            "(given)",
+            "a saved state names one simulated experiment",
+        ));
+    }
+    let scenario = super::scenario::check_scenario_text(scenario_text, scenario_path, &for_scenario)?;
+    let mut s =
+        check_single(path, &f, scenario, None).map_err(|e| overrides::attribute(e, path, &own))?;
+    s.overrides = overrides::flags(&overrides);
+    Ok(s)
+}
+
 /// Check a `[log]` run on its measured log.
 pub fn finish_log_run(
     run: LogRun,

@@ -227,6 +227,8 @@ pub struct Fitted {
     pub model: Model,
     /// Tuple counts and drops.
     pub stats: TupleStats,
+    /// The learner's statistics, when asked for.
+    pub state: Option<dds::learn::LearnerState>,
 }
 
 /// Learn one map per distinct command.
@@ -236,6 +238,7 @@ pub fn fit(
     interval: usize,
     mut params: LearnerParams,
     min_tuples: u64,
+    keep_state: bool,
 ) -> Result<Fitted, FitError> {
     let t = frames.len();
     if commands.len() != t && commands.len() + 1 != t {
@@ -281,6 +284,7 @@ pub fn fit(
             few.join(", ")
         )));
     }
+    let state = keep_state.then(|| learner.state());
     let model = learner
         .finish()
         .map_err(|e| FitError::Data(e.to_string()))?;
@@ -288,6 +292,7 @@ pub fn fit(
         alphabet,
         model,
         stats: tuples.stats().clone(),
+        state,
     })
 }
 
@@ -358,7 +363,7 @@ mod tests {
             search_radius: [3, 3],
             ..LearnerParams::default()
         };
-        let fit = fit(&frames, &cmds, 1, params, 10).unwrap();
+        let fit = fit(&frames, &cmds, 1, params, 10, false).unwrap();
         assert_eq!(fit.alphabet.len(), 4);
         for (j, &(dr, dc)) in shifts.iter().enumerate() {
             let truth = Diffeo::translation(d, dr, dc);
@@ -426,7 +431,7 @@ mod tests {
             },
         )
         .unwrap();
-        let e = fit(&frames, &vec![vec![0.0]; 5], 1, LearnerParams::default(), 1).unwrap_err();
+        let e = fit(&frames, &vec![vec![0.0]; 5], 1, LearnerParams::default(), 1, false).unwrap_err();
         assert!(e.to_string().contains("5 command rows for 3 frames"), "{e}");
     }
 }

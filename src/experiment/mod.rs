@@ -7,6 +7,7 @@ pub mod outdir;
 pub mod output;
 pub mod pipeline;
 pub mod real;
+pub mod shards;
 pub mod summary;
 pub mod sweep;
 pub mod sweep_output;

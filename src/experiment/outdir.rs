@@ -109,8 +109,10 @@ impl Kind {
 #[derive(Debug, thiserror::Error)]
 pub enum OutError {
     /// The path is not a safe place for results.
-    #[error("--out {path}: {why}")]
+    #[error("{flag} {path}: {why}")]
     Refused {
+        /// The flag that gave it (`--out`, `--state`).
+        flag: &'static str,
         /// The path as given.
         path: PathBuf,
         /// Why, and what to do instead.
@@ -294,6 +296,7 @@ impl Lock {
                 Ok(()) => {}
                 Err(fs::TryLockError::WouldBlock) => {
                     return Err(OutError::Refused {
+                        flag: "--out",
                         path: target.to_path_buf(),
                         why: format!(
                             "another diffeolab process is writing it now (lock {}); wait for it to finish or choose another --out",
@@ -334,6 +337,7 @@ pub struct OutDir {
 
 fn refused(given: &Path, why: String) -> OutError {
     OutError::Refused {
+        flag: "--out",
         path: given.to_path_buf(),
         why,
     }
@@ -481,29 +485,46 @@ fn exchange(a: &Path, b: &Path) -> Result<(), OutError> {
     }
 }
 
-/// A checked, locked log file path for `simulate --out`: refuses what
-/// [`OutDir::prepare`] refuses, a directory, and an existing file that is
-/// not a diffeolab log. The log writer writes beside it and renames.
+/// A checked, locked file path for `simulate --out` (a log) or `--state`
+/// (a learner state): refuses what [`OutDir::prepare`] refuses, a
+/// directory, and an existing file that is not one of ours of that kind.
+/// The file is written beside it and renamed.
 pub struct OutFile {
     path: PathBuf,
     _lock: Lock,
 }
 
 impl OutFile {
-    /// Check and lock `given`. Call before any work.
+    /// Check and lock `given`, a log file. Call before any work.
     pub fn prepare(given: &Path) -> Result<OutFile, OutError> {
+        Self::prepare_as(given, is_diffeolab_log, "log")
+    }
+
+    /// Check and lock `given`, a learner state file. Call before any work.
+    pub fn prepare_state(given: &Path) -> Result<OutFile, OutError> {
+        Self::prepare_as(given, is_diffeolab_state, "learner state").map_err(|e| match e {
+            OutError::Refused { path, why, .. } => OutError::Refused {
+                flag: "--state",
+                path,
+                why,
+            },
+            e => e,
+        })
+    }
+
+    fn prepare_as(given: &Path, ours: fn(&Path) -> bool, what: &str) -> Result<OutFile, OutError> {
         let (path, parent, name) = place(given)?;
         if let Ok(m) = fs::symlink_metadata(&path) {
             if !m.is_file() {
                 return Err(refused(
                     given,
-                    "exists and is not a regular file; give a log file name".into(),
+                    format!("exists and is not a regular file; give a {what} file name"),
                 ));
             }
-            if !is_diffeolab_log(&path) {
+            if !ours(&path) {
                 return Err(refused(
                     given,
-                    "exists and is not a diffeolab log; refusing to overwrite it (nothing was changed)".into(),
+                    format!("exists and is not a diffeolab {what}; refusing to overwrite it (nothing was changed)"),
                 ));
             }
         }
@@ -517,6 +538,31 @@ impl OutFile {
     pub fn path(&self) -> &Path {
         &self.path
     }
+
+    /// Write the file with `write` into `.NAME.partial-PID` beside it and
+    /// rename it into place once complete (removed if `write` fails).
+    pub fn write_with<E: std::fmt::Display>(
+        &self,
+        write: impl FnOnce(&Path) -> Result<(), E>,
+    ) -> Result<(), OutError> {
+        let name = self.path.file_name().expect("a checked name").to_string_lossy();
+        let tmp = self
+            .path
+            .with_file_name(format!(".{name}.partial-{}", std::process::id()));
+        let done = write(&tmp).map_err(|e| OutError::Io {
+            path: tmp.clone(),
+            cause: std::io::Error::other(e.to_string()),
+        });
+        let done = done.and_then(|_| fs::rename(&tmp, &self.path).map_err(io(&self.path)));
+        if done.is_err() {
+            let _ = fs::remove_file(&tmp);
+        }
+        done
+    }
+}
+
+fn is_diffeolab_state(path: &Path) -> bool {
+    crate::state_file::StateFile::read_meta(path).is_ok()
 }
 
 fn is_diffeolab_log(path: &Path) -> bool {

@@ -463,14 +463,17 @@ where
     I: IntoIterator<Item = Result<Frame, E>>,
     E: std::fmt::Display,
 {
-    learn_keeping(exp, frames, holdout_from, false, progress).map(|(o, _)| o)
+    learn_keeping(exp, frames, holdout_from, None, false, progress).map(|(o, _)| o)
 }
 
-/// As [`learn`]; with `keep`, also the [`Part`] learned (to save or merge).
+/// As [`learn`], with the encoding `calibrated` when given (a shard's: see
+/// [`shard_encoding`]); with `keep`, also the [`Part`] learned (to save or
+/// merge).
 pub fn learn_keeping<I, E>(
     exp: &Single,
     frames: I,
     holdout_from: Option<u64>,
+    calibrated: Option<Encoding>,
     keep: bool,
     mut progress: impl FnMut(u64),
 ) -> Result<(Outcome, Option<Part>), RunError>
@@ -479,7 +482,7 @@ where
     E: std::fmt::Display,
 {
     let t0 = Instant::now();
-    let (encoding, mut frames, mut learner) = start(exp, frames, holdout_from, None)?;
+    let (encoding, mut frames, mut learner) = start(exp, frames, holdout_from, calibrated)?;
     let t = train(
         exp,
         &encoding,

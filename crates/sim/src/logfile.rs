@@ -54,6 +54,10 @@ pub struct Header {
     /// if the log has a held-out part.
     #[serde(default)]
     pub holdout_from: Option<u64>,
+    /// `[index, count]` when the log is one shard of a simulation
+    /// (`simulate --shard I/N`): its own start, policy and noise streams.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<[u64; 2]>,
 }
 
 #[derive(Serialize, Deserialize)]

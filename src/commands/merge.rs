@@ -1,0 +1,67 @@
+//! `diffeolab merge STATE… --out DIR`: add learner states and write what
+//! `learn` would have written on all their data.
+
+use super::args::MergeArgs;
+use super::{finish_single, fit};
+use anyhow::{Result, anyhow, bail};
+use diffeolab::experiment::outdir::{Kind, OutDir};
+use diffeolab::experiment::output::WorldView;
+use diffeolab::experiment::pipeline;
+use diffeolab::experiment::shards::{self, MergeKey};
+use diffeolab::state_file::StateFile;
+use serde_json::Value;
+use std::path::PathBuf;
+
+/// `diffeolab merge`.
+pub fn merge(a: MergeArgs) -> Result<bool> {
+    let outdir = OutDir::prepare(&a.out, Kind::Run)?;
+    let mut files = Vec::new();
+    for p in &a.states {
+        let meta = StateFile::read_meta(p)?;
+        files.push((MergeKey::of(&meta, p)?, p.clone(), meta));
+    }
+    files.sort_by(|x, y| x.0.cmp(&y.0));
+    let files: Vec<(PathBuf, Value)> = files.into_iter().map(|(_, p, m)| (p, m)).collect();
+    let ok = match files[0].1["source"]["kind"].as_str() {
+        Some("experiment") => merge_experiment(&files, outdir.path(), a.quiet)?,
+        Some("fit") => fit::merge_fits(&files, outdir.path())?,
+        k => bail!(
+            "{}: meta.source.kind {k:?}: not a state `merge` knows (experiment or fit)",
+            files[0].0.display()
+        ),
+    };
+    outdir.commit()?;
+    eprintln!("merged {} states into {}", files.len(), a.out.display());
+    Ok(ok || !a.check)
+}
+
+/// States of one simulated experiment, in their merge order.
+fn merge_experiment(files: &[(PathBuf, Value)], dir: &std::path::Path, quiet: bool) -> Result<bool> {
+    for note in shards::check_same_source(files)? {
+        eprintln!("note: {note}");
+    }
+    let mut acc = None;
+    for (p, _) in files {
+        if !quiet {
+            eprintln!("adding {}", p.display());
+        }
+        let part = shards::part_of(StateFile::read(p)?).map_err(|e| anyhow!("{}: {e}", p.display()))?;
+        shards::fold(&mut acc, part, p)?;
+    }
+    let part = acc.expect("at least one state");
+    let (first, meta) = &files[0];
+    let exp = shards::experiment_of(&meta["source"], first)?;
+    let merged = shards::merged_experiment(&exp, &part);
+    let o = pipeline::conclude_part(&merged, &part)?;
+    let mut source = meta["source"].clone();
+    source["shard"] = Value::Null;
+    shards::part_file_with(source, &merged, &part).write(&dir.join("state.npz"))?;
+    let world = pipeline::world_of(&merged);
+    let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
+    let view = WorldView {
+        arena: world.params().arena,
+        obstacles: &obstacles,
+    };
+    let source = format!("{} learner states, merged", files.len());
+    Ok(finish_single(&merged, &o, Some(&view), &source, dir)?.matches_expected)
+}
