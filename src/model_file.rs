@@ -21,10 +21,10 @@
 //! The archive is stored uncompressed with fixed timestamps, so the same
 //! model gives the same bytes.
 
+use crate::npz::{get, need, put, put_str};
 use dds::diffeo::Diffeo;
 use dds::domain::{Axis, Domain};
 use dds::flow::Flow;
-use crate::npz::{get, need, put, put_str};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 

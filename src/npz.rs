@@ -64,7 +64,9 @@ pub(crate) fn get<T: npyz::Deserialize, R: Read + Seek>(
     let npy = npyz::NpyFile::new(file).map_err(|e| format!("array `{name}`: {e}"))?;
     let shape = npy.shape().to_vec();
     let count = shape.iter().try_fold(1u64, |a, &b| a.checked_mul(b));
-    let bytes = count.zip(npy.dtype().num_bytes()).and_then(|(c, b)| c.checked_mul(b as u64));
+    let bytes = count
+        .zip(npy.dtype().num_bytes())
+        .and_then(|(c, b)| c.checked_mul(b as u64));
     match (count, bytes) {
         (Some(c), Some(b)) if c <= MAX_ELEMENTS && b <= stored => {}
         (Some(c), None) if c <= MAX_ELEMENTS => {}
@@ -93,4 +95,3 @@ pub(crate) fn need<T: npyz::Deserialize, R: Read + Seek>(
     }
     Ok(v)
 }
-

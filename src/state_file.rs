@@ -171,16 +171,31 @@ impl StateFile {
         }
         let dims = self.commands.first().map_or(0, |c| c.len()) as u64;
         let values = self.commands.iter().flatten().copied();
-        put(&mut zip, "commands", &[self.commands.len() as u64, dims], values)?;
+        put(
+            &mut zip,
+            "commands",
+            &[self.commands.len() as u64, dims],
+            values,
+        )?;
         let d = s.domain();
         let dshape = [d.rows.len as i64, d.cols.len as i64];
         put(&mut zip, "domain_shape", &[2], dshape)?;
         let wraps = [d.rows.wraps as u8, d.cols.wraps as u8];
         put(&mut zip, "domain_wraps", &[2], wraps)?;
         let t = self.trajectory.iter().flatten().copied();
-        put(&mut zip, "trajectory", &[self.trajectory.len() as u64, 2], t)?;
+        put(
+            &mut zip,
+            "trajectory",
+            &[self.trajectory.len() as u64, 2],
+            t,
+        )?;
         let m = self.sample_readings.len() as u64;
-        put(&mut zip, "sample_readings", &[m], self.sample_readings.iter().copied())?;
+        put(
+            &mut zip,
+            "sample_readings",
+            &[m],
+            self.sample_readings.iter().copied(),
+        )?;
         put(&mut zip, "format_version", &[1], [FORMAT_VERSION])?;
         let mut meta = self.meta.clone();
         meta["format"] = json!(FORMAT);
@@ -276,7 +291,9 @@ fn read_statistics<R: Read + Seek>(
         return Ok(None);
     };
     if s != shape {
-        return Err(format!("array `{name}` has shape {s:?}, expected {shape:?}"));
+        return Err(format!(
+            "array `{name}` has shape {s:?}, expected {shape:?}"
+        ));
     }
     let counts = need(zip, &format!("{prefix}counts"), &[shape[0]])?;
     Ok(Some(Statistics { sums, counts }))
@@ -305,10 +322,13 @@ fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<StateFile, 
     let u8 = matches!(params.images, Images::U8 { .. });
     let forward = read_statistics(zip, "", &shape, u8)?.ok_or("no array `sums`")?;
     let inverse = read_statistics(zip, "inverse_", &shape, u8)?;
-    let state = LearnerState::new(params, domain, n, forward, inverse).map_err(|e| e.to_string())?;
+    let state =
+        LearnerState::new(params, domain, n, forward, inverse).map_err(|e| e.to_string())?;
     let (ts, t) = get::<f32, R>(zip, "trajectory")?.unwrap_or((vec![0, 2], vec![]));
     if ts.len() != 2 || ts[1] != 2 {
-        return Err(format!("array `trajectory` has shape {ts:?}, expected (T, 2)"));
+        return Err(format!(
+            "array `trajectory` has shape {ts:?}, expected (T, 2)"
+        ));
     }
     let (_, sample_readings) = get::<f32, R>(zip, "sample_readings")?.unwrap_or_default();
     Ok(StateFile {
@@ -367,7 +387,9 @@ mod tests {
         }
     }
 
-    fn zip_with(arrays: impl FnOnce(&mut zip::ZipWriter<&mut std::io::Cursor<Vec<u8>>>)) -> Vec<u8> {
+    fn zip_with(
+        arrays: impl FnOnce(&mut zip::ZipWriter<&mut std::io::Cursor<Vec<u8>>>),
+    ) -> Vec<u8> {
         let mut c = std::io::Cursor::new(Vec::new());
         let mut z = zip::ZipWriter::new(&mut c);
         arrays(&mut z);

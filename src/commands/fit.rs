@@ -5,16 +5,16 @@ use super::analyse::write_analysis;
 use super::args::FitArgs;
 use super::write_state;
 use anyhow::{Context, Result, anyhow, bail};
-use diffeolab::experiment::outdir::OutFile;
-use diffeolab::state_file::StateFile;
-use serde_json::Value;
-use std::path::{Path, PathBuf};
 use dds::learn::LearnerParams;
 use diffeolab::experiment::fit::{self, Frames};
+use diffeolab::experiment::outdir::OutFile;
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::model_file::ModelFile;
+use diffeolab::state_file::StateFile;
 use diffeolab::structure::Method;
+use serde_json::Value;
 use serde_json::json;
+use std::path::{Path, PathBuf};
 
 /// The search radius: the flag, else 7 cells on each axis longer than 1.
 fn radius(a: &FitArgs, frames: &Frames) -> Result<[usize; 2]> {
@@ -63,7 +63,9 @@ fn settings(a: &FitArgs, radius: [usize; 2], u8: bool) -> Value {
 fn method_of(settings: &Value) -> Result<(Method, f64)> {
     let name = settings["method"].as_str().unwrap_or_default();
     let Some(method) = Method::from_name(name) else {
-        bail!("--method {name}: must be paper, learned-inverse, weighted or weighted-learned-inverse");
+        bail!(
+            "--method {name}: must be paper, learned-inverse, weighted or weighted-learned-inverse"
+        );
     };
     let contrast = settings["contrast"].as_f64().unwrap_or(f64::NAN);
     if !(contrast.is_finite() && contrast > 1.0 && contrast <= 1e6) {
@@ -206,11 +208,19 @@ fn write_fit(
 pub fn merge_fits(files: &[(PathBuf, Value)], dir: &Path) -> Result<bool> {
     let (first, m0) = &files[0];
     let mut acc: Option<StateFile> = None;
-    let mut stats = Stats { frames: 0, tuples: 0, dropped_command_change: 0 };
+    let mut stats = Stats {
+        frames: 0,
+        tuples: 0,
+        dropped_command_change: 0,
+    };
     let mut sources = Vec::new();
     for (p, m) in files {
         if m["source"]["kind"] != "fit" {
-            bail!("{}: not a `fit` state (source kind {}); merge states of one kind", p.display(), m["source"]["kind"]);
+            bail!(
+                "{}: not a `fit` state (source kind {}); merge states of one kind",
+                p.display(),
+                m["source"]["kind"]
+            );
         }
         if m["source"]["settings"] != m0["source"]["settings"] {
             bail!(
@@ -239,7 +249,9 @@ pub fn merge_fits(files: &[(PathBuf, Value)], dir: &Path) -> Result<bool> {
                         f.commands
                     );
                 }
-                a.state.add(&f.state).with_context(|| format!("{} and {}", first.display(), p.display()))?;
+                a.state
+                    .add(&f.state)
+                    .with_context(|| format!("{} and {}", first.display(), p.display()))?;
             }
         }
     }
@@ -247,9 +259,20 @@ pub fn merge_fits(files: &[(PathBuf, Value)], dir: &Path) -> Result<bool> {
     let settings = m0["source"]["settings"].clone();
     merged.meta = json!({"source": {"kind": "fit", "fit": sources, "settings": settings}, "tuples": stats.json()});
     merged.write(&dir.join("state.npz"))?;
-    let model = merged.state.learner().finish().map_err(|e| anyhow!("{e}"))?;
+    let model = merged
+        .state
+        .learner()
+        .finish()
+        .map_err(|e| anyhow!("{e}"))?;
     let described = format!("{} fit states, merged", files.len());
     let source = merged.meta["source"]["fit"].clone();
-    write_fit(dir, &merged.commands, &model, &settings, (source, &described), &stats)?;
+    write_fit(
+        dir,
+        &merged.commands,
+        &model,
+        &settings,
+        (source, &described),
+        &stats,
+    )?;
     Ok(true)
 }

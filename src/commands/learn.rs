@@ -6,9 +6,9 @@ use anyhow::{Context, Result, bail};
 use diffeolab::config::Shard;
 use diffeolab::experiment::check::Single;
 use diffeolab::experiment::outdir::{Kind, OutDir, OutFile};
-use diffeolab::experiment::shards;
 use diffeolab::experiment::output::WorldView;
 use diffeolab::experiment::pipeline;
+use diffeolab::experiment::shards;
 use diffeolab::logfile::{Header, LogReader};
 use std::path::{Path, PathBuf};
 
@@ -60,13 +60,25 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
     let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
     let calibrated = pipeline::shard_encoding(&exp)?;
     let keep = state.is_some();
-    let (o, part) = pipeline::learn_keeping(&exp, reader, h.holdout_from, calibrated, keep, |k| {
+    let kept = pipeline::learn_keeping(&exp, reader, h.holdout_from, calibrated, keep, |k| {
         pb.set_position(k)
     })?;
     pb.finish_and_clear();
-    if let (Some(f), Some(part)) = (&state, &part) {
+    if let (Some(f), Some(part)) = (&state, &kept.part) {
         write_state(f, &shards::part_file(&exp, part)?)?;
     }
+    let o = match kept.outcome {
+        Ok(o) => o,
+        Err(e @ pipeline::RunError::NoTuples { .. }) if state.is_some() => {
+            eprintln!(
+                "note: {}: {e}; no model of this log alone (nothing written to {}); merge its state with the others",
+                log.display(),
+                dir.display()
+            );
+            return Ok(true);
+        }
+        Err(e) => return Err(e.into()),
+    };
     exp.frames = o.tuple_stats.frames;
     let view = WorldView {
         arena: h.arena,

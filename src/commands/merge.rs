@@ -36,7 +36,11 @@ pub fn merge(a: MergeArgs) -> Result<bool> {
 }
 
 /// States of one simulated experiment, in their merge order.
-fn merge_experiment(files: &[(PathBuf, Value)], dir: &std::path::Path, quiet: bool) -> Result<bool> {
+fn merge_experiment(
+    files: &[(PathBuf, Value)],
+    dir: &std::path::Path,
+    quiet: bool,
+) -> Result<bool> {
     for note in shards::check_same_source(files)? {
         eprintln!("note: {note}");
     }
@@ -45,7 +49,8 @@ fn merge_experiment(files: &[(PathBuf, Value)], dir: &std::path::Path, quiet: bo
         if !quiet {
             eprintln!("adding {}", p.display());
         }
-        let part = shards::part_of(StateFile::read(p)?).map_err(|e| anyhow!("{}: {e}", p.display()))?;
+        let part =
+            shards::part_of(StateFile::read(p)?).map_err(|e| anyhow!("{}: {e}", p.display()))?;
         shards::fold(&mut acc, part, p)?;
     }
     let part = acc.expect("at least one state");

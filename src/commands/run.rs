@@ -4,11 +4,11 @@
 use super::args::RunArgs;
 use super::{bar, finish_single, load_with, write_state};
 use anyhow::{Context, Result, bail};
-use diffeolab::experiment::outdir::OutFile;
-use diffeolab::experiment::shards;
 use diffeolab::experiment::check::{Experiment, Single};
+use diffeolab::experiment::outdir::OutFile;
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::{self, WorldView};
+use diffeolab::experiment::shards;
 use diffeolab::experiment::summary::{CombinedSummary, Summary};
 use diffeolab::experiment::{pipeline, real, sweep};
 use std::path::{Path, PathBuf};
@@ -123,9 +123,11 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
     let (exp, o, source) = match how.shards {
         Some(n) => {
             pb.set_length(exp.frames);
+            let t0 = std::time::Instant::now();
             let part = shards::run_shards(exp, n, |k| pb.set_position(k))?;
             let merged = shards::merged_experiment(exp, &part);
-            let o = pipeline::conclude_part(&merged, &part)?;
+            let mut o = pipeline::conclude_part(&merged, &part)?;
+            o.learn_seconds = t0.elapsed().as_secs_f64();
             if let Some(f) = how.state {
                 write_state(f, &shards::part_file(&merged, &part)?)?;
             }
@@ -135,12 +137,12 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
             let keep = how.state.is_some();
             let frames = pipeline::simulated_frames(exp)?.map(Ok::<_, std::convert::Infallible>);
             let holdout = pipeline::holdout_from(exp);
-            let (o, part) =
+            let kept =
                 pipeline::learn_keeping(exp, frames, holdout, None, keep, |k| pb.set_position(k))?;
-            if let (Some(f), Some(part)) = (how.state, part) {
-                write_state(f, &shards::part_file(exp, &part)?)?;
+            if let (Some(f), Some(part)) = (how.state, &kept.part) {
+                write_state(f, &shards::part_file(exp, part)?)?;
             }
-            (exp.clone(), o, "simulation".to_string())
+            (exp.clone(), kept.outcome?, "simulation".to_string())
         }
     };
     pb.finish_and_clear();

@@ -265,7 +265,9 @@ pub struct Single {
 /// Shard `index` of `count` (`0 ≤ index < count`): one part of a
 /// simulation split into `count` runs of `duration_s / count` each, in the
 /// same world, each with its own start pose, policy and noise streams.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub struct Shard {
     /// Which part, from 0.
     pub index: u64,

@@ -226,7 +226,8 @@ pub fn single_from_texts(
             "a saved state names one simulated experiment",
         ));
     }
-    let scenario = super::scenario::check_scenario_text(scenario_text, scenario_path, &for_scenario)?;
+    let scenario =
+        super::scenario::check_scenario_text(scenario_text, scenario_path, &for_scenario)?;
     let mut s =
         check_single(path, &f, scenario, None).map_err(|e| overrides::attribute(e, path, &own))?;
     s.overrides = overrides::flags(&overrides);

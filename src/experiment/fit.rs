@@ -431,7 +431,15 @@ mod tests {
             },
         )
         .unwrap();
-        let e = fit(&frames, &vec![vec![0.0]; 5], 1, LearnerParams::default(), 1, false).unwrap_err();
+        let e = fit(
+            &frames,
+            &vec![vec![0.0]; 5],
+            1,
+            LearnerParams::default(),
+            1,
+            false,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("5 command rows for 3 frames"), "{e}");
     }
 }

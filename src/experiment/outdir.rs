@@ -524,7 +524,9 @@ impl OutFile {
             if !ours(&path) {
                 return Err(refused(
                     given,
-                    format!("exists and is not a diffeolab {what}; refusing to overwrite it (nothing was changed)"),
+                    format!(
+                        "exists and is not a diffeolab {what}; refusing to overwrite it (nothing was changed)"
+                    ),
                 ));
             }
         }
@@ -545,7 +547,11 @@ impl OutFile {
         &self,
         write: impl FnOnce(&Path) -> Result<(), E>,
     ) -> Result<(), OutError> {
-        let name = self.path.file_name().expect("a checked name").to_string_lossy();
+        let name = self
+            .path
+            .file_name()
+            .expect("a checked name")
+            .to_string_lossy();
         let tmp = self
             .path
             .with_file_name(format!(".{name}.partial-{}", std::process::id()));

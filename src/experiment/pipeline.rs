@@ -422,7 +422,14 @@ fn start<I, E>(
     frames: I,
     holdout_from: Option<u64>,
     calibrated: Option<Encoding>,
-) -> Result<(Encoding, impl Iterator<Item = Result<Frame, E>>, Box<dyn Learner>), RunError>
+) -> Result<
+    (
+        Encoding,
+        impl Iterator<Item = Result<Frame, E>>,
+        Box<dyn Learner>,
+    ),
+    RunError,
+>
 where
     I: IntoIterator<Item = Result<Frame, E>>,
     E: std::fmt::Display,
@@ -463,7 +470,17 @@ where
     I: IntoIterator<Item = Result<Frame, E>>,
     E: std::fmt::Display,
 {
-    learn_keeping(exp, frames, holdout_from, None, false, progress).map(|(o, _)| o)
+    learn_keeping(exp, frames, holdout_from, None, false, progress)?.outcome
+}
+
+/// What [`learn_keeping`] learned: the outcome, or why there is none (a
+/// command without tuples), and the part when asked for — kept either way,
+/// since a shard that lacks a command is still worth merging.
+pub struct Kept {
+    /// The outcome.
+    pub outcome: Result<Outcome, RunError>,
+    /// The part learned.
+    pub part: Option<Part>,
 }
 
 /// As [`learn`], with the encoding `calibrated` when given (a shard's: see
@@ -476,7 +493,7 @@ pub fn learn_keeping<I, E>(
     calibrated: Option<Encoding>,
     keep: bool,
     mut progress: impl FnMut(u64),
-) -> Result<(Outcome, Option<Part>), RunError>
+) -> Result<Kept, RunError>
 where
     I: IntoIterator<Item = Result<Frame, E>>,
     E: std::fmt::Display,
@@ -499,7 +516,15 @@ where
         trajectory: t.trajectory.clone(),
         sample_readings: t.sample.clone(),
     });
-    let model = finish(exp, learner, t.tuples.stats().frames)?;
+    let model = match finish(exp, learner, t.tuples.stats().frames) {
+        Ok(m) => m,
+        Err(e) => {
+            return Ok(Kept {
+                outcome: Err(e),
+                part,
+            });
+        }
+    };
     let learn_seconds = t0.elapsed().as_secs_f64();
     let code = t.tuples.code().clone();
     let frames_seen = t.frames_seen;
@@ -513,14 +538,16 @@ where
     };
     let outcome = conclude(exp, model, extras, |maps, flows| {
         match (&exp.prediction, t.first_held_out) {
-            (Some(p), Some(first)) => predict_held_out(p, exp, &code, maps, flows, first, frames, |held| {
-                progress(frames_seen + held)
-            })
-            .map(Some),
+            (Some(p), Some(first)) => {
+                predict_held_out(p, exp, &code, maps, flows, first, frames, |held| {
+                    progress(frames_seen + held)
+                })
+                .map(Some)
+            }
             _ => Ok(None),
         }
-    })?;
-    Ok((outcome, part))
+    });
+    Ok(Kept { outcome, part })
 }
 
 /// Train on every frame of `frames` (no held-out part) into a [`Part`];
@@ -537,7 +564,14 @@ where
     E: std::fmt::Display,
 {
     let (encoding, mut frames, mut learner) = start(exp, frames, None, calibrated)?;
-    let t = train(exp, &encoding, &mut frames, None, &mut *learner, &mut progress)?;
+    let t = train(
+        exp,
+        &encoding,
+        &mut frames,
+        None,
+        &mut *learner,
+        &mut progress,
+    )?;
     Ok(Part {
         state: learner.state(),
         encoding,

@@ -168,7 +168,8 @@ impl MergeKey {
         let mut r = std::io::BufReader::with_capacity(1 << 20, f);
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         loop {
-            let buf = std::io::BufRead::fill_buf(&mut r).with_context(|| file.display().to_string())?;
+            let buf =
+                std::io::BufRead::fill_buf(&mut r).with_context(|| file.display().to_string())?;
             if buf.is_empty() {
                 break;
             }

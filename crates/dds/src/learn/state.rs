@@ -159,11 +159,19 @@ impl LearnerState {
         let n = c.n_commands();
         let expected = n * c.domain().len() * c.window().cells();
         let u8 = matches!(c.params().images, Images::U8 { .. });
-        let dirs = [("sums", Some(&self.forward)), ("inverse sums", self.inverse.as_ref())];
+        let dirs = [
+            ("sums", Some(&self.forward)),
+            ("inverse sums", self.inverse.as_ref()),
+        ];
         if c.params().learn_inverses != self.inverse.is_some() {
             return Err(StateError::Mismatch {
                 what: "inverse statistics",
-                ours: if self.inverse.is_some() { "present" } else { "absent" }.into(),
+                ours: if self.inverse.is_some() {
+                    "present"
+                } else {
+                    "absent"
+                }
+                .into(),
                 theirs: format!("learn_inverses = {}", c.params().learn_inverses),
             });
         }
@@ -249,9 +257,8 @@ impl LearnerState {
 
     fn compatible(&self, other: &LearnerState) -> Result<(), StateError> {
         let (a, b) = (&self.checked, &other.checked);
-        let differ = |what, ours: String, theirs: String| {
-            Err(StateError::Mismatch { what, ours, theirs })
-        };
+        let differ =
+            |what, ours: String, theirs: String| Err(StateError::Mismatch { what, ours, theirs });
         if a.domain() != b.domain() {
             return differ("domain", a.domain().describe(), b.domain().describe());
         }
@@ -268,7 +275,11 @@ impl LearnerState {
         }
         let (pa, pb) = (a.params(), b.params());
         if pa.images != pb.images {
-            return differ("images", format!("{:?}", pa.images), format!("{:?}", pb.images));
+            return differ(
+                "images",
+                format!("{:?}", pa.images),
+                format!("{:?}", pb.images),
+            );
         }
         if pa.still_preference != pb.still_preference {
             return differ(

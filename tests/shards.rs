@@ -1,0 +1,220 @@
+//! The shard contract: `simulate --shard I/N` + `learn --state` per shard,
+//! then `merge` in any order, gives byte-identical `model.npz`, tables,
+//! `summary.json` and state to `run --shards N`; and what `merge` refuses.
+
+mod common;
+use common::{bin, fixture, ok};
+use std::path::Path;
+
+/// Files whose bytes the contract fixes.
+const SAME: [&str; 4] = [
+    "model.npz",
+    "distance.csv",
+    "anti_distance.csv",
+    "summary.json",
+];
+
+fn same(a: &Path, b: &Path) {
+    let (x, y) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    assert!(x == y, "{} and {} differ", a.display(), b.display());
+}
+
+/// Check the contract for `experiment` (with `set`) at `seed` in `n` shards.
+fn contract(experiment: &str, set: &[&str], seed: u64, n: u64) {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    let e = fixture(experiment);
+    let seed = seed.to_string();
+    let mut common: Vec<String> = vec!["--seed".into(), seed.clone(), "--quiet".into()];
+    for s in set {
+        common.extend(["--set".to_string(), s.to_string()]);
+    }
+    let with = |args: &[&str]| {
+        let mut v: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        v.extend(common.iter().cloned());
+        v
+    };
+    let whole = d.join("whole.npz");
+    let shards = n.to_string();
+    ok(with(&[
+        "run",
+        e.to_str().unwrap(),
+        "--shards",
+        &shards,
+        "--state",
+        whole.to_str().unwrap(),
+        "--out",
+        d.join("run").to_str().unwrap(),
+    ]));
+    let mut states = Vec::new();
+    for i in 0..n {
+        let log = d.join(format!("s{i}.jsonl"));
+        let st = d.join(format!("st{i}.npz"));
+        let shard = format!("{i}/{n}");
+        ok(with(&[
+            "simulate",
+            e.to_str().unwrap(),
+            "--shard",
+            &shard,
+            "--out",
+            log.to_str().unwrap(),
+        ]));
+        let out = d.join(format!("l{i}"));
+        let learn = [
+            "learn",
+            e.to_str().unwrap(),
+            "--log",
+            log.to_str().unwrap(),
+            "--state",
+            st.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let mut args: Vec<String> = learn.iter().map(|s| s.to_string()).collect();
+        args.push("--quiet".into());
+        for s in set {
+            args.extend(["--set".to_string(), s.to_string()]);
+        }
+        ok(args);
+        states.push(st);
+    }
+    // merge in reverse order, and (for three) in a shuffled one
+    let mut orders = vec![states.iter().rev().cloned().collect::<Vec<_>>()];
+    if n == 3 {
+        orders.push(vec![
+            states[1].clone(),
+            states[2].clone(),
+            states[0].clone(),
+        ]);
+    }
+    for (k, order) in orders.iter().enumerate() {
+        let out = d.join(format!("merged{k}"));
+        let mut args = vec!["merge".to_string()];
+        args.extend(order.iter().map(|p| p.display().to_string()));
+        args.extend(["--out".into(), out.display().to_string(), "--quiet".into()]);
+        ok(args);
+        for f in SAME {
+            same(&d.join("run").join(f), &out.join(f));
+        }
+        same(&whole, &out.join("state.npz"));
+    }
+    // each shard starts elsewhere (its own start, policy and noise streams)
+    let first_frame = |i: u64| {
+        let text = std::fs::read_to_string(d.join(format!("s{i}.jsonl"))).unwrap();
+        text.lines().nth(1).unwrap().to_string()
+    };
+    assert_ne!(first_frame(0), first_frame(1));
+    // a shard alone is not the whole
+    assert_ne!(
+        std::fs::read(&states[0]).unwrap(),
+        std::fs::read(&whole).unwrap()
+    );
+}
+
+const SHORT: &str = "duration_s=300";
+const U8: &str = "learner.images=\"u8\"";
+
+#[test]
+fn unicycle_shards_merge_to_the_whole_run_byte_for_byte() {
+    for seed in [5, 6] {
+        for n in [2, 3] {
+            contract("small.toml", &[SHORT], seed, n);
+            contract("small.toml", &[SHORT, U8], seed, n);
+        }
+    }
+}
+
+#[test]
+fn differential_drive_shards_merge_to_the_whole_run_byte_for_byte() {
+    for seed in [7, 8] {
+        for n in [2, 3] {
+            contract("small-diff-drive.toml", &[SHORT], seed, n);
+            contract("small-diff-drive.toml", &[SHORT, U8], seed, n);
+        }
+    }
+}
+
+#[test]
+fn shards_of_a_quantile_code_share_shard_zeros_calibration() {
+    let q = [
+        SHORT,
+        "popcode.centres=\"quantiles\"",
+        "popcode.calibration_s=20",
+    ];
+    contract("small.toml", &q, 9, 3);
+}
+
+fn err(args: &[&str]) -> String {
+    let st = bin().args(args).output().unwrap();
+    assert_eq!(st.status.code(), Some(2), "{args:?}");
+    String::from_utf8_lossy(&st.stderr).to_string()
+}
+
+#[test]
+fn merge_refuses_states_of_other_experiments_twice_given_shards_and_models() {
+    let t = tempfile::tempdir().unwrap();
+    let d = |s: &str| t.path().join(s).display().to_string();
+    let e = fixture("small.toml").display().to_string();
+    let short = ["--set", SHORT, "--quiet"];
+    let run = |args: &[&str]| ok(args.iter().chain(&short));
+    run(&[
+        "run",
+        &e,
+        "--shards",
+        "2",
+        "--state",
+        &d("a.npz"),
+        "--out",
+        &d("a"),
+    ]);
+    run(&[
+        "run",
+        &e,
+        "--seed",
+        "11",
+        "--state",
+        &d("b.npz"),
+        "--out",
+        &d("b"),
+    ]);
+    run(&["simulate", &e, "--shard", "0/2", "--out", &d("s0.jsonl")]);
+    run(&[
+        "learn",
+        &e,
+        "--log",
+        &d("s0.jsonl"),
+        "--state",
+        &d("s0.npz"),
+        "--out",
+        &d("l0"),
+    ]);
+    let m = err(&["merge", &d("a.npz"), &d("b.npz"), "--out", &d("m")]);
+    assert!(m.contains("seed"), "{m}");
+    let m = err(&["merge", &d("s0.npz"), &d("s0.npz"), "--out", &d("m")]);
+    assert!(m.contains("shard 0/2") && m.contains("once"), "{m}");
+    let m = err(&["merge", &d("s0.npz"), &d("a/model.npz"), "--out", &d("m")]);
+    assert!(m.contains("not a learner state"), "{m}");
+    let (log, l8, st8) = (d("s0.jsonl"), d("l8"), d("s8.npz"));
+    let args = ["learn", &e, "--log", &log, "--out", &l8, "--state", &st8];
+    ok(args.iter().chain(&short).chain(&["--set", U8]));
+    let m = err(&["merge", &d("s0.npz"), &st8, "--out", &d("m")]);
+    assert!(m.contains("experiment") || m.contains("images"), "{m}");
+    assert!(!Path::new(&d("m")).exists(), "nothing written on refusal");
+    // --state will not overwrite a file that is not a state
+    std::fs::write(d("notes.txt"), "mine").unwrap();
+    let m = err(&[
+        "run",
+        &e,
+        "--set",
+        SHORT,
+        "--state",
+        &d("notes.txt"),
+        "--out",
+        &d("c"),
+    ]);
+    assert!(
+        m.contains("--state") && m.contains("not a diffeolab learner state"),
+        "{m}"
+    );
+    assert_eq!(std::fs::read_to_string(d("notes.txt")).unwrap(), "mine");
+}
