@@ -100,9 +100,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
             a.out,
             a.quiet,
         ),
-        Command::Sweep(a) => {
-            commands::sweep::sweep(&a.sweep, &a.overrides.set, a.out, a.seed, a.quiet, a.check)
-        }
+        Command::Sweep(a) => commands::sweep::sweep(a),
         Command::Analyse(a) => {
             commands::analyse::analyse(&a.model, a.out, a.method.as_deref(), a.contrast)
         }

@@ -219,3 +219,65 @@ fn run_points_to_sweep_and_sweep_has_help() {
         st.status.success() && h.contains("--seed") && h.contains("--out") && h.contains("--quiet")
     );
 }
+
+#[test]
+fn a_sweep_in_shards_merges_to_the_same_files_as_one_sweep() {
+    let out = tempfile::tempdir().unwrap();
+    let d = |s: &str| out.path().join(s).display().to_string();
+    let f = fixture("small-sweep.toml").display().to_string();
+    let ok = |args: &[&str]| common::ok(args.iter().chain(&["--quiet"]));
+    ok(&["sweep", &f, "--seed", "6", "--out", &d("whole")]);
+    for n in [2, 3] {
+        let mut dirs = Vec::new();
+        for i in 0..n {
+            let dir = d(&format!("n{n}-{i}"));
+            ok(&[
+                "sweep",
+                &f,
+                "--seed",
+                "6",
+                "--shard",
+                &format!("{i}/{n}"),
+                "--out",
+                &dir,
+            ]);
+            dirs.push(dir);
+        }
+        dirs.reverse();
+        let m = d(&format!("m{n}"));
+        let mut args = vec!["sweep", "--merge"];
+        args.extend(dirs.iter().map(|s| s.as_str()));
+        args.extend(["--out", &m]);
+        ok(&args);
+        for name in ["sweep.json", "sweep.csv", "sweep.md", "sweep.png"] {
+            let (a, b) = (Path::new(&d("whole")).join(name), Path::new(&m).join(name));
+            assert!(
+                std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+                "{name}, {n} shards"
+            );
+        }
+    }
+    // a missing shard, a shard twice, a shard of another seed: refused
+    let err = |args: &[&str]| {
+        let st = bin().args(args).output().unwrap();
+        assert_eq!(st.status.code(), Some(2), "{args:?}");
+        String::from_utf8_lossy(&st.stderr).to_string()
+    };
+    let e = err(&["sweep", "--merge", &d("n3-0"), &d("n3-1"), "--out", &d("x")]);
+    assert!(e.contains("2/3") && e.contains("missing"), "{e}");
+    let e = err(&["sweep", "--merge", &d("n2-0"), &d("n2-0"), "--out", &d("x")]);
+    assert!(e.contains("once"), "{e}");
+    ok(&[
+        "sweep",
+        &f,
+        "--seed",
+        "7",
+        "--shard",
+        "1/2",
+        "--out",
+        &d("s7"),
+    ]);
+    let e = err(&["sweep", "--merge", &d("n2-0"), &d("s7"), "--out", &d("x")]);
+    assert!(e.contains("seed"), "{e}");
+    assert!(!Path::new(&d("x")).exists());
+}

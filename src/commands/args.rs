@@ -107,14 +107,24 @@ pub struct PredictArgs {
 /// Flags of `sweep`.
 #[derive(Args)]
 pub struct SweepArgs {
-    /// Sweep file.
-    pub sweep: PathBuf,
+    /// Sweep file (not with --merge).
+    #[arg(required_unless_present = "merge")]
+    pub sweep: Option<PathBuf>,
     /// Output directory [default: results/<sweep name>/].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Override the seed (of the base run and of the random nuisances).
     #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<u64>,
+    /// Run the base and only every N-th variant, from the I-th (0 ≤ I < N),
+    /// into `--out` (sweep-shard.json); merge the shards with `--merge`.
+    #[arg(long, value_name = "I/N", conflicts_with = "merge")]
+    pub shard: Option<diffeolab::config::Shard>,
+    /// Merge the output directories of `sweep FILE --shard I/N` (every
+    /// shard once, any order) into `--out`: the same sweep.json, sweep.csv,
+    /// sweep.md and sweep.png as one `sweep FILE`.
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["sweep", "seed", "set"])]
+    pub merge: Vec<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,

@@ -1,30 +1,66 @@
 //! `diffeolab sweep`: an experiment under nuisances.
 
+use super::args::SweepArgs;
 use super::bar;
-use anyhow::Result;
+use anyhow::{Result, bail};
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::{sweep, sweep_output};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Run the sweep file `path` into `out` [default: results/<sweep name>/];
-/// false when `check` and some nuisance broke the structure.
-pub fn sweep(
-    path: &Path,
-    set: &[String],
-    out: Option<PathBuf>,
-    seed: Option<u64>,
-    quiet: bool,
+/// `diffeolab sweep`: run a sweep file (or one shard of it), or merge
+/// shards.
+pub fn sweep(a: SweepArgs) -> Result<bool> {
+    if !a.merge.is_empty() {
+        let Some(out) = a.out else {
+            bail!("--merge needs --out DIR: where the merged sweep goes");
+        };
+        return merge(&a.merge, &out, a.check);
+    }
+    let path = a.sweep.as_deref().expect("clap requires a sweep file");
+    let sw = sweep::load_sweep_set(path, a.seed, &a.overrides.set)?;
+    let dir = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(&sw.name));
+    let outdir = OutDir::prepare(&dir, Kind::Sweep)?;
+    let pb = bar(sweep::total_frames(&sw), a.quiet, &sw.name);
+    let t = Instant::now();
+    let o = sweep::run_some(&sw, a.shard, &|k| pb.inc(k))?;
+    pb.finish_and_clear();
+    if let Some(shard) = a.shard {
+        let f = sweep::shard::shard_file(&sw, shard, &o)?;
+        let p = outdir.path().join(sweep::shard::SHARD_FILE);
+        std::fs::write(&p, serde_json::to_string_pretty(&f)? + "\n")?;
+        outdir.commit()?;
+        eprintln!(
+            "{}: shard {shard}: the base and {} of {} variants; results in {} (merge with `sweep --merge`)",
+            sw.name,
+            o.variants.len(),
+            sw.variants.len(),
+            dir.display()
+        );
+        return Ok(true);
+    }
+    report(&sw, &o, &dir, outdir, t, a.check)
+}
+
+/// Merge the shard directories `dirs` into `out`.
+fn merge(dirs: &[PathBuf], out: &Path, check: bool) -> Result<bool> {
+    let outdir = OutDir::prepare(out, Kind::Sweep)?;
+    let (sw, o) = sweep::shard::merge(dirs)?;
+    report(&sw, &o, out, outdir, Instant::now(), check)
+}
+
+/// Write a whole sweep's outputs and say what it found.
+fn report(
+    sw: &sweep::Sweep,
+    o: &sweep::SweepOutcome,
+    dir: &Path,
+    outdir: OutDir,
+    t: Instant,
     check: bool,
 ) -> Result<bool> {
-    let sw = sweep::load_sweep_set(path, seed, set)?;
-    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&sw.name));
-    let outdir = OutDir::prepare(&dir, Kind::Sweep)?;
-    let pb = bar(sweep::total_frames(&sw), quiet, &sw.name);
-    let t = Instant::now();
-    let o = sweep::run(&sw, &|k| pb.inc(k))?;
-    pb.finish_and_clear();
-    let summary = sweep_output::write(outdir.path(), &sw, &o)?;
+    let summary = sweep_output::write(outdir.path(), sw, o)?;
     outdir.commit()?;
     let ok = summary.all_nuisances_preserved;
     for v in &summary.variants {

@@ -171,7 +171,7 @@ fn report_variants(m: &mut String, s: &Sweep, o: &SweepOutcome) {
             r.variant.name,
             r.variant.description,
             r.variant.kind.name(),
-            r.outcome.tuple_stats.tuples,
+            r.outcome.tuples,
             one_line(&r.outcome.structure, a),
             one_line(&r.exp.expected, a),
         );

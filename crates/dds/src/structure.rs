@@ -73,7 +73,7 @@ pub struct Tables {
 
 /// Detected structure, as indices into the command alphabet.
 #[derive(Clone, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Structure {
     /// Commands whose effect is indistinguishable from doing nothing.
     pub null_commands: Vec<usize>,

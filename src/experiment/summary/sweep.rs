@@ -136,7 +136,7 @@ impl VariantSummary {
                     variant: a[r.relabel.index[j]].into(),
                 })
                 .collect(),
-            tuples: r.outcome.tuple_stats.tuples,
+            tuples: r.outcome.tuples,
         }
     }
 }

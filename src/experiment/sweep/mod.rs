@@ -42,6 +42,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 mod check;
+pub mod shard;
 pub use check::{MAX_COEFFICIENT, MIN_SCALE, load_sweep, load_sweep_set};
 
 /// One checked variant.
@@ -135,6 +136,35 @@ pub fn variant_frame(n: &Nuisance, relabel: &Relabeling, f: &Frame) -> Frame {
     }
 }
 
+/// What the sweep's outputs keep of one run: enough to compare runs, and
+/// small enough to save for merging shards of a sweep.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunResult {
+    /// The structure found.
+    pub structure: crate::structure::Structure,
+    /// Whether it equals the run's expected structure.
+    pub matches_expected: bool,
+    /// Tuples learned from.
+    pub tuples: u64,
+    /// D_cmd.
+    pub distance: Vec<Vec<f64>>,
+    /// A_cmd.
+    pub anti_distance: Vec<Vec<f64>>,
+}
+
+impl RunResult {
+    /// What a sweep keeps of `o`.
+    pub fn of(o: &Outcome) -> RunResult {
+        RunResult {
+            structure: o.structure.clone(),
+            matches_expected: o.matches_expected,
+            tuples: o.tuple_stats.tuples,
+            distance: o.tables.distance.clone(),
+            anti_distance: o.tables.anti_distance.clone(),
+        }
+    }
+}
+
 /// What one variant found.
 pub struct VariantResult {
     /// The variant.
@@ -144,7 +174,7 @@ pub struct VariantResult {
     /// Where each base command went.
     pub relabel: Relabeling,
     /// The run.
-    pub outcome: Outcome,
+    pub outcome: RunResult,
     /// Found = expected mapped through the nuisance.
     pub preserved: bool,
     /// Found = the base run's structure mapped through the nuisance.
@@ -158,8 +188,8 @@ pub struct VariantResult {
 /// What a sweep found.
 pub struct SweepOutcome {
     /// The base run.
-    pub base: Outcome,
-    /// Every variant, in file order.
+    pub base: RunResult,
+    /// Every variant run, in file order (with `--shard`, only the shard's).
     pub variants: Vec<VariantResult>,
     /// Wall time, seconds (not reproducible).
     pub seconds: f64,
@@ -184,6 +214,20 @@ pub fn total_frames(s: &Sweep) -> u64 {
 /// `progress` gets increments of frames learned. The results do not depend
 /// on the number of threads.
 pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, RunError> {
+    run_some(s, None, progress)
+}
+
+/// Whether shard `shard` runs variant `i` (every N-th, from the I-th).
+pub fn in_shard(shard: Option<crate::config::Shard>, i: usize) -> bool {
+    shard.is_none_or(|s| i as u64 % s.count == s.index)
+}
+
+/// As [`run`], for the variants of `shard` only (the base always).
+pub fn run_some(
+    s: &Sweep,
+    shard: Option<crate::config::Shard>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<SweepOutcome, RunError> {
     let t0 = Instant::now();
     let base = &s.base;
     let frames: Vec<Frame> = match &base.real {
@@ -201,8 +245,12 @@ pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, R
             last = k;
         }
     };
+    let mine: Vec<&Variant> = (s.variants.iter().enumerate())
+        .filter(|(i, _)| in_shard(shard, *i))
+        .map(|(_, v)| v)
+        .collect();
     let jobs: Vec<Option<&Variant>> = std::iter::once(None)
-        .chain(s.variants.iter().map(Some))
+        .chain(mine.iter().map(|v| Some(*v)))
         .collect();
     let results: Vec<Result<(Outcome, Option<(Single, Relabeling)>), RunError>> = jobs
         .par_iter()
@@ -236,35 +284,51 @@ pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, R
         .collect();
     let mut results = results.into_iter();
     let (base_outcome, _) = results.next().expect("the base job")?;
+    let base_result = RunResult::of(&base_outcome);
     let mut variants = Vec::new();
-    for (v, r) in s.variants.iter().zip(results) {
+    for (v, r) in mine.into_iter().zip(results) {
         let (outcome, extra) = r?;
         let (exp, relabel) = extra.expect("a variant job");
-        let preserved = outcome.structure == exp.expected;
-        let same_as_base = outcome.structure == relabel.structure(&base_outcome.structure);
-        let rank = |a: &[Vec<f64>], b: &[Vec<f64>]| {
-            let (x, y) = aligned_upper(a, b, &relabel.index);
-            spearman(&x, &y)
-        };
-        variants.push(VariantResult {
-            rank_distance: rank(&base_outcome.tables.distance, &outcome.tables.distance),
-            rank_anti_distance: rank(
-                &base_outcome.tables.anti_distance,
-                &outcome.tables.anti_distance,
-            ),
-            variant: v.clone(),
+        variants.push(compare(
+            &base_result,
+            v,
             exp,
             relabel,
-            outcome,
-            preserved,
-            same_as_base,
-        });
+            RunResult::of(&outcome),
+        ));
     }
     Ok(SweepOutcome {
-        base: base_outcome,
+        base: base_result,
         variants,
         seconds: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// Judge variant `v` (run as `exp`, relabelled by `relabel`, with result
+/// `outcome`) against the base run.
+pub fn compare(
+    base: &RunResult,
+    v: &Variant,
+    exp: Single,
+    relabel: Relabeling,
+    outcome: RunResult,
+) -> VariantResult {
+    let preserved = outcome.structure == exp.expected;
+    let same_as_base = outcome.structure == relabel.structure(&base.structure);
+    let rank = |a: &[Vec<f64>], b: &[Vec<f64>]| {
+        let (x, y) = aligned_upper(a, b, &relabel.index);
+        spearman(&x, &y)
+    };
+    VariantResult {
+        rank_distance: rank(&base.distance, &outcome.distance),
+        rank_anti_distance: rank(&base.anti_distance, &outcome.anti_distance),
+        variant: v.clone(),
+        exp,
+        relabel,
+        outcome,
+        preserved,
+        same_as_base,
+    }
 }
 
 #[cfg(test)]
