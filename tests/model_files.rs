@@ -200,3 +200,71 @@ fn the_python_example_fits_known_shifts() {
     assert_eq!(out.matches("on 100.0 % of cells").count(), 4, "{out}");
     assert!(out.contains("null commands: [[0, 0]]"), "{out}");
 }
+
+/// Frames of a scene on a 16 × 20 torus moved by a known shift per command
+/// (command k of `SHIFTS` held 5 frames in turn), as frames.npy and
+/// commands.csv in `dir`; `seed` picks the scene.
+fn shifted_frames(dir: &Path, seed: u64, t: usize) -> (String, String) {
+    use dds::diffeo::Diffeo;
+    use dds::domain::Domain;
+    use npyz::WriterBuilder;
+    const SHIFTS: [(i32, i32); 3] = [(0, 0), (0, 2), (1, 0)];
+    let d = Domain::new_2d(16, true, 20, true);
+    let mut y = dds::synthetic::random_image(d, seed);
+    let (mut values, mut rows) = (Vec::new(), String::from("v,w\n"));
+    for k in 0..t {
+        values.extend_from_slice(&y);
+        let j = (k / 5) % SHIFTS.len();
+        rows.push_str(&format!("{j},0\n"));
+        let (dr, dc) = SHIFTS[j];
+        y = Diffeo::translation(d, dr, dc).apply(&y);
+    }
+    let frames = dir.join(format!("frames{seed}.npy"));
+    let f = std::fs::File::create(&frames).unwrap();
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(&[t as u64, 16, 20])
+        .writer(std::io::BufWriter::new(f))
+        .begin_nd()
+        .unwrap();
+    w.extend(values).unwrap();
+    w.finish().unwrap();
+    let cmds = dir.join(format!("commands{seed}.csv"));
+    std::fs::write(&cmds, rows).unwrap();
+    (frames.display().to_string(), cmds.display().to_string())
+}
+
+#[test]
+fn fit_states_of_two_recordings_merge_in_any_order_to_one_model() {
+    let t = tempfile::tempdir().unwrap();
+    let d = |s: &str| t.path().join(s).display().to_string();
+    let fit = |seed: u64, extra: &[&str]| {
+        let (frames, cmds) = shifted_frames(t.path(), seed, 90);
+        let (out, state) = (d(&format!("fit{seed}")), d(&format!("state{seed}.npz")));
+        let mut args = vec!["fit", "--frames", &frames, "--commands", &cmds, "--wrap", "both"];
+        args.extend(["--search-radius", "2,3", "--out", &out, "--state", &state]);
+        args.extend(extra);
+        ok(&args);
+        state
+    };
+    let (a, b) = (fit(1, &[]), fit(2, &[]));
+    ok(["merge", &a, &b, "--out", &d("ab")]);
+    ok(["merge", &b, &a, "--out", &d("ba")]);
+    for f in ["model.npz", "state.npz", "summary.json", "distance.csv"] {
+        let x = std::fs::read(Path::new(&d("ab")).join(f)).unwrap();
+        assert!(x == std::fs::read(Path::new(&d("ba")).join(f)).unwrap(), "{f}");
+    }
+    let s: serde_json::Value = common::read(&Path::new(&d("ab")).join("summary.json"));
+    let one: serde_json::Value = common::read(&Path::new(&d("fit1")).join("summary.json"));
+    let counts = |v: &serde_json::Value| -> Vec<u64> { serde_json::from_value(v["counts"].clone()).unwrap() };
+    let both: Vec<u64> = counts(&one).iter().map(|c| 2 * c).collect();
+    assert_eq!(counts(&s), both, "the counts of both recordings add up");
+    assert_eq!(s["frames"], 180);
+    assert_eq!(s["null_commands"], serde_json::json!([[0, 0]]));
+    // another search radius: refused, naming the settings
+    let c = fit(3, &["--interval", "2"]);
+    let st = bin().args(["merge", &a, &c, "--out", &d("ac")]).output().unwrap();
+    let e = String::from_utf8_lossy(&st.stderr);
+    assert_eq!(st.status.code(), Some(2), "{e}");
+    assert!(e.contains("other settings") && e.contains("tuple_interval_frames"), "{e}");
+}
