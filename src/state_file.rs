@@ -205,6 +205,26 @@ impl StateFile {
         Ok(())
     }
 
+    /// What writing this state and reading it back gives (the metadata
+    /// and the learner's parameters through their JSON text; the arrays
+    /// are stored exactly), without the copies of writing it: how a state
+    /// kept in memory is made to merge exactly like one read from a file.
+    pub fn read_back(self) -> Result<StateFile, String> {
+        let mut meta = self.meta;
+        meta["format"] = json!(FORMAT);
+        meta["learner"] = learner_meta(self.state.params());
+        let meta: Value = serde_json::from_str(&meta.to_string()).map_err(|e| e.to_string())?;
+        let params = learner_from_meta(&meta["learner"])?;
+        let (d, n) = (self.state.domain(), self.state.n_commands());
+        let (forward, inverse) = self.state.into_statistics();
+        let state = LearnerState::new(params, d, n, forward, inverse).map_err(|e| e.to_string())?;
+        Ok(StateFile {
+            state,
+            meta,
+            ..self
+        })
+    }
+
     /// Read and check a state file written by [`StateFile::write`].
     pub fn read(path: &Path) -> Result<StateFile, StateFileError> {
         let invalid = |message: String| StateFileError::Invalid {
@@ -384,6 +404,10 @@ mod tests {
             assert_eq!(back.sample_readings, s.sample_readings);
             assert_eq!(back.meta["source"]["kind"], "test");
             assert_eq!(back.to_bytes(), bytes);
+            let kept = sample(images).read_back().unwrap();
+            assert_eq!(kept.state, back.state);
+            assert_eq!(kept.meta, back.meta);
+            assert_eq!(kept.to_bytes(), bytes);
         }
     }
 

@@ -241,7 +241,15 @@ fn fit_states_of_two_recordings_merge_in_any_order_to_one_model() {
     let fit = |seed: u64, extra: &[&str]| {
         let (frames, cmds) = shifted_frames(t.path(), seed, 90);
         let (out, state) = (d(&format!("fit{seed}")), d(&format!("state{seed}.npz")));
-        let mut args = vec!["fit", "--frames", &frames, "--commands", &cmds, "--wrap", "both"];
+        let mut args = vec![
+            "fit",
+            "--frames",
+            &frames,
+            "--commands",
+            &cmds,
+            "--wrap",
+            "both",
+        ];
         args.extend(["--search-radius", "2,3", "--out", &out, "--state", &state]);
         args.extend(extra);
         ok(&args);
@@ -252,19 +260,30 @@ fn fit_states_of_two_recordings_merge_in_any_order_to_one_model() {
     ok(["merge", &b, &a, "--out", &d("ba")]);
     for f in ["model.npz", "state.npz", "summary.json", "distance.csv"] {
         let x = std::fs::read(Path::new(&d("ab")).join(f)).unwrap();
-        assert!(x == std::fs::read(Path::new(&d("ba")).join(f)).unwrap(), "{f}");
+        assert!(
+            x == std::fs::read(Path::new(&d("ba")).join(f)).unwrap(),
+            "{f}"
+        );
     }
     let s: serde_json::Value = common::read(&Path::new(&d("ab")).join("summary.json"));
     let one: serde_json::Value = common::read(&Path::new(&d("fit1")).join("summary.json"));
-    let counts = |v: &serde_json::Value| -> Vec<u64> { serde_json::from_value(v["counts"].clone()).unwrap() };
+    let counts = |v: &serde_json::Value| -> Vec<u64> {
+        serde_json::from_value(v["counts"].clone()).unwrap()
+    };
     let both: Vec<u64> = counts(&one).iter().map(|c| 2 * c).collect();
     assert_eq!(counts(&s), both, "the counts of both recordings add up");
     assert_eq!(s["frames"], 180);
     assert_eq!(s["null_commands"], serde_json::json!([[0, 0]]));
     // another search radius: refused, naming the settings
     let c = fit(3, &["--interval", "2"]);
-    let st = bin().args(["merge", &a, &c, "--out", &d("ac")]).output().unwrap();
+    let st = bin()
+        .args(["merge", &a, &c, "--out", &d("ac")])
+        .output()
+        .unwrap();
     let e = String::from_utf8_lossy(&st.stderr);
     assert_eq!(st.status.code(), Some(2), "{e}");
-    assert!(e.contains("other settings") && e.contains("tuple_interval_frames"), "{e}");
+    assert!(
+        e.contains("other settings") && e.contains("tuple_interval_frames"),
+        "{e}"
+    );
 }

@@ -64,7 +64,7 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
         pb.set_position(k)
     })?;
     pb.finish_and_clear();
-    if let (Some(f), Some(part)) = (&state, &kept.part) {
+    if let (Some(f), Some(part)) = (&state, kept.part) {
         write_state(f, &shards::part_file(&exp, part)?)?;
     }
     let o = match kept.outcome {

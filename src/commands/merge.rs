@@ -60,7 +60,7 @@ fn merge_experiment(
     let o = pipeline::conclude_part(&merged, &part)?;
     let mut source = meta["source"].clone();
     source["shard"] = Value::Null;
-    shards::part_file_with(source, &merged, &part).write(&dir.join("state.npz"))?;
+    shards::part_file_with(source, &merged, part).write(&dir.join("state.npz"))?;
     let world = pipeline::world_of(&merged);
     let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
     let view = WorldView {

@@ -129,7 +129,7 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
             let mut o = pipeline::conclude_part(&merged, &part)?;
             o.learn_seconds = t0.elapsed().as_secs_f64();
             if let Some(f) = how.state {
-                write_state(f, &shards::part_file(&merged, &part)?)?;
+                write_state(f, &shards::part_file(&merged, part)?)?;
             }
             (merged, o, format!("simulation in {n} shards, merged"))
         }
@@ -139,7 +139,7 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
             let holdout = pipeline::holdout_from(exp);
             let kept =
                 pipeline::learn_keeping(exp, frames, holdout, None, keep, |k| pb.set_position(k))?;
-            if let (Some(f), Some(part)) = (how.state, &kept.part) {
+            if let (Some(f), Some(part)) = (how.state, kept.part) {
                 write_state(f, &shards::part_file(exp, part)?)?;
             }
             (exp.clone(), kept.outcome?, "simulation".to_string())

@@ -50,13 +50,13 @@ fn encoding_meta(e: &Encoding) -> Value {
 }
 
 /// The state file of `part`, learned on experiment `exp`.
-pub fn part_file(exp: &Single, part: &Part) -> Result<StateFile> {
+pub fn part_file(exp: &Single, part: Part) -> Result<StateFile> {
     Ok(part_file_with(source_meta(exp)?, exp, part))
 }
 
 /// The state file of `part` of experiment `exp`, with `source` saying
 /// where it came from.
-pub fn part_file_with(source: Value, exp: &Single, part: &Part) -> StateFile {
+pub fn part_file_with(source: Value, exp: &Single, part: Part) -> StateFile {
     let s = &part.tuple_stats;
     let meta = json!({
         "source": source,
@@ -71,10 +71,10 @@ pub fn part_file_with(source: Value, exp: &Single, part: &Part) -> StateFile {
         },
     });
     StateFile {
-        state: part.state.clone(),
+        state: part.state,
         commands: exp.alphabet.iter().map(|u| u.to_vec()).collect(),
-        trajectory: part.trajectory.clone(),
-        sample_readings: part.sample_readings.clone(),
+        trajectory: part.trajectory,
+        sample_readings: part.sample_readings,
         meta,
     }
 }
@@ -284,7 +284,7 @@ pub fn fold(acc: &mut Option<Part>, next: Part, file: &Path) -> Result<()> {
 }
 
 /// Simulate and learn every shard of `exp` in turn (in shard order, each
-/// through its state file's bytes, exactly as `merge` reads them) and
+/// state as `merge` would read it back from its file) and
 /// merge them: the part `merge` of the shards' states gives.
 pub fn run_shards(exp: &Single, count: u64, mut progress: impl FnMut(u64)) -> Result<Part> {
     let mut acc = None;
@@ -295,8 +295,10 @@ pub fn run_shards(exp: &Single, count: u64, mut progress: impl FnMut(u64)) -> Re
         let frames = pipeline::simulated_frames(&shard)?.map(Ok::<_, std::convert::Infallible>);
         let part = pipeline::learn_part(&shard, frames, calibrated, |k| progress(done + k))?;
         done += shard.frames;
-        let bytes = part_file(&shard, &part)?.to_bytes();
-        let back = StateFile::from_bytes(&bytes).map_err(|e| anyhow!("shard {index}: {e}"))?;
+        let file = part_file(&shard, part)?;
+        let back = file
+            .read_back()
+            .map_err(|e| anyhow!("shard {index}: {e}"))?;
         let part = part_of(back).map_err(|e| anyhow!("shard {index}: {e}"))?;
         fold(&mut acc, part, Path::new(&format!("shard {index}/{count}")))?;
     }

@@ -244,6 +244,11 @@ impl LearnerState {
         self.inverse.as_ref()
     }
 
+    /// The statistics of the maps and of the inverses, taken out.
+    pub fn into_statistics(self) -> (Statistics, Option<Statistics>) {
+        (self.forward, self.inverse)
+    }
+
     /// Add the statistics of `other`, learned with the same settings (the
     /// batch size aside) on other data.
     pub fn add(&mut self, other: &LearnerState) -> Result<(), StateError> {
