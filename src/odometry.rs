@@ -39,10 +39,16 @@ fn wrap(a: f64) -> f64 {
 
 /// The two velocity components between scans `a` and `b`, or `None` when
 /// the time step is not positive or the odometry does not fit the model.
+/// A unicycle takes scan `a`'s own velocity when it has one (a command as
+/// sent, or the odometry's twist), else the motion between the poses.
 pub fn velocity(model: CommandModel, a: &Scan, b: &Scan) -> Option<[f64; 2]> {
     let dt = b.t - a.t;
     if !(dt > 0.0 && dt.is_finite()) {
         return None;
+    }
+    if let (CommandModel::Unicycle, Some(v)) = (model, a.velocity) {
+        // the velocity in effect from scan a on: sent, or the odometry's twist
+        return Some(v);
     }
     match (model, a.odometry, b.odometry) {
         (CommandModel::Unicycle, Odometry::Pose([x0, y0, t0]), Odometry::Pose([x1, y1, t1])) => {
@@ -119,6 +125,7 @@ mod tests {
             t,
             ranges: vec![],
             odometry,
+            velocity: None,
         }
     }
 

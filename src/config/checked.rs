@@ -8,7 +8,8 @@ use crate::encoding::Encoding;
 use crate::estimator::SearchWindow;
 use crate::odometry::CommandModel;
 use crate::popcode::PopCode;
-use crate::reallog::{Format, Laser};
+use crate::reallog::rosbag2::Topics;
+use crate::reallog::{Format, Laser, LogSource, PoseFrom, ReadReport};
 use crate::sensor::RangeFinder;
 use crate::structure::{Method, Structure};
 use crate::world::WorldParams;
@@ -360,13 +361,32 @@ pub struct RealLogSpec {
     pub model: CommandModel,
     /// `odometry.model` as written.
     pub model_name: String,
-    /// Field of view of the scans, degrees.
-    pub fov_deg: f64,
+    /// Field of view of the scans, degrees, if given (else from the log).
+    pub fov_deg: Option<f64>,
+    /// CARMEN: where the scans' poses come from (`None`: the default).
+    pub pose_from: Option<PoseFrom>,
+    /// ROS 2 bags: the topics.
+    pub topics: Topics,
     /// The upper end of the population code's range, metres.
     pub max_range: f64,
     /// `learner.tuple_interval_s` if given: at most the training part of
     /// the log, checked when it is measured.
     pub tuple_interval_s: Option<f64>,
+}
+
+impl RealLogSpec {
+    /// What to read from the log.
+    pub fn source(&self) -> LogSource {
+        LogSource {
+            path: self.path.clone(),
+            format: self.format,
+            laser: self.laser,
+            pose_from: self.pose_from,
+            beams: self.beams,
+            no_return_at: self.no_return_at as f32,
+            topics: self.topics.clone(),
+        }
+    }
 }
 
 /// A measured real log, ready to run.
@@ -390,6 +410,13 @@ pub struct RealLog {
     pub holdout_from: u64,
     /// What the first pass measured.
     pub stats: LogStats,
+    /// What to read (the beams as detected by the first pass).
+    pub source: LogSource,
+    /// What the first pass read: messages used and skipped, topics,
+    /// angles.
+    pub read: ReadReport,
+    /// The scans' field of view, degrees (given, or detected).
+    pub fov_deg: f64,
     /// Per pair (scan k → k + 1): its command's index in `alphabet`, or
     /// `None` when the pair is dropped (gap, rare or unsettled command).
     /// One byte per scan: the only per-scan state kept between the passes.

@@ -166,14 +166,18 @@ pub struct ExperimentFile {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct LogSection {
-    /// "carmen" or "breezyslam".
+    /// "carmen", "breezyslam" or "rosbag2" (a rosbag2 directory with
+    /// MCAP or SQLite3 storage, a bare `.mcap` or a `.db3` file).
     pub format: String,
     /// Path, relative to the experiment file (overridable with `--log`).
     pub path: String,
-    /// Field of view of the scans, degrees.
-    pub fov_deg: f64,
-    /// Beams per scan; every line must have them (default: the first
-    /// scan's count).
+    /// Field of view of the scans, degrees: the angle from the first beam
+    /// to the last. Needed when the log does not carry it (FLASER,
+    /// RLASER, BreezySLAM); else taken from the log, and a given value
+    /// must agree with it (within 0.01°).
+    pub fov_deg: Option<f64>,
+    /// Beams per scan (default: detected, the first scan's count); every
+    /// scan must have them, and a given value must agree with the log.
     pub beams: Option<i64>,
     /// Readings at or beyond this range (metres) are "no return".
     pub no_return_at: Option<f64>,
@@ -181,9 +185,29 @@ pub struct LogSection {
     pub holdout_fraction: Option<f64>,
     /// A pair of scans further apart than this many median periods is dropped.
     pub max_gap_factor: Option<f64>,
-    /// CARMEN only: the laser message that carries the scans, "FLASER" or
-    /// "ROBOTLASER1", for a log that has both (default: the one it has).
+    /// CARMEN only: the laser message that carries the scans, "FLASER",
+    /// "RLASER", "ROBOTLASER1" or "RAWLASER1" (default: the one of FLASER
+    /// and ROBOTLASER1 the log has).
     pub laser: Option<String>,
+    /// CARMEN only: where the scans' poses come from, "laser" (the laser
+    /// line's robot pose) or "ODOM" (ODOM lines, interpolated at the
+    /// scan's time). Default: "laser" when the laser line has a pose
+    /// (all but RAWLASER1), else "ODOM".
+    pub pose_from: Option<String>,
+    /// ROS 2 bags only: the `sensor_msgs/msg/LaserScan` topic (default
+    /// "/scan").
+    pub scan_topic: Option<String>,
+    /// ROS 2 bags only: the `nav_msgs/msg/Odometry` topic (default
+    /// "/odom", used when the bag has it).
+    pub odom_topic: Option<String>,
+    /// ROS 2 bags only: the `geometry_msgs/msg/Twist` (or TwistStamped)
+    /// command topic (default "/cmd_vel", used when the bag has it; ""
+    /// ignores the commands).
+    pub cmd_topic: Option<String>,
+    /// ROS 2 bags only: what the odometry gives, "pose" (default: a
+    /// pair's command is inferred from the motion between its poses) or
+    /// "twist" (the odometry's twist at the pair's first scan).
+    pub odom_motion: Option<String>,
 }
 
 /// `[odometry]`

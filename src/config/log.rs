@@ -7,7 +7,8 @@ use super::error::{ConfigError, invalid};
 use super::file::{ExperimentFile, LogSection, OdometrySection};
 use super::rules::only_keys_of;
 use crate::odometry::CommandModel;
-use crate::reallog::{Format, Laser, MAX_BEAMS};
+use crate::reallog::rosbag2::{OdomMotion, Topics};
+use crate::reallog::{Format, Laser, MAX_BEAMS, PoseFrom};
 use std::path::Path;
 
 /// The valid ranges and defaults of the keys of a real-log experiment.
@@ -58,7 +59,11 @@ fn positive_at_most(p: &Path, key: &str, v: f64, max: f64, unit: &str) -> Result
 
 /// Check the `[log]` and `[odometry]` sections of `f` (which has a `[log]`).
 ///
-/// Valid values: `log.fov_deg` in (0, 360]; `log.beams` in [1, 100000];
+/// Valid values: `log.format` "carmen", "breezyslam" or "rosbag2";
+/// `log.fov_deg` in (0, 360] (needed for BreezySLAM, else checked against
+/// the log when it carries its angles); `log.beams` in [1, 100000];
+/// `log.laser` and `log.pose_from` (CARMEN), `log.scan_topic`,
+/// `log.odom_topic`, `log.cmd_topic`, `log.odom_motion` (ROS 2 bags);
 /// `log.no_return_at` in (0, 1e6] m; `log.holdout_fraction` in (0, 1);
 /// `log.max_gap_factor` in [1, 1000]; `odometry.min_pairs` in [1, 1e9];
 /// `odometry.settle_pairs` in [0, 100]; `odometry.ticks_per_turn` in
@@ -83,15 +88,34 @@ pub fn check_log(
     let format = match l.format.as_str() {
         "carmen" => Format::Carmen,
         "breezyslam" => Format::BreezySlam,
+        "rosbag2" => Format::Rosbag2,
         other => {
             return Err(invalid(
                 p,
                 "log.format",
                 format!("\"{other}\""),
-                "valid formats are \"carmen\", \"breezyslam\"",
+                "valid formats are \"carmen\", \"breezyslam\", \"rosbag2\"",
             ));
         }
     };
+    let topics = topics(p, l, format)?;
+    let pose_from = pose_from(p, l, format)?;
+    if format == Format::Rosbag2 && o.model != "unicycle" {
+        return Err(invalid(
+            p,
+            "odometry.model",
+            format!("\"{}\"", o.model),
+            "a ROS 2 bag's motion is (v, ω): poses, twists or commands; use model = \"unicycle\"",
+        ));
+    }
+    if format == Format::BreezySlam && l.fov_deg.is_none() {
+        return Err(invalid(
+            p,
+            "log.fov_deg",
+            "(missing)",
+            "BreezySLAM lines do not carry the field of view: give it in degrees",
+        ));
+    }
     let model = odometry_model(p, &o)?;
     let (no_return_at, holdout_fraction, max_gap_factor) = log_numbers(p, l)?;
     let (min_pairs, settle_pairs) = odometry_numbers(p, &o)?;
@@ -139,6 +163,8 @@ pub fn check_log(
         model,
         model_name: o.model.clone(),
         fov_deg: l.fov_deg,
+        pose_from,
+        topics,
         max_range,
         tuple_interval_s: f.learner.as_ref().and_then(|x| x.tuple_interval_s),
     })
@@ -241,8 +267,10 @@ fn twist_axle(p: &Path, o: &OdometrySection) -> Result<Option<f64>, ConfigError>
 /// `log.fov_deg`, `log.no_return_at`, `log.holdout_fraction`,
 /// `log.max_gap_factor`.
 fn log_numbers(p: &Path, l: &LogSection) -> Result<(f64, f64, f64), ConfigError> {
-    if !(l.fov_deg > 0.0 && l.fov_deg <= 360.0) {
-        return Err(invalid(p, "log.fov_deg", l.fov_deg, "must be in (0, 360]"));
+    if let Some(fov) = l.fov_deg
+        && !(fov > 0.0 && fov <= 360.0)
+    {
+        return Err(invalid(p, "log.fov_deg", fov, "must be in (0, 360]"));
     }
     let no_return_at = l.no_return_at.unwrap_or(f64::INFINITY);
     if !(no_return_at > 0.0
@@ -328,13 +356,83 @@ fn laser(p: &Path, l: &LogSection, format: Format) -> Result<Option<Laser>, Conf
             "(given)",
             "applies to CARMEN logs (format = \"carmen\") only",
         )),
-        Some("FLASER") => Ok(Some(Laser::Flaser)),
-        Some("ROBOTLASER1") => Ok(Some(Laser::RobotLaser1)),
+        Some(name) => Laser::from_name(name).map(Some).ok_or_else(|| {
+            invalid(
+                p,
+                "log.laser",
+                format!("\"{name}\""),
+                "must be \"FLASER\", \"RLASER\", \"ROBOTLASER1\" or \"RAWLASER1\" (the laser message that carries the scans)",
+            )
+        }),
+    }
+}
+
+/// `log.pose_from`: CARMEN only.
+fn pose_from(p: &Path, l: &LogSection, format: Format) -> Result<Option<PoseFrom>, ConfigError> {
+    match l.pose_from.as_deref() {
+        None => Ok(None),
+        Some(_) if format != Format::Carmen => Err(invalid(
+            p,
+            "log.pose_from",
+            "(given)",
+            "applies to CARMEN logs (format = \"carmen\") only",
+        )),
+        Some("laser") => Ok(Some(PoseFrom::Laser)),
+        Some("ODOM") => Ok(Some(PoseFrom::Odom)),
         Some(other) => Err(invalid(
             p,
-            "log.laser",
+            "log.pose_from",
             format!("\"{other}\""),
-            "must be \"FLASER\" or \"ROBOTLASER1\" (the laser message that carries the scans)",
+            "must be \"laser\" (the laser line's pose) or \"ODOM\" (ODOM lines)",
         )),
     }
+}
+
+/// `log.scan_topic`, `log.odom_topic`, `log.cmd_topic`,
+/// `log.odom_motion`: ROS 2 bags only.
+fn topics(p: &Path, l: &LogSection, format: Format) -> Result<Topics, ConfigError> {
+    let keys = [
+        ("scan_topic", &l.scan_topic),
+        ("odom_topic", &l.odom_topic),
+        ("cmd_topic", &l.cmd_topic),
+        ("odom_motion", &l.odom_motion),
+    ];
+    for (key, v) in keys {
+        if v.is_some() && format != Format::Rosbag2 {
+            return Err(invalid(
+                p,
+                &format!("log.{key}"),
+                "(given)",
+                "applies to ROS 2 bags (format = \"rosbag2\") only",
+            ));
+        }
+    }
+    for (key, v) in &keys[..2] {
+        if v.as_deref().is_some_and(|t| !t.starts_with('/')) {
+            return Err(invalid(
+                p,
+                &format!("log.{key}"),
+                format!("\"{}\"", v.as_deref().unwrap_or("")),
+                "a topic name starts with / (e.g. \"/scan\")",
+            ));
+        }
+    }
+    let odom_motion = match l.odom_motion.as_deref() {
+        None | Some("pose") => OdomMotion::Pose,
+        Some("twist") => OdomMotion::Twist,
+        Some(other) => {
+            return Err(invalid(
+                p,
+                "log.odom_motion",
+                format!("\"{other}\""),
+                "must be \"pose\" (commands from the motion between poses) or \"twist\" (the odometry's twist)",
+            ));
+        }
+    };
+    Ok(Topics {
+        scan: l.scan_topic.clone(),
+        odom: l.odom_topic.clone(),
+        cmd: l.cmd_topic.clone(),
+        odom_motion,
+    })
 }

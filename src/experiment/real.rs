@@ -23,7 +23,7 @@ use crate::config::{
 pub use crate::config::{LogStats, RealLog};
 use crate::dynamics::{DifferentialDrive, Pose, Unicycle};
 use crate::odometry::{CommandModel, auto_deadband, discretize, velocity};
-use crate::reallog::{ReadError, Reader, Scan};
+use crate::reallog::{LogReader, ReadError, ReadReport, Scan};
 use crate::sensor::RangeFinder;
 use crate::sim::Frame;
 use crate::world::WorldParams;
@@ -45,6 +45,10 @@ fn read_err(e: ReadError) -> ConfigError {
         } => ConfigError::Parse {
             file,
             message: format!("line {line}: {message}"),
+        },
+        ReadError::Bag { file, at, message } => ConfigError::Parse {
+            file,
+            message: format!("{at}: {message}"),
         },
     }
 }
@@ -72,6 +76,7 @@ struct Pass {
     invalid_fraction: f64,
     first_line: u64,
     last_line: u64,
+    read: ReadReport,
 }
 
 /// Read the log once: times, velocities, beams.
@@ -84,13 +89,12 @@ fn first_pass(s: &RealLogSpec) -> Result<Pass, ConfigError> {
         invalid_fraction: 0.0,
         first_line: 0,
         last_line: 0,
+        read: ReadReport::default(),
     };
     let (mut invalid_n, mut total_n) = (0u64, 0u64);
     let mut prev: Option<Scan> = None;
-    for scan in Reader::open(path, s.format, s.beams, s.no_return_at as f32)
-        .map_err(read_err)?
-        .laser(s.laser)
-    {
+    let mut reader = LogReader::open(&s.source()).map_err(read_err)?;
+    for scan in reader.by_ref() {
         let scan = scan.map_err(read_err)?;
         pass.beams = scan.ranges.len();
         invalid_n += scan.ranges.iter().filter(|r| r.is_nan()).count() as u64;
@@ -103,7 +107,7 @@ fn first_pass(s: &RealLogSpec) -> Result<Pass, ConfigError> {
                     "odometry.model",
                     format!("\"{}\"", s.model_name),
                     format!(
-                        "line {}: the log's odometry does not fit this model (poses for \"unicycle\", wheel ticks for \"differential-drive\")",
+                        "line {}: the log's odometry does not fit this model (poses or velocities for \"unicycle\", wheel ticks for \"differential-drive\")",
                         scan.line
                     ),
                 ));
@@ -118,7 +122,53 @@ fn first_pass(s: &RealLogSpec) -> Result<Pass, ConfigError> {
         prev = Some(scan);
     }
     pass.invalid_fraction = invalid_n as f64 / total_n.max(1) as f64;
+    pass.read = reader.report().clone();
     Ok(pass)
+}
+
+/// Why a log may have given few scans: laser messages skipped, scans
+/// without odometry.
+fn few_scans_hint(r: &ReadReport) -> String {
+    let mut hint = String::new();
+    for l in crate::reallog::Laser::ALL {
+        if let Some(n) = r.skipped.get(l.name()) {
+            hint += &format!(
+                "; {n} {} lines were skipped (log.laser = \"{}\" reads them)",
+                l.name(),
+                l.name()
+            );
+        }
+    }
+    if r.scans_without_motion > 0 {
+        hint += &format!(
+            "; {} scans were skipped for having no odometry around them in time or no command before them",
+            r.scans_without_motion
+        );
+    }
+    hint
+}
+
+/// The scans' field of view: given (it must agree with the log's angles
+/// when the log carries them, within 0.01°) or detected.
+fn field_of_view(s: &RealLogSpec, read: &ReadReport) -> Result<f64, ConfigError> {
+    match (s.fov_deg, read.fov_deg()) {
+        (Some(g), Some(d)) if (g - d).abs() > 0.01 => Err(invalid(
+            &s.experiment,
+            "log.fov_deg",
+            g,
+            format!(
+                "the log's scans span {d}° (from the first beam to the last, as the log gives their angles); leave log.fov_deg out or give {d}"
+            ),
+        )),
+        (Some(g), _) => Ok(g),
+        (None, Some(d)) => Ok(d),
+        (None, None) => Err(invalid(
+            &s.experiment,
+            "log.fov_deg",
+            "(missing)",
+            "this log's scans do not carry their angles (FLASER, RLASER lines): give the field of view in degrees",
+        )),
+    }
 }
 
 /// The median period between scans (at least 10 scans, times increasing
@@ -130,7 +180,11 @@ fn median_period(path: &Path, pass: &Pass) -> Result<f64, ConfigError> {
             path,
             "log.path",
             path.display(),
-            format!("only {} scans; a log needs at least 10", times.len()),
+            format!(
+                "only {} scans; a log needs at least 10{}",
+                times.len(),
+                few_scans_hint(&pass.read)
+            ),
         ));
     }
     let mut dts: Vec<f64> = times
@@ -323,8 +377,16 @@ pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> 
                 .map(|x| x as u8)
         })
         .collect();
-    let scenario = log_scenario(s, pass.beams, median);
+    let fov_deg = field_of_view(s, &pass.read)?;
+    let scenario = log_scenario(s, fov_deg, pass.beams, median);
+    let source = crate::reallog::LogSource {
+        beams: Some(pass.beams),
+        ..s.source()
+    };
     let real = RealLog {
+        source,
+        read: pass.read.clone(),
+        fov_deg,
         pair_commands,
         path: s.path.clone(),
         format: s.format,
@@ -341,11 +403,11 @@ pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> 
 
 /// The scenario that describes a measured log: a range-finder of its
 /// beams at its median rate, on kinematics that match its commands.
-fn log_scenario(s: &RealLogSpec, beams: usize, median: f64) -> Scenario {
-    let fov = if s.fov_deg == 360.0 {
+fn log_scenario(s: &RealLogSpec, fov_deg: f64, beams: usize, median: f64) -> Scenario {
+    let fov = if fov_deg == 360.0 {
         std::f32::consts::TAU
     } else {
-        (s.fov_deg as f32).to_radians()
+        (fov_deg as f32).to_radians()
     };
     let unicycle = RobotKind::Unicycle(Unicycle {
         max_linear: 1.0,
@@ -393,12 +455,7 @@ fn log_scenario(s: &RealLogSpec, beams: usize, median: f64) -> Scenario {
 /// is learned from it, whatever `skip_contacts` says) and marks frame k + 1
 /// as arrived "with a contact", so no prediction spans it.
 pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadError>>, ReadError> {
-    let reader = Reader::open(
-        &real.path,
-        real.format,
-        Some(real.stats.beams),
-        real.no_return_at,
-    )?;
+    let reader = LogReader::open(&real.source)?;
     let r = real.clone();
     let mut prev: Option<(Scan, bool)> = None;
     let mut index = 0u64;
@@ -444,7 +501,7 @@ pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadE
 fn to_frame(s: &Scan, index: u64, command: usize, arrived_bad: bool) -> Frame {
     let pose = match s.odometry {
         crate::reallog::Odometry::Pose([x, y, theta]) => Pose { x, y, theta },
-        crate::reallog::Odometry::Ticks(_) => Pose {
+        crate::reallog::Odometry::Ticks(_) | crate::reallog::Odometry::None => Pose {
             x: 0.0,
             y: 0.0,
             theta: 0.0,

@@ -43,6 +43,7 @@ impl<R: BufRead> Reader<R> {
             t: t_us * 1e-6,
             ranges,
             odometry: Odometry::Ticks([left, right]),
+            velocity: None,
         }))
     }
 }
