@@ -52,7 +52,9 @@ impl ReadReport {
     /// The scans' field of view in degrees (last beam's angle minus the
     /// first's), when the log carries the angles.
     pub fn fov_deg(&self) -> Option<f64> {
-        self.angles.map(|[a, b]| (b - a).to_degrees())
+        // to the f32 precision of a ROS scan's angles: 180°, not 180.000005°
+        self.angles
+            .map(|[a, b]| ((b - a) as f32).to_degrees() as f64)
     }
 }
 

@@ -2,6 +2,7 @@
 
 mod reading {
     use super::super::*;
+    use std::path::Path;
 
     fn flaser(n: usize) -> String {
         let r: Vec<String> = (0..n)
@@ -74,10 +75,11 @@ mod reading {
                 "FLASER announces 4 ranges but has only 1 values",
             ),
             (
-                format!("{}\n", good.replacen("FLASER", "BOGUS", 1)),
+                format!("{}\n", good.replacen("FLASER", "bogus", 1)),
                 1,
-                "unknown message",
+                "\"bogus\" is not a CARMEN message name",
             ),
+            (format!("{good}\nFLAS\n"), 2, "a FLAS line with no fields"),
         ];
         for (text, line, what) in cases {
             let e = read(&text, Format::Carmen)
@@ -95,6 +97,7 @@ mod reading {
 
 mod hostile {
     use super::super::*;
+    use std::path::Path;
 
     fn first_error(text: &[u8], beams: Option<usize>) -> String {
         Reader::new(Path::new("t.log"), text, Format::Carmen, beams, 80.0)
@@ -221,5 +224,80 @@ mod hostile {
             .expect("missing");
         assert!(std::error::Error::source(&e).is_none());
         assert_eq!(e.to_string().matches("No such file").count(), 1, "{e}");
+    }
+}
+
+mod any_carmen {
+    use super::super::*;
+    use std::path::Path;
+
+    fn read(text: &str, laser: Option<Laser>) -> (Vec<Scan>, ReadReport) {
+        let mut r = Reader::new(Path::new("t.log"), text.as_bytes(), Format::Carmen, None, 80.0)
+            .laser(laser);
+        let scans = r.by_ref().map(|s| s.unwrap()).collect();
+        (scans, r.report().clone())
+    }
+
+    const LOG: &str = "PARAM robot_width 0.5 0 host 0\n\
+        SYNC 1 host 1\n\
+        ODOM 0 0 0 0 0 0 1.0 host 1.0\n\
+        FLASER 2 1.0 2.0 5 5 0 5 5 0 1.0 host 1.0\n\
+        NEFF 120.5 1.2 host 1.2\n\
+        RAWLASER1 0 -1.5 3.0 0.01 80 0.1 0 2 1.0 90.0 0 1.5 host 1.5\n\
+        ODOM 1 0 0.2 0 0 0 2.0 host 2.0\n\
+        FLASER 2 1.0 2.0 6 5 0 6 5 0 2.0 host 2.0\n\
+        TRUEPOS 0 0 0 0 0 0 2.0 host 2.0\n";
+
+    #[test]
+    fn unused_messages_are_skipped_and_counted() {
+        let (scans, rep) = read(LOG, None);
+        assert_eq!(scans.len(), 2);
+        assert_eq!(scans[1].odometry, Odometry::Pose([6.0, 5.0, 0.0]));
+        let count = |m: &std::collections::BTreeMap<String, u64>, k: &str| m.get(k).copied();
+        assert_eq!(count(&rep.read, "FLASER"), Some(2));
+        for (k, n) in [("PARAM", 1), ("SYNC", 1), ("NEFF", 1), ("ODOM", 2), ("RAWLASER1", 1), ("TRUEPOS", 1)] {
+            assert_eq!(count(&rep.skipped, k), Some(n), "{k}: {rep:?}");
+        }
+        assert_eq!(rep.angles, None);
+    }
+
+    #[test]
+    fn raw_laser_scans_take_their_poses_from_odom_lines() {
+        let (scans, rep) = read(LOG, Some(Laser::RawLaser1));
+        assert_eq!(scans.len(), 1);
+        // halfway between the ODOM lines at t = 1 and t = 2
+        assert_eq!(scans[0].odometry, Odometry::Pose([0.5, 0.0, 0.1]));
+        assert_eq!(scans[0].line, 6);
+        assert!(scans[0].ranges[1].is_nan(), "90 m is beyond no_return_at");
+        assert_eq!(rep.angles, Some([-1.5, 1.5]));
+        assert!((rep.fov_deg().unwrap() - 3f64.to_degrees()).abs() < 1e-4);
+        assert_eq!(rep.read.get("ODOM"), Some(&2));
+        assert_eq!(rep.skipped.get("FLASER"), Some(&2));
+        assert!(rep.commands_from.contains("ODOM"), "{}", rep.commands_from);
+        // FLASER scans with ODOM poses: the ODOM pose at their time
+        let mut r = Reader::new(Path::new("t"), LOG.as_bytes(), Format::Carmen, None, 80.0)
+            .pose_from(Some(PoseFrom::Odom));
+        let s: Vec<Scan> = r.by_ref().map(|s| s.unwrap()).collect();
+        assert_eq!(s[1].odometry, Odometry::Pose([1.0, 0.0, 0.2]));
+    }
+
+    #[test]
+    fn laser_angles_must_stay_the_same() {
+        let a = "RAWLASER1 0 -1.5 3.0 0.01 80 0.1 0 2 1.0 2.0 0 1.0 host 1.0\n";
+        let b = "RAWLASER1 0 -1.0 3.0 0.01 80 0.1 0 2 1.0 2.0 0 2.0 host 2.0\n";
+        let text = format!("ODOM 0 0 0 0 0 0 0.5 host 0.5\n{a}{b}");
+        let e = Reader::new(Path::new("t.log"), text.as_bytes(), Format::Carmen, None, 80.0)
+            .laser(Some(Laser::RawLaser1))
+            .find_map(|r| r.err())
+            .unwrap()
+            .to_string();
+        assert!(e.starts_with("t.log:3: beams from -1 to 2 rad, where the scans before (from line 2) span -1.5 to 1.5 rad"), "{e}");
+        let e = Reader::new(Path::new("t.log"), a.as_bytes(), Format::Carmen, None, 80.0)
+            .laser(Some(Laser::RawLaser1))
+            .pose_from(Some(PoseFrom::Laser))
+            .find_map(|r| r.err())
+            .unwrap()
+            .to_string();
+        assert!(e.contains("a RAWLASER1 line has no pose"), "{e}");
     }
 }

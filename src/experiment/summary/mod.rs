@@ -19,7 +19,7 @@ mod wide;
 
 pub use prediction::{PredictionFile, PredictionStep};
 pub use run::{
-    CombinedSummary, CommandTuples, DomainSummary, LogPairs, LogSummary, MethodSummary,
+    CombinedSummary, CommandTuples, DomainSummary, LogPairs, LogSummary, LogTopic, MethodSummary,
     PredictionRow, PredictionSummary, Summary,
 };
 pub use sweep::{CommandPair, SweepBase, SweepSummary, VariantSummary};

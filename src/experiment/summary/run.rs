@@ -81,6 +81,43 @@ pub struct LogSummary {
     pub settle_pairs: u64,
     /// Pairs per command seen.
     pub pairs_per_command: Vec<LogPairs>,
+    /// Messages used, per CARMEN message type or bag topic.
+    #[serde(default)]
+    pub messages_read: std::collections::BTreeMap<String, u64>,
+    /// Messages skipped (not used), per CARMEN message type or bag topic.
+    #[serde(default)]
+    pub messages_skipped: std::collections::BTreeMap<String, u64>,
+    /// A ROS 2 bag's topics used (empty for text logs).
+    #[serde(default)]
+    pub topics: Vec<LogTopic>,
+    /// Where the pairs' commands come from (sent, or inferred from what).
+    #[serde(default)]
+    pub commands_from: String,
+    /// Scans skipped for having no odometry around them in time or no
+    /// command sent before them.
+    #[serde(default)]
+    pub scans_without_motion: u64,
+    /// Field of view of the scans, degrees (given or detected).
+    #[serde(default)]
+    pub fov_deg: f64,
+    /// Angles of the first and last beam as the log gives them, degrees
+    /// (`null` when its lines do not carry them).
+    #[serde(default)]
+    pub angles_deg: Option<[f64; 2]>,
+}
+
+/// A ROS 2 bag's topic and what it was used for.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LogTopic {
+    /// "scans", "odometry" or "commands".
+    pub role: String,
+    /// Topic name.
+    pub topic: String,
+    /// Message type.
+    #[serde(rename = "type")]
+    pub message_type: String,
+    /// Messages read on it.
+    pub messages: u64,
 }
 
 /// Pairs of one command in a real log.
@@ -355,6 +392,26 @@ impl LogSummary {
                     learned: a.contains(u),
                 })
                 .collect(),
+            messages_read: real.read.read.clone(),
+            messages_skipped: real.read.skipped.clone(),
+            topics: real
+                .read
+                .topics
+                .iter()
+                .map(|t| LogTopic {
+                    role: t.role.to_string(),
+                    topic: t.topic.clone(),
+                    message_type: t.message_type.clone(),
+                    messages: t.messages,
+                })
+                .collect(),
+            commands_from: real.read.commands_from.clone(),
+            scans_without_motion: real.read.scans_without_motion,
+            fov_deg: r6(real.fov_deg),
+            angles_deg: real
+                .read
+                .angles
+                .map(|[a, b]| [r6(a.to_degrees()), r6(b.to_degrees())]),
         }
     }
 }
