@@ -1,6 +1,8 @@
 //! Helpers shared by the end-to-end tests.
 #![allow(dead_code)] // each test crate uses a subset
 
+pub mod bag;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -411,7 +411,8 @@ impl LogSummary {
             angles_deg: real
                 .read
                 .angles
-                .map(|[a, b]| [r6(a.to_degrees()), r6(b.to_degrees())]),
+                // to the f32 precision of a ROS scan's angles (90°, not 90.000003°)
+                .map(|[a, b]| [a, b].map(|x| r6((x as f32).to_degrees() as f64))),
         }
     }
 }
