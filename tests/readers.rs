@@ -307,7 +307,9 @@ fn run(args: &[&std::ffi::OsStr], out: &Path) -> Result<serde_json::Value, Strin
 }
 
 fn exp(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("experiments")
+        .join(name)
 }
 
 /// The learned part of a summary: everything but the experiment's name and
@@ -327,12 +329,30 @@ fn the_mit_bag_and_the_clf_learn_the_same() {
         return;
     };
     let d = tempfile::tempdir().unwrap();
-    let a = run(&[exp("real-mit-csail.toml").as_os_str()], &d.path().join("a")).unwrap();
-    let b = run(&[exp("real-mit-csail-rosbag2.toml").as_os_str()], &d.path().join("b")).unwrap();
-    assert!(a["prediction"].is_array() || a["prediction"].is_object(), "{a}");
+    let a = run(
+        &[exp("real-mit-csail.toml").as_os_str()],
+        &d.path().join("a"),
+    )
+    .unwrap();
+    let b = run(
+        &[exp("real-mit-csail-rosbag2.toml").as_os_str()],
+        &d.path().join("b"),
+    )
+    .unwrap();
+    assert!(
+        a["prediction"].is_array() || a["prediction"].is_object(),
+        "{a}"
+    );
     assert_eq!(learned(a.clone()), learned(b.clone()));
     let (la, lb) = (&a["log"], &b["log"]);
-    for k in ["scans", "beams", "pairs_per_command", "deadband", "invalid_fraction", "fov_deg"] {
+    for k in [
+        "scans",
+        "beams",
+        "pairs_per_command",
+        "deadband",
+        "invalid_fraction",
+        "fov_deg",
+    ] {
         assert_eq!(la[k], lb[k], "{k}");
     }
     assert_eq!(lb["angles_deg"], serde_json::json!([-90.0, 90.0]));
@@ -343,33 +363,51 @@ fn the_mit_bag_and_the_clf_learn_the_same() {
 /// A CARMEN log with the lines real logs carry (PARAM, SYNC, ODOM, NEFF,
 /// TRUEPOS) and another beam count: the MIT log resampled to `beams`.
 fn other_carmen(clf: &Path, beams: usize) -> String {
-    let mut out = String::from("# a log with more message types\nPARAM robot_front_laser_max 80.0 0.0 host 0.0\n");
+    let mut out = String::from(
+        "# a log with more message types\nPARAM robot_front_laser_max 80.0 0.0 host 0.0\n",
+    );
     for (k, (t, r, p)) in bag::carmen_scans(clf).into_iter().enumerate() {
         // 361 beams over 180°: every other beam (181 → 180), or all but one
         let r: Vec<String> = match beams {
-            180 => r.iter().step_by(2).take(180).map(|x| x.to_string()).collect(),
+            180 => r
+                .iter()
+                .step_by(2)
+                .take(180)
+                .map(|x| x.to_string())
+                .collect(),
             _ => r.iter().take(beams).map(|x| x.to_string()).collect(),
         };
         let pose = format!("{} {} {}", p[0], p[1], p[2]);
         out += &format!("ODOM {pose} 0 0 0 {t} host {t}\n");
         if k % 10 == 0 {
-            out += &format!("NEFF 120.5 {t} host {t}\nSYNC 1 host {t}\nTRUEPOS {pose} {pose} {t} host {t}\n");
+            out += &format!(
+                "NEFF 120.5 {t} host {t}\nSYNC 1 host {t}\nTRUEPOS {pose} {pose} {t} host {t}\n"
+            );
         }
-        out += &format!("FLASER {beams} {} {pose} {pose} {t} host {t}\n", r.join(" "));
+        out += &format!(
+            "FLASER {beams} {} {pose} {pose} {t} host {t}\n",
+            r.join(" ")
+        );
     }
     out
 }
 
 #[test]
 fn carmen_logs_with_other_messages_and_beam_counts_run_unedited() {
-    let Some(clf) = data("mit-csail.clf") else { return };
+    let Some(clf) = data("mit-csail.clf") else {
+        return;
+    };
     let d = tempfile::tempdir().unwrap();
     for beams in [180usize, 360] {
         let log = d.path().join(format!("other-{beams}.clf"));
         std::fs::write(&log, other_carmen(&clf, beams)).unwrap();
         let out = d.path().join(format!("r{beams}"));
         let s = run(
-            &[exp("real-mit-csail.toml").as_os_str(), "--log".as_ref(), log.as_os_str()],
+            &[
+                exp("real-mit-csail.toml").as_os_str(),
+                "--log".as_ref(),
+                log.as_os_str(),
+            ],
             &out,
         )
         .unwrap_or_else(|e| panic!("{beams} beams: {e}"));
@@ -377,7 +415,13 @@ fn carmen_logs_with_other_messages_and_beam_counts_run_unedited() {
         assert_eq!(l["beams"], beams, "{l}");
         assert_eq!(l["scans"], 1988);
         assert_eq!(l["messages_read"]["FLASER"], 1988);
-        for (k, n) in [("ODOM", 1988), ("NEFF", 199), ("SYNC", 199), ("TRUEPOS", 199), ("PARAM", 1)] {
+        for (k, n) in [
+            ("ODOM", 1988),
+            ("NEFF", 199),
+            ("SYNC", 199),
+            ("TRUEPOS", 199),
+            ("PARAM", 1),
+        ] {
             assert_eq!(l["messages_skipped"][k], n, "{k}: {l}");
         }
         assert_eq!(s["null_commands"], serde_json::json!([[0, 0]]), "{s}");
@@ -394,7 +438,10 @@ fn carmen_logs_with_other_messages_and_beam_counts_run_unedited() {
         &d.path().join("bad"),
     )
     .unwrap_err();
-    assert!(e.contains("the log's scans have 180 beams; log.beams = 361"), "{e}");
+    assert!(
+        e.contains("the log's scans have 180 beams; log.beams = 361"),
+        "{e}"
+    );
 }
 
 /// The MIT log as an SQLite3 bag with other topic names, +inf for no
@@ -402,7 +449,10 @@ fn carmen_logs_with_other_messages_and_beam_counts_run_unedited() {
 fn sqlite_bag(clf: &Path, dir: &Path) {
     let mut msgs = Vec::new();
     for (t, r, p) in bag::carmen_scans(clf) {
-        let r: Vec<f32> = r.iter().map(|&x| if x > 80.0 { f32::INFINITY } else { x }).collect();
+        let r: Vec<f32> = r
+            .iter()
+            .map(|&x| if x > 80.0 { f32::INFINITY } else { x })
+            .collect();
         let ns = (t * 1e9).round() as i64;
         let half = std::f32::consts::FRAC_PI_2;
         msgs.push((0, ns, bag::laser_scan(t, [-half, half], 80.0, &r)));
@@ -417,15 +467,20 @@ fn sqlite_bag(clf: &Path, dir: &Path) {
 
 #[test]
 fn a_sqlite_bag_with_other_topics_and_inf_runs_by_setting_the_topics() {
-    let Some(clf) = data("mit-csail.clf") else { return };
+    let Some(clf) = data("mit-csail.clf") else {
+        return;
+    };
     let d = tempfile::tempdir().unwrap();
     let bagdir = d.path().join("bag");
     sqlite_bag(&clf, &bagdir);
     let text = std::fs::read_to_string(exp("real-mit-csail-rosbag2.toml")).unwrap();
     let without = d.path().join("without.toml");
     std::fs::write(&without, &text).unwrap();
-    let e = run(&[without.as_os_str(), "--log".as_ref(), bagdir.as_os_str()], &d.path().join("e"))
-        .unwrap_err();
+    let e = run(
+        &[without.as_os_str(), "--log".as_ref(), bagdir.as_os_str()],
+        &d.path().join("e"),
+    )
+    .unwrap_err();
     assert!(
         e.contains("log.scan_topic = \"/scan\" (the default): the bag has no such topic; its topics: /robot/front_scan (sensor_msgs/msg/LaserScan), /robot/wheel_odom (nav_msgs/msg/Odometry)"),
         "{e}"
@@ -436,8 +491,16 @@ fn a_sqlite_bag_with_other_topics_and_inf_runs_by_setting_the_topics() {
         "[log]\nscan_topic = \"/robot/front_scan\"\nodom_topic = \"/robot/wheel_odom\"\n",
     );
     std::fs::write(&with, text).unwrap();
-    let b = run(&[with.as_os_str(), "--log".as_ref(), bagdir.as_os_str()], &d.path().join("b")).unwrap();
-    let a = run(&[exp("real-mit-csail.toml").as_os_str()], &d.path().join("a")).unwrap();
+    let b = run(
+        &[with.as_os_str(), "--log".as_ref(), bagdir.as_os_str()],
+        &d.path().join("b"),
+    )
+    .unwrap();
+    let a = run(
+        &[exp("real-mit-csail.toml").as_os_str()],
+        &d.path().join("a"),
+    )
+    .unwrap();
     assert_eq!(learned(a.clone()), learned(b.clone()));
     assert_eq!(a["log"]["invalid_fraction"], b["log"]["invalid_fraction"]);
     assert_eq!(b["log"]["topics"][0]["topic"], "/robot/front_scan");
@@ -473,20 +536,29 @@ fn commands_as_sent_are_the_scans_velocities() {
     assert!(scans[0].ranges[1].is_nan() && scans[0].ranges[2].is_nan());
     assert_eq!(scans[0].ranges[3], 2.0);
     assert_eq!(rep.skipped.get("/camera"), Some(&1));
-    assert_eq!(rep.commands_from, "as sent on /cmd_vel (geometry_msgs/msg/Twist)");
+    assert_eq!(
+        rep.commands_from,
+        "as sent on /cmd_vel (geometry_msgs/msg/Twist)"
+    );
     // a named topic of the wrong type lists the bag's topics
     let t = Topics {
         cmd: Some("/camera".into()),
         ..Topics::default()
     };
-    let e = LogReader::open(&source(d.path(), Format::Rosbag2, t)).err().unwrap().to_string();
+    let e = LogReader::open(&source(d.path(), Format::Rosbag2, t))
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("topics: log.cmd_topic = \"/camera\" has type sensor_msgs/msg/Image, not geometry_msgs/msg/Twist or geometry_msgs/msg/TwistStamped; the bag's topics: /scan"), "{e}");
 }
 
 fn first_error(s: &LogSource) -> Option<String> {
     match LogReader::open(s) {
         Err(e) => Some(e.to_string()),
-        Ok(r) => r.filter_map(|x: Result<Scan, ReadError>| x.err()).map(|e| e.to_string()).next(),
+        Ok(r) => r
+            .filter_map(|x: Result<Scan, ReadError>| x.err())
+            .map(|e| e.to_string())
+            .next(),
     }
 }
 

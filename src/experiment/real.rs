@@ -592,8 +592,23 @@ mod tests {
             ),
             (
                 "fov_deg = 180.0",
-                "fov_deg = 180.0\nlaser = \"RAWLASER1\"",
-                "log.laser = \"RAWLASER1\"",
+                "fov_deg = 180.0\nlaser = \"LASER9\"",
+                "log.laser = \"LASER9\"",
+            ),
+            (
+                "fov_deg = 180.0",
+                "fov_deg = 180.0\nscan_topic = \"/scan\"",
+                "log.scan_topic = (given): applies to ROS 2 bags",
+            ),
+            (
+                "fov_deg = 180.0",
+                "fov_deg = 180.0\npose_from = \"GPS\"",
+                "log.pose_from = \"GPS\"",
+            ),
+            (
+                "format = \"carmen\"",
+                "format = \"rosbag2\"\nodom_motion = \"wheels\"",
+                "log.odom_motion = \"wheels\"",
             ),
             (
                 "min_pairs = 1",

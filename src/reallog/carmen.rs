@@ -11,8 +11,7 @@ use std::str::SplitWhitespace;
 /// A CARMEN message name: `[A-Z][A-Z0-9_]*`.
 fn is_message_name(k: &str) -> bool {
     k.starts_with(|c: char| c.is_ascii_uppercase())
-        && k
-            .chars()
+        && k.chars()
             .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
 }
 
@@ -28,7 +27,11 @@ impl<R: BufRead> Reader<R> {
         if let Some(laser) = Laser::from_name(kind) {
             let used = self.use_laser(laser)?;
             self.counted(kind, used);
-            return if used { self.laser_line(laser, it) } else { Ok(None) };
+            return if used {
+                self.laser_line(laser, it)
+            } else {
+                Ok(None)
+            };
         }
         if kind == "ODOM" {
             return self.odom(it);
@@ -40,9 +43,7 @@ impl<R: BufRead> Reader<R> {
             )));
         }
         if it.next().is_none() {
-            return Err(self.err(format!(
-                "a {kind} line with no fields (truncated line?)"
-            )));
+            return Err(self.err(format!("a {kind} line with no fields (truncated line?)")));
         }
         self.counted(kind, false);
         Ok(None)
@@ -83,7 +84,11 @@ impl<R: BufRead> Reader<R> {
         Ok(())
     }
 
-    fn laser_line(&mut self, laser: Laser, it: SplitWhitespace<'_>) -> Result<Option<Scan>, ReadError> {
+    fn laser_line(
+        &mut self,
+        laser: Laser,
+        it: SplitWhitespace<'_>,
+    ) -> Result<Option<Scan>, ReadError> {
         let (t, ranges, pose) = match laser {
             Laser::Flaser | Laser::Rlaser => self.flaser(laser, it)?,
             Laser::RobotLaser1 | Laser::RawLaser1 => self.laser1(laser, it)?,
@@ -174,7 +179,13 @@ impl<R: BufRead> Reader<R> {
             let x = self.num(it.next(), "robot_x")?;
             let y = self.num(it.next(), "robot_y")?;
             let th = self.num(it.next(), "robot_theta")?;
-            for w in ["tv", "rv", "forward_safety_dist", "side_safety_dist", "turn_axis"] {
+            for w in [
+                "tv",
+                "rv",
+                "forward_safety_dist",
+                "side_safety_dist",
+                "turn_axis",
+            ] {
                 self.num(it.next(), w)?;
             }
             if !(x.is_finite() && y.is_finite() && th.is_finite()) {

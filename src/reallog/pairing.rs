@@ -112,7 +112,8 @@ impl Track {
         if self.waiting.len() >= MAX_WAITING {
             return Err(format!(
                 "{MAX_WAITING} scans in a row with no odometry at or after their time (the last odometry is at {}): the odometry stops, or its time stamps are not those of the scans",
-                self.after.map_or("(none yet)".to_string(), |a| a.t.to_string())
+                self.after
+                    .map_or("(none yet)".to_string(), |a| a.t.to_string())
             ));
         }
         self.waiting.push_back(s);
@@ -198,7 +199,11 @@ mod tests {
         assert_eq!(b.velocity.unwrap()[0], 1.5);
         assert!(k.pop().is_none());
         assert_eq!(k.skipped, 2);
-        assert!(k.odometry(odo(1.0, 0.0, 0.0)).unwrap_err().contains("before"));
+        assert!(
+            k.odometry(odo(1.0, 0.0, 0.0))
+                .unwrap_err()
+                .contains("before")
+        );
     }
 
     #[test]

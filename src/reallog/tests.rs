@@ -232,8 +232,14 @@ mod any_carmen {
     use std::path::Path;
 
     fn read(text: &str, laser: Option<Laser>) -> (Vec<Scan>, ReadReport) {
-        let mut r = Reader::new(Path::new("t.log"), text.as_bytes(), Format::Carmen, None, 80.0)
-            .laser(laser);
+        let mut r = Reader::new(
+            Path::new("t.log"),
+            text.as_bytes(),
+            Format::Carmen,
+            None,
+            80.0,
+        )
+        .laser(laser);
         let scans = r.by_ref().map(|s| s.unwrap()).collect();
         (scans, r.report().clone())
     }
@@ -255,7 +261,14 @@ mod any_carmen {
         assert_eq!(scans[1].odometry, Odometry::Pose([6.0, 5.0, 0.0]));
         let count = |m: &std::collections::BTreeMap<String, u64>, k: &str| m.get(k).copied();
         assert_eq!(count(&rep.read, "FLASER"), Some(2));
-        for (k, n) in [("PARAM", 1), ("SYNC", 1), ("NEFF", 1), ("ODOM", 2), ("RAWLASER1", 1), ("TRUEPOS", 1)] {
+        for (k, n) in [
+            ("PARAM", 1),
+            ("SYNC", 1),
+            ("NEFF", 1),
+            ("ODOM", 2),
+            ("RAWLASER1", 1),
+            ("TRUEPOS", 1),
+        ] {
             assert_eq!(count(&rep.skipped, k), Some(n), "{k}: {rep:?}");
         }
         assert_eq!(rep.angles, None);
@@ -286,11 +299,17 @@ mod any_carmen {
         let a = "RAWLASER1 0 -1.5 3.0 0.01 80 0.1 0 2 1.0 2.0 0 1.0 host 1.0\n";
         let b = "RAWLASER1 0 -1.0 3.0 0.01 80 0.1 0 2 1.0 2.0 0 2.0 host 2.0\n";
         let text = format!("ODOM 0 0 0 0 0 0 0.5 host 0.5\n{a}{b}");
-        let e = Reader::new(Path::new("t.log"), text.as_bytes(), Format::Carmen, None, 80.0)
-            .laser(Some(Laser::RawLaser1))
-            .find_map(|r| r.err())
-            .unwrap()
-            .to_string();
+        let e = Reader::new(
+            Path::new("t.log"),
+            text.as_bytes(),
+            Format::Carmen,
+            None,
+            80.0,
+        )
+        .laser(Some(Laser::RawLaser1))
+        .find_map(|r| r.err())
+        .unwrap()
+        .to_string();
         assert!(e.starts_with("t.log:3: beams from -1 to 2 rad, where the scans before (from line 2) span -1.5 to 1.5 rad"), "{e}");
         let e = Reader::new(Path::new("t.log"), a.as_bytes(), Format::Carmen, None, 80.0)
             .laser(Some(Laser::RawLaser1))

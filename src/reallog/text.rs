@@ -137,7 +137,11 @@ impl<R: BufRead> Reader<R> {
     /// The angles of the first and last beam of a line that carries them;
     /// every scan must have the same.
     pub(super) fn check_angles(&mut self, first: f64, fov: f64) -> Result<(), ReadError> {
-        if !(first.is_finite() && fov.is_finite() && fov > 0.0 && fov <= std::f64::consts::TAU + 1e-6) {
+        if !(first.is_finite()
+            && fov.is_finite()
+            && fov > 0.0
+            && fov <= std::f64::consts::TAU + 1e-6)
+        {
             return Err(self.err(format!(
                 "start_angle {first}, field_of_view {fov}: a field of view is a number of radians in (0, 2π]"
             )));
@@ -300,7 +304,10 @@ impl<R: BufRead> Reader<R> {
         self.report.commands_from = match (self.format, kind) {
             (Format::BreezySlam, _) => "inferred from wheel ticks".into(),
             (_, Some(k)) if self.poses_of(k) == PoseFrom::Odom => {
-                format!("inferred from odometry poses (ODOM, at the {} times)", k.name())
+                format!(
+                    "inferred from odometry poses (ODOM, at the {} times)",
+                    k.name()
+                )
             }
             (_, Some(k)) => format!("inferred from odometry poses ({})", k.name()),
             (_, None) => "inferred from odometry poses".into(),

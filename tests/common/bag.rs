@@ -65,7 +65,15 @@ pub fn odometry(t: f64, pose: [f64; 3], twist: [f64; 2]) -> Vec<u8> {
     let mut w = W::new();
     w.header(t, "odom");
     w.string("base_link");
-    for v in [pose[0], pose[1], 0.0, 0.0, 0.0, (pose[2] / 2.0).sin(), (pose[2] / 2.0).cos()] {
+    for v in [
+        pose[0],
+        pose[1],
+        0.0,
+        0.0,
+        0.0,
+        (pose[2] / 2.0).sin(),
+        (pose[2] / 2.0).cos(),
+    ] {
         w.f64(v);
     }
     for _ in 0..36 {
@@ -136,7 +144,10 @@ pub fn carmen_scans(clf: &Path) -> Vec<(f64, Vec<f32>, [f64; 3])> {
         .map(|l| {
             let f: Vec<&str> = l.split_whitespace().collect();
             let n: usize = f[1].parse().unwrap();
-            let r = f[2..2 + n].iter().map(|x| x.parse::<f64>().unwrap() as f32).collect();
+            let r = f[2..2 + n]
+                .iter()
+                .map(|x| x.parse::<f64>().unwrap() as f32)
+                .collect();
             let p = |k: usize| f[2 + n + k].parse::<f64>().unwrap();
             (p(6), r, [p(3), p(4), p(5)])
         })

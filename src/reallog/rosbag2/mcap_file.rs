@@ -139,7 +139,10 @@ impl McapSource {
                     fail(
                         path,
                         n,
-                        format!("a message on channel {} that no channel record declares", header.channel_id),
+                        format!(
+                            "a message on channel {} that no channel record declares",
+                            header.channel_id
+                        ),
                     )
                 })?;
                 let wanted = self.wanted.contains(&*c.topic);

@@ -78,8 +78,8 @@ fn directory(dir: &Path) -> Result<Layout, ReadError> {
         file: p.clone(),
         cause,
     })?;
-    let docs = YamlLoader::load_from_str(&text)
-        .map_err(|e| bad(&p, "YAML", format!("not YAML: {e}")))?;
+    let docs =
+        YamlLoader::load_from_str(&text).map_err(|e| bad(&p, "YAML", format!("not YAML: {e}")))?;
     let info = &docs.first().unwrap_or(&Yaml::BadValue)["rosbag2_bagfile_information"];
     if info.is_badvalue() {
         return Err(bad(
@@ -105,7 +105,9 @@ fn directory(dir: &Path) -> Result<Layout, ReadError> {
         return Err(bad(
             &p,
             "compression_format",
-            format!("\"{c}\": a compressed bag is not read; decompress it first (ros2 bag decompress)"),
+            format!(
+                "\"{c}\": a compressed bag is not read; decompress it first (ros2 bag decompress)"
+            ),
         ));
     }
     let files: Vec<PathBuf> = match info["relative_file_paths"].as_vec() {

@@ -129,7 +129,11 @@ fn pick(
         )),
         None if given.is_some() || key == "scan_topic" => Err(format!(
             "log.{key} = \"{name}\"{}: the bag has no such topic; its topics: {}",
-            if given.is_none() { " (the default)" } else { "" },
+            if given.is_none() {
+                " (the default)"
+            } else {
+                ""
+            },
             listing(topics)
         )),
         None => Ok(None),
@@ -137,9 +141,21 @@ fn pick(
 }
 
 fn choose(topics: &[Topic], want: &Topics) -> Result<Chosen, String> {
-    let scan = pick(topics, "scan_topic", want.scan.as_deref(), DEFAULT_SCAN_TOPIC, &[LASER_SCAN])?
-        .expect("the scan topic is required");
-    let odom = pick(topics, "odom_topic", want.odom.as_deref(), DEFAULT_ODOM_TOPIC, &[ODOMETRY])?;
+    let scan = pick(
+        topics,
+        "scan_topic",
+        want.scan.as_deref(),
+        DEFAULT_SCAN_TOPIC,
+        &[LASER_SCAN],
+    )?
+    .expect("the scan topic is required");
+    let odom = pick(
+        topics,
+        "odom_topic",
+        want.odom.as_deref(),
+        DEFAULT_ODOM_TOPIC,
+        &[ODOMETRY],
+    )?;
     let cmd = pick(
         topics,
         "cmd_topic",
@@ -203,11 +219,15 @@ impl BagReader {
             at: "topics".into(),
             message,
         })?;
-        let wanted: BTreeSet<String> = [Some(&chosen.scan), chosen.odom.as_ref(), chosen.cmd.as_ref()]
-            .into_iter()
-            .flatten()
-            .map(|t| t.name.clone())
-            .collect();
+        let wanted: BTreeSet<String> = [
+            Some(&chosen.scan),
+            chosen.odom.as_ref(),
+            chosen.cmd.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|t| t.name.clone())
+        .collect();
         let source: Box<dyn Source> = match layout.storage {
             Storage::Mcap => Box::new(mcap_file::McapSource::new(&layout.files, wanted)),
             Storage::Sqlite3 => Box::new(sqlite_file::SqliteSource::new(&layout.files, wanted)),
@@ -298,7 +318,12 @@ impl BagReader {
             self.role_count("scans");
             return self.scan(&data, log_t).map_err(|e| self.err(&topic, e));
         }
-        if self.chosen.odom.as_ref().is_some_and(|t| *t.name == *m.topic) {
+        if self
+            .chosen
+            .odom
+            .as_ref()
+            .is_some_and(|t| *t.name == *m.topic)
+        {
             self.role_count("odometry");
             let o = msgs::Odom::decode(&data).map_err(|e| self.err(&topic, e))?;
             let odo = Odo {
@@ -334,8 +359,16 @@ impl BagReader {
             _ => self.beams = Some(n),
         }
         self.check_angles(&m)?;
-        let lo = if m.range_min.is_finite() { m.range_min } else { 0.0 };
-        let hi = if m.range_max.is_nan() { f32::INFINITY } else { m.range_max };
+        let lo = if m.range_min.is_finite() {
+            m.range_min
+        } else {
+            0.0
+        };
+        let hi = if m.range_max.is_nan() {
+            f32::INFINITY
+        } else {
+            m.range_max
+        };
         let ranges = m
             .ranges
             .iter()

@@ -68,7 +68,9 @@ fn read_topics(path: &Path, conn: &Connection) -> Result<HashMap<i64, TopicRow>,
         fail(
             path,
             "table topics",
-            format!("not a rosbag2 database (table topics with id, name, type, serialization_format): {e}"),
+            format!(
+                "not a rosbag2 database (table topics with id, name, type, serialization_format): {e}"
+            ),
         )
     };
     let mut st = conn
@@ -162,7 +164,9 @@ impl SqliteSource {
                 let b = r.get_ref(3).map_err(bad)?;
                 Some(
                     b.as_blob()
-                        .map_err(|e| fail(&db.path, &format!("message id {id}"), format!("data: {e}")))?
+                        .map_err(|e| {
+                            fail(&db.path, &format!("message id {id}"), format!("data: {e}"))
+                        })?
                         .to_vec(),
                 )
             } else {
