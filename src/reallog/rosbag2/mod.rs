@@ -172,10 +172,10 @@ fn choose(topics: &[Topic], want: &Topics) -> Result<Chosen, String> {
     if want.odom_motion == OdomMotion::Twist && odom.is_none() {
         return Err("log.odom_motion = \"twist\" needs an odometry topic (log.odom_topic)".into());
     }
-    if want.odom_motion == OdomMotion::Twist && cmd.is_some() {
+    if let (OdomMotion::Twist, Some(c)) = (want.odom_motion, &cmd) {
         return Err(format!(
             "log.odom_motion = \"twist\" and commands as sent on {}: choose one (log.cmd_topic = \"\" ignores the commands)",
-            cmd.as_ref().expect("cmd").name
+            c.name
         ));
     }
     Ok(Chosen { scan, odom, cmd })

@@ -23,7 +23,7 @@ fn header(c: &mut Cdr) -> Result<Option<f64>, String> {
         ));
     }
     c.string("header.frame_id")?;
-    Ok((sec != 0 || nsec != 0).then(|| sec as f64 + nsec as f64 * 1e-9))
+    Ok((sec != 0 || nsec != 0).then_some(sec as f64 + nsec as f64 * 1e-9))
 }
 
 /// A `sensor_msgs/msg/LaserScan`.
