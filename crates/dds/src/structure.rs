@@ -297,12 +297,11 @@ pub fn tables_with(
     }
 }
 
-/// Detect null, redundant and reversible commands from the tables alone,
-/// with the dimensionless contrast `c` (see the module docs).
-pub fn detect(t: &Tables, contrast: f64) -> Structure {
-    let n = t.identity_raw.len();
-    let d = &t.identity_raw;
-    // 1. null commands: largest ratio break in the lower half.
+/// The commands in order of their identity distances `d` (ties by index),
+/// and the largest ratio `d_(m+1)/d_(m)` over the lower half with its `m`
+/// (`None` for fewer than two commands). Rule 1 of the module docs.
+fn largest_break(d: &[f64]) -> (Vec<usize>, Option<(f64, usize)>) {
+    let n = d.len();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&x, &y| d[x].total_cmp(&d[y]).then(x.cmp(&y)));
     let mut best: Option<(f64, usize)> = None;
@@ -310,19 +309,32 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
         if m >= n {
             break;
         }
-        let lo = d[order[m - 1]];
-        let hi = d[order[m]];
-        let ratio = if lo > 0.0 {
-            hi / lo
-        } else if hi > 0.0 {
-            f64::INFINITY
-        } else {
-            1.0
-        };
+        let ratio = break_ratio(d[order[m - 1]], d[order[m]]);
         if best.is_none_or(|(r, _)| ratio > r) {
             best = Some((ratio, m));
         }
     }
+    (order, best)
+}
+
+/// `hi / lo`, infinite above a zero and 1 between two zeros.
+fn break_ratio(lo: f64, hi: f64) -> f64 {
+    if lo > 0.0 {
+        hi / lo
+    } else if hi > 0.0 {
+        f64::INFINITY
+    } else {
+        1.0
+    }
+}
+
+/// Detect null, redundant and reversible commands from the tables alone,
+/// with the dimensionless contrast `c` (see the module docs).
+pub fn detect(t: &Tables, contrast: f64) -> Structure {
+    let n = t.identity_raw.len();
+    let d = &t.identity_raw;
+    // 1. null commands: largest ratio break in the lower half.
+    let (order, best) = largest_break(d);
     let mut null = vec![false; n];
     if let Some((ratio, m)) = best
         && ratio >= contrast
@@ -397,6 +409,11 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
     }
     .canonical()
 }
+
+mod explain;
+pub use explain::{
+    Detection, IdentityEntry, NullBreak, Redundancy, Reverser, ReverserChoice, explain,
+};
 
 #[cfg(test)]
 #[path = "structure_tests.rs"]
