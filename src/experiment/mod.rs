@@ -2,6 +2,7 @@
 //! writes results. The core (simulator, learner) knows nothing of this.
 
 pub mod analyse;
+pub mod detection;
 pub mod fit;
 pub mod outdir;
 pub mod output;

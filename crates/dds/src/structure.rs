@@ -412,7 +412,8 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
 
 mod explain;
 pub use explain::{
-    Detection, IdentityEntry, NullBreak, Redundancy, Reverser, ReverserChoice, explain,
+    Detection, IdentityEntry, NullBreak, Redundancy, Reverser, ReverserChoice, break_between,
+    explain,
 };
 
 #[cfg(test)]

@@ -4,8 +4,10 @@
 //! leaves a directory that looks whole. Everything but the timings section
 //! of `report.md` is byte-for-byte reproducible from the seed.
 
+mod params;
 mod plots;
 mod report;
+mod why;
 
 pub use report::report;
 

@@ -8,6 +8,48 @@ use crate::plot;
 use crate::popcode::{Centres, PopCode};
 use std::path::Path;
 
+/// The plot files a run of `exp` writes (with a world to draw when it is
+/// simulated), each with a caption, in the order the report shows them.
+pub(super) fn files(exp: &Single, o: &Outcome) -> Vec<(&'static str, &'static str)> {
+    let mut v = vec![
+        ("distance.png", "D_cmd"),
+        ("anti_distance.png", "A_cmd"),
+        ("diffeomorphisms.png", "diffeomorphisms"),
+        ("uncertainty.png", "uncertainty"),
+    ];
+    v.push(if is_scan(exp, o) {
+        ("scan_popcode.png", "scan")
+    } else {
+        ("observation.png", "observation")
+    });
+    if exp.real.is_none() {
+        v.push(("world.png", "world"));
+    }
+    if let Some(p) = &o.prediction {
+        if p.evaluator.examples().iter().any(Option::is_some) {
+            v.push(("prediction.png", "prediction"));
+        }
+        if is_scan(exp, o) && scan_command(o, p).is_some() {
+            v.push(("scan_prediction.png", "scan prediction"));
+        }
+    }
+    v
+}
+
+/// Whether the observations are range-finder scans in a population code.
+fn is_scan(exp: &Single, o: &Outcome) -> bool {
+    exp.scenario.sensor.range_finder().is_some() && o.popcode().is_some()
+}
+
+/// Fig. 4's command: the moving command with a held-out example that
+/// moves most.
+fn scan_command(o: &Outcome, p: &PredictionOutcome) -> Option<usize> {
+    let ev = &p.evaluator;
+    (0..o.maps.len())
+        .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
+        .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]))
+}
+
 /// Every plot of one run into `plots` (which must exist).
 pub(super) fn write_plots(
     plots: &Path,
@@ -160,10 +202,7 @@ fn prediction(
     )?;
     // Fig. 4: the moving command that moves most, predicted over the
     // longest horizon, back to ranges.
-    let best = (0..exp.alphabet.len())
-        .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
-        .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]));
-    if let (Some(j), Some(pc)) = (best, o.popcode()) {
+    if let (Some(j), Some(pc)) = (scan_command(o, p), o.popcode()) {
         scan_prediction(plots, exp, p, cfg, j, pc, &zeros)?;
     }
     Ok(())

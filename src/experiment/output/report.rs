@@ -1,10 +1,9 @@
 //! `report.md` of one run, section by section. Every section but the
 //! timings is reproducible byte for byte from the seed.
 
-use super::{Timings, fmt_structure, label};
+use super::{Timings, fmt_structure, label, params, plots};
 use crate::config::Single;
 use crate::experiment::pipeline::Outcome;
-use crate::popcode::Centres;
 use crate::structure::Method;
 use std::fmt::Write as _;
 
@@ -15,19 +14,18 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     header(&mut s, exp, o, source);
     structure_table(&mut s, exp, o);
     methods_table(&mut s, exp, o);
+    super::why::section(&mut s, &crate::experiment::detection::summary(exp, o));
     command_tables(&mut s, exp, o, &labels);
     identity_table(&mut s, exp, o, &labels);
     prediction_section(&mut s, exp, o, &labels);
     let _ = writeln!(s, "\n## Parameters\n");
-    run_parameters(&mut s, exp, o);
-    log_parameters(&mut s, exp);
-    encoding_parameters(&mut s, exp, o);
-    learner_parameters(&mut s, exp, o);
-    plots_and_timings(&mut s, t);
+    params::parameters(&mut s, exp, o);
+    plots_and_timings(&mut s, exp, o, t);
     s
 }
 
-/// The paper's layout: upper triangle, "–" on the diagonal.
+/// The paper's layout: the upper triangle with the diagonal (the tables
+/// are symmetric), values to 2 decimals of those in the CSV files.
 fn md_table(labels: &[String], m: &[Vec<f64>]) -> String {
     let mut s = String::from("| |");
     for l in labels {
@@ -43,8 +41,6 @@ fn md_table(labels: &[String], m: &[Vec<f64>]) -> String {
         for k in 0..labels.len() {
             if k < j {
                 s.push_str(" |");
-            } else if k == j {
-                s.push_str(" – |");
             } else {
                 let _ = write!(s, " {:.2} |", m[j][k]);
             }
@@ -129,6 +125,9 @@ fn methods_table(s: &mut String, exp: &Single, o: &Outcome) {
     let _ = writeln!(s);
 }
 
+/// What the tables hold, as in the README.
+const DEFINITIONS: &str = "## Tables\n\nD(φ_j, φ_k) is the mean distance, in cells, between the sources the two maps give each cell (eq. 3; the weighted methods weight cells by the maps' certainty). **D_cmd** = D(φ_j, φ_k) divided by its *normaliser*, the mean of D over all pairs j ≠ k: a D_cmd of 1 is an average difference between two commands; its diagonal is 0. **A_cmd** = ½ (D(φ_j, φ_k⁻¹) + D(φ_j⁻¹, φ_k)) divided by its own mean over j ≠ k: small when k undoes j. Its diagonal is D(φ_j, φ_j⁻¹), normalised: not zero, about twice the motion for a translation (0 only for a map that is its own inverse). Both tables are symmetric, so the lower triangle is left blank; the values are those of `distance.csv`, `anti_distance.csv` and `summary.json`, to 2 decimals. **D(φ, Id) / normaliser** is a command's distance from the identity (its mean motion in cells) divided by the D_cmd normaliser.\n";
+
 /// D_cmd and A_cmd of the method used, and of the paper's method when
 /// another one is used.
 fn command_tables(s: &mut String, exp: &Single, o: &Outcome, labels: &[String]) {
@@ -137,6 +136,7 @@ fn command_tables(s: &mut String, exp: &Single, o: &Outcome, labels: &[String]) 
     if let Some(p) = paper.filter(|_| exp.method != Method::Paper) {
         sections.push((Method::Paper, &p.tables));
     }
+    let _ = writeln!(s, "{DEFINITIONS}");
     for (m, t) in sections {
         let _ = writeln!(
             s,
@@ -168,15 +168,59 @@ fn identity_table(s: &mut String, exp: &Single, o: &Outcome, labels: &[String]) 
     }
 }
 
+/// The commands with no held-out stretch long enough for the longest
+/// horizon, as a sentence (empty when there are none).
+fn without_example(exp: &Single, p: &crate::experiment::pipeline::PredictionOutcome) -> String {
+    let missing: Vec<String> = p
+        .evaluator
+        .examples()
+        .iter()
+        .enumerate()
+        .filter(|(_, ex)| ex.is_none())
+        .map(|(j, _)| label(&exp.alphabet[j]))
+        .collect();
+    if missing.is_empty() {
+        String::new()
+    } else {
+        let h = p.evaluator.horizons().iter().max().copied().unwrap_or(0);
+        format!(
+            " No held-out stretch holds {} for the longest horizon ({h} steps){}: left out of `plots/prediction.png`.",
+            missing.join(", "),
+            if exp.real.is_some() {
+                ""
+            } else {
+                " without a contact"
+            }
+        )
+    }
+}
+
 /// Held-out prediction (when enabled).
 fn prediction_section(s: &mut String, exp: &Single, o: &Outcome, labels: &[String]) {
     let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) else {
         return;
     };
+    let step_s = exp.interval_frames as f64 / exp.scenario.rate_hz as f64;
+    let source = if exp.real.is_some() {
+        format!(
+            "{} held-out scans (the end of the log), never learned; a prediction h steps ahead starts wherever the log's own command stays the same for h steps",
+            p.frames
+        )
+    } else {
+        format!(
+            "{} held-out frames, simulated after training and never learned; each command held in turn",
+            p.frames
+        )
+    };
     let _ = writeln!(
         s,
-        "\n## Held-out prediction\n\n{} held-out frames, never learned; each command held in turn. A cell is known after h steps when its predicted Γ ≤ h × {}. Error: mean |prediction − truth| on known cells; baseline: \"nothing changes\" on the same cells.\n\n| command | horizon | error | baseline error | known fraction | samples |\n|---|---:|---:|---:|---:|---:|",
-        p.frames, cfg.known_per_step
+        "\n## Held-out prediction\n\n{source}. One step (horizon 1) is one tuple interval: {} {}{} = {} s. A cell is known after h steps when its predicted Γ ≤ h × {}. Error: mean |prediction − truth| on known cells; baseline: \"nothing changes\" on the same cells.{}\n\n| command | horizon | error | baseline error | known fraction | samples |\n|---|---:|---:|---:|---:|---:|",
+        exp.interval_frames,
+        if exp.real.is_some() { "scan" } else { "frame" },
+        if exp.interval_frames == 1 { "" } else { "s" },
+        params::sig(step_s, 4),
+        cfg.known_per_step,
+        without_example(exp, p)
     );
     for st in &p.stats {
         let _ = writeln!(
@@ -190,155 +234,32 @@ fn prediction_section(s: &mut String, exp: &Single, o: &Outcome, labels: &[Strin
             st.samples
         );
     }
-    let _ = writeln!(
-        s,
-        "\n![prediction](plots/prediction.png)\n\n![scan prediction](plots/scan_prediction.png)"
-    );
-}
-
-/// Scenario, duration and tuples, sensor.
-fn run_parameters(s: &mut String, exp: &Single, o: &Outcome) {
-    let sc = &exp.scenario;
-    let _ = writeln!(s, "- scenario: `{}`", sc.path.display());
-    let _ = writeln!(
-        s,
-        "- duration: {} s at {} Hz = {} frames; {} tuples used, {} dropped (command change), {} dropped (contact){}; {} frames with a contact",
-        exp.duration_s,
-        sc.rate_hz,
-        o.tuple_stats.frames,
-        o.tuple_stats.tuples,
-        o.tuple_stats.dropped_command_change,
-        o.tuple_stats.dropped_contact,
-        match o.tuple_stats.dropped_no_command {
-            0 => String::new(),
-            n => format!(", {n} dropped (no command: a dropped pair)"),
-        },
-        o.contacts
-    );
-    let _ = writeln!(s, "- sensor: {}", sc.sensor.describe());
-}
-
-/// The real log and how it became tuples (real-log experiments only).
-fn log_parameters(s: &mut String, exp: &Single) {
-    let Some(real) = &exp.real else {
-        return;
-    };
-    let st = &real.stats;
-    let _ = writeln!(
-        s,
-        "- log: {} scans of {} beams over {:.0} s (median period {:.3} s), {:.1} % invalid readings; held out from scan {}",
-        st.scans,
-        st.beams,
-        st.duration_s,
-        st.median_period_s,
-        100.0 * st.invalid_fraction,
-        real.holdout_from
-    );
-    let _ = writeln!(
-        s,
-        "- odometry → commands: deadbands |v| < {:.4} m/s, |ω| < {:.4} rad/s ({}); pairs dropped: {} for a time gap > {:.2} s, {} next to a command change (settle_pairs = {}), {} with a command below min_pairs = {}",
-        real.deadband[0],
-        real.deadband[1],
-        if real.deadband_from_data {
-            "from the data: a tenth of the 90th percentile of the training |v| and |ω|"
-        } else {
-            "from the experiment file"
-        },
-        st.dropped_gap,
-        real.max_gap_s,
-        st.dropped_unsettled,
-        st.settle_pairs,
-        st.dropped_rare_command,
-        st.min_pairs
-    );
-    let seen: Vec<String> = st
-        .pairs_per_command
-        .iter()
-        .filter(|(_, tr, ho)| tr + ho > 0)
-        .map(|(u, tr, ho)| {
-            format!(
-                "{} {tr} + {ho}{}",
-                label(u),
-                if exp.alphabet.contains(u) {
-                    ""
-                } else {
-                    " (not learned)"
-                }
-            )
-        })
-        .collect();
-    let _ = writeln!(
-        s,
-        "- commands seen (training + held-out pairs): {}",
-        seen.join(", ")
-    );
-}
-
-/// The population code, or the raw domain.
-fn encoding_parameters(s: &mut String, exp: &Single, o: &Outcome) {
-    match o.popcode() {
-        Some(pc) => {
-            let centres = match &pc.centres {
-                Centres::Uniform => format!("σ = {:.3} m", pc.sigma),
-                Centres::Quantiles(q) => format!(
-                    "centres at the quantiles of the readings ({} knots from {} to {} m), σ = {:.3} of the distribution",
-                    q.len(),
-                    q[0],
-                    q[q.len() - 1],
-                    pc.sigma
-                ),
-            };
-            let _ = writeln!(
-                s,
-                "- population code: {} rows × {} cells, {centres}; rows wrap: {}",
-                pc.rows(),
-                pc.cells,
-                pc.wraps
-            );
-        }
-        None => {
-            let d = exp.encoding.domain();
-            let _ = writeln!(
-                s,
-                "- learned on the raw readings: {}×{} domain",
-                d.rows.len, d.cols.len
-            );
+    let _ = writeln!(s);
+    for (f, caption) in plots::files(exp, o) {
+        if f.contains("prediction") {
+            let _ = writeln!(s, "![{caption}](plots/{f})\n");
         }
     }
 }
 
-/// The learner and the policy.
-fn learner_parameters(s: &mut String, exp: &Single, o: &Outcome) {
-    let _ = writeln!(
-        s,
-        "- learner: {} images, tuple interval {} frames, search radius {}×{} cells, skip contacts: {}; estimator memory {:.1} MiB",
-        if exp.images_u8 {
-            "8-bit (exact 8-bit learner)"
-        } else {
-            "f32"
-        },
-        exp.interval_frames,
-        exp.window.rows,
-        exp.window.cols,
-        exp.skip_contacts,
-        o.estimator_bytes as f64 / (1 << 20) as f64
-    );
-    let _ = writeln!(
-        s,
-        "- policy: holds of {}–{} frames",
-        exp.hold_frames.0, exp.hold_frames.1
-    );
-}
-
 /// The plots, then the timings (the one part that is not reproducible).
-fn plots_and_timings(s: &mut String, t: &Timings) {
+fn plots_and_timings(s: &mut String, exp: &Single, o: &Outcome, t: &Timings) {
+    let _ = writeln!(s, "\n## Plots\n");
+    for (f, caption) in plots::files(exp, o) {
+        if !f.contains("prediction") {
+            let _ = writeln!(s, "![{caption}](plots/{f})\n");
+        }
+    }
     let _ = writeln!(
         s,
-        "\n## Plots\n\n![D_cmd](plots/distance.png) ![A_cmd](plots/anti_distance.png)\n\n![diffeomorphisms](plots/diffeomorphisms.png)\n\n![uncertainty](plots/uncertainty.png)\n\n![scan](plots/scan_popcode.png)\n\n![world](plots/world.png)\n"
-    );
-    let _ = writeln!(
-        s,
-        "## Timings (this machine; not reproducible)\n\n- simulation + learning: {:.2} s\n- tables + structure: {:.3} s\n- results + plots: {:.2} s",
-        t.learn_s, t.structure_s, t.output_s
+        "## Timings (this machine; not reproducible)\n\n- {}: {:.2} s\n- tables + structure: {:.3} s\n- results + plots: {:.2} s",
+        if exp.real.is_some() {
+            "reading the log + learning"
+        } else {
+            "simulation + learning"
+        },
+        t.learn_s,
+        t.structure_s,
+        t.output_s
     );
 }

@@ -11,12 +11,17 @@
 //! rounded to 6 decimals. A non-finite number is written as `null` (as
 //! serde_json does).
 
+mod detection;
 mod in_order;
 mod prediction;
 mod run;
 mod sweep;
 mod wide;
 
+pub use detection::{
+    DetectionSummary, IdentityDistance, Mismatch, NullBreak, RedundancyEntry, ReverserEntry,
+    ReverserValue,
+};
 pub use prediction::{PredictionFile, PredictionStep};
 pub use run::{
     CombinedSummary, CommandTuples, DomainSummary, LogPairs, LogSummary, MethodSummary,

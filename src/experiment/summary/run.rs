@@ -2,7 +2,9 @@
 //! combined experiment.
 
 use super::r6;
-use super::{Cmd, CommandValue, StructureSummary, in_order, per_command, rounded};
+use super::{
+    Cmd, CommandValue, DetectionSummary, StructureSummary, in_order, per_command, rounded,
+};
 use crate::config::{RealLog, Single};
 use crate::domain::Domain;
 use crate::experiment::pipeline::{Analysis, Outcome, PredictionOutcome};
@@ -201,6 +203,10 @@ pub struct Summary {
     /// Held-out prediction (when enabled).
     #[serde(flatten)]
     pub prediction: Option<PredictionSummary>,
+    /// Why the structure came out as it did (the method used), and what
+    /// differs from the expected one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detection: Option<DetectionSummary>,
 }
 
 impl Summary {
@@ -247,6 +253,7 @@ impl Summary {
                 .prediction
                 .as_ref()
                 .map(|p| PredictionSummary::new(p, exp, a)),
+            detection: Some(crate::experiment::detection::summary(exp, o)),
         }
     }
 
