@@ -114,7 +114,12 @@ fn null_mismatch(t: &Tables, d: &Detection, expected: &Structure, ctx: &Context)
     let chosen_m = d.null_break.as_ref().map(|b| b.index);
     let needed = break_between(t, want)
         .filter(|_| chosen_m != Some(want.len()) || sorted_prefix(d) != *want)
-        .map(|r| format!("; the break above the expected null commands is {}", ratio(r)));
+        .map(|r| {
+            format!(
+                "; the break above the expected null commands is {}",
+                ratio(r)
+            )
+        });
     let message = if got.is_empty() {
         format!(
             "expected null {} not found: {chosen}{}",

@@ -1,0 +1,259 @@
+//! Reports a researcher can read without the source: every link points at
+//! a file that exists, no number carries more than 6 significant digits,
+//! a real-log report has none of the simulator's words, the tables agree
+//! with the CSV and JSON files (diagonal included), and a structure that
+//! does not match says which criterion failed, with its numbers. Checked on
+//! a fresh small run and on every shipped report in `results/`.
+
+mod common;
+use common::{fixture, ok, summary};
+use diffeolab::experiment::summary::Summary;
+use std::path::{Path, PathBuf};
+
+/// Every `](target)` link of a markdown file that is not a web address.
+fn links(md: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = md;
+    while let Some(i) = rest.find("](") {
+        let tail = &rest[i + 2..];
+        let Some(j) = tail.find(')') else { break };
+        let target = &tail[..j];
+        if !target.starts_with("http") && !target.starts_with('#') {
+            out.push(target.to_string());
+        }
+        rest = &tail[j..];
+    }
+    out
+}
+
+/// The decimal numbers of a text with more than 6 significant digits.
+fn long_numbers(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let b = text.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i].is_ascii_digit()
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'))
+        {
+            let s = i;
+            while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.') {
+                i += 1;
+            }
+            let num = text[s..i].trim_end_matches('.');
+            let digits: String = num.chars().filter(char::is_ascii_digit).collect();
+            let significant = digits.trim_start_matches('0').len();
+            if num.contains('.') && significant > 6 {
+                out.push(num.to_string());
+            }
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Words that belong to the simulator and never to a real log's report.
+const SIMULATION_WORDS: [&str; 7] = [
+    "contact",
+    "policy",
+    "noise σ",
+    "held in turn",
+    "scenario:",
+    "simulation",
+    "simulated",
+];
+
+/// The upper triangle (diagonal included) of the report's table titled
+/// `title`, row by row.
+fn md_table(md: &str, title: &str) -> Vec<Vec<Option<f64>>> {
+    let at = md.find(title).unwrap_or_else(|| panic!("no table {title}"));
+    md[at..]
+        .lines()
+        .skip_while(|l| !l.starts_with("| **"))
+        .take_while(|l| l.starts_with("| **"))
+        .map(|l| {
+            l.split('|')
+                .skip(2)
+                .map(|c| c.trim().parse::<f64>().ok())
+                .collect::<Vec<_>>()
+        })
+        .map(|mut r| {
+            r.pop(); // after the last '|'
+            r
+        })
+        .collect()
+}
+
+/// A CSV table written by `write_matrix_csv`, without labels.
+fn csv_table(path: &Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    rd.records()
+        .map(|r| {
+            r.unwrap()
+                .iter()
+                .skip(1)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+/// The report's tables agree with `summary.json` and the CSV files, to
+/// the report's 2 decimals, every entry of the upper triangle and the
+/// diagonal.
+fn check_tables(dir: &Path, md: &str, s: &Summary) {
+    let agree = |what: &str, shown: &[Vec<Option<f64>>], full: &[Vec<f64>]| {
+        assert_eq!(shown.len(), full.len(), "{}: {what}", dir.display());
+        for (j, row) in shown.iter().enumerate() {
+            for (k, v) in row.iter().enumerate() {
+                match v {
+                    Some(v) => assert!(
+                        (v - full[j][k]).abs() <= 0.005 + 1e-9,
+                        "{}: {what}[{j}][{k}] = {v} vs {}",
+                        dir.display(),
+                        full[j][k]
+                    ),
+                    None => assert!(k < j, "{}: {what}[{j}][{k}] blank", dir.display()),
+                }
+            }
+        }
+    };
+    let m = &s.method;
+    let d = md_table(md, &format!("## Command distance D_cmd (`{m}`)"));
+    let a = md_table(md, &format!("## Anti-distance A_cmd (`{m}`)"));
+    agree("D_cmd vs summary.json", &d, &s.distance);
+    agree("A_cmd vs summary.json", &a, &s.anti_distance);
+    agree(
+        "D_cmd vs distance.csv",
+        &d,
+        &csv_table(&dir.join("distance.csv")),
+    );
+    agree(
+        "A_cmd vs anti_distance.csv",
+        &a,
+        &csv_table(&dir.join("anti_distance.csv")),
+    );
+}
+
+/// Every check on the report of one run in `dir`.
+fn check_run_report(dir: &Path) {
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    check_markdown(&dir.join("report.md"));
+    let s = summary(dir);
+    check_tables(dir, &md, &s);
+    assert!(md.contains("## Why this structure"), "{}", dir.display());
+    if s.log.is_some() {
+        for w in SIMULATION_WORDS {
+            assert!(
+                !md.contains(w),
+                "{}: real-log report says {w:?}",
+                dir.display()
+            );
+        }
+    }
+}
+
+/// Links resolve and numbers are short in a markdown file.
+fn check_markdown(path: &Path) {
+    let md = std::fs::read_to_string(path).unwrap();
+    let dir = path.parent().unwrap();
+    for l in links(&md) {
+        assert!(
+            dir.join(&l).exists(),
+            "{}: link to missing {l}",
+            path.display()
+        );
+    }
+    let long = long_numbers(&md);
+    assert!(long.is_empty(), "{}: numbers {long:?}", path.display());
+}
+
+/// Every run directory (with a `report.md` and a `distance.csv`) and
+/// every markdown file under `root`.
+fn walk(root: &Path, runs: &mut Vec<PathBuf>, mds: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(root).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            walk(&p, runs, mds);
+        } else if p.extension().is_some_and(|x| x == "md") {
+            mds.push(p.clone());
+            if p.parent().unwrap().join("distance.csv").is_file() {
+                runs.push(p.parent().unwrap().to_path_buf());
+            }
+        }
+    }
+}
+
+#[test]
+fn shipped_reports_link_existing_files_agree_with_their_tables_and_round_numbers() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+    let (mut runs, mut mds) = (Vec::new(), Vec::new());
+    walk(&root, &mut runs, &mut mds);
+    assert!(runs.len() >= 7, "{runs:?}");
+    for md in &mds {
+        check_markdown(md);
+    }
+    for r in &runs {
+        check_run_report(r);
+    }
+}
+
+#[test]
+fn a_mismatch_names_the_failed_criterion_with_its_numbers() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("noisy");
+    ok([
+        "run",
+        fixture("small.toml").to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "scenario.sensor.noise_std=0.1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    check_run_report(&dir);
+    let s = summary(&dir);
+    assert!(!s.matches_expected);
+    let d = s.detection.expect("detection");
+    let b = d.null_break.as_ref().unwrap();
+    assert!(
+        !b.accepted && b.ratio.unwrap() < 4.0 && b.index == 1,
+        "{b:?}"
+    );
+    assert_eq!(d.identity_sorted.len(), 9);
+    assert!(
+        d.identity_sorted
+            .windows(2)
+            .all(|w| w[0].cells <= w[1].cells)
+    );
+    let null = d.mismatches.iter().find(|m| m.criterion == "null").unwrap();
+    let ratio = format!("{:.2}", b.ratio.unwrap());
+    assert!(null.message.contains(&ratio), "{null:?}");
+    assert!(
+        null.message.contains("below the contrast c = 4"),
+        "{null:?}"
+    );
+    assert!(null.hint.as_ref().unwrap().starts_with("noise"), "{null:?}");
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("What differs from the expected structure"));
+    assert!(
+        md.contains(&null.message),
+        "the report says what the JSON says"
+    );
+    // Every moving command has its reversers, with a margin.
+    assert_eq!(d.reversers.len(), 9);
+    assert!(d.reversers.iter().all(|r| r.margin >= 0.0));
+}
+
+#[test]
+fn the_number_checks_catch_what_they_should() {
+    assert_eq!(
+        long_numbers("313.1473824977875 s at 4.761336301479495 Hz, 0.000123, 12000 frames, 1.5"),
+        ["313.1473824977875", "4.761336301479495"]
+    );
+    assert_eq!(
+        links("![a](plots/a.png) [b](../b/report.md) [c](https://x)"),
+        ["plots/a.png", "../b/report.md"]
+    );
+}
