@@ -15,7 +15,7 @@ mod sweep;
 mod world;
 
 pub use heatmap::heatmap;
-pub use maps::{diffeo_grid, template};
+pub use maps::{GridLayout, MapAxes, Shade, diffeo_grid, grid_layout, panel_boxes, template};
 pub use prediction::{PredictionRow, prediction_grid, scan_prediction};
 pub use scan::{observation, scan_and_popcode};
 pub use sweep::{SweepRow, sweep_bars};
@@ -104,6 +104,72 @@ fn draw_title<DB: DrawingBackend>(
             .color(&BLACK),
         pos,
     )
+}
+
+/// `v` to 3 significant digits, for legends.
+fn sig3(v: f32) -> String {
+    crate::experiment::output::sig(v as f64, 3)
+}
+
+/// The width in pixels of `text` at font `size` (an estimate of 0.6 em a
+/// character if the font cannot measure it).
+fn text_width(text: &str, size: u32) -> i32 {
+    init_font();
+    ("sans-serif", size)
+        .into_font()
+        .box_size(text)
+        .map_or((text.chars().count() as f64 * size as f64 * 0.6) as i32, |b| b.0 as i32)
+}
+
+/// The largest font size ≤ `size` (and ≥ 10) at which `text` fits in
+/// `width` pixels.
+fn fit_size(text: &str, size: u32, width: i32) -> u32 {
+    (10..=size)
+        .rev()
+        .find(|&s| text_width(text, s) <= width)
+        .unwrap_or(10)
+}
+
+/// A bold title that fits `width` pixels from `pos` (the font shrinks to
+/// fit; canvases are sized with [`text_width`] so that it rarely must).
+fn draw_title_fit<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    size: u32,
+    pos: (i32, i32),
+    width: i32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    draw_title(root, title, fit_size(title, size, width), pos)
+}
+
+/// A thin frame around a panel at `(x0, y0)` of `pw × ph` pixels showing a
+/// `rows × cols` domain, with ticks and cell indices at both ends of each
+/// axis (rows on the left, columns below), so every panel can be read on
+/// its own.
+fn panel_axes<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    (x0, y0): (i32, i32),
+    (pw, ph): (i32, i32),
+    (rows, cols): (usize, usize),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = ("sans-serif", 10).into_font().color(&BLACK);
+    let frame = RGBColor(90, 90, 90);
+    root.draw(&Rectangle::new([(x0 - 1, y0 - 1), (x0 + pw, y0 + ph)], frame))?;
+    if rows > 1 {
+        for (r, y) in [(0, y0), (rows - 1, y0 + ph - 1)] {
+            root.draw(&PathElement::new([(x0 - 4, y), (x0 - 1, y)], frame))?;
+            let t = r.to_string();
+            let tw = text_width(&t, 10);
+            root.draw_text(&t, &font, (x0 - 5 - tw, y - 5))?;
+        }
+    }
+    for (c, x) in [(0, x0), (cols - 1, x0 + pw - 1)] {
+        root.draw(&PathElement::new([(x, y0 + ph), (x, y0 + ph + 3)], frame))?;
+        let t = c.to_string();
+        let tw = if c == 0 { 0 } else { text_width(&t, 10) };
+        root.draw_text(&t, &font, (x - tw / 2, y0 + ph + 4))?;
+    }
+    Ok(())
 }
 
 fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {

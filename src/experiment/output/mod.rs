@@ -9,6 +9,7 @@ mod plots;
 mod report;
 mod why;
 
+pub use params::sig;
 pub use report::report;
 
 use super::pipeline::Outcome;

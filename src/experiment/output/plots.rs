@@ -101,24 +101,62 @@ fn tables(plots: &Path, exp: &Single, o: &Outcome, labels: &[String]) -> Result<
 /// The learned maps on a template, plain and with uncertain cells grayed.
 fn maps(plots: &Path, exp: &Single, o: &Outcome) -> Result<(), OutputError> {
     let robot = exp.scenario.robot.dynamics();
-    let names = robot.command_names();
+    let axes = plot::MapAxes {
+        commands: robot.command_names(),
+        domain: domain_axes(o),
+    };
     plot::diffeo_grid(
         &plots.join("diffeomorphisms.png"),
         &format!("{}: learned diffeomorphisms on a template", exp.name),
         &o.maps,
         &exp.alphabet,
-        names,
-        false,
+        &axes,
+        None,
     )?;
     plot::diffeo_grid(
         &plots.join("uncertainty.png"),
         &format!("{}: diffeomorphisms, uncertain cells grayed", exp.name),
         &o.maps,
         &exp.alphabet,
-        names,
-        true,
+        &axes,
+        Some(shade(exp, o)),
     )?;
     Ok(())
+}
+
+/// What a panel's rows and columns are.
+fn domain_axes(o: &Outcome) -> [&'static str; 2] {
+    let d = o.encoding.domain();
+    if o.popcode().is_some() {
+        ["direction (beam row)", "range cell, near (0) → far"]
+    } else if d.rows.len == 1 {
+        ["–", "sensel"]
+    } else {
+        ["sensel row", "sensel column"]
+    }
+}
+
+/// The Γ at which a cell is uncertain: the prediction's known-cell rule
+/// for one step, or the 95th percentile of Γ without prediction.
+fn shade(exp: &Single, o: &Outcome) -> plot::Shade {
+    if let Some(p) = &exp.prediction {
+        return plot::Shade {
+            gamma_ref: p.known_per_step,
+            meaning: "not known after one step: prediction.known_per_step",
+        };
+    }
+    let mut g: Vec<f32> = o
+        .maps
+        .iter()
+        .flat_map(|m| m.gamma().iter().copied())
+        .filter(|g| g.is_finite())
+        .collect();
+    g.sort_by(f32::total_cmp);
+    let q = g.get(g.len() * 95 / 100).copied().unwrap_or(1.0);
+    plot::Shade {
+        gamma_ref: if q > 0.0 { q } else { 1.0 },
+        meaning: "the 95th percentile of Γ",
+    }
 }
 
 /// A sample scan with its population code, or a sample observation.
