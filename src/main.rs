@@ -100,16 +100,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 r.check,
             )
         }
-        Command::Predict(a) => commands::predict::predict(
-            &a.experiment,
-            &a.overrides.set,
-            a.model.as_deref(),
-            &a.commands,
-            a.frame,
-            a.seed,
-            a.out,
-            a.quiet,
-        ),
+        Command::Predict(a) => commands::predict::predict(&a),
         Command::Sweep(a) => {
             commands::sweep::sweep(&a.sweep, &a.overrides.set, a.out, a.seed, a.quiet, a.check)
         }

@@ -70,6 +70,9 @@ pub struct PredictArgs {
     /// Which held-out frame to start from (0 = the first).
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub frame: u64,
+    /// A real-log experiment's log, instead of the one its file names.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
     /// Override the experiment's seed.
     #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<u64>,

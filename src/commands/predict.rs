@@ -1,67 +1,114 @@
 //! `diffeolab predict`: learn, then predict ahead from a held-out frame
 //! under a command sequence, with uncertainty (Fig. 3).
 
-use super::{bar, load, single};
+use super::args::PredictArgs;
+use super::{bar, load_with, single};
 use anyhow::{Context, Result, anyhow, bail};
 use diffeolab::command::Command;
-use diffeolab::config::Single;
+use diffeolab::config::{Prediction, Single};
 use diffeolab::encoding::Encoding;
 use diffeolab::experiment::outdir::{Kind, OutDir};
-use diffeolab::experiment::pipeline;
-use diffeolab::experiment::summary::{PredictionFile, PredictionStep};
+use diffeolab::experiment::output::{decode_known, row_angles, sig};
+use diffeolab::experiment::summary::{
+    DomainSummary, PredictionFile, PredictionStep, Ranges, Shapes, r6,
+};
+use diffeolab::experiment::{pipeline, real};
+use diffeolab::sim::Frame;
 use diffeolab::model_file::ModelFile;
 use diffeolab::popcode::PopCode;
 use diffeolab::{diffeo::Diffeo, flow::Flow, plot, predict};
 use std::path::{Path, PathBuf};
 
-/// Predict from held-out frame `frame` of the experiment file `experiment`
-/// under `commands` ("a,b a,b …"), into `out` [default:
-/// results/<experiment name>/predict/]: prediction.json and prediction.png.
-#[allow(clippy::too_many_arguments)]
-pub fn predict(
-    experiment: &Path,
-    set: &[String],
-    model: Option<&Path>,
-    commands: &str,
-    frame: u64,
-    seed: Option<u64>,
-    out: Option<PathBuf>,
-    quiet: bool,
-) -> Result<bool> {
-    let exp = single(load(experiment, seed, set)?, experiment)?;
-    let seq = parse_sequence(commands, &exp.alphabet)?;
+/// Predict from held-out frame `--frame` of the experiment under
+/// `--commands` ("a,b a,b …"), into `--out` [default: results/<experiment
+/// name>/predict/]: prediction.json (with the true held-out observations
+/// beside the predictions) and prediction.png.
+pub fn predict(a: &PredictArgs) -> Result<bool> {
+    let exp = single(
+        load_with(&a.experiment, a.seed, a.log.as_deref(), &a.overrides.set)?,
+        &a.experiment,
+    )?;
+    let seq = parse_sequence(&a.commands, &exp.alphabet)?;
     let Some(pcfg) = exp.prediction.clone() else {
         bail!(
             "{}: prediction is disabled ([prediction] enabled = false); predict needs held-out data",
-            experiment.display()
+            a.experiment.display()
         );
     };
+    let frame = a.frame;
     if frame >= pcfg.holdout_frames {
         bail!(
             "--frame {frame}: the experiment has {} held-out frames",
             pcfg.holdout_frames
         );
     }
-    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
     let outdir = OutDir::prepare(&dir, Kind::Predict)?;
-    let learned = match model {
+    let learned = match &a.model {
         Some(m) => from_model(m, &exp)?,
-        None => {
-            let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
-            let o = pipeline::run(&exp, |k| pb.set_position(k))?;
-            pb.finish_and_clear();
-            Learned {
-                encoding: o.encoding,
-                maps: o.maps,
-                flows: o.flows,
-            }
-        }
+        None => learn(&exp, a.quiet)?,
     };
-    let start = pipeline::simulated_frames(&exp)?
-        .nth((exp.frames + frame) as usize)
-        .expect("frame checked against the held-out length");
-    let mut y0 = Vec::new();
-    learned.encoding.encode(&start.readings, &mut y0);
+    let span = seq.len() * exp.interval_frames + 1;
+    let window = held_out(&exp, exp.frames + frame, span)?;
+    let file = prediction_file(&exp, &pcfg, &learned, &seq, (exp.frames + frame, &window));
+    let tmp = outdir.path();
+    let jp = tmp.join("prediction.json");
+    std::fs::write(&jp, file.to_json()).with_context(|| jp.display().to_string())?;
+    plot_file(&tmp.join("prediction.png"), &exp, &file, frame)?;
+    outdir.commit()?;
+    eprintln!("prediction of {} steps in {}", seq.len(), dir.display());
+    Ok(true)
+}
+
+/// Learn the experiment: simulate it, or read its real log.
+fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
+    let pb = bar(pipeline::total_frames(exp), quiet, "learning");
+    let o = match &exp.real {
+        Some(real) => pipeline::learn(exp, real::frames(real)?, Some(real.holdout_from), |k| {
+            pb.set_position(k)
+        })?,
+        None => pipeline::run(exp, |k| pb.set_position(k))?,
+    };
+    pb.finish_and_clear();
+    Ok(Learned {
+        encoding: o.encoding,
+        maps: o.maps,
+        flows: o.flows,
+    })
+}
+
+/// Up to `n` frames from frame `start` on (simulated again, or read again
+/// from the real log).
+fn held_out(exp: &Single, start: u64, n: usize) -> Result<Vec<Frame>> {
+    Ok(match &exp.real {
+        Some(real) => real::frames(real)?
+            .skip(start as usize)
+            .take(n)
+            .collect::<Result<_, _>>()?,
+        None => pipeline::simulated_frames(exp)?
+            .skip(start as usize)
+            .take(n)
+            .collect(),
+    })
+}
+
+/// The prediction of `seq` from `window[0]`, with the truth of `window`.
+fn prediction_file(
+    exp: &Single,
+    pcfg: &Prediction,
+    learned: &Learned,
+    seq: &[usize],
+    (start_frame, window): (u64, &[Frame]),
+) -> PredictionFile {
+    let enc = |f: &Frame| {
+        let mut y = Vec::new();
+        learned.encoding.encode(&f.readings, &mut y);
+        y
+    };
+    let y0 = enc(&window[0]);
     let maps: Vec<&Diffeo> = seq.iter().map(|&j| &learned.maps[j]).collect();
     let steps = if learned.flows.is_empty() {
         predict::predict(&y0, &maps)
@@ -69,53 +116,153 @@ pub fn predict(
         let flows: Vec<&Flow> = seq.iter().map(|&j| &learned.flows[j]).collect();
         predict::predict_with_flows(&y0, &maps, &flows)
     };
-    let tmp = outdir.path();
+    let k = exp.interval_frames;
+    let truth: Vec<Vec<f32>> = (1..=seq.len())
+        .map_while(|h| window.get(h * k).map(enc))
+        .collect();
+    let follows = |h: usize| {
+        (0..h * k).all(|f| window.get(f).is_some_and(|w| w.command == seq[f / k]))
+            && (1..=h * k).all(|f| window.get(f).is_some_and(|w| !w.contact))
+    };
     let command = |j: usize| Command(exp.alphabet[j]);
-    let file = PredictionFile {
+    let d = learned.encoding.domain();
+    let (hh, ww) = (d.rows.len, d.cols.len);
+    PredictionFile {
         experiment: exp.name.clone(),
         seed: exp.seed,
-        start_frame: exp.frames + frame,
+        start_frame,
         commands: seq.iter().map(|&j| command(j)).collect(),
         known_per_step: pcfg.known_per_step,
         subcell: pcfg.subcell,
         steps: steps
             .iter()
             .enumerate()
-            .map(|(h, (_, g))| PredictionStep {
-                step: h + 1,
-                command: command(seq[h]),
-                certain_fraction: predict::certain_fraction(g, h + 1, pcfg.known_per_step),
-                mean_gamma: g.iter().map(|&x| x.min(1e6) as f64).sum::<f64>() / g.len() as f64,
+            .map(|(i, (y, g))| {
+                let h = i + 1;
+                let t = truth.get(i);
+                let (err, base) = t.map_or((None, None), |t| errors(&y0, y, g, t, h, pcfg.known_per_step));
+                PredictionStep {
+                    step: h,
+                    command: command(seq[i]),
+                    certain_fraction: predict::certain_fraction(g, h, pcfg.known_per_step),
+                    mean_gamma: g.iter().map(|&x| x.min(1e6) as f64).sum::<f64>() / g.len() as f64,
+                    truth_frame: t.map(|_| start_frame + (h * k) as u64),
+                    truth_follows_sequence: t.is_some() && follows(h),
+                    error: err,
+                    baseline_error: base,
+                }
             })
             .collect(),
         start: y0.clone(),
         predicted: steps.iter().map(|(y, _)| y.clone()).collect(),
         gamma: steps.iter().map(|(_, g)| g.clone()).collect(),
+        domain: Some(DomainSummary::new(d)),
+        shapes: Shapes {
+            start: vec![hh, ww],
+            predicted: vec![steps.len(), hh, ww],
+            gamma: vec![steps.len(), hh, ww],
+            truth: vec![truth.len(), hh, ww],
+        },
+        step_frames: k,
+        step_s: r6(k as f64 / exp.scenario.rate_hz as f64),
+        ranges: ranges(exp, learned, &y0, &steps, &truth, pcfg.known_per_step),
+        truth,
+    }
+}
+
+/// Mean |prediction − truth| and |start − truth| on the cells known after
+/// `h` steps (`None` when none is).
+fn errors(y0: &[f32], y: &[f32], g: &[f32], t: &[f32], h: usize, kps: f32) -> (Option<f64>, Option<f64>) {
+    let known: Vec<usize> = (0..y.len()).filter(|&i| predict::is_known(g[i], h, kps)).collect();
+    if known.is_empty() {
+        return (None, None);
+    }
+    let mean = |a: &[f32]| {
+        r6(known.iter().map(|&i| (a[i] - t[i]).abs() as f64).sum::<f64>() / known.len() as f64)
     };
-    let jp = tmp.join("prediction.json");
-    std::fs::write(&jp, file.to_json()).with_context(|| jp.display().to_string())?;
-    let row = plot::PredictionRow {
-        label: seq
+    (Some(mean(y)), Some(mean(y0)))
+}
+
+/// For a range-finder in a population code, the scans in metres.
+fn ranges(
+    exp: &Single,
+    learned: &Learned,
+    y0: &[f32],
+    steps: &[(Vec<f32>, Vec<f32>)],
+    truth: &[Vec<f32>],
+    kps: f32,
+) -> Option<Ranges> {
+    let (Encoding::PopCode(pc), Some(rf)) = (&learned.encoding, exp.scenario.sensor.range_finder()) else {
+        return None;
+    };
+    let metres = |v: Vec<Option<f32>>| -> Vec<Option<f64>> { v.into_iter().map(|r| r.map(|r| r6(r as f64))).collect() };
+    Some(Ranges {
+        angles_rad: row_angles(pc, rf).iter().map(|&a| r6(a as f64)).collect(),
+        start_m: metres(pc.decode(y0)),
+        predicted_m: steps
             .iter()
-            .map(|&j| command(j).to_string())
-            .collect::<Vec<_>>()
-            .join(" "),
-        start: y0,
-        steps: shown_steps(steps.len())
-            .into_iter()
-            .map(|h| (h, steps[h - 1].0.clone(), steps[h - 1].1.clone()))
+            .enumerate()
+            .map(|(i, (y, g))| metres(decode_known(pc, y, g, i + 1, kps)))
             .collect(),
+        truth_m: truth.iter().map(|t| metres(pc.decode(t))).collect(),
+    })
+}
+
+/// prediction.png: the start, the predicted steps and the truth under them.
+fn plot_file(path: &Path, exp: &Single, f: &PredictionFile, frame: u64) -> Result<()> {
+    let shown = shown_steps(f.steps.len());
+    let row = plot::PredictionRow {
+        label: sequence_label(&f.commands),
+        start: f.start.clone(),
+        steps: shown
+            .iter()
+            .map(|&h| (h, f.predicted[h - 1].clone(), f.gamma[h - 1].clone()))
+            .collect(),
+        truth: shown.iter().map(|&h| f.truth.get(h - 1).cloned()).collect(),
     };
+    let mut notes = vec![format!(
+        "one step = one tuple interval = {} frames = {} s; the truth is the held-out data {} steps on",
+        f.step_frames,
+        sig(f.step_s, 4),
+        "h"
+    )];
+    if let Some(s) = f.steps.iter().find(|s| !s.truth_follows_sequence) {
+        notes.push(format!(
+            "from step {} on the held-out data did not hold this sequence: its truth shows what it did instead",
+            s.step
+        ));
+    }
+    let domain = f.domain.as_ref().map_or(exp.encoding.domain(), DomainSummary::domain);
     plot::prediction_grid(
-        &tmp.join("prediction.png"),
+        path,
         &format!("{}: prediction from held-out frame {frame}", exp.name),
         std::slice::from_ref(&row),
-        exp.encoding.domain(),
-        pcfg.known_per_step,
+        domain,
+        f.known_per_step,
+        &notes,
     )?;
-    outdir.commit()?;
-    eprintln!("prediction of {} steps in {}", seq.len(), dir.display());
-    Ok(true)
+    Ok(())
+}
+
+/// A command sequence, runs collapsed ("(0, 1) ×3, (1, 0)"), at most 6
+/// runs shown.
+fn sequence_label(commands: &[Command]) -> String {
+    let mut runs: Vec<(Command, usize)> = Vec::new();
+    for &c in commands {
+        match runs.last_mut() {
+            Some((last, n)) if *last == c => *n += 1,
+            _ => runs.push((c, 1)),
+        }
+    }
+    let mut parts: Vec<String> = runs
+        .iter()
+        .take(6)
+        .map(|(c, n)| if *n == 1 { c.to_string() } else { format!("{c} ×{n}") })
+        .collect();
+    if runs.len() > 6 {
+        parts.push("…".into());
+    }
+    parts.join(", ")
 }
 
 /// What prediction needs of a learned model.

@@ -10,6 +10,7 @@ mod report;
 mod why;
 
 pub use params::sig;
+pub use plots::{decode_known, row_angles};
 pub use report::report;
 
 use super::pipeline::Outcome;

@@ -208,9 +208,13 @@ fn prediction(
     let d = exp.encoding.domain();
     let zeros = vec![0.0f32; d.len()];
     let mut rows = Vec::new();
+    let mut left_out = Vec::new();
     for (j, ex) in ev.examples().iter().enumerate() {
-        let Some(ex) = ex else { continue };
-        let steps = ev
+        let Some(ex) = ex else {
+            left_out.push(label(&exp.alphabet[j]));
+            continue;
+        };
+        let steps: Vec<_> = ev
             .horizons()
             .iter()
             .zip(&ev.powers()[j])
@@ -219,12 +223,31 @@ fn prediction(
                 (h, y, g)
             })
             .collect();
+        let mut truth = vec![None; steps.len()];
+        if let Some(t) = truth.last_mut() {
+            *t = Some(ex.truth.clone());
+        }
         rows.push(plot::PredictionRow {
             label: label(&exp.alphabet[j]),
             start: ex.start.clone(),
             steps,
+            truth,
         });
     }
+    let notes: Vec<String> = if left_out.is_empty() {
+        vec![]
+    } else {
+        let h = ev.horizons().iter().max().copied().unwrap_or(0);
+        vec![format!(
+            "not shown: {} (no held-out stretch holds the command for {h} steps{})",
+            left_out.join(", "),
+            if exp.real.is_some() {
+                ""
+            } else {
+                " without a contact"
+            }
+        )]
+    };
     if rows.is_empty() {
         return Ok(());
     }
@@ -237,6 +260,7 @@ fn prediction(
         &rows,
         d,
         cfg.known_per_step,
+        &notes,
     )?;
     // Fig. 4: the moving command that moves most, predicted over the
     // longest horizon, back to ranges.
@@ -244,6 +268,34 @@ fn prediction(
         scan_prediction(plots, exp, p, cfg, j, pc, &zeros)?;
     }
     Ok(())
+}
+
+/// A predicted population-code image `y` with Γ `g` after `steps` steps
+/// decoded back to ranges, one per row; a row whose peak cell is not known
+/// (see [`crate::predict::is_known`]) is `None`.
+pub fn decode_known(pc: &PopCode, y: &[f32], g: &[f32], steps: usize, known_per_step: f32) -> Vec<Option<f32>> {
+    let cols = pc.cells;
+    pc.decode(y)
+        .iter()
+        .enumerate()
+        .map(|(r, v)| {
+            let row_g = &g[r * cols..(r + 1) * cols];
+            let row_y = &y[r * cols..(r + 1) * cols];
+            let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
+            v.filter(|_| crate::predict::is_known(row_g[arg], steps, known_per_step))
+        })
+        .collect()
+}
+
+/// The direction of each population-code row on the robot, radians: the
+/// mean direction of its beams plus the sensor's mounting heading.
+pub fn row_angles(pc: &PopCode, sensor: &crate::sensor::RangeFinder) -> Vec<f32> {
+    (0..pc.rows())
+        .map(|r| {
+            let k = pc.readings_of(r).len();
+            pc.readings_of(r).map(|i| sensor.ray_angle(i)).sum::<f32>() / k as f32 + sensor.mount[2]
+        })
+        .collect()
 }
 
 /// Fig. 4: command `j` over the longest horizon, decoded back to ranges
@@ -264,24 +316,8 @@ fn scan_prediction(
     let ex = ev.examples()[j].as_ref().expect("filtered");
     let last = ev.powers()[j].len() - 1;
     let (y, g) = ev.powers()[j][last].apply_uncertain(&ex.start, zeros);
-    let cols = pc.cells;
-    let decoded = pc.decode(&y);
-    let predicted: Vec<Option<f32>> = decoded
-        .iter()
-        .enumerate()
-        .map(|(r, v)| {
-            let row_g = &g[r * cols..(r + 1) * cols];
-            let row_y = &y[r * cols..(r + 1) * cols];
-            let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
-            v.filter(|_| crate::predict::is_known(row_g[arg], ex.horizon, cfg.known_per_step))
-        })
-        .collect();
-    let angles: Vec<f32> = (0..pc.rows())
-        .map(|r| {
-            let k = pc.readings_of(r).len();
-            pc.readings_of(r).map(|i| sensor.ray_angle(i)).sum::<f32>() / k as f32 + sensor.mount[2]
-        })
-        .collect();
+    let predicted = decode_known(pc, &y, &g, ex.horizon, cfg.known_per_step);
+    let angles = row_angles(pc, sensor);
     plot::scan_prediction(
         &plots.join("scan_prediction.png"),
         &format!(

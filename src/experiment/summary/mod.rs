@@ -22,7 +22,7 @@ pub use detection::{
     DetectionSummary, IdentityDistance, Mismatch, NullBreak, RedundancyEntry, ReverserEntry,
     ReverserValue,
 };
-pub use prediction::{PredictionFile, PredictionStep};
+pub use prediction::{PredictionFile, PredictionStep, Ranges, Shapes};
 pub use run::{
     CombinedSummary, CommandTuples, DomainSummary, LogPairs, LogSummary, MethodSummary,
     PredictionRow, PredictionSummary, Summary,

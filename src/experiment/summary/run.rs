@@ -308,8 +308,13 @@ impl CommandTuples {
 }
 
 impl DomainSummary {
+    /// The domain it describes.
+    pub fn domain(&self) -> Domain {
+        Domain::new_2d(self.rows, self.rows_wrap, self.cols, self.cols_wrap)
+    }
+
     /// The summary of domain `d`.
-    fn new(d: Domain) -> Self {
+    pub fn new(d: Domain) -> Self {
         DomainSummary {
             rows: d.rows.len,
             cols: d.cols.len,
