@@ -257,3 +257,58 @@ fn the_number_checks_catch_what_they_should() {
         ["plots/a.png", "../b/report.md"]
     );
 }
+
+#[test]
+fn predict_writes_shapes_truth_and_metres_and_refuses_a_malformed_sequence() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("p");
+    let exp = fixture("small.toml");
+    ok([
+        "predict",
+        exp.to_str().unwrap(),
+        "--quiet",
+        "--commands",
+        "0,1 0,1 1,0",
+        "--frame",
+        "5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let p: diffeolab::experiment::summary::PredictionFile =
+        common::read(&dir.join("prediction.json"));
+    let d = p.domain.clone().unwrap();
+    assert_eq!((d.rows, d.cols), (45, 48));
+    assert_eq!(p.shapes.start, [45, 48]);
+    assert_eq!(p.shapes.predicted, [3, 45, 48]);
+    assert_eq!(p.shapes.truth, [3, 45, 48]);
+    assert_eq!(p.predicted.concat().len(), 3 * 45 * 48);
+    assert_eq!(p.truth.concat().len(), 3 * 45 * 48);
+    assert_eq!((p.step_frames, p.step_s), (10, 1.0));
+    let frames: Vec<Option<u64>> = p.steps.iter().map(|s| s.truth_frame).collect();
+    let s0 = p.start_frame;
+    assert_eq!(frames, [Some(s0 + 10), Some(s0 + 20), Some(s0 + 30)]);
+    assert!(p.steps.iter().all(|s| s.error.is_some()));
+    let r = p.ranges.as_ref().expect("a range-finder's scans in metres");
+    assert_eq!(r.angles_rad.len(), 45);
+    assert_eq!((r.predicted_m.len(), r.truth_m.len()), (3, 3));
+    let within = |v: &[Option<f64>]| v.iter().flatten().all(|&m| (0.0..=6.0).contains(&m));
+    assert!(within(&r.start_m) && r.truth_m.iter().all(|t| within(t)));
+    for bad in ["1 0", "1,0,1", "a,b", "1;0"] {
+        let st = common::bin()
+            .args([
+                "predict",
+                exp.to_str().unwrap(),
+                "--quiet",
+                "--commands",
+                bad,
+            ])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{bad}: {err}");
+        assert!(
+            err.contains("is not a command \"a,b\" of two numbers"),
+            "{bad}: {err}"
+        );
+    }
+}

@@ -13,9 +13,9 @@ use diffeolab::experiment::summary::{
     DomainSummary, PredictionFile, PredictionStep, Ranges, Shapes, r6,
 };
 use diffeolab::experiment::{pipeline, real};
-use diffeolab::sim::Frame;
 use diffeolab::model_file::ModelFile;
 use diffeolab::popcode::PopCode;
+use diffeolab::sim::Frame;
 use diffeolab::{diffeo::Diffeo, flow::Flow, plot, predict};
 use std::path::{Path, PathBuf};
 
@@ -140,7 +140,9 @@ fn prediction_file(
             .map(|(i, (y, g))| {
                 let h = i + 1;
                 let t = truth.get(i);
-                let (err, base) = t.map_or((None, None), |t| errors(&y0, y, g, t, h, pcfg.known_per_step));
+                let (err, base) = t.map_or((None, None), |t| {
+                    errors(&y0, y, g, t, h, pcfg.known_per_step)
+                });
                 PredictionStep {
                     step: h,
                     command: command(seq[i]),
@@ -172,13 +174,26 @@ fn prediction_file(
 
 /// Mean |prediction − truth| and |start − truth| on the cells known after
 /// `h` steps (`None` when none is).
-fn errors(y0: &[f32], y: &[f32], g: &[f32], t: &[f32], h: usize, kps: f32) -> (Option<f64>, Option<f64>) {
-    let known: Vec<usize> = (0..y.len()).filter(|&i| predict::is_known(g[i], h, kps)).collect();
+fn errors(
+    y0: &[f32],
+    y: &[f32],
+    g: &[f32],
+    t: &[f32],
+    h: usize,
+    kps: f32,
+) -> (Option<f64>, Option<f64>) {
+    let known: Vec<usize> = (0..y.len())
+        .filter(|&i| predict::is_known(g[i], h, kps))
+        .collect();
     if known.is_empty() {
         return (None, None);
     }
     let mean = |a: &[f32]| {
-        r6(known.iter().map(|&i| (a[i] - t[i]).abs() as f64).sum::<f64>() / known.len() as f64)
+        r6(known
+            .iter()
+            .map(|&i| (a[i] - t[i]).abs() as f64)
+            .sum::<f64>()
+            / known.len() as f64)
     };
     (Some(mean(y)), Some(mean(y0)))
 }
@@ -192,10 +207,13 @@ fn ranges(
     truth: &[Vec<f32>],
     kps: f32,
 ) -> Option<Ranges> {
-    let (Encoding::PopCode(pc), Some(rf)) = (&learned.encoding, exp.scenario.sensor.range_finder()) else {
+    let (Encoding::PopCode(pc), Some(rf)) = (&learned.encoding, exp.scenario.sensor.range_finder())
+    else {
         return None;
     };
-    let metres = |v: Vec<Option<f32>>| -> Vec<Option<f64>> { v.into_iter().map(|r| r.map(|r| r6(r as f64))).collect() };
+    let metres = |v: Vec<Option<f32>>| -> Vec<Option<f64>> {
+        v.into_iter().map(|r| r.map(|r| r6(r as f64))).collect()
+    };
     Some(Ranges {
         angles_rad: row_angles(pc, rf).iter().map(|&a| r6(a as f64)).collect(),
         start_m: metres(pc.decode(y0)),
@@ -232,7 +250,10 @@ fn plot_file(path: &Path, exp: &Single, f: &PredictionFile, frame: u64) -> Resul
             s.step
         ));
     }
-    let domain = f.domain.as_ref().map_or(exp.encoding.domain(), DomainSummary::domain);
+    let domain = f
+        .domain
+        .as_ref()
+        .map_or(exp.encoding.domain(), DomainSummary::domain);
     plot::prediction_grid(
         path,
         &format!("{}: prediction from held-out frame {frame}", exp.name),
@@ -257,7 +278,13 @@ fn sequence_label(commands: &[Command]) -> String {
     let mut parts: Vec<String> = runs
         .iter()
         .take(6)
-        .map(|(c, n)| if *n == 1 { c.to_string() } else { format!("{c} ×{n}") })
+        .map(|(c, n)| {
+            if *n == 1 {
+                c.to_string()
+            } else {
+                format!("{c} ×{n}")
+            }
+        })
         .collect();
     if runs.len() > 6 {
         parts.push("…".into());

@@ -78,7 +78,10 @@ pub fn grid_layout(alphabet: &[[f64; 2]]) -> GridLayout {
         return GridLayout {
             rows: rv.len(),
             cols: cv.len(),
-            cell: alphabet.iter().map(|u| (pos(&rv, u[0]), pos(&cv, u[1]))).collect(),
+            cell: alphabet
+                .iter()
+                .map(|u| (pos(&rv, u[0]), pos(&cv, u[1])))
+                .collect(),
             by_value: true,
         };
     }
@@ -125,7 +128,11 @@ pub struct Shade {
 /// `g` under `shade`: a desaturated blend below the reference, a gray
 /// hatch at or beyond it.
 fn shaded(c: RGBColor, g: f32, shade: Shade, (x, y): (i32, i32)) -> RGBColor {
-    let t = if g.is_finite() { g / shade.gamma_ref } else { 1.0 };
+    let t = if g.is_finite() {
+        g / shade.gamma_ref
+    } else {
+        1.0
+    };
     if t >= 1.0 {
         return if (x + y).rem_euclid(4) == 0 {
             RGBColor(80, 80, 80)
@@ -238,7 +245,10 @@ fn panel_label(m: &Diffeo, u: &[f64; 2], shade: Option<Shade>) -> String {
         Some(sh) => {
             let g = m.gamma();
             let n = g.iter().filter(|&&x| !(x < sh.gamma_ref)).count();
-            format!("{name}: {:.0} % uncertain", 100.0 * n as f64 / g.len().max(1) as f64)
+            format!(
+                "{name}: {:.0} % uncertain",
+                100.0 * n as f64 / g.len().max(1) as f64
+            )
         }
     }
 }
@@ -278,8 +288,14 @@ fn shade_legend<DB: DrawingBackend>(
     let mut cx = x;
     for (g, text) in [
         (0.0, "Γ = 0: certain".to_string()),
-        (0.5 * sh.gamma_ref, format!("Γ = {}", super::sig3(0.5 * sh.gamma_ref))),
-        (sh.gamma_ref, format!("Γ ≥ {}: uncertain", super::sig3(sh.gamma_ref))),
+        (
+            0.5 * sh.gamma_ref,
+            format!("Γ = {}", super::sig3(0.5 * sh.gamma_ref)),
+        ),
+        (
+            sh.gamma_ref,
+            format!("Γ ≥ {}: uncertain", super::sig3(sh.gamma_ref)),
+        ),
     ] {
         for py in y..y + 18 {
             for px in cx..cx + 28 {
@@ -332,6 +348,8 @@ mod tests {
             assert_eq!(cells.len(), a.len());
             assert!(cells.iter().all(|&(r, c)| r < l.rows && c < l.cols));
         }
-        assert!(!grid_layout(&(0..11).map(|k| [k as f64, -(k as f64)]).collect::<Vec<_>>()).by_value);
+        assert!(
+            !grid_layout(&(0..11).map(|k| [k as f64, -(k as f64)]).collect::<Vec<_>>()).by_value
+        );
     }
 }

@@ -115,10 +115,10 @@ fn sig3(v: f32) -> String {
 /// character if the font cannot measure it).
 fn text_width(text: &str, size: u32) -> i32 {
     init_font();
-    ("sans-serif", size)
-        .into_font()
-        .box_size(text)
-        .map_or((text.chars().count() as f64 * size as f64 * 0.6) as i32, |b| b.0 as i32)
+    ("sans-serif", size).into_font().box_size(text).map_or(
+        (text.chars().count() as f64 * size as f64 * 0.6) as i32,
+        |b| b.0 as i32,
+    )
 }
 
 /// The largest font size ≤ `size` (and ≥ 10) at which `text` fits in
@@ -154,7 +154,10 @@ fn panel_axes<DB: DrawingBackend>(
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let font = ("sans-serif", 10).into_font().color(&BLACK);
     let frame = RGBColor(90, 90, 90);
-    root.draw(&Rectangle::new([(x0 - 1, y0 - 1), (x0 + pw, y0 + ph)], frame))?;
+    root.draw(&Rectangle::new(
+        [(x0 - 1, y0 - 1), (x0 + pw, y0 + ph)],
+        frame,
+    ))?;
     if rows > 1 {
         for (r, y) in [(0, y0), (rows - 1, y0 + ph - 1)] {
             root.draw(&PathElement::new([(x0 - 4, y), (x0 - 1, y)], frame))?;

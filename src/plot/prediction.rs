@@ -28,15 +28,28 @@ type Panel<'a> = (String, &'a [f32], Option<(&'a [f32], f32)>);
 /// The panels of one row: start and predictions, then either the truth of
 /// the last step as one more column (`Some` only there) or, in a second
 /// line, the truth under each step.
-fn row_panels(row: &PredictionRow, known_per_step: f32) -> (Vec<Panel<'_>>, Option<Vec<Option<Panel<'_>>>>) {
+fn row_panels(
+    row: &PredictionRow,
+    known_per_step: f32,
+) -> (Vec<Panel<'_>>, Option<Vec<Option<Panel<'_>>>>) {
     let mut top: Vec<Panel> = vec![("start".into(), &row.start, None)];
     for (h, img, g) in &row.steps {
-        top.push((format!("h = {h}"), img, Some((g, *h as f32 * known_per_step))));
+        top.push((
+            format!("h = {h}"),
+            img,
+            Some((g, *h as f32 * known_per_step)),
+        ));
     }
-    let known: Vec<usize> = (0..row.truth.len()).filter(|&k| row.truth[k].is_some()).collect();
+    let known: Vec<usize> = (0..row.truth.len())
+        .filter(|&k| row.truth[k].is_some())
+        .collect();
     if known.len() == 1 && known[0] + 1 == row.steps.len() {
         let h = row.steps[known[0]].0;
-        top.push((format!("true, h = {h}"), row.truth[known[0]].as_deref().unwrap_or(&[]), None));
+        top.push((
+            format!("true, h = {h}"),
+            row.truth[known[0]].as_deref().unwrap_or(&[]),
+            None,
+        ));
         return (top, None);
     }
     if known.is_empty() {
@@ -44,7 +57,10 @@ fn row_panels(row: &PredictionRow, known_per_step: f32) -> (Vec<Panel<'_>>, Opti
     }
     let mut bottom = vec![None];
     for (k, t) in row.truth.iter().enumerate() {
-        bottom.push(t.as_deref().map(|t| (format!("true, h = {}", row.steps[k].0), t, None)));
+        bottom.push(
+            t.as_deref()
+                .map(|t| (format!("true, h = {}", row.steps[k].0), t, None)),
+        );
     }
     (top, Some(bottom))
 }
@@ -75,7 +91,11 @@ pub fn prediction_grid(
     let panels: Vec<_> = rows.iter().map(|r| row_panels(r, known_per_step)).collect();
     let ncol = panels.iter().map(|(t, _)| t.len()).max().unwrap_or(1) as i32;
     let lines: Vec<i32> = panels.iter().map(|(_, b)| 1 + b.is_some() as i32).collect();
-    let label_w = rows.iter().map(|r| text_width(&r.label, 13)).max().unwrap_or(0);
+    let label_w = rows
+        .iter()
+        .map(|r| text_width(&r.label, 13))
+        .max()
+        .unwrap_or(0);
     let mut head = vec![format!(
         "columns: start, the prediction h steps ahead, the truth; gray: uncertain (predicted Γ > h × {known_per_step}); rows: index at the left, columns below"
     )];
@@ -160,13 +180,23 @@ fn legend<DB: DrawingBackend>(
     root.draw_text("0", &small, (x, y + 2))?;
     for k in 0..160 {
         let c = viridis(k as f64 / 159.0 * hi, 0.0, hi);
-        root.draw(&Rectangle::new([(x + 14 + k, y), (x + 15 + k, y + 18)], c.filled()))?;
+        root.draw(&Rectangle::new(
+            [(x + 14 + k, y), (x + 15 + k, y + 18)],
+            c.filled(),
+        ))?;
     }
     let t = format!("{} observation value", super::sig3(hi as f32));
     root.draw_text(&t, &small, (x + 180, y + 2))?;
     let gx = x + 190 + text_width(&t, 13) + 20;
-    root.draw(&Rectangle::new([(gx, y), (gx + 28, y + 18)], RGBColor(190, 190, 190).filled()))?;
-    root.draw_text("uncertain: predicted Γ above the rule", &small, (gx + 34, y + 2))?;
+    root.draw(&Rectangle::new(
+        [(gx, y), (gx + 28, y + 18)],
+        RGBColor(190, 190, 190).filled(),
+    ))?;
+    root.draw_text(
+        "uncertain: predicted Γ above the rule",
+        &small,
+        (gx + 34, y + 2),
+    )?;
     Ok(())
 }
 

@@ -273,7 +273,13 @@ fn prediction(
 /// A predicted population-code image `y` with Γ `g` after `steps` steps
 /// decoded back to ranges, one per row; a row whose peak cell is not known
 /// (see [`crate::predict::is_known`]) is `None`.
-pub fn decode_known(pc: &PopCode, y: &[f32], g: &[f32], steps: usize, known_per_step: f32) -> Vec<Option<f32>> {
+pub fn decode_known(
+    pc: &PopCode,
+    y: &[f32],
+    g: &[f32],
+    steps: usize,
+    known_per_step: f32,
+) -> Vec<Option<f32>> {
     let cols = pc.cells;
     pc.decode(y)
         .iter()
