@@ -5,7 +5,8 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// A labelled heat map of a square table, with the value in every cell
-/// and a colour bar.
+/// and a colour bar; the diagonal is gray (outside the colour scale) with
+/// its value, as in the CSV files.
 pub fn heatmap(
     path: &Path,
     title: &str,
@@ -19,7 +20,7 @@ pub fn heatmap(
     let cell = 64u32;
     let (left, top) = (110u32, 60u32);
     let bar = 90u32;
-    let w = left + cell * n as u32 + bar + 20;
+    let w = (left + cell * n as u32 + bar + 20).max(super::text_width(title, 22) as u32 + 20);
     let h = top + cell * n as u32 + 90;
     let root = BitMapBackend::new(path, canvas(path, (w) as i64, (h) as i64)?).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
@@ -39,8 +40,14 @@ pub fn heatmap(
             if j == k {
                 root.draw(&Rectangle::new(rect, RGBColor(235, 235, 235).filled()))
                     .map_err(&e)?;
-                root.draw_text("–", &small.color(&BLACK), (x0 + 26, y0 + 24))
-                    .map_err(&e)?;
+                // The diagonal is outside the colour scale (D_cmd's is 0,
+                // A_cmd's the map against its own inverse), shown as a value.
+                root.draw_text(
+                    &format!("{:.2}", m[j][k]),
+                    &small.color(&RGBColor(90, 90, 90)),
+                    (x0 + 14, y0 + 24),
+                )
+                .map_err(&e)?;
                 continue;
             }
             let c = viridis(m[j][k], lo, hi);

@@ -215,9 +215,11 @@ pub fn scan_prediction(
     let e = perr(path);
     let m = max_range as f64;
     let xy = axis(path, "scan", -m, m)?;
-    let root = BitMapBackend::new(path, (560, 560)).into_drawing_area();
+    let w = 560.max(super::text_width(title, 17) as u32 + 30);
+    let root = BitMapBackend::new(path, (w, 630)).into_drawing_area();
     root.fill(&WHITE).map_err(&e)?;
-    let mut chart = ChartBuilder::on(&root)
+    let (upper, lower) = root.split_vertically(560);
+    let mut chart = ChartBuilder::on(&upper)
         .caption(title, ("sans-serif", 17))
         .margin(10)
         .x_label_area_size(36)
@@ -238,39 +240,38 @@ pub fn scan_prediction(
     };
     let gray = RGBColor(170, 170, 170);
     chart
-        .draw_series(
-            pts(start)
-                .into_iter()
-                .map(|p| Circle::new(p, 2, gray.filled())),
-        )
-        .map_err(&e)?
-        .label("start scan")
-        .legend(move |(x, y)| Circle::new((x, y), 3, gray.filled()));
+        .draw_series(pts(start).into_iter().map(|p| Circle::new(p, 2, gray.filled())))
+        .map_err(&e)?;
     chart
-        .draw_series(
-            pts(truth)
-                .into_iter()
-                .map(|p| Circle::new(p, 3, RED.filled())),
-        )
-        .map_err(&e)?
-        .label("true scan after the commands")
-        .legend(|(x, y)| Circle::new((x, y), 3, RED.filled()));
+        .draw_series(pts(truth).into_iter().map(|p| Circle::new(p, 3, RED.filled())))
+        .map_err(&e)?;
     chart
         .draw_series(
             pts(predicted)
                 .into_iter()
                 .map(|p| Cross::new(p, 4, BLUE.stroke_width(2))),
         )
-        .map_err(&e)?
-        .label("predicted (certain rows only)")
-        .legend(|(x, y)| Cross::new((x, y), 4, BLUE.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
         .map_err(&e)?;
+    // The legend below the chart, never over the data.
+    let small = ("sans-serif", 13).into_font().color(&BLACK);
+    for (k, text) in [
+        "start scan",
+        "true scan after the commands",
+        "predicted (rows whose peak is known)",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let (x, y) = (60, 8 + 20 * k as i32);
+        let c = (x + 6, y + 7);
+        match k {
+            0 => lower.draw(&Circle::new(c, 3, gray.filled())),
+            1 => lower.draw(&Circle::new(c, 3, RED.filled())),
+            _ => lower.draw(&Cross::new(c, 4, BLUE.stroke_width(2))),
+        }
+        .map_err(&e)?;
+        lower.draw_text(text, &small, (x + 16, y)).map_err(&e)?;
+    }
     root.present().map_err(&e)?;
     Ok(())
 }
