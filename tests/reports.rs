@@ -312,3 +312,37 @@ fn predict_writes_shapes_truth_and_metres_and_refuses_a_malformed_sequence() {
         );
     }
 }
+
+#[test]
+fn a_sweep_whose_base_misses_its_expectation_judges_variants_against_the_base() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("s");
+    // 90 rows of one beam each on this small world: the base run loses
+    // pairs (checked below), so "expected" cannot grade the variants.
+    let st = common::bin()
+        .args([
+            "sweep",
+            fixture("small-sweep-two.toml").to_str().unwrap(),
+            "--quiet",
+        ])
+        .args(["--set", "popcode.rows=90", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let s = common::sweep_summary(&dir);
+    assert!(
+        !s.base.matches_expected,
+        "the base must miss its expectation here"
+    );
+    let permuted = s.variant("permuted").unwrap();
+    assert_eq!(permuted.judged_against, "base");
+    assert!(permuted.same_as_base && permuted.preserved, "{permuted:?}");
+    let md = std::fs::read_to_string(dir.join("sweep.md")).unwrap();
+    assert!(md.contains("**The base run does not find its expected structure**"));
+    assert!(!md.contains("BROKEN"), "{md}");
+    check_markdown(&dir.join("sweep.md"));
+}

@@ -71,6 +71,14 @@ fn rho(v: Option<f64>) -> String {
 }
 
 fn verdict(r: &VariantResult) -> &'static str {
+    if r.judged_against_base {
+        return match (r.variant.kind, r.preserved) {
+            (Kind::Control, true) => "same as base (control did not change it)",
+            (Kind::Control, false) => "changed from base (control, as it should)",
+            (_, true) => "same as base",
+            (_, false) => "CHANGED from base",
+        };
+    }
     match (r.variant.kind, r.preserved) {
         (Kind::Control, true) => "preserved (control did not break)",
         (Kind::Control, false) => "broken (control, as it should)",
@@ -121,6 +129,13 @@ fn report_base(m: &mut String, s: &Sweep, o: &SweepOutcome) {
         one_line(&o.base.structure, &b.alphabet),
         one_line(&b.expected, &b.alphabet),
     );
+    if !o.base.matches_expected {
+        let _ = writeln!(
+            m,
+            "**The base run does not find its expected structure** ({}). Every variant is therefore judged against what the base run found, mapped through its change (*same as base*), not against the expected structure; *found vs expected* is shown for reference only.\n",
+            difference(&o.base.structure, &b.expected, &b.alphabet)
+        );
+    }
 }
 
 /// One row per variant.
@@ -154,7 +169,12 @@ fn report_reading(m: &mut String, o: &SweepOutcome) {
     );
     let _ = writeln!(
         m,
-        "\nAll nuisances preserved: **{}**.\n",
+        "\nAll nuisances preserved{}: **{}**.\n",
+        if o.base.matches_expected {
+            ""
+        } else {
+            " (judged against the base run)"
+        },
         all_nuisances_preserved(o)
     );
 }

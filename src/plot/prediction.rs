@@ -240,10 +240,18 @@ pub fn scan_prediction(
     };
     let gray = RGBColor(170, 170, 170);
     chart
-        .draw_series(pts(start).into_iter().map(|p| Circle::new(p, 2, gray.filled())))
+        .draw_series(
+            pts(start)
+                .into_iter()
+                .map(|p| Circle::new(p, 2, gray.filled())),
+        )
         .map_err(&e)?;
     chart
-        .draw_series(pts(truth).into_iter().map(|p| Circle::new(p, 3, RED.filled())))
+        .draw_series(
+            pts(truth)
+                .into_iter()
+                .map(|p| Circle::new(p, 3, RED.filled())),
+        )
         .map_err(&e)?;
     chart
         .draw_series(

@@ -44,6 +44,11 @@ pub struct VariantSummary {
     pub expected: StructureSummary,
     /// Whether it found exactly what the base run found.
     pub same_as_base: bool,
+    /// What `preserved` compares with: `"expected"` (the expected structure
+    /// mapped through the nuisance) or `"base"` (the base run's structure,
+    /// when the base run does not find its expected one).
+    #[serde(default = "expected_reference")]
+    pub judged_against: String,
     /// Spearman ρ of D_cmd with the base run's.
     pub rank_correlation_distance: Option<f64>,
     /// Spearman ρ of A_cmd with the base run's.
@@ -126,6 +131,12 @@ impl VariantSummary {
             structure: StructureSummary::new(&r.outcome.structure, a),
             expected: StructureSummary::new(&r.exp.expected, a),
             same_as_base: r.same_as_base,
+            judged_against: if r.judged_against_base {
+                "base"
+            } else {
+                "expected"
+            }
+            .to_string(),
             rank_correlation_distance: r.rank_distance.map(r6),
             rank_correlation_anti_distance: r.rank_anti_distance.map(r6),
             commands: base
@@ -139,4 +150,8 @@ impl VariantSummary {
             tuples: r.outcome.tuple_stats.tuples,
         }
     }
+}
+
+fn expected_reference() -> String {
+    "expected".to_string()
 }

@@ -28,7 +28,9 @@
 //! base's frames, transformed; a beam warp re-simulates the same seed with
 //! the warped sensor). A variant is **preserved** when the structure it
 //! finds equals the base experiment's expected structure mapped through the
-//! nuisance (for commands, through `f`; otherwise unchanged). Its tables
+//! nuisance (for commands, through `f`; otherwise unchanged) — or, when the
+//! base run itself does not find its expected structure, the structure the
+//! base run found, mapped the same way. Its tables
 //! are compared with the base run's by Spearman rank correlation of the
 //! off-diagonal entries, aligned through `f`.
 
@@ -145,8 +147,13 @@ pub struct VariantResult {
     pub relabel: Relabeling,
     /// The run.
     pub outcome: Outcome,
-    /// Found = expected mapped through the nuisance.
+    /// Found = expected mapped through the nuisance; when the base run
+    /// itself misses its expected structure, found = the base run's
+    /// structure mapped through the nuisance (`judged_against_base`).
     pub preserved: bool,
+    /// Whether `preserved` compares with the base run's structure (the base
+    /// did not find its expected one) rather than the expected structure.
+    pub judged_against_base: bool,
     /// Found = the base run's structure mapped through the nuisance.
     pub same_as_base: bool,
     /// Spearman correlation of D_cmd with the base run's.
@@ -240,8 +247,15 @@ pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, R
     for (v, r) in s.variants.iter().zip(results) {
         let (outcome, extra) = r?;
         let (exp, relabel) = extra.expect("a variant job");
-        let preserved = outcome.structure == exp.expected;
         let same_as_base = outcome.structure == relabel.structure(&base_outcome.structure);
+        // A base that misses its own expected structure cannot grade the
+        // variants by it: then each is judged against what the base found.
+        let judged_against_base = !base_outcome.matches_expected;
+        let preserved = if judged_against_base {
+            same_as_base
+        } else {
+            outcome.structure == exp.expected
+        };
         let rank = |a: &[Vec<f64>], b: &[Vec<f64>]| {
             let (x, y) = aligned_upper(a, b, &relabel.index);
             spearman(&x, &y)
@@ -258,6 +272,7 @@ pub fn run(s: &Sweep, progress: &(dyn Fn(u64) + Sync)) -> Result<SweepOutcome, R
             outcome,
             preserved,
             same_as_base,
+            judged_against_base,
         });
     }
     Ok(SweepOutcome {
