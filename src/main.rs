@@ -63,10 +63,25 @@ fn main() {
         Ok(true) => {}
         Ok(false) => std::process::exit(3),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", message(&e));
             std::process::exit(2);
         }
     }
+}
+
+/// An error and its causes on one line, each cause once: a cause whose
+/// text its error already shows (an error type that prints its I/O
+/// error and also returns it as its source) is not repeated.
+fn message(e: &anyhow::Error) -> String {
+    let mut out = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !out.contains(&c) {
+            out.push_str(": ");
+            out.push_str(&c);
+        }
+    }
+    out
 }
 
 /// Run the subcommand: whether it succeeded (false: exit status 3).
@@ -127,5 +142,25 @@ fn dispatch(cli: Cli) -> Result<bool> {
             };
             commands::bench::learn(&setup, threads)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::message;
+
+    #[test]
+    fn an_os_error_is_printed_once() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("log.jsonl: {source}")]
+        struct Shown {
+            source: std::io::Error,
+        }
+        let io = std::io::Error::from_raw_os_error(2);
+        let text = io.to_string();
+        let e = anyhow::Error::new(Shown { source: io }).context("reading the log");
+        let m = message(&e);
+        assert_eq!(m.matches(&text).count(), 1, "{m}");
+        assert!(m.starts_with("reading the log: log.jsonl: "), "{m}");
     }
 }
