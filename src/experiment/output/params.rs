@@ -179,7 +179,7 @@ fn encoding_parameters(s: &mut String, exp: &Single, o: &Outcome) {
 fn learner_parameters(s: &mut String, exp: &Single, o: &Outcome) {
     let _ = writeln!(
         s,
-        "- learner: {} images, tuple interval {} frames, search radius {}×{} cells{}; estimator memory {:.1} MiB",
+        "- learner: {} images, tuple interval {} frames, search radius {}×{} cells{}; estimator memory {:.1} MiB; Γ scale τ (`gamma_scale`, the mean one-step change of the signal over the commands) = {}",
         if exp.images_u8 {
             "8-bit (exact 8-bit learner)"
         } else {
@@ -193,7 +193,8 @@ fn learner_parameters(s: &mut String, exp: &Single, o: &Outcome) {
         } else {
             format!(", skip contacts: {}", exp.skip_contacts)
         },
-        o.estimator_bytes as f64 / (1 << 20) as f64
+        o.estimator_bytes as f64 / (1 << 20) as f64,
+        sig(o.tau as f64, 4)
     );
 }
 
