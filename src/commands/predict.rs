@@ -166,7 +166,7 @@ fn prediction_file(
             truth: vec![truth.len(), hh, ww],
         },
         step_frames: k,
-        step_s: r6(k as f64 / exp.scenario.rate_hz as f64),
+        step_s: r6(k as f64 / exp.scenario.rate_hz),
         ranges: ranges(exp, learned, &y0, &steps, &truth, pcfg.known_per_step),
         truth,
     }

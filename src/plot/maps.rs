@@ -263,10 +263,17 @@ fn notes(layout: &GridLayout, axes: &MapAxes, shade: Option<Shade>) -> Vec<Strin
     } else {
         "panels in the order of the command alphabet".to_string()
     }];
-    v.push(format!(
-        "each panel: the template pulled back by φ; rows = {} (index at the left), columns = {} (index below)",
-        axes.domain[0], axes.domain[1]
-    ));
+    v.push(if axes.domain[0] == "–" {
+        format!(
+            "each panel: the template pulled back by φ, one strip of {}s (index below)",
+            axes.domain[1]
+        )
+    } else {
+        format!(
+            "each panel: the template pulled back by φ; rows = {} (index at the left), columns = {} (index below)",
+            axes.domain[0], axes.domain[1]
+        )
+    });
     if let Some(sh) = shade {
         v.push(format!(
             "uncertainty: grayer with larger Γ; hatched where Γ ≥ {} ({})",

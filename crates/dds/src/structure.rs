@@ -372,10 +372,7 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
         }
     }
     let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut class = vec![0usize; n];
-    for j in 0..n {
-        class[j] = find(&mut parent, j);
-    }
+    let class: Vec<usize> = (0..n).map(|j| find(&mut parent, j)).collect();
     for root in 0..n {
         let g: Vec<usize> = (0..n).filter(|&j| class[j] == root).collect();
         if g.len() >= 2 {

@@ -51,7 +51,7 @@ fn simulation_parameters(s: &mut String, exp: &Single, o: &Outcome) {
         s,
         "- duration: {} s at {} Hz = {} frames; tuples of {} frame{}: {} learned, {} dropped (the command changes inside){contacts}; {} frames with a contact",
         sig(exp.duration_s, 6),
-        sig(sc.rate_hz as f64, 6),
+        sig(sc.rate_hz, 6),
         ts.frames,
         exp.interval_frames,
         if exp.interval_frames == 1 { "" } else { "s" },

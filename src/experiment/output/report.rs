@@ -38,11 +38,11 @@ fn md_table(labels: &[String], m: &[Vec<f64>]) -> String {
     s.push('\n');
     for (j, l) in labels.iter().enumerate() {
         let _ = write!(s, "| **{l}** |");
-        for k in 0..labels.len() {
+        for (k, v) in m[j].iter().enumerate().take(labels.len()) {
             if k < j {
                 s.push_str(" |");
             } else {
-                let _ = write!(s, " {:.2} |", m[j][k]);
+                let _ = write!(s, " {v:.2} |");
             }
         }
         s.push('\n');
@@ -200,7 +200,7 @@ fn prediction_section(s: &mut String, exp: &Single, o: &Outcome, labels: &[Strin
     let (Some(p), Some(cfg)) = (&o.prediction, &exp.prediction) else {
         return;
     };
-    let step_s = exp.interval_frames as f64 / exp.scenario.rate_hz as f64;
+    let step_s = exp.interval_frames as f64 / exp.scenario.rate_hz;
     let source = if exp.real.is_some() {
         format!(
             "{} held-out scans (the end of the log), never learned; a prediction h steps ahead starts wherever the log's own command stays the same for h steps",
