@@ -26,7 +26,7 @@ struct Cli {
 enum Command {
     /// Simulate and learn an experiment; write tables, report, summary.json and plots.
     Run(RunArgs),
-    /// Simulate an experiment and write its log (JSON Lines; see the logfile docs).
+    /// Simulate an experiment and write its log (JSON Lines; see README, "Simulation log format").
     Simulate(SimulateArgs),
     /// Learn from a log written by `simulate`, with the experiment's learner settings.
     Learn(LearnArgs),
@@ -69,10 +69,25 @@ fn main() {
         Ok(true) => {}
         Ok(false) => std::process::exit(3),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", message(&e));
             std::process::exit(2);
         }
     }
+}
+
+/// An error and its causes on one line, each cause once: a cause whose
+/// text its error already shows (an error type that prints its I/O
+/// error and also returns it as its source) is not repeated.
+fn message(e: &anyhow::Error) -> String {
+    let mut out = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !out.contains(&c) {
+            out.push_str(": ");
+            out.push_str(&c);
+        }
+    }
+    out
 }
 
 /// Run the subcommand: whether it succeeded (false: exit status 3).
@@ -90,16 +105,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
         ),
         Command::Learn(a) => commands::learn::learn(a),
         Command::Merge(a) => commands::merge::merge(a),
-        Command::Predict(a) => commands::predict::predict(
-            &a.experiment,
-            &a.overrides.set,
-            a.model.as_deref(),
-            &a.commands,
-            a.frame,
-            a.seed,
-            a.out,
-            a.quiet,
-        ),
+        Command::Predict(a) => commands::predict::predict(&a),
         Command::Sweep(a) => commands::sweep::sweep(a),
         Command::Analyse(a) => {
             commands::analyse::analyse(&a.model, a.out, a.method.as_deref(), a.contrast)
@@ -124,5 +130,25 @@ fn dispatch(cli: Cli) -> Result<bool> {
             };
             commands::bench::learn(&setup, threads)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::message;
+
+    #[test]
+    fn an_os_error_is_printed_once() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("log.jsonl: {source}")]
+        struct Shown {
+            source: std::io::Error,
+        }
+        let io = std::io::Error::from_raw_os_error(2);
+        let text = io.to_string();
+        let e = anyhow::Error::new(Shown { source: io }).context("reading the log");
+        let m = message(&e);
+        assert_eq!(m.matches(&text).count(), 1, "{m}");
+        assert!(m.starts_with("reading the log: log.jsonl: "), "{m}");
     }
 }

@@ -4,9 +4,13 @@
 //! leaves a directory that looks whole. Everything but the timings section
 //! of `report.md` is byte-for-byte reproducible from the seed.
 
+mod params;
 mod plots;
 mod report;
+mod why;
 
+pub use params::sig;
+pub use plots::{decode_known, row_angles};
 pub use report::report;
 
 use super::pipeline::Outcome;

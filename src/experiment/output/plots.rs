@@ -8,6 +8,48 @@ use crate::plot;
 use crate::popcode::{Centres, PopCode};
 use std::path::Path;
 
+/// The plot files a run of `exp` writes (with a world to draw when it is
+/// simulated), each with a caption, in the order the report shows them.
+pub(super) fn files(exp: &Single, o: &Outcome) -> Vec<(&'static str, &'static str)> {
+    let mut v = vec![
+        ("distance.png", "D_cmd"),
+        ("anti_distance.png", "A_cmd"),
+        ("diffeomorphisms.png", "diffeomorphisms"),
+        ("uncertainty.png", "uncertainty"),
+    ];
+    v.push(if is_scan(exp, o) {
+        ("scan_popcode.png", "scan")
+    } else {
+        ("observation.png", "observation")
+    });
+    if exp.real.is_none() {
+        v.push(("world.png", "world"));
+    }
+    if let Some(p) = &o.prediction {
+        if p.evaluator.examples().iter().any(Option::is_some) {
+            v.push(("prediction.png", "prediction"));
+        }
+        if is_scan(exp, o) && scan_command(o, p).is_some() {
+            v.push(("scan_prediction.png", "scan prediction"));
+        }
+    }
+    v
+}
+
+/// Whether the observations are range-finder scans in a population code.
+fn is_scan(exp: &Single, o: &Outcome) -> bool {
+    exp.scenario.sensor.range_finder().is_some() && o.popcode().is_some()
+}
+
+/// Fig. 4's command: the moving command with a held-out example that
+/// moves most.
+fn scan_command(o: &Outcome, p: &PredictionOutcome) -> Option<usize> {
+    let ev = &p.evaluator;
+    (0..o.maps.len())
+        .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
+        .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]))
+}
+
 /// Every plot of one run into `plots` (which must exist).
 pub(super) fn write_plots(
     plots: &Path,
@@ -59,24 +101,62 @@ fn tables(plots: &Path, exp: &Single, o: &Outcome, labels: &[String]) -> Result<
 /// The learned maps on a template, plain and with uncertain cells grayed.
 fn maps(plots: &Path, exp: &Single, o: &Outcome) -> Result<(), OutputError> {
     let robot = exp.scenario.robot.dynamics();
-    let names = robot.command_names();
+    let axes = plot::MapAxes {
+        commands: robot.command_names(),
+        domain: domain_axes(o),
+    };
     plot::diffeo_grid(
         &plots.join("diffeomorphisms.png"),
         &format!("{}: learned diffeomorphisms on a template", exp.name),
         &o.maps,
         &exp.alphabet,
-        names,
-        false,
+        &axes,
+        None,
     )?;
     plot::diffeo_grid(
         &plots.join("uncertainty.png"),
         &format!("{}: diffeomorphisms, uncertain cells grayed", exp.name),
         &o.maps,
         &exp.alphabet,
-        names,
-        true,
+        &axes,
+        Some(shade(exp, o)),
     )?;
     Ok(())
+}
+
+/// What a panel's rows and columns are.
+fn domain_axes(o: &Outcome) -> [&'static str; 2] {
+    let d = o.encoding.domain();
+    if o.popcode().is_some() {
+        ["direction (beam row)", "range cell, near (0) → far"]
+    } else if d.rows.len == 1 {
+        ["–", "sensel"]
+    } else {
+        ["sensel row", "sensel column"]
+    }
+}
+
+/// The Γ at which a cell is uncertain: the prediction's known-cell rule
+/// for one step, or the 95th percentile of Γ without prediction.
+fn shade(exp: &Single, o: &Outcome) -> plot::Shade {
+    if let Some(p) = &exp.prediction {
+        return plot::Shade {
+            gamma_ref: p.known_per_step,
+            meaning: "not known after one step: prediction.known_per_step",
+        };
+    }
+    let mut g: Vec<f32> = o
+        .maps
+        .iter()
+        .flat_map(|m| m.gamma().iter().copied())
+        .filter(|g| g.is_finite())
+        .collect();
+    g.sort_by(f32::total_cmp);
+    let q = g.get(g.len() * 95 / 100).copied().unwrap_or(1.0);
+    plot::Shade {
+        gamma_ref: if q > 0.0 { q } else { 1.0 },
+        meaning: "the 95th percentile of Γ",
+    }
 }
 
 /// A sample scan with its population code, or a sample observation.
@@ -128,9 +208,13 @@ fn prediction(
     let d = exp.encoding.domain();
     let zeros = vec![0.0f32; d.len()];
     let mut rows = Vec::new();
+    let mut left_out = Vec::new();
     for (j, ex) in ev.examples().iter().enumerate() {
-        let Some(ex) = ex else { continue };
-        let steps = ev
+        let Some(ex) = ex else {
+            left_out.push(label(&exp.alphabet[j]));
+            continue;
+        };
+        let steps: Vec<_> = ev
             .horizons()
             .iter()
             .zip(&ev.powers()[j])
@@ -139,12 +223,31 @@ fn prediction(
                 (h, y, g)
             })
             .collect();
+        let mut truth = vec![None; steps.len()];
+        if let Some(t) = truth.last_mut() {
+            *t = Some(ex.truth.clone());
+        }
         rows.push(plot::PredictionRow {
             label: label(&exp.alphabet[j]),
             start: ex.start.clone(),
             steps,
+            truth,
         });
     }
+    let notes: Vec<String> = if left_out.is_empty() {
+        vec![]
+    } else {
+        let h = ev.horizons().iter().max().copied().unwrap_or(0);
+        vec![format!(
+            "not shown: {} (no held-out stretch holds the command for {h} steps{})",
+            left_out.join(", "),
+            if exp.real.is_some() {
+                ""
+            } else {
+                " without a contact"
+            }
+        )]
+    };
     if rows.is_empty() {
         return Ok(());
     }
@@ -157,16 +260,48 @@ fn prediction(
         &rows,
         d,
         cfg.known_per_step,
+        &notes,
     )?;
     // Fig. 4: the moving command that moves most, predicted over the
     // longest horizon, back to ranges.
-    let best = (0..exp.alphabet.len())
-        .filter(|&j| ev.examples()[j].is_some() && !o.structure.null_commands.contains(&j))
-        .max_by(|&a, &b| o.tables.identity_raw[a].total_cmp(&o.tables.identity_raw[b]));
-    if let (Some(j), Some(pc)) = (best, o.popcode()) {
+    if let (Some(j), Some(pc)) = (scan_command(o, p), o.popcode()) {
         scan_prediction(plots, exp, p, cfg, j, pc, &zeros)?;
     }
     Ok(())
+}
+
+/// A predicted population-code image `y` with Γ `g` after `steps` steps
+/// decoded back to ranges, one per row; a row whose peak cell is not known
+/// (see [`crate::predict::is_known`]) is `None`.
+pub fn decode_known(
+    pc: &PopCode,
+    y: &[f32],
+    g: &[f32],
+    steps: usize,
+    known_per_step: f32,
+) -> Vec<Option<f32>> {
+    let cols = pc.cells;
+    pc.decode(y)
+        .iter()
+        .enumerate()
+        .map(|(r, v)| {
+            let row_g = &g[r * cols..(r + 1) * cols];
+            let row_y = &y[r * cols..(r + 1) * cols];
+            let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
+            v.filter(|_| crate::predict::is_known(row_g[arg], steps, known_per_step))
+        })
+        .collect()
+}
+
+/// The direction of each population-code row on the robot, radians: the
+/// mean direction of its beams plus the sensor's mounting heading.
+pub fn row_angles(pc: &PopCode, sensor: &crate::sensor::RangeFinder) -> Vec<f32> {
+    (0..pc.rows())
+        .map(|r| {
+            let k = pc.readings_of(r).len();
+            pc.readings_of(r).map(|i| sensor.ray_angle(i)).sum::<f32>() / k as f32 + sensor.mount[2]
+        })
+        .collect()
 }
 
 /// Fig. 4: command `j` over the longest horizon, decoded back to ranges
@@ -187,24 +322,8 @@ fn scan_prediction(
     let ex = ev.examples()[j].as_ref().expect("filtered");
     let last = ev.powers()[j].len() - 1;
     let (y, g) = ev.powers()[j][last].apply_uncertain(&ex.start, zeros);
-    let cols = pc.cells;
-    let decoded = pc.decode(&y);
-    let predicted: Vec<Option<f32>> = decoded
-        .iter()
-        .enumerate()
-        .map(|(r, v)| {
-            let row_g = &g[r * cols..(r + 1) * cols];
-            let row_y = &y[r * cols..(r + 1) * cols];
-            let arg = (0..cols).max_by(|&a, &b| row_y[a].total_cmp(&row_y[b]))?;
-            v.filter(|_| crate::predict::is_known(row_g[arg], ex.horizon, cfg.known_per_step))
-        })
-        .collect();
-    let angles: Vec<f32> = (0..pc.rows())
-        .map(|r| {
-            let k = pc.readings_of(r).len();
-            pc.readings_of(r).map(|i| sensor.ray_angle(i)).sum::<f32>() / k as f32 + sensor.mount[2]
-        })
-        .collect();
+    let predicted = decode_known(pc, &y, &g, ex.horizon, cfg.known_per_step);
+    let angles = row_angles(pc, sensor);
     plot::scan_prediction(
         &plots.join("scan_prediction.png"),
         &format!(

@@ -11,13 +11,18 @@
 //! rounded to 6 decimals. A non-finite number is written as `null` (as
 //! serde_json does).
 
+mod detection;
 mod in_order;
 mod prediction;
 mod run;
 mod sweep;
 mod wide;
 
-pub use prediction::{PredictionFile, PredictionStep};
+pub use detection::{
+    DetectionSummary, IdentityDistance, Mismatch, NullBreak, RedundancyEntry, ReverserEntry,
+    ReverserValue,
+};
+pub use prediction::{PredictionFile, PredictionStep, Ranges, Shapes};
 pub use run::{
     CombinedSummary, CommandTuples, DomainSummary, LogPairs, LogSummary, LogTopic, MethodSummary,
     PredictionRow, PredictionSummary, Summary,
