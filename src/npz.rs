@@ -61,7 +61,12 @@ pub(crate) fn get<T: npyz::Deserialize, R: Read + Seek>(
         Err(e) => return Err(format!("array `{name}`: {e}")),
     };
     let stored = file.size();
-    let npy = npyz::NpyFile::new(file).map_err(|e| format!("array `{name}`: {e}"))?;
+    // read the entry whole, so that the zip CRC-32 is checked at its end
+    // (npyz alone stops at the last element and never sees it)
+    let mut bytes = Vec::with_capacity(stored.min(1 << 20) as usize);
+    std::io::Read::read_to_end(&mut file.take(stored.saturating_add(1)), &mut bytes)
+        .map_err(|e| format!("array `{name}`: damaged ({e})"))?;
+    let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| format!("array `{name}`: {e}"))?;
     let shape = npy.shape().to_vec();
     let count = shape.iter().try_fold(1u64, |a, &b| a.checked_mul(b));
     let bytes = count

@@ -427,6 +427,12 @@ mod tests {
         let cut = StateFile::from_bytes(&bytes[..bytes.len() / 2]).unwrap_err();
         assert!(cut.contains("zip"), "{cut}");
         assert!(StateFile::from_bytes(b"not a zip").is_err());
+        // one flipped bit inside the sums: the zip CRC-32 names it damaged
+        let mut flipped = bytes.clone();
+        let at = flipped.len() / 3;
+        flipped[at] ^= 1;
+        let e = StateFile::from_bytes(&flipped).unwrap_err();
+        assert!(e.contains("damaged") || e.contains("zip"), "{e}");
         let model = zip_with(|z| {
             put_str(z, "meta", r#"{"format": "diffeolab-model"}"#).unwrap();
         });
