@@ -218,3 +218,23 @@ fn merge_refuses_states_of_other_experiments_twice_given_shards_and_models() {
     );
     assert_eq!(std::fs::read_to_string(d("notes.txt")).unwrap(), "mine");
 }
+
+#[test]
+fn bad_shard_flags_are_refused_naming_the_valid_form() {
+    let e = fixture("small.toml").display().to_string();
+    for bad in ["3/3", "a/b", "0/0", "1/4097", "-1/2", "2"] {
+        let m = err(&[
+            "simulate",
+            &e,
+            "--shard",
+            bad,
+            "--out",
+            "/nonexistent/x.jsonl",
+        ]);
+        assert!(m.contains("I/N") && m.contains(bad), "{bad}: {m}");
+    }
+    for bad in ["0", "4097", "x"] {
+        let m = err(&["run", &e, "--shards", bad, "--out", "/nonexistent/x"]);
+        assert!(m.contains("--shards"), "{bad}: {m}");
+    }
+}

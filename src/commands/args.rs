@@ -24,7 +24,7 @@ pub struct RunArgs {
     /// same result, byte for byte, as `simulate --shard I/N` + `learn
     /// --state` per shard and `merge`. No held-out prediction (predict
     /// with the merged model: `predict --model`).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=diffeolab::config::MAX_SHARDS))]
+    #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(1..=diffeolab::config::MAX_SHARDS))]
     pub shards: Option<u64>,
     #[command(flatten)]
     pub overrides: Overrides,
@@ -47,7 +47,7 @@ pub struct SimulateArgs {
     /// the same world, with the shard's own start, policy and noise
     /// streams derived from (seed, I); no held-out part. Learn it with
     /// `learn --state` and merge the states with `merge`.
-    #[arg(long, value_name = "I/N")]
+    #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
     pub shard: Option<diffeolab::config::Shard>,
     /// No progress bar.
     #[arg(long)]
@@ -121,7 +121,12 @@ pub struct SweepArgs {
     pub seed: Option<u64>,
     /// Run the base and only every N-th variant, from the I-th (0 ≤ I < N),
     /// into `--out` (sweep-shard.json); merge the shards with `--merge`.
-    #[arg(long, value_name = "I/N", conflicts_with = "merge")]
+    #[arg(
+        long,
+        value_name = "I/N",
+        conflicts_with = "merge",
+        allow_hyphen_values = true
+    )]
     pub shard: Option<diffeolab::config::Shard>,
     /// Merge the output directories of `sweep FILE --shard I/N` (every
     /// shard once, any order) into `--out`: the same sweep.json, sweep.csv,
