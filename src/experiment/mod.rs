@@ -6,6 +6,7 @@ pub mod detection;
 pub mod fit;
 pub mod outdir;
 pub mod output;
+pub mod parts;
 pub mod pipeline;
 pub mod real;
 pub mod shards;

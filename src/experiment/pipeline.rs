@@ -1,6 +1,7 @@
 //! Running a checked experiment: frames (from the simulator or a log) →
 //! population code → tuples → DDS learner → tables → structure.
 
+pub use super::parts::{Part, conclude_part, learn_part, shard_encoding};
 use crate::config::{Prediction, Single};
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
@@ -11,7 +12,7 @@ use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
 use crate::tuples::{TupleLearner, TupleStats};
 use crate::world::World;
-use dds::learn::{Images, LearnError, Learner, LearnerParams, LearnerState, Model};
+use dds::learn::{Images, LearnError, Learner, LearnerParams, Model};
 use std::time::Instant;
 
 /// Why a run failed.
@@ -205,13 +206,13 @@ fn learner_params(exp: &Single, encoding: &Encoding) -> LearnerParams {
 }
 
 /// What the training frames left besides the learner's statistics.
-struct Training {
-    tuples: TupleLearner,
-    trajectory: Vec<[f32; 2]>,
-    sample: Vec<f32>,
-    contacts: u64,
-    frames_seen: u64,
-    first_held_out: Option<Frame>,
+pub(crate) struct Training {
+    pub(crate) tuples: TupleLearner,
+    pub(crate) trajectory: Vec<[f32; 2]>,
+    pub(crate) sample: Vec<f32>,
+    pub(crate) contacts: u64,
+    pub(crate) frames_seen: u64,
+    pub(crate) first_held_out: Option<Frame>,
 }
 
 fn source_error(e: impl std::fmt::Display) -> RunError {
@@ -221,7 +222,7 @@ fn source_error(e: impl std::fmt::Display) -> RunError {
 /// The experiment's encoding; a quantile population code is calibrated on
 /// the first training frames, which are returned to be learned from like
 /// the others.
-fn calibrated_encoding<I, E>(
+pub(crate) fn calibrated_encoding<I, E>(
     exp: &Single,
     frames: &mut std::iter::Peekable<I>,
     holdout_from: Option<u64>,
@@ -255,7 +256,7 @@ where
 }
 
 /// Feed the training frames (up to `holdout_from`) to the learner.
-fn train<I, E>(
+pub(crate) fn train<I, E>(
     exp: &Single,
     encoding: &Encoding,
     frames: &mut I,
@@ -378,46 +379,11 @@ where
     })
 }
 
-/// What learning on one part of the data leaves, to be merged with the
-/// other parts: the learner's statistics and the bookkeeping of the frames.
-#[derive(Clone, Debug)]
-pub struct Part {
-    /// The learner's sufficient statistics.
-    pub state: LearnerState,
-    /// The encoding learned with.
-    pub encoding: Encoding,
-    /// Tuple bookkeeping.
-    pub tuple_stats: TupleStats,
-    /// Frames with a contact.
-    pub contacts: u64,
-    /// Robot positions, every frame.
-    pub trajectory: Vec<[f32; 2]>,
-    /// A sample observation (the readings of the middle frame).
-    pub sample_readings: Vec<f32>,
-}
-
-impl Part {
-    /// Add `other` (learned after this part, on other data): statistics
-    /// and counts add, trajectories follow each other, the sample stays.
-    pub fn add(&mut self, other: &Part) -> Result<(), dds::learn::StateError> {
-        self.state.add(&other.state)?;
-        let (a, b) = (&mut self.tuple_stats, &other.tuple_stats);
-        a.frames += b.frames;
-        a.tuples += b.tuples;
-        a.dropped_command_change += b.dropped_command_change;
-        a.dropped_contact += b.dropped_contact;
-        a.dropped_no_command += b.dropped_no_command;
-        self.contacts += other.contacts;
-        self.trajectory.extend_from_slice(&other.trajectory);
-        Ok(())
-    }
-}
-
 /// The encoding (calibrated on the first training frames unless
 /// `calibrated` gives it) and a learner for it; the frames used to
 /// calibrate are put back in front of the stream.
 #[allow(clippy::type_complexity)]
-fn start<I, E>(
+pub(crate) fn start<I, E>(
     exp: &Single,
     frames: I,
     holdout_from: Option<u64>,
@@ -449,7 +415,11 @@ where
 
 /// The model of a trained learner, or the error naming the command that
 /// got no tuples.
-fn finish(exp: &Single, learner: Box<dyn Learner>, frames: u64) -> Result<Model, RunError> {
+pub(crate) fn finish(
+    exp: &Single,
+    learner: Box<dyn Learner>,
+    frames: u64,
+) -> Result<Model, RunError> {
     learner
         .finish()
         .map_err(|LearnError::NoTuples { command }| RunError::NoTuples {
@@ -550,85 +520,19 @@ where
     Ok(Kept { outcome, part })
 }
 
-/// Train on every frame of `frames` (no held-out part) into a [`Part`];
-/// `calibrated` is the encoding to use instead of calibrating one (the
-/// same for every shard of a simulation).
-pub fn learn_part<I, E>(
-    exp: &Single,
-    frames: I,
-    calibrated: Option<Encoding>,
-    mut progress: impl FnMut(u64),
-) -> Result<Part, RunError>
-where
-    I: IntoIterator<Item = Result<Frame, E>>,
-    E: std::fmt::Display,
-{
-    let (encoding, mut frames, mut learner) = start(exp, frames, None, calibrated)?;
-    let t = train(
-        exp,
-        &encoding,
-        &mut frames,
-        None,
-        &mut *learner,
-        &mut progress,
-    )?;
-    Ok(Part {
-        state: learner.state(),
-        encoding,
-        tuple_stats: t.tuples.stats().clone(),
-        contacts: t.contacts,
-        trajectory: t.trajectory,
-        sample_readings: t.sample,
-    })
-}
-
-/// The outcome of merged parts: the model of their summed statistics, its
-/// tables and structure (no held-out prediction: predict with the model).
-pub fn conclude_part(exp: &Single, part: &Part) -> Result<Outcome, RunError> {
-    let t0 = Instant::now();
-    let model = finish(exp, part.state.learner(), part.tuple_stats.frames)?;
-    let extras = Extras {
-        encoding: part.encoding.clone(),
-        tuple_stats: part.tuple_stats.clone(),
-        contacts: part.contacts,
-        trajectory: part.trajectory.clone(),
-        sample_readings: part.sample_readings.clone(),
-        learn_seconds: t0.elapsed().as_secs_f64(),
-    };
-    conclude(exp, model, extras, |_, _| Ok(None))
-}
-
-/// The encoding every shard of `exp` learns with: a quantile population
-/// code calibrated on the first frames of shard 0 (so all shards share
-/// one code, and merging them is meaningful), or the experiment's fixed
-/// encoding (`None`: nothing to calibrate).
-pub fn shard_encoding(exp: &Single) -> Result<Option<Encoding>, RunError> {
-    let (Some(shard), Some(_)) = (exp.shard, exp.calibration_frames) else {
-        return Ok(None);
-    };
-    let first = exp.shard_part(crate::config::Shard {
-        index: 0,
-        count: shard.count,
-    });
-    let frames = simulated_frames(&first)?.map(Ok::<Frame, std::convert::Infallible>);
-    let mut frames = frames.peekable();
-    let (encoding, _) = calibrated_encoding(&first, &mut frames, None)?;
-    Ok(Some(encoding))
-}
-
 /// What the training left besides the model.
-struct Extras {
-    encoding: Encoding,
-    tuple_stats: TupleStats,
-    contacts: u64,
-    trajectory: Vec<[f32; 2]>,
-    sample_readings: Vec<f32>,
-    learn_seconds: f64,
+pub(crate) struct Extras {
+    pub(crate) encoding: Encoding,
+    pub(crate) tuple_stats: TupleStats,
+    pub(crate) contacts: u64,
+    pub(crate) trajectory: Vec<[f32; 2]>,
+    pub(crate) sample_readings: Vec<f32>,
+    pub(crate) learn_seconds: f64,
 }
 
 /// Tables, structure, (with `predict`) held-out prediction, and the
 /// outcome of a learned model.
-fn conclude(
+pub(crate) fn conclude(
     exp: &Single,
     model: Model,
     x: Extras,

@@ -96,10 +96,16 @@ fn read_shard(dir: &Path) -> Result<ShardFile> {
 pub fn merge(dirs: &[PathBuf]) -> Result<(Sweep, SweepOutcome)> {
     let shards: Vec<ShardFile> = dirs.iter().map(|d| read_shard(d)).collect::<Result<_>>()?;
     let first = shards[0].clone();
-    let first = &first;
     let s = load_sweep_set(&first.sweep_file, Some(first.seed), &first.overrides)
         .with_context(|| format!("the sweep file of {}", dirs[0].display()))?;
-    let d = digest(&s)?;
+    check_shards(&shards, dirs, &digest(&s)?)?;
+    assemble(s, &first, shards)
+}
+
+/// Every shard of one sweep (the first's), with the sweep file's current
+/// `digest`, each once, none missing.
+fn check_shards(shards: &[ShardFile], dirs: &[PathBuf], d: &str) -> Result<()> {
+    let first = &shards[0];
     let mut seen = vec![None; first.shard.count as usize];
     for (f, dir) in shards.iter().zip(dirs) {
         let what = |w: &str| {
@@ -119,7 +125,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Sweep, SweepOutcome)> {
         {
             bail!(what("sweep file, seed, --set or shard count"));
         }
-        if f.digest != d {
+        if f.digest != *d {
             bail!(
                 "{}: the sweep file {} (or its experiment or scenario) changed since this shard ran; run the shards again",
                 dir.display(),
@@ -148,6 +154,12 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Sweep, SweepOutcome)> {
             missing.join(", ")
         );
     }
+    Ok(())
+}
+
+/// The whole sweep's outcome from checked shards: variants in file order,
+/// each judged against the base again.
+fn assemble(s: Sweep, first: &ShardFile, shards: Vec<ShardFile>) -> Result<(Sweep, SweepOutcome)> {
     let mut results: Vec<(usize, RunResult)> =
         shards.into_iter().flat_map(|f| f.variants).collect();
     results.sort_by_key(|(i, _)| *i);
