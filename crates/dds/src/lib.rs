@@ -31,6 +31,7 @@ pub mod encoding;
 pub mod flow;
 pub mod learn;
 pub mod popcode;
+pub mod plan;
 pub mod predict;
 pub mod structure;
 #[cfg(feature = "synthetic")]

@@ -11,6 +11,9 @@
 //! * the identity distance `d_j = D(φ_j, Id)`, reported raw (cells) and
 //!   divided by the same normaliser as D_cmd.
 //!
+//! * the commutation table `C(j,k) = D(φ_j then φ_k, φ_k then φ_j)`,
+//!   normalised like D_cmd ([`commutation`]; not part of [`Tables`]).
+//!
 //! # Methods
 //! The paper's tables (unweighted D, inverse computed from φ) are sensitive
 //! to the noise of the inversion and ignore Γ, as the paper notes about its
@@ -47,6 +50,9 @@
 //!    still does; a command without a reverse pairs with nothing. No
 //!    threshold is involved. Null commands are never paired: each is its
 //!    own inverse and reverses nothing.
+//! 4. **Commuting pairs** (moving commands only, [`commutation`]):
+//!    `c · C(j,k) ≤ min(d_j, d_k)`, the redundancy rule applied to the two
+//!    orders of a pair.
 
 use crate::diffeo::Diffeo;
 
@@ -407,7 +413,9 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
     .canonical()
 }
 
+mod commute;
 mod explain;
+pub use commute::{Commutation, commutation, commutation_table};
 pub use explain::{
     Detection, IdentityEntry, NullBreak, Redundancy, Reverser, ReverserChoice, break_between,
     explain,
