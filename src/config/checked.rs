@@ -255,6 +255,8 @@ pub struct Single {
     pub expected: Structure,
     /// Held-out prediction, if enabled.
     pub prediction: Option<Prediction>,
+    /// The planning benchmark (`[planning]`, defaults when absent).
+    pub planning: super::planning::Planning,
     /// The real log this experiment learns from, if it is not simulated.
     pub real: Option<RealLog>,
     /// The `--set KEY=VALUE` overrides it was loaded with, as given, in order.

@@ -310,6 +310,7 @@ pub fn check_single(
         },
         real,
         expected,
+        planning: super::planning::planning(p, f.planning.as_ref())?,
         scenario,
         overrides: Vec::new(),
         shard: None,

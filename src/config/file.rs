@@ -156,6 +156,8 @@ pub struct ExperimentFile {
     pub expected: Option<ExpectedSection>,
     /// Held-out prediction.
     pub prediction: Option<PredictionSection>,
+    /// The planning and servoing benchmark (`diffeolab plan`).
+    pub planning: Option<super::planning::PlanningSection>,
     /// A real robot log to learn from, instead of a scenario.
     pub log: Option<LogSection>,
     /// How the log's odometry becomes commands.

@@ -20,6 +20,7 @@ pub mod file;
 pub mod learner;
 pub mod log;
 pub mod overrides;
+pub mod planning;
 pub mod read;
 pub mod rules;
 pub mod scenario;

@@ -7,6 +7,7 @@ pub mod fit;
 pub mod outdir;
 pub mod output;
 pub mod pipeline;
+pub mod plan;
 pub mod real;
 pub mod shards;
 pub mod summary;

@@ -60,6 +60,8 @@ pub mod purpose {
     /// The start, policy and noise streams of one shard of a simulation
     /// (then derived again with the shard's index).
     pub const SHARD: u64 = 7;
+    /// The start poses and true plans of the planning benchmark.
+    pub const PLAN: u64 = 8;
 }
 
 /// A running simulation.
@@ -220,6 +222,45 @@ impl Simulator {
     /// Seconds between frames.
     pub fn frame_period(&self) -> f64 {
         self.dt * self.steps_per_frame as f64
+    }
+
+    /// The robot's pose now.
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// Put the robot at `pose` (no check of free space: give a pose the
+    /// world's clearance allows).
+    pub fn place(&mut self, pose: Pose) {
+        self.pose = pose;
+    }
+
+    /// The sensor's readings at the current pose (draws sensor noise).
+    pub fn observe(&mut self) -> Vec<f32> {
+        let mut readings = Vec::with_capacity(self.sensor.len());
+        self.sensor
+            .observe(&self.world, &self.pose, &mut self.noise_rng, &mut readings);
+        readings
+    }
+
+    /// Hold command `command` for `frames` frames outside the policy, as
+    /// [`Simulator::next_frame`] moves; whether any step touched an
+    /// obstacle.
+    pub fn hold(&mut self, command: usize, frames: usize) -> bool {
+        let twist = self.dynamics.twist(self.alphabet[command]);
+        let mut contact = false;
+        for _ in 0..frames * self.steps_per_frame {
+            let next = self.pose.integrate(twist, self.dt);
+            let (p, hit) = self.resolve(&self.pose, &next);
+            contact |= hit;
+            self.pose = p;
+        }
+        contact
+    }
+
+    /// The robot body's radius, metres.
+    pub fn radius(&self) -> f32 {
+        self.radius
     }
 
     /// Observe, choose the command, then move to the next frame's pose.

@@ -10,7 +10,7 @@
 use super::{Budget, Image, Limits, Problem, Search, Stop};
 
 /// Levels of the backward tree.
-pub const BACKWARD_LEVELS: usize = 2;
+pub const BACKWARD_LEVELS: usize = 1;
 
 /// One side's node: its commands (in execution order) and its image.
 type Side = Vec<(Vec<usize>, Image)>;
