@@ -5,7 +5,7 @@ mod commands;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use commands::args::{
-    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, MergeArgs, PredictArgs, RunArgs, SimulateArgs,
+    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, MergeArgs, PlanArgs, PredictArgs, RunArgs, SimulateArgs,
     SweepArgs,
 };
 
@@ -14,7 +14,8 @@ use commands::args::{
 /// structure.
 ///
 /// Exit status: 0 on success, 2 on bad input (config, log, flags), 3 when
-/// `--check` is given and the structure found does not match the expected.
+/// `--check` is given and the structure found does not match the expected
+/// (for `plan`: the planning acceptance rule fails).
 #[derive(Parser)]
 #[command(name = "diffeolab", version, about, long_about)]
 struct Cli {
@@ -40,6 +41,12 @@ enum Command {
     /// sequence, with uncertainty (Fig. 3).
     /// Writes prediction.json and prediction.png.
     Predict(PredictArgs),
+    /// Learn an experiment (or load its model with --model), then plan and
+    /// servo with the learned maps in its simulator and grade the results
+    /// against the ground truth ([planning] configures it). Writes
+    /// plan.json, plan.md and plots; with --check, exit 3 when the
+    /// acceptance rule fails.
+    Plan(PlanArgs),
     /// Rerun an experiment under reparametrisations of its commands,
     /// observations and sensel domain, and under negative controls (paper
     /// Section VI); write sweep.md, sweep.csv, sweep.json and sweep.png.
@@ -106,6 +113,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Learn(a) => commands::learn::learn(a),
         Command::Merge(a) => commands::merge::merge(a),
         Command::Predict(a) => commands::predict::predict(&a),
+        Command::Plan(a) => commands::plan::plan(a),
         Command::Sweep(a) => commands::sweep::sweep(a),
         Command::Analyse(a) => {
             commands::analyse::analyse(&a.model, a.out, a.method.as_deref(), a.contrast)

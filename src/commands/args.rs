@@ -265,3 +265,30 @@ pub struct Overrides {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }
+
+/// Flags of `plan`.
+#[derive(Args)]
+pub struct PlanArgs {
+    /// Experiment file (a single simulated robot; `[planning]` configures
+    /// the benchmark).
+    pub experiment: PathBuf,
+    /// Plan with this model (model.npz of a run of the same experiment)
+    /// instead of learning again.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Output directory [default: results/<experiment name>/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override the experiment's seed (the world, the learning data and
+    /// the cases all follow it).
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Exit with status 3 when the acceptance rule fails (see plan.md).
+    #[arg(long)]
+    pub check: bool,
+    #[command(flatten)]
+    pub overrides: Overrides,
+}

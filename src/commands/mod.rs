@@ -9,6 +9,8 @@ pub mod bench;
 pub mod fit;
 pub mod learn;
 pub mod merge;
+pub mod plan;
+mod plan_plots;
 pub mod predict;
 pub mod run;
 pub mod simulate;

@@ -299,9 +299,10 @@ struct Learned {
     flows: Vec<Flow>,
 }
 
-/// The maps, flows and encoding of a model file, checked against the
-/// experiment: same experiment name, alphabet and domain.
-fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
+/// A model file and the experiment's encoding, checked against the
+/// experiment: same experiment name, alphabet and domain (`plan` uses it
+/// too).
+pub(super) fn checked_model(path: &Path, exp: &Single) -> Result<(ModelFile, Encoding)> {
     let m = ModelFile::read(path)?;
     let name = m.meta.get("experiment").and_then(|v| v.as_str());
     if name != Some(exp.name.as_str()) {
@@ -338,6 +339,13 @@ fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
             encoding.domain().cols.len
         );
     }
+    Ok((m, encoding))
+}
+
+/// The maps, flows and encoding of a model file, checked against the
+/// experiment: same experiment name, alphabet and domain.
+fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
+    let (m, encoding) = checked_model(path, exp)?;
     let subcell = exp.prediction.as_ref().is_some_and(|p| p.subcell);
     let flows = if subcell {
         m.flows.unwrap_or_default()

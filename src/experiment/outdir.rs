@@ -44,6 +44,8 @@ pub enum Kind {
     Analyse,
     /// `fit`.
     Fit,
+    /// `plan`.
+    Plan,
 }
 
 impl Kind {
@@ -55,6 +57,7 @@ impl Kind {
             Kind::Sweep => "sweep",
             Kind::Analyse => "analyse",
             Kind::Fit => "fit",
+            Kind::Plan => "plan",
         }
     }
 
@@ -65,6 +68,7 @@ impl Kind {
             Kind::Sweep,
             Kind::Analyse,
             Kind::Fit,
+            Kind::Plan,
         ]
         .into_iter()
         .find(|k| k.name() == s)
@@ -77,6 +81,7 @@ impl Kind {
             Kind::Predict => "prediction.json",
             Kind::Sweep => "sweep.json",
             Kind::Analyse | Kind::Fit => "summary.json",
+            Kind::Plan => "plan.json",
         }
     }
 
@@ -100,7 +105,7 @@ impl Kind {
             ],
             Kind::Predict => &["prediction.json", "prediction.png"],
             Kind::Sweep => &["sweep.md", "sweep.csv", "sweep.json", "sweep.png"],
-            Kind::Analyse | Kind::Fit => &[],
+            Kind::Analyse | Kind::Fit | Kind::Plan => &[],
         }
     }
 }

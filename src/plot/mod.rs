@@ -9,6 +9,7 @@
 
 mod heatmap;
 mod maps;
+mod plan;
 mod prediction;
 mod scan;
 mod sweep;
@@ -16,6 +17,7 @@ mod world;
 
 pub use heatmap::heatmap;
 pub use maps::{GridLayout, MapAxes, Shade, diffeo_grid, grid_layout, panel_boxes, template};
+pub use plan::{Series, against_length};
 pub use prediction::{PredictionRow, prediction_grid, scan_prediction};
 pub use scan::{observation, scan_and_popcode};
 pub use sweep::{SweepRow, sweep_bars};

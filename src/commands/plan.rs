@@ -1,0 +1,129 @@
+//! `diffeolab plan`: learn an experiment (or load its model), then plan
+//! and servo with the learned maps in the simulator and grade the results
+//! against its ground truth: plan.json, plan.md and plots.
+
+use super::args::PlanArgs;
+use super::{load_with, single};
+use anyhow::{Context, Result, anyhow, bail};
+use diffeolab::config::Single;
+use diffeolab::experiment::analyse::model_of;
+use diffeolab::experiment::outdir::{Kind, OutDir};
+use diffeolab::experiment::output::label;
+use diffeolab::experiment::pipeline;
+use diffeolab::experiment::plan::{Benchmark, Learned, benchmark, report, total_work};
+use diffeolab::diffeo::Diffeo;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Run the benchmark; `false` when `--check` is given and it fails.
+pub fn plan(a: PlanArgs) -> Result<bool> {
+    let exp = single(
+        load_with(&a.experiment, a.seed, None, &a.overrides.set)?,
+        &a.experiment,
+    )?;
+    if exp.real.is_some() {
+        bail!(
+            "{}: plan needs a simulated experiment (its ground truth grades the plans); this one learns from a real log",
+            a.experiment.display()
+        );
+    }
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
+    let outdir = OutDir::prepare(&dir, Kind::Plan)?;
+    let learned = match &a.model {
+        Some(m) => from_model(m, &exp)?,
+        None => learn(&exp, a.quiet)?,
+    };
+    let pb = cases_bar(total_work(&exp), a.quiet);
+    let b = benchmark(&exp, &learned, |k| pb.set_position(k)).map_err(|e| anyhow!(e))?;
+    pb.finish_and_clear();
+    let tmp = outdir.path();
+    write(tmp, &exp, &b)?;
+    outdir.commit()?;
+    let fails = b.file.failures();
+    eprintln!(
+        "{}: planning benchmark in {:.1} s; acceptance {} ({})",
+        exp.name,
+        b.seconds,
+        if fails.is_empty() { "passes" } else { "FAILS" },
+        dir.join("plan.md").display()
+    );
+    for f in &fails {
+        eprintln!("  fails: {f}");
+    }
+    Ok(!a.check || fails.is_empty())
+}
+
+fn cases_bar(total: u64, quiet: bool) -> ProgressBar {
+    let pb = ProgressBar::new(total);
+    if quiet || !std::io::stderr().is_terminal() {
+        pb.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    pb.set_style(
+        ProgressStyle::with_template("{prefix:>20} [{bar:40}] {pos}/{len} cases ({eta})")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    pb.set_prefix("planning");
+    pb
+}
+
+/// Learn the experiment by simulating it.
+fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
+    let pb = super::bar(pipeline::total_frames(exp), quiet, "learning");
+    let o = pipeline::run(exp, |k| pb.set_position(k))?;
+    pb.finish_and_clear();
+    Ok(Learned {
+        encoding: o.encoding,
+        maps: o.maps,
+        inverses: o.inverses,
+        tau: o.tau,
+        tables: o.tables,
+        structure: o.structure,
+    })
+}
+
+/// A model file, checked against the experiment, with the tables and
+/// structure of the experiment's method.
+fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
+    let (m, encoding) = super::predict::checked_model(path, exp)?;
+    let model = model_of(&m);
+    let tables = model.tables(exp.method).ok_or_else(|| {
+        anyhow!(
+            "--model {}: structure.method = \"{}\" needs learned inverses, which the model lacks",
+            path.display(),
+            exp.method.name()
+        )
+    })?;
+    let structure = dds::structure::detect(&tables, exp.contrast);
+    let inverses = match &m.inverses {
+        Some((i, _)) => i.clone(),
+        None => m.maps.iter().map(Diffeo::inverse).collect(),
+    };
+    Ok(Learned {
+        encoding,
+        tau: model.tau(),
+        maps: m.maps,
+        inverses,
+        tables,
+        structure,
+    })
+}
+
+/// plan.json, plan.md and the plots into `dir`.
+fn write(dir: &Path, exp: &Single, b: &Benchmark) -> Result<()> {
+    let labels: Vec<String> = exp.alphabet.iter().map(label).collect();
+    let put = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).with_context(|| p.display().to_string())
+    };
+    put("plan.json", b.file.to_json())?;
+    put("plan.md", report::markdown(b, &labels))?;
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).with_context(|| plots.display().to_string())?;
+    super::plan_plots::write(&plots, exp, b)?;
+    Ok(())
+}
