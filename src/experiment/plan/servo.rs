@@ -3,8 +3,10 @@
 //! case and the step budget:
 //! * **model**: from the current observation, predict every sequence of
 //!   one or two commands with the learned maps; execute the first command
-//!   of the one whose prediction is nearest the goal observation, or stop
-//!   when none is predicted nearer than the current observation;
+//!   of the one whose prediction gains most on the goal observation
+//!   ([`dds::plan::gain`]: nearer the goal than the current observation,
+//!   both measured with the prediction's certainty weights), or stop when
+//!   none gains;
 //! * **random** (a lower bound): a random plan of the displacement's
 //!   length, drawn like the true plans;
 //! * **oracle** (an upper bound): the same lookahead on the *poses*
@@ -18,7 +20,7 @@ use crate::encoding::Encoding;
 use crate::sensor::SimRng;
 use crate::sim::Simulator;
 use dds::diffeo::Diffeo;
-use dds::plan::{Image, distance};
+use dds::plan::{Image, gain};
 
 /// What servoing needs of the model.
 pub struct Model<'a> {
@@ -30,24 +32,30 @@ pub struct Model<'a> {
     pub tau: f32,
 }
 
-/// The first command of the best one- or two-command lookahead under
-/// `score` (lower is better), or `None` when standing still scores best.
-fn lookahead<S: Clone>(n: usize, now: &S, step: impl Fn(&S, usize) -> S, score: impl Fn(&S) -> f64) -> Option<usize> {
-    let mut best = (score(now), None);
-    for a in 0..n {
-        let s1 = step(now, a);
-        let d1 = score(&s1);
-        if d1 < best.0 {
-            best = (d1, Some(a));
+/// The first command of the best one- or two-command lookahead by `gain`
+/// (how much nearer the goal a state is than now; higher is better), or
+/// `None` when no sequence gains (standing still is best). Ties go to the
+/// shorter sequence, so a do-nothing command is never taken as the first
+/// of two.
+fn lookahead<S>(n: usize, now: &S, step: impl Fn(&S, usize) -> S, gain: impl Fn(&S) -> f64) -> Option<usize> {
+    let firsts: Vec<S> = (0..n).map(|a| step(now, a)).collect();
+    let mut best = (0.0, None);
+    for (a, s1) in firsts.iter().enumerate() {
+        let g = gain(s1);
+        if g > best.0 {
+            best = (g, Some(a));
         }
+    }
+    let mut two = best;
+    for (a, s1) in firsts.iter().enumerate() {
         for b in 0..n {
-            let d2 = score(&step(&s1, b));
-            if d2 < best.0 {
-                best = (d2, Some(a));
+            let g = gain(&step(s1, b));
+            if g > two.0 {
+                two = (g, Some(a));
             }
         }
     }
-    best.1
+    two.1
 }
 
 /// Model servo from the case's start: the final pose and the steps taken.
@@ -60,7 +68,7 @@ pub fn model_servo(exp: &Single, sim: &mut Simulator, m: &Model, case: &Case, bu
             m.maps.len(),
             &y,
             |im, c| im.after(&m.maps[c]),
-            |im| distance(im, &goal, m.tau),
+            |im| gain(&y, im, &goal, m.tau),
         );
         match next {
             Some(c) => {
@@ -84,7 +92,13 @@ pub fn oracle_servo(exp: &Single, sim: &mut Simulator, case: &Case, budget: usiz
     };
     for step in 0..budget {
         let now = sim.pose();
-        let next = lookahead(twists.len(), &now, |p, c| p.integrate(twists[c], seconds), score);
+        let here = score(&now);
+        let next = lookahead(
+            twists.len(),
+            &now,
+            |p, c| p.integrate(twists[c], seconds),
+            |p| here - score(p),
+        );
         match next {
             Some(c) => {
                 sim.hold(c, exp.interval_frames);

@@ -29,3 +29,29 @@ pub fn distance(a: &Image, b: &Image, tau: f32) -> f64 {
     }
     if den > 0.0 { num / den } else { 0.0 }
 }
+
+/// How much nearer `goal` the prediction `pred` is than the current
+/// observation `now`, both measured with the prediction's weights
+/// `w_i = τ / (τ + Γ_pred(i) + Γ_goal(i))`, so that a prediction is not
+/// favoured merely for being uncertain:
+/// `Σ w_i (|now_i − goal_i| − |pred_i − goal_i|) / Σ w_i`. Positive: the
+/// command is predicted to help; at most 0 for every command: doing
+/// nothing is predicted best.
+///
+/// ```
+/// use dds::plan::{gain, Image};
+/// let goal = Image::certain(vec![1.0, 1.0]);
+/// let now = Image::certain(vec![0.0, 0.0]);
+/// assert_eq!(gain(&now, &Image::certain(vec![1.0, 0.0]), &goal, 1.0), 0.5);
+/// assert_eq!(gain(&now, &now, &goal, 1.0), 0.0);
+/// ```
+pub fn gain(now: &Image, pred: &Image, goal: &Image, tau: f32) -> f64 {
+    let tau = tau as f64;
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for i in 0..goal.y.len() {
+        let w = tau / (tau + pred.gamma[i] as f64 + goal.gamma[i] as f64);
+        num += w * ((now.y[i] - goal.y[i]).abs() - (pred.y[i] - goal.y[i]).abs()) as f64;
+        den += w;
+    }
+    if den > 0.0 { num / den } else { 0.0 }
+}

@@ -22,7 +22,7 @@ mod distance;
 mod greedy;
 
 pub use canonical::Canon;
-pub use distance::distance;
+pub use distance::{distance, gain};
 
 use crate::diffeo::Diffeo;
 use std::time::Instant;
