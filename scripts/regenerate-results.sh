@@ -11,3 +11,6 @@ done
 for s in invariance-unicycle invariance-car-like invariance-unicycle-uniform-code; do
   ./target/release/diffeolab sweep "experiments/$s.toml" --quiet
 done
+for e in plan-unicycle plan-car-like; do
+  ./target/release/diffeolab plan "experiments/$e.toml" --quiet
+done
