@@ -5,8 +5,8 @@ mod commands;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use commands::args::{
-    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, MergeArgs, PlanArgs, PredictArgs, RunArgs, SimulateArgs,
-    SweepArgs,
+    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, MergeArgs, PlanArgs, PredictArgs, RunArgs,
+    SimulateArgs, SweepArgs,
 };
 
 /// Learning diffeomorphism models of robotic sensorimotor cascades

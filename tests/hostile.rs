@@ -253,6 +253,7 @@ fn absent_keys() -> Vec<(&'static str, &'static str, toml::Value)> {
         ("experiment", "learner.still_preference", Float(0.0)),
         ("experiment", "learner.search_radius_fraction", Float(0.1)),
         ("experiment", "structure.contrast", Float(4.0)),
+        ("experiment", "planning.max_seconds", Float(10.0)),
     ]
 }
 

@@ -4,9 +4,9 @@
 
 use anyhow::Result;
 use diffeolab::config::Single;
+use diffeolab::experiment::output::label;
 use diffeolab::experiment::pipeline;
 use diffeolab::experiment::plan::Benchmark;
-use diffeolab::experiment::output::label;
 use diffeolab::plot::{self, PredictionRow, Series};
 use std::path::Path;
 
@@ -38,7 +38,10 @@ pub fn write(plots: &Path, exp: &Single, b: &Benchmark) -> Result<()> {
     }
     plot::against_length(
         &plots.join("success.png"),
-        &format!("{}: planning success against L (dashed: goal test; solid: true)", exp.name),
+        &format!(
+            "{}: planning success against L (dashed: goal test; solid: true)",
+            exp.name
+        ),
         "fraction of cases",
         false,
         &success,
@@ -61,7 +64,12 @@ pub fn write(plots: &Path, exp: &Single, b: &Benchmark) -> Result<()> {
 fn worked(plots: &Path, exp: &Single, w: &diffeolab::experiment::plan::Worked) -> Result<()> {
     let n = w.predictions.len();
     let row = PredictionRow {
-        label: w.plan.iter().map(|&c| label(&exp.alphabet[c])).collect::<Vec<_>>().join(" "),
+        label: w
+            .plan
+            .iter()
+            .map(|&c| label(&exp.alphabet[c]))
+            .collect::<Vec<_>>()
+            .join(" "),
         start: w.case.y0.clone(),
         steps: w
             .predictions
@@ -76,11 +84,23 @@ fn worked(plots: &Path, exp: &Single, w: &diffeolab::experiment::plan::Worked) -
     let kps = exp
         .prediction
         .as_ref()
-        .map_or(diffeolab::config::defaults::KNOWN_PER_STEP as f32, |p| p.known_per_step);
-    let truth: Vec<String> = w.case.truth.iter().map(|&c| label(&exp.alphabet[c])).collect();
+        .map_or(diffeolab::config::defaults::KNOWN_PER_STEP as f32, |p| {
+            p.known_per_step
+        });
+    let truth: Vec<String> = w
+        .case
+        .truth
+        .iter()
+        .map(|&c| label(&exp.alphabet[c]))
+        .collect();
     plot::prediction_grid(
         &plots.join("worked_case.png"),
-        &format!("{}: a worked case, plan of {} found by {}", exp.name, n, w.planner.name()),
+        &format!(
+            "{}: a worked case, plan of {} found by {}",
+            exp.name,
+            n,
+            w.planner.name()
+        ),
         &[row],
         exp.encoding.domain(),
         kps,
@@ -93,11 +113,18 @@ fn worked(plots: &Path, exp: &Single, w: &diffeolab::experiment::plan::Worked) -
     let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();
     // the true plan's trajectory, then the executed plan's (drawn as one
     // path: true start → goal, back to start, executed)
-    let mut path: Vec<[f32; 2]> = w.true_poses.iter().map(|p| [p.x as f32, p.y as f32]).collect();
+    let mut path: Vec<[f32; 2]> = w
+        .true_poses
+        .iter()
+        .map(|p| [p.x as f32, p.y as f32])
+        .collect();
     path.extend(w.poses.iter().map(|p| [p.x as f32, p.y as f32]));
     plot::world_trajectory(
         &plots.join("worked_case_world.png"),
-        &format!("{}: worked case, true plan then the executed plan from the same start", exp.name),
+        &format!(
+            "{}: worked case, true plan then the executed plan from the same start",
+            exp.name
+        ),
         world.params().arena,
         &obstacles,
         &path,

@@ -66,7 +66,11 @@ fn lengths(p: &Path, key: &str, v: &[i64]) -> Result<Vec<usize>, ConfigError> {
 /// Check `[planning]` (absent: the defaults).
 pub fn planning(p: &Path, s: Option<&PlanningSection>) -> Result<Planning, ConfigError> {
     let s = s.cloned().unwrap_or_default();
-    let lens = lengths(p, "planning.lengths", &s.lengths.unwrap_or((1..=8).collect()))?;
+    let lens = lengths(
+        p,
+        "planning.lengths",
+        &s.lengths.unwrap_or((1..=8).collect()),
+    )?;
     let cases = count(p, "planning.cases", s.cases.unwrap_or(20), 1, 1000)?;
     let names = s
         .planners
@@ -83,17 +87,45 @@ pub fn planning(p: &Path, s: Option<&PlanningSection>) -> Result<Planning, Confi
             )
         })?;
         if planners.contains(&pl) {
-            return Err(invalid(p, &format!("planning.planners[{k}]"), format!("\"{n}\""), "is given twice"));
+            return Err(invalid(
+                p,
+                &format!("planning.planners[{k}]"),
+                format!("\"{n}\""),
+                "is given twice",
+            ));
         }
         planners.push(pl);
     }
     if planners.is_empty() {
-        return Err(invalid(p, "planning.planners", "[]", "give at least one planner"));
+        return Err(invalid(
+            p,
+            "planning.planners",
+            "[]",
+            "give at least one planner",
+        ));
     }
     let longest = *lens.last().expect("checked non-empty") as i64;
-    let max_depth = count(p, "planning.max_depth", s.max_depth.unwrap_or(longest), 1, 16)?;
-    let max_nodes = count(p, "planning.max_nodes", s.max_nodes.unwrap_or(5000), 1, 10_000_000)?;
-    let max_seconds = pos_max(p, "planning.max_seconds", s.max_seconds.unwrap_or(10.0), 3600.0, "s")?;
+    let max_depth = count(
+        p,
+        "planning.max_depth",
+        s.max_depth.unwrap_or(longest),
+        1,
+        16,
+    )?;
+    let max_nodes = count(
+        p,
+        "planning.max_nodes",
+        s.max_nodes.unwrap_or(5000),
+        1,
+        10_000_000,
+    )?;
+    let max_seconds = pos_max(
+        p,
+        "planning.max_seconds",
+        s.max_seconds.unwrap_or(10.0),
+        3600.0,
+        "s",
+    )?;
     let servo_lengths = lengths(
         p,
         "planning.servo_lengths",

@@ -30,8 +30,8 @@ pub mod domain;
 pub mod encoding;
 pub mod flow;
 pub mod learn;
-pub mod popcode;
 pub mod plan;
+pub mod popcode;
 pub mod predict;
 pub mod structure;
 #[cfg(feature = "synthetic")]

@@ -37,7 +37,12 @@ pub fn observe(sim: &mut Simulator, enc: &Encoding) -> Vec<f32> {
 /// Execute `plan` from `start`, each command for one tuple interval;
 /// whether it touched an obstacle, and the poses after each command
 /// (the start first).
-pub fn execute(sim: &mut Simulator, start: Pose, plan: &[usize], frames: usize) -> (bool, Vec<Pose>) {
+pub fn execute(
+    sim: &mut Simulator,
+    start: Pose,
+    plan: &[usize],
+    frames: usize,
+) -> (bool, Vec<Pose>) {
     sim.place(start);
     let mut poses = vec![start];
     let mut contact = false;
@@ -112,7 +117,8 @@ pub fn draw(
 /// interval of the fastest command (each separately), halved.
 pub fn half_step(exp: &Single) -> (f64, f64) {
     let dynamics = exp.scenario.robot.dynamics();
-    let seconds = exp.interval_frames as f64 * exp.scenario.steps_per_frame as f64 * exp.scenario.dt;
+    let seconds =
+        exp.interval_frames as f64 * exp.scenario.steps_per_frame as f64 * exp.scenario.dt;
     let origin = Pose {
         x: 0.0,
         y: 0.0,

@@ -111,7 +111,15 @@ fn problem<'a>(l: &'a Learned, case: &Case) -> Problem<'a> {
 }
 
 /// Execute a found plan and grade it.
-fn grade(exp: &Single, sim: &mut Simulator, l: &Learned, case: &Case, search: Search, seconds: f64, half: (f64, f64)) -> Graded {
+fn grade(
+    exp: &Single,
+    sim: &mut Simulator,
+    l: &Learned,
+    case: &Case,
+    search: Search,
+    seconds: f64,
+    half: (f64, f64),
+) -> Graded {
     let Some(plan) = &search.plan else {
         return Graded {
             search,
@@ -136,7 +144,14 @@ fn grade(exp: &Single, sim: &mut Simulator, l: &Learned, case: &Case, search: Se
 }
 
 /// Draw `n` cases of length `len` from `stream`.
-fn draw_all(exp: &Single, sim: &mut Simulator, enc: &Encoding, stream: u64, len: usize, n: usize) -> Result<Vec<Case>, String> {
+fn draw_all(
+    exp: &Single,
+    sim: &mut Simulator,
+    enc: &Encoding,
+    stream: u64,
+    len: usize,
+    n: usize,
+) -> Result<Vec<Case>, String> {
     (0..n)
         .map(|k| {
             cases::draw(exp, sim, enc, (stream, len, k)).ok_or_else(|| {
@@ -186,7 +201,13 @@ fn plan_length(
 }
 
 /// The servo rows of one length.
-fn servo_length(exp: &Single, sim: &mut Simulator, l: &Learned, cases: &[Case], len: usize) -> ServoRow {
+fn servo_length(
+    exp: &Single,
+    sim: &mut Simulator,
+    l: &Learned,
+    cases: &[Case],
+    len: usize,
+) -> ServoRow {
     let half = cases::half_step(exp);
     let budget = exp.planning.servo_budget.unwrap_or(3 * len + 4);
     let m = servo::Model {
@@ -224,7 +245,13 @@ fn servo_length(exp: &Single, sim: &mut Simulator, l: &Learned, cases: &[Case], 
 
 /// The worked case: the first case of the length nearest 3 that a planner
 /// solved, with the first planner (in order) that solved it.
-fn worked(exp: &Single, sim: &mut Simulator, l: &Learned, cases: &[Case], graded: &[Vec<Graded>]) -> Option<Worked> {
+fn worked(
+    exp: &Single,
+    sim: &mut Simulator,
+    l: &Learned,
+    cases: &[Case],
+    graded: &[Vec<Graded>],
+) -> Option<Worked> {
     for (case, per) in cases.iter().zip(graded) {
         for (g, &pl) in per.iter().zip(&exp.planning.planners) {
             if let (Some(plan), true) = (&g.search.plan, g.true_success) {
@@ -248,7 +275,11 @@ fn worked(exp: &Single, sim: &mut Simulator, l: &Learned, cases: &[Case], graded
 
 /// Run the benchmark of `exp` with a learned model; `progress` gets the
 /// cases done so far (of [`total_work`]).
-pub fn benchmark(exp: &Single, l: &Learned, mut progress: impl FnMut(u64)) -> Result<Benchmark, String> {
+pub fn benchmark(
+    exp: &Single,
+    l: &Learned,
+    mut progress: impl FnMut(u64),
+) -> Result<Benchmark, String> {
     let started = Instant::now();
     let mut sim = super::pipeline::simulator(exp).map_err(|e| e.to_string())?;
     let (canon, comm) = canon_of(exp, l);

@@ -1,7 +1,7 @@
 //! plan.json, plan.md and the acceptance rule of `plan --check`.
 
 use super::Graded;
-use dds::plan::Planner;
+use dds::plan::{Planner, Stop};
 use serde::Serialize;
 
 /// One planner at one true plan length.
@@ -25,6 +25,10 @@ pub struct PlannerRow {
     pub mean_plan_length: f64,
     /// Searches stopped by the node or time limit.
     pub limit_hits: usize,
+    /// Of those, stopped by the time limit (a timing: not reproducible).
+    pub time_limit_hits: usize,
+    /// Searches that exhausted the depth limit without a plan.
+    pub depth_exhausted: usize,
     /// Mean final translation error of executed plans, m.
     pub mean_translation_error_m: Option<f64>,
     /// Mean final rotation error of executed plans, rad.
@@ -57,8 +61,12 @@ impl PlannerRow {
             mean_time_s: r6(g.iter().map(|x| x.seconds).sum::<f64>() / n),
             mean_plan_length: r6(mean(found().map(|p| p.len() as f64)).unwrap_or(0.0)),
             limit_hits: g.iter().filter(|x| x.search.stop.limit_hit()).count(),
-            mean_translation_error_m: mean(g.iter().filter_map(|x| x.pose_error.map(|e| e.0))).map(r6),
-            mean_rotation_error_rad: mean(g.iter().filter_map(|x| x.pose_error.map(|e| e.1))).map(r6),
+            time_limit_hits: g.iter().filter(|x| x.search.stop == Stop::Time).count(),
+            depth_exhausted: g.iter().filter(|x| x.search.stop == Stop::Depth).count(),
+            mean_translation_error_m: mean(g.iter().filter_map(|x| x.pose_error.map(|e| e.0)))
+                .map(r6),
+            mean_rotation_error_rad: mean(g.iter().filter_map(|x| x.pose_error.map(|e| e.1)))
+                .map(r6),
             mean_real_distance: mean(g.iter().filter_map(|x| x.real_distance)).map(r6),
         }
     }
@@ -108,7 +116,9 @@ impl PlanFile {
 
     /// The row of `name` at `len`.
     pub fn row(&self, name: &str, len: usize) -> Option<&PlannerRow> {
-        self.planners.iter().find(|r| r.name == name && r.length == len)
+        self.planners
+            .iter()
+            .find(|r| r.name == name && r.length == len)
     }
 
     /// Mean nodes of bfs over those of structure at `len`.
@@ -128,10 +138,16 @@ impl PlanFile {
     /// The acceptance rule of `--check`: the failed clauses (empty = pass).
     pub fn failures(&self) -> Vec<String> {
         let mut f = Vec::new();
-        match (self.node_ratio(4), self.row("bfs", 4), self.row("structure", 4)) {
+        match (
+            self.node_ratio(4),
+            self.row("bfs", 4),
+            self.row("structure", 4),
+        ) {
             (Some(r), Some(b), Some(s)) => {
                 if r < 10.0 {
-                    f.push(format!("structure expands {r:.2}× fewer nodes than bfs at L = 4 (needs ≥ 10×)"));
+                    f.push(format!(
+                        "structure expands {r:.2}× fewer nodes than bfs at L = 4 (needs ≥ 10×)"
+                    ));
                 }
                 if s.success_rate < b.success_rate {
                     f.push(format!(
@@ -150,12 +166,17 @@ impl PlanFile {
                 .map(|r| r.true_success_rate)
                 .fold(0.0, f64::max);
             if best < 0.9 {
-                f.push(format!("best true success at L = {len} is {best} (needs ≥ 0.9)"));
+                f.push(format!(
+                    "best true success at L = {len} is {best} (needs ≥ 0.9)"
+                ));
             }
         }
         for s in &self.servo {
             if s.length <= 2 && s.success_rate < 0.8 {
-                f.push(format!("servo success at L = {} is {} (needs ≥ 0.8)", s.length, s.success_rate));
+                f.push(format!(
+                    "servo success at L = {} is {} (needs ≥ 0.8)",
+                    s.length, s.success_rate
+                ));
             }
             if s.success_rate <= s.random_success_rate {
                 f.push(format!(
@@ -181,13 +202,24 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
          it *truly* succeeds when, executed in the simulator, it ends within half a step of the goal pose.\n\n",
         f.experiment, f.seed, f.half_step[0], f.half_step[1]
     );
-    s += "## Planners\n\n| planner | L | cases | success | true success | mean nodes | mean plan length | limit hits | translation error (m) | rotation error (rad) | real distance | mean time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    s += "## Planners\n\n| planner | L | cases | success | true success | mean nodes | mean plan length | limit hits (time) | depth exhausted | translation error (m) | rotation error (rad) | real distance | mean time (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in &f.planners {
         s += &format!(
-            "| {} | {} | {} | {:.2} | {:.2} | {:.0} | {:.2} | {} | {} | {} | {} | {:.3} |\n",
-            r.name, r.length, r.cases, r.success_rate, r.true_success_rate, r.mean_nodes, r.mean_plan_length,
-            r.limit_hits, opt(r.mean_translation_error_m, 3), opt(r.mean_rotation_error_rad, 3),
-            opt(r.mean_real_distance, 4), r.mean_time_s
+            "| {} | {} | {} | {:.2} | {:.2} | {:.0} | {:.2} | {} ({}) | {} | {} | {} | {} | {:.3} |\n",
+            r.name,
+            r.length,
+            r.cases,
+            r.success_rate,
+            r.true_success_rate,
+            r.mean_nodes,
+            r.mean_plan_length,
+            r.limit_hits,
+            r.time_limit_hits,
+            r.depth_exhausted,
+            opt(r.mean_translation_error_m, 3),
+            opt(r.mean_rotation_error_rad, 3),
+            opt(r.mean_real_distance, 4),
+            r.mean_time_s
         );
     }
     s += "\n## Nodes: bfs / structure\n\n| L | ratio |\n|---|---|\n";
@@ -198,7 +230,13 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
     for r in &f.servo {
         s += &format!(
             "| {} | {} | {:.2} | {:.2} | {:.2} | {:.1} | {} |\n",
-            r.length, r.cases, r.success_rate, r.random_success_rate, r.oracle_success_rate, r.mean_steps, r.budget
+            r.length,
+            r.cases,
+            r.success_rate,
+            r.random_success_rate,
+            r.oracle_success_rate,
+            r.mean_steps,
+            r.budget
         );
     }
     s += "\n## Commutation table C(j,k) = D(φ_j then φ_k, φ_k then φ_j) / mean D\n\n|   |";
@@ -222,7 +260,11 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
         .collect();
     s += &format!(
         "\nCommuting pairs (c · C(j,k) ≤ min(d_j, d_k)): {}\n",
-        if pairs.is_empty() { "none".into() } else { pairs.join(", ") }
+        if pairs.is_empty() {
+            "none".into()
+        } else {
+            pairs.join(", ")
+        }
     );
     let fails = f.failures();
     s += "\n## Acceptance\n\n";
@@ -233,6 +275,9 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
             s += &format!("- FAILS: {x}\n");
         }
     }
-    s += &format!("\n## Timings\n\nBenchmark: {:.1} s (planning, execution and servoing, after learning).\n", b.seconds);
+    s += &format!(
+        "\n## Timings\n\nBenchmark: {:.1} s (planning, execution and servoing, after learning).\n",
+        b.seconds
+    );
     s
 }

@@ -37,7 +37,12 @@ pub struct Model<'a> {
 /// `None` when no sequence gains (standing still is best). Ties go to the
 /// shorter sequence, so a do-nothing command is never taken as the first
 /// of two.
-fn lookahead<S>(n: usize, now: &S, step: impl Fn(&S, usize) -> S, gain: impl Fn(&S) -> f64) -> Option<usize> {
+fn lookahead<S>(
+    n: usize,
+    now: &S,
+    step: impl Fn(&S, usize) -> S,
+    gain: impl Fn(&S) -> f64,
+) -> Option<usize> {
     let firsts: Vec<S> = (0..n).map(|a| step(now, a)).collect();
     let mut best = (0.0, None);
     for (a, s1) in firsts.iter().enumerate() {
@@ -59,7 +64,13 @@ fn lookahead<S>(n: usize, now: &S, step: impl Fn(&S, usize) -> S, gain: impl Fn(
 }
 
 /// Model servo from the case's start: the final pose and the steps taken.
-pub fn model_servo(exp: &Single, sim: &mut Simulator, m: &Model, case: &Case, budget: usize) -> (Pose, usize) {
+pub fn model_servo(
+    exp: &Single,
+    sim: &mut Simulator,
+    m: &Model,
+    case: &Case,
+    budget: usize,
+) -> (Pose, usize) {
     sim.place(case.start);
     let goal = Image::certain(case.y1.clone());
     for step in 0..budget {
@@ -81,9 +92,16 @@ pub fn model_servo(exp: &Single, sim: &mut Simulator, m: &Model, case: &Case, bu
 }
 
 /// Oracle servo on the poses.
-pub fn oracle_servo(exp: &Single, sim: &mut Simulator, case: &Case, budget: usize, half: (f64, f64)) -> (Pose, usize) {
+pub fn oracle_servo(
+    exp: &Single,
+    sim: &mut Simulator,
+    case: &Case,
+    budget: usize,
+    half: (f64, f64),
+) -> (Pose, usize) {
     let dynamics = exp.scenario.robot.dynamics();
-    let seconds = exp.interval_frames as f64 * exp.scenario.steps_per_frame as f64 * exp.scenario.dt;
+    let seconds =
+        exp.interval_frames as f64 * exp.scenario.steps_per_frame as f64 * exp.scenario.dt;
     let twists: Vec<_> = exp.alphabet.iter().map(|&u| dynamics.twist(u)).collect();
     sim.place(case.start);
     let score = |p: &Pose| {

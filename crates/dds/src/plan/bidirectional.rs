@@ -86,7 +86,10 @@ pub(super) fn search(p: &Problem, limits: Limits) -> Search {
 
 /// The other side's nodes that carry an image.
 fn bwd_view(side: &Side) -> Vec<(Vec<usize>, Image)> {
-    side.iter().filter(|(_, im)| !im.y.is_empty()).cloned().collect()
+    side.iter()
+        .filter(|(_, im)| !im.y.is_empty())
+        .cloned()
+        .collect()
 }
 
 /// A plan joining `image` (of `plan`) with a node of `other` that passes

@@ -14,7 +14,10 @@ fn signature(im: &Image, lo: f32, hi: f32) -> Vec<u8> {
     let span = (hi - lo).max(1e-12);
     (0..blocks)
         .map(|b| {
-            let (s, e) = (b * n / blocks, ((b + 1) * n / blocks).max(b * n / blocks + 1));
+            let (s, e) = (
+                b * n / blocks,
+                ((b + 1) * n / blocks).max(b * n / blocks + 1),
+            );
             let m = im.y[s..e].iter().sum::<f32>() / (e - s) as f32;
             (((m - lo) / span) * 64.0).clamp(0.0, 255.0) as u8
         })
@@ -30,8 +33,20 @@ pub(super) fn search(p: &Problem, limits: Limits) -> Search {
     if p.to_goal(&p.start) <= p.eps {
         return budget.done(Some(Vec::new()), Stop::Found);
     }
-    let lo = p.start.y.iter().chain(&p.goal.y).copied().fold(f32::MAX, f32::min);
-    let hi = p.start.y.iter().chain(&p.goal.y).copied().fold(f32::MIN, f32::max);
+    let lo = p
+        .start
+        .y
+        .iter()
+        .chain(&p.goal.y)
+        .copied()
+        .fold(f32::MAX, f32::min);
+    let hi = p
+        .start
+        .y
+        .iter()
+        .chain(&p.goal.y)
+        .copied()
+        .fold(f32::MIN, f32::max);
     let mut seen = HashSet::new();
     seen.insert(signature(&p.start, lo, hi));
     // (distance in 1e-9 units, order, plan)

@@ -104,7 +104,9 @@ pub struct Limits {
 pub enum Stop {
     /// A plan passed the goal test.
     Found,
-    /// Every sequence up to the depth limit was tried.
+    /// The search space up to the depth limit was exhausted without a
+    /// plan (every sequence for the breadth-first planners; for greedy,
+    /// every image that is not a near-duplicate).
     Depth,
     /// The node limit was hit.
     Nodes,

@@ -79,7 +79,12 @@ fn structure_expands_fewer_nodes_than_bfs() {
     let b = plan(Planner::Bfs, &p, &c, limits());
     let s = plan(Planner::Structure, &p, &c, limits());
     assert_eq!(s.stop, Stop::Found);
-    assert!(s.nodes * 10 <= b.nodes, "structure {} bfs {}", s.nodes, b.nodes);
+    assert!(
+        s.nodes * 10 <= b.nodes,
+        "structure {} bfs {}",
+        s.nodes,
+        b.nodes
+    );
 }
 
 #[test]
@@ -110,7 +115,9 @@ fn structure_never_prunes_the_true_plans_canonical_form() {
         let len = 1 + (state % 5) as usize;
         let truth: Vec<usize> = (0..len)
             .map(|_| {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 1 + ((state >> 33) % 4) as usize
             })
             .collect();
@@ -180,4 +187,3 @@ fn the_distance_discounts_uncertain_cells() {
     // weights 1, 1, 1/4
     assert!((distance(&a, &b, 1.0) - 0.25 / 2.25).abs() < 1e-12);
 }
-
