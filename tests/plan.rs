@@ -80,3 +80,39 @@ fn bad_planning_values_name_the_key() {
     let e = load(&["planning.depth=3"]).unwrap_err();
     assert!(e.contains("depth"), "{e}");
 }
+
+#[test]
+fn the_plan_command_writes_its_outputs_and_check_exits_3_when_acceptance_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plan");
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/small.toml");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_diffeolab"))
+        .arg("plan")
+        .arg(&fixture)
+        .args(["--quiet", "--check", "--out"])
+        .arg(&out)
+        .args([
+            "--set",
+            "duration_s=300.0",
+            "--set",
+            "planning.lengths=[1]",
+            "--set",
+            "planning.cases=2",
+            "--set",
+            "planning.servo_lengths=[1]",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    // no L = 4 rows: the pruning clause cannot pass
+    assert_eq!(run.status.code(), Some(3), "{err}");
+    assert!(err.contains("L = 4"), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(json["experiment"], "small");
+    assert_eq!(json["planners"].as_array().unwrap().len(), 4);
+    assert!(std::fs::read_to_string(out.join("plan.md")).unwrap().contains("## Servoing"));
+    for p in ["success.png", "nodes.png"] {
+        assert!(out.join("plots").join(p).is_file(), "{p}");
+    }
+}
