@@ -111,7 +111,11 @@ fn the_plan_command_writes_its_outputs_and_check_exits_3_when_acceptance_fails()
         serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
     assert_eq!(json["experiment"], "small");
     assert_eq!(json["planners"].as_array().unwrap().len(), 4);
-    assert!(std::fs::read_to_string(out.join("plan.md")).unwrap().contains("## Servoing"));
+    assert!(
+        std::fs::read_to_string(out.join("plan.md"))
+            .unwrap()
+            .contains("## Servoing")
+    );
     for p in ["success.png", "nodes.png"] {
         assert!(out.join("plots").join(p).is_file(), "{p}");
     }
