@@ -203,7 +203,9 @@ impl Budget {
         if self.nodes >= self.limits.max_nodes {
             return Some(Stop::Nodes);
         }
-        if self.nodes % 64 == 0 && self.started.elapsed().as_secs_f64() > self.limits.max_seconds {
+        if self.nodes.is_multiple_of(64)
+            && self.started.elapsed().as_secs_f64() > self.limits.max_seconds
+        {
             return Some(Stop::Time);
         }
         self.nodes += 1;

@@ -147,10 +147,10 @@ fn commutation_table_is_symmetric_with_zero_diagonal() {
     let flip = Diffeo::from_parts(d, flip_map, vec![0.0; d.len()]);
     let maps = [Diffeo::identity(d), shift, down, flip];
     let c = crate::structure::commutation_table(&maps);
-    for j in 0..maps.len() {
-        assert_eq!(c[j][j], 0.0);
-        for k in 0..maps.len() {
-            assert_eq!(c[j][k], c[k][j]);
+    for (j, row) in c.iter().enumerate() {
+        assert_eq!(row[j], 0.0);
+        for (k, &v) in row.iter().enumerate() {
+            assert_eq!(v, c[k][j]);
         }
     }
     assert_eq!(c[1][2], 0.0, "shifts commute");
