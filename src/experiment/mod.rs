@@ -8,6 +8,7 @@ pub mod outdir;
 pub mod output;
 pub mod parts;
 pub mod pipeline;
+pub mod plan;
 pub mod real;
 pub mod shards;
 pub mod summary;

@@ -30,6 +30,7 @@ pub mod domain;
 pub mod encoding;
 pub mod flow;
 pub mod learn;
+pub mod plan;
 pub mod popcode;
 pub mod predict;
 pub mod structure;
