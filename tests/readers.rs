@@ -1,7 +1,7 @@
 //! The real-log readers on the logs in `../shared/data/` (beside the
 //! checkout): they read whole, and random truncations and corruptions of
 //! valid lines never panic and always give an error naming the line.
-//! With CI=true a missing log is a failure, not a skip.
+//! With CI set a missing log is a failure, not a skip (`common::missing`).
 
 mod common;
 
@@ -11,25 +11,7 @@ use diffeolab::reallog::{Format, LogReader, LogSource, Odometry, ReadError, Read
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// A file (or bag directory) of the shared data: `$DIFFEOLAB_DATA/name`,
-/// else `../shared/data/name` beside the checkout.
-fn data(name: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os("DIFFEOLAB_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    let p = dir.join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI needs the real logs: {} is missing",
-            p.display()
-        );
-        eprintln!("{} missing: test not run", p.display());
-        None
-    }
-}
+use common::data;
 
 fn head(p: &Path, n: usize) -> Vec<String> {
     std::fs::read_to_string(p)
@@ -62,6 +44,14 @@ fn whole_logs_read_without_error() {
     }
 }
 
+/// Line `which` of `lines` damaged in one of five ways: `0` cut at `cut`
+/// (one character kept), `1` `junk` inserted at `cut`, `2` `junk` as a
+/// second field, `3` a numeric field inserted at the field boundary nearest
+/// `cut`, after the second field (all fields still numbers, the CARMEN beam
+/// count intact: only the field count is wrong), `4`
+/// `junk` appended as a last field. Modes 3 and 4 reach the reader's "more
+/// fields than … has" check, which modes 0–2 cannot. Returns the text and
+/// the 1-based line number.
 fn corrupt(lines: &[String], which: usize, cut: usize, junk: &str, mode: u8) -> (String, u64) {
     let mut v = lines.to_vec();
     let line = &mut v[which];
@@ -69,9 +59,51 @@ fn corrupt(lines: &[String], which: usize, cut: usize, junk: &str, mode: u8) -> 
     match mode {
         0 => line.truncate(cut.max(1)),  // truncated line
         1 => line.insert_str(cut, junk), // junk inside a field
-        _ => *line = line.replacen(' ', &format!(" {junk} "), 1), // an extra field
+        2 => *line = line.replacen(' ', &format!(" {junk} "), 1), // an extra field
+        3 => {
+            // after the second field at the earliest: a CARMEN beam count stays
+            let second = line.match_indices(' ').nth(1).map_or(0, |(i, _)| i);
+            let cut = cut.max(second);
+            let at = line[cut..].find(' ').map_or(line.len(), |i| cut + i);
+            line.insert_str(at, " 1.5");
+        }
+        _ => line.push_str(&format!(" {junk}")),
     }
     (v.join("\n") + "\n", which as u64 + 1)
+}
+
+/// The corruptions the property reaches only by chance, once each: junk
+/// starting with `#` at column 0 turns a CARMEN line into a comment (one
+/// scan fewer, no error); an extra numeric field and an extra last field
+/// reach the "more fields" check of both formats.
+#[test]
+fn rare_corruptions_a_comment_and_extra_fields() {
+    if let Some(p) = data("mit-csail.clf") {
+        let lines = head(&p, 12);
+        let (text, _) = corrupt(&lines, 5, 0, "#x", 1);
+        let r: Vec<_> = Reader::new(&p, text.as_bytes(), Format::Carmen, Some(361), 80.0).collect();
+        assert!(r.iter().all(|s| s.is_ok()));
+        assert_eq!(r.len(), 8, "the line became a comment");
+        for (mode, cut) in [(3, 0), (3, 100), (3, 3999), (4, 0)] {
+            let (text, _) = corrupt(&lines, 5, cut, "x", mode);
+            let e = Reader::new(&p, text.as_bytes(), Format::Carmen, Some(361), 80.0)
+                .find_map(|s| s.err())
+                .unwrap()
+                .to_string();
+            assert!(e.contains(":6: more fields than a FLASER line with 361 beams has"), "{e}");
+        }
+    }
+    if let Some(p) = data("breezyslam_exp1.dat") {
+        let lines = head(&p, 8);
+        for (mode, cut) in [(3, 0), (3, 2000), (4, 0)] {
+            let (text, _) = corrupt(&lines, 2, cut, "x", mode);
+            let e = Reader::new(&p, text.as_bytes(), Format::BreezySlam, Some(683), 80.0)
+                .find_map(|s| s.err())
+                .unwrap()
+                .to_string();
+            assert!(e.contains(":3: 708 fields where a scan of 683 beams has 707"), "{e}");
+        }
+    }
 }
 
 proptest! {
@@ -87,23 +119,37 @@ proptest! {
     })]
 
     #[test]
-    fn corrupted_carmen_lines_are_rejected_with_their_line(which in 3usize..12, cut in 0usize..4000, mode in 0u8..3, junk in "[#%@xz]{1,4}") {
+    fn corrupted_carmen_lines_are_rejected_with_their_line(which in 3usize..12, cut in 0usize..4000, mode in 0u8..5, junk in "[#%@xz]{1,4}") {
         let Some(p) = data("mit-csail.clf") else { return Ok(()) };
         let lines = head(&p, 12);
         let (text, line) = corrupt(&lines, which, cut, &junk, mode);
         let r: Vec<_> = Reader::new(&p, text.as_bytes(), Format::Carmen, Some(361), 80.0).collect();
-        if let Some(e) = r.iter().find_map(|s| s.as_ref().err()) {
-            let msg = e.to_string();
-            prop_assert!(msg.contains(&format!(":{line}:")), "{msg}");
-        } else {
-            // a cut that happens to leave a valid line (e.g. at a field
-            // boundary followed by a complete message) must still be whole
+        let e = r.iter().find_map(|s| s.as_ref().err());
+        let corrupted = text.lines().nth(line as usize - 1).unwrap();
+        let fields = |l: &str| l.split_whitespace().map(String::from).collect::<Vec<_>>();
+        let (now, was) = (fields(corrupted), fields(&lines[line as usize - 1]));
+        // what the line became, decided from the text alone (never by luck):
+        if corrupted.starts_with('#') {
+            // `#` at column 0 (junk inserted at cut 0): a comment, skipped
+            prop_assert!(e.is_none(), "a comment was rejected: {:?}", e);
+            prop_assert_eq!(r.len(), 8);
+        } else if now.len() == was.len() && now[..now.len() - 2] == was[..was.len() - 2] {
+            // only host or logger_timestamp changed (free text, never
+            // parsed): still a valid FLASER line
+            prop_assert!(e.is_none(), "a valid line was rejected: {:?}", e);
             prop_assert_eq!(r.len(), 9);
+        } else {
+            let msg = e.map(|e| e.to_string());
+            prop_assert!(msg.as_ref().is_some_and(|m| m.contains(&format!(":{line}:"))), "mode {}: {:?} for {:?}", mode, msg, corrupted);
+            if mode >= 3 {
+                let m = msg.unwrap();
+                prop_assert!(m.contains("more fields than a FLASER line with 361 beams has"), "{}", m);
+            }
         }
     }
 
     #[test]
-    fn corrupted_breezyslam_lines_are_rejected_with_their_line(which in 0usize..8, cut in 0usize..4000, mode in 0u8..3, junk in "[#%@xz]{1,4}") {
+    fn corrupted_breezyslam_lines_are_rejected_with_their_line(which in 0usize..8, cut in 0usize..4000, mode in 0u8..5, junk in "[#%@xz]{1,4}") {
         let Some(p) = data("breezyslam_exp1.dat") else { return Ok(()) };
         let lines = head(&p, 8);
         let (text, line) = corrupt(&lines, which, cut, &junk, mode);
@@ -120,6 +166,9 @@ proptest! {
         prop_assert!(e.is_some(), "a corrupted line must be rejected");
         let msg = e.unwrap().to_string();
         prop_assert!(msg.contains(&format!(":{line}:")), "{msg}");
+        if mode >= 3 {
+            prop_assert!(msg.contains("708 fields where a scan of 683 beams has 707"), "{}", msg);
+        }
     }
 }
 

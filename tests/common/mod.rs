@@ -44,21 +44,44 @@ pub fn sweep_summary(dir: &Path) -> diffeolab::experiment::summary::SweepSummary
     read(&dir.join("sweep.json"))
 }
 
-/// Whether python3 with NumPy is here. CI must have it (`.ci/run` installs
-/// it): there a missing NumPy is a failure, elsewhere the test is skipped.
+/// The rule for tests that need something outside the repository (the
+/// real logs of `../shared/data`, python3 with NumPy): with `CI` set (as
+/// `.ci/run` does) a missing prerequisite fails the test; elsewhere the
+/// test says on stderr what it did not exercise and passes.
+pub fn missing(what: &str, why: &str) {
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI must provide {why}: {what} would not be exercised (see .ci/run and README, Tests)"
+    );
+    eprintln!("{why} missing: {what} not exercised");
+}
+
+/// Whether python3 with NumPy is here (see [`missing`] for the rule).
 pub fn have_numpy(what: &str) -> bool {
     let ok = Command::new("python3")
         .args(["-c", "import numpy"])
         .status()
         .is_ok_and(|s| s.success());
     if !ok {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must provide python3 with numpy (see .ci/run)"
-        );
-        eprintln!("numpy not installed: {what} not exercised");
+        missing(what, "python3 with numpy");
     }
     ok
+}
+
+/// A file (or bag directory) of the shared real-log data:
+/// `$DIFFEOLAB_DATA/name`, else `../shared/data/name` beside the checkout
+/// (see [`missing`] for the rule when it is absent).
+pub fn data(name: &str) -> Option<PathBuf> {
+    let dir = std::env::var_os("DIFFEOLAB_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
+    let p = dir.join(name);
+    if p.exists() {
+        Some(p)
+    } else {
+        missing(&format!("the tests on {name}"), &p.display().to_string());
+        None
+    }
 }
 
 /// The sorted names of the entries of `dir`.
