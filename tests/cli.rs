@@ -108,7 +108,13 @@ fn simulate_then_learn_equals_run_and_seeds_are_reproducible() {
         "--out",
         &p("learned"),
     ]);
-    ok(["run", exp, "--quiet", "--seed", "5", "--out", &p("ran")]);
+    // three threads against one below: explicit counts, not the default pool
+    let st = bin()
+        .env("RAYON_NUM_THREADS", "3")
+        .args(["run", exp, "--quiet", "--seed", "5", "--out", &p("ran")])
+        .output()
+        .unwrap();
+    assert!(st.status.success());
     let ran = out.path().join("ran");
     let a = std::fs::read(out.path().join("learned/summary.json")).unwrap();
     let b = std::fs::read(ran.join("summary.json")).unwrap();

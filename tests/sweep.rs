@@ -95,7 +95,9 @@ fn sweep_is_reproducible_across_thread_counts_and_seeds_change_it() {
         );
         out.path().join(name)
     };
-    let a = run("a", None, "4");
+    // explicit counts (not "the default pool", which is 1 on a 1-core
+    // machine and would compare 1 with 1)
+    let a = run("a", Some("3"), "4");
     let b = run("b", Some("1"), "4");
     for f in ["sweep.json", "sweep.csv", "sweep.md"] {
         assert_eq!(
@@ -104,7 +106,7 @@ fn sweep_is_reproducible_across_thread_counts_and_seeds_change_it() {
             "{f}"
         );
     }
-    let c = run("c", None, "5");
+    let c = run("c", Some("3"), "5");
     assert_eq!(sweep_summary(&c).seed, 5);
     assert_ne!(
         std::fs::read(a.join("sweep.json")).unwrap(),

@@ -392,6 +392,7 @@ mod tests {
             arena: [5.0, 5.0],
             obstacles: vec![],
             holdout_from: Some(3),
+            shard: None,
         }
     }
 

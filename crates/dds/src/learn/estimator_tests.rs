@@ -86,15 +86,16 @@ fn batch_size_and_threads_do_not_change_the_result() {
         }
         (est.estimate(0).unwrap(), est.estimate(1).unwrap())
     };
-    let a = run(1);
-    let b = run(5);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let c = pool.install(|| run(64));
+    // explicit thread counts (1 and 3), not "the default pool"
+    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let (one, three) = (pool(1), pool(3));
+    let a = three.install(|| run(1));
+    let b = three.install(|| run(5));
+    let c = one.install(|| run(64));
+    let e = one.install(|| run(1));
     assert_eq!(a, b);
     assert_eq!(a, c);
+    assert_eq!(a, e);
 }
 
 /// The plain algorithm, straight from the definition: per tuple, per
@@ -180,6 +181,9 @@ fn fast_update_equals_plain_algorithm_bitwise() {
             d.cols.len,
             kernels.iter().map(|k| k.name()).collect::<Vec<_>>()
         );
+        for k in KernelPath::ALL.into_iter().filter(|k| !k.is_available()) {
+            eprintln!("  {}: not on this CPU, not tested", k.name());
+        }
         for k in kernels {
             let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
             est.geom.kernel = k;

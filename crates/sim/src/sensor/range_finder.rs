@@ -202,4 +202,114 @@ mod tests {
         rf.observe(&w, &pose, &mut SimRng::seed_from_u64(0), &mut out);
         assert_eq!(out[135], 8.0);
     }
+    /// The pull-back sign end to end, sensor to learner. Rays go
+    /// counter-clockwise (pinned with a scene that is not left-right
+    /// symmetric: one box on the robot's left), and a counter-clockwise
+    /// turn by `k` ray spacings makes `y1[i] = y0[i + k]`, which the learner
+    /// finds as the pull-back `φ(i) = i + k (mod n)` on every ray, across
+    /// the 0/360° seam too. A flipped sign in the sensor (clockwise rays)
+    /// or in the learner (a push-forward) learns `i − k`.
+    #[test]
+    fn rays_go_counter_clockwise_and_a_left_turn_learns_a_shift_up() {
+        use dds::estimator::DdsEstimator;
+        use dds::estimator::SearchWindow;
+        use std::f64::consts::PI;
+        let square = |cx: f32, cy: f32, h: f32| crate::world::Obstacle {
+            parts: vec![vec![
+                [cx - h, cy - h],
+                [cx + h, cy - h],
+                [cx + h, cy + h],
+                [cx - h, cy + h],
+            ]],
+            nonconvex: false,
+            center: [cx, cy],
+            radius: h * 1.5,
+        };
+        let params = WorldParams {
+            arena: [10.0, 8.0],
+            obstacles: 1,
+            ..WorldParams::default()
+        };
+        // a box 1.5 m to the left of a robot at (5, 4) facing +x; the walls
+        // are 4 m away on both sides
+        let w = World::from_obstacles(params.clone(), vec![square(5.0, 5.5, 0.25)]);
+        let n = 360;
+        let mut rf = RangeFinder::full_circle(n);
+        rf.noise_std = 0.0;
+        let mut rng = SimRng::seed_from_u64(0);
+        let mut y = vec![];
+        let pose = |x: f64, y: f64, theta: f64| Pose { x, y, theta };
+        rf.observe(&w, &pose(5.0, 4.0, 0.0), &mut rng, &mut y);
+        // ray i points at -180° + (i + ½)°: ray 270 at +90.5° (left), ray 90 at -89.5°
+        assert!((rf.ray_angle(270).to_degrees() - 90.5).abs() < 1e-3);
+        assert!((y[270] - 1.25).abs() < 0.02, "left: the box, {}", y[270]);
+        assert!((y[90] - 4.0).abs() < 0.02, "right: the wall, {}", y[90]);
+        // a left (counter-clockwise) turn of k = 5 rays, from poses in a
+        // cluttered world: the pull-back is i + 5, across the seam too
+        let k = 5;
+        let w = World::generate(&WorldParams { obstacles: 12, ..params }, 3);
+        let d = rf.domain();
+        assert!(d.cols.wraps);
+        let mut est = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 8 }, 1).unwrap();
+        let (mut y0, mut y1) = (vec![], vec![]);
+        for j in 0..40 {
+            let (x, yy, th) = (1.0 + 0.2 * j as f64, 1.0 + 0.15 * j as f64, 0.7 * j as f64);
+            rf.observe(&w, &pose(x, yy, th), &mut rng, &mut y0);
+            rf.observe(&w, &pose(x, yy, th + k as f64 * PI / 180.0), &mut rng, &mut y1);
+            for i in 0..n {
+                let want = y0[(i + k) % n];
+                assert!((y1[i] - want).abs() < 1e-3, "y1[{i}] = y0[{i} + {k}]");
+            }
+            est.update(0, &y0, &y1);
+        }
+        let phi = est.estimate(0).unwrap();
+        let want: Vec<u32> = (0..n).map(|i| ((i + k) % n) as u32).collect();
+        assert_eq!(phi.map(), &want[..], "the pull-back of a left turn");
+        assert_eq!(&phi.map()[n - k..], &[0, 1, 2, 3, 4][..], "across the seam");
+
+        // through the population code (rows = groups of 4 rays, wrapping):
+        // a left turn of 8 rays is the row shift φ(r, c) = (r + 2 mod 90, c)
+        let code = dds::popcode::PopCode {
+            readings: n,
+            rows: 90,
+            cells: 32,
+            lo: rf.min_range,
+            hi: rf.max_range,
+            sigma: 0.25,
+            wraps: true,
+            centres: dds::popcode::Centres::Uniform,
+        };
+        let d = code.domain();
+        let mut est = DdsEstimator::new(d, SearchWindow { rows: 3, cols: 2 }, 1).unwrap();
+        let (mut c0, mut c1) = (vec![], vec![]);
+        let mut active = vec![false; d.len()];
+        for j in 0..40 {
+            let (x, yy, th) = (1.0 + 0.2 * j as f64, 1.0 + 0.15 * j as f64, 0.7 * j as f64);
+            rf.observe(&w, &pose(x, yy, th), &mut rng, &mut y0);
+            rf.observe(&w, &pose(x, yy, th + 8.0 * PI / 180.0), &mut rng, &mut y1);
+            code.encode(&y0, &mut c0);
+            code.encode(&y1, &mut c1);
+            for (a, v) in active.iter_mut().zip(&c1) {
+                *a |= *v > 1e-3;
+            }
+            est.update(0, &c0, &c1);
+        }
+        let phi = est.estimate(0).unwrap();
+        let cells = code.cells;
+        let mut right = 0;
+        let mut seam_rows = [0usize; 4];
+        for i in (0..d.len()).filter(|&i| active[i]) {
+            let (r, c) = (i / cells, i % cells);
+            let want = ((r + 2) % 90) * cells + c;
+            if phi.map()[i] as usize == want {
+                right += 1;
+                if let Some(s) = [88, 89, 0, 1].iter().position(|&x| x == r) {
+                    seam_rows[s] += 1;
+                }
+            }
+        }
+        let total = active.iter().filter(|a| **a).count();
+        assert!(total > 500 && right as f64 >= 0.99 * total as f64, "{right} of {total}");
+        assert!(seam_rows.iter().all(|&m| m >= 3), "rows 88, 89, 0, 1 shift by +2: {seam_rows:?}");
+    }
 }
