@@ -232,3 +232,173 @@ fn a_late_error_leaves_no_partial_directory() {
     assert_eq!(names, ["sentinel.txt"]);
     sentinels_survive(d.path());
 }
+
+/// `--check`: a result that misses its expected structure is still written
+/// whole, and `run` exits 3 (0 is a match, 2 an error). `sweep --check`
+/// exits 3 only for a nuisance that changes the structure, not for a base
+/// that misses its expectation (README, Sweeps): the variants are judged
+/// against what the base found.
+#[test]
+fn check_exits_3_on_a_missed_structure_and_writes_the_result() {
+    let (d, work) = sandbox();
+    // small.toml finds the still command null: expecting none is a miss
+    let miss = "expected.null_commands=[]";
+    let o = run_in(
+        &work,
+        &[
+            "run",
+            &small(),
+            "--quiet",
+            "--check",
+            "--set",
+            miss,
+            "--out",
+            "r",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let s = common::summary(&work.join("r"));
+    assert!(!s.matches_expected);
+    // without --check the same run succeeds
+    let o = run_in(
+        &work,
+        &["run", &small(), "--quiet", "--set", miss, "--out", "r"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let sweep_file = fixture("small-sweep.toml").to_str().unwrap().to_string();
+    let o = run_in(
+        &work,
+        &[
+            "sweep",
+            &sweep_file,
+            "--quiet",
+            "--check",
+            "--set",
+            miss,
+            "--out",
+            "s",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let sw = common::sweep_summary(&work.join("s"));
+    assert!(!sw.base.matches_expected && sw.all_nuisances_preserved);
+    sentinels_survive(d.path());
+}
+
+/// A rerun that fails after its output was prepared leaves the old output
+/// exactly as it was; a rerun that succeeds replaces it.
+#[test]
+fn a_failed_rerun_keeps_the_old_output_and_a_good_one_replaces_it() {
+    let (d, work) = sandbox();
+    let predict = |frame: &str| {
+        run_in(
+            &work,
+            &[
+                "predict",
+                &small(),
+                "--commands",
+                "0,1",
+                "--frame",
+                frame,
+                "--quiet",
+                "--out",
+                "p",
+            ],
+        )
+    };
+    let o = predict("100");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = |dir: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v = vec![];
+        for name in common::names_in(dir) {
+            let p = dir.join(&name);
+            if p.is_file() {
+                v.push((name, std::fs::read(&p).unwrap()));
+            }
+        }
+        v
+    };
+    let before = files(&work.join("p"));
+    assert!(before.iter().any(|(n, _)| n == "prediction.json"));
+    // the held-out frame is checked after the output is prepared
+    let o = predict("999999999");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(files(&work.join("p")), before, "the old output is intact");
+    assert_eq!(common::names_in(&work), ["p", "sentinel.txt"]);
+    // a good rerun with another frame replaces it
+    let o = predict("120");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let after = files(&work.join("p"));
+    let json = |v: &[(String, Vec<u8>)]| {
+        v.iter()
+            .find(|(n, _)| n == "prediction.json")
+            .unwrap()
+            .1
+            .clone()
+    };
+    assert_ne!(json(&after), json(&before), "replaced");
+    assert_eq!(common::names_in(&work), ["p", "sentinel.txt"]);
+    sentinels_survive(d.path());
+}
+
+/// A `simulate` killed half-way (SIGKILL: nothing can clean up) leaves the
+/// log it replaces exactly as it was, and the next `simulate` of the same
+/// path succeeds.
+#[test]
+fn an_interrupted_simulate_leaves_the_old_log() {
+    let (d, work) = sandbox();
+    let o = run_in(
+        &work,
+        &["simulate", &small(), "--quiet", "--out", "a.jsonl"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let old = std::fs::read(work.join("a.jsonl")).unwrap();
+    let mut child = bin()
+        .current_dir(&work)
+        .args([
+            "simulate",
+            &small(),
+            "--quiet",
+            "--seed",
+            "9",
+            "--set",
+            "duration_s=100000",
+            "--out",
+            "a.jsonl",
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // wait until it is writing (its hidden partial file appears), then kill it
+    let t0 = std::time::Instant::now();
+    while common::names_in(&work).len() <= 2 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "still running when killed"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(
+        std::fs::read(work.join("a.jsonl")).unwrap(),
+        old,
+        "the old log is intact"
+    );
+    let o = run_in(
+        &work,
+        &[
+            "simulate",
+            &small(),
+            "--quiet",
+            "--seed",
+            "4",
+            "--out",
+            "a.jsonl",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(std::fs::read(work.join("a.jsonl")).unwrap(), old);
+    sentinels_survive(d.path());
+}

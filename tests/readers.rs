@@ -90,7 +90,10 @@ fn rare_corruptions_a_comment_and_extra_fields() {
                 .find_map(|s| s.err())
                 .unwrap()
                 .to_string();
-            assert!(e.contains(":6: more fields than a FLASER line with 361 beams has"), "{e}");
+            assert!(
+                e.contains(":6: more fields than a FLASER line with 361 beams has"),
+                "{e}"
+            );
         }
     }
     if let Some(p) = data("breezyslam_exp1.dat") {
@@ -101,7 +104,10 @@ fn rare_corruptions_a_comment_and_extra_fields() {
                 .find_map(|s| s.err())
                 .unwrap()
                 .to_string();
-            assert!(e.contains(":3: 708 fields where a scan of 683 beams has 707"), "{e}");
+            assert!(
+                e.contains(":3: 708 fields where a scan of 683 beams has 707"),
+                "{e}"
+            );
         }
     }
 }

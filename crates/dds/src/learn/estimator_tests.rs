@@ -87,7 +87,12 @@ fn batch_size_and_threads_do_not_change_the_result() {
         (est.estimate(0).unwrap(), est.estimate(1).unwrap())
     };
     // explicit thread counts (1 and 3), not "the default pool"
-    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
     let (one, three) = (pool(1), pool(3));
     let a = three.install(|| run(1));
     let b = three.install(|| run(5));

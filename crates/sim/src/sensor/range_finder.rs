@@ -247,7 +247,13 @@ mod tests {
         // a left (counter-clockwise) turn of k = 5 rays, from poses in a
         // cluttered world: the pull-back is i + 5, across the seam too
         let k = 5;
-        let w = World::generate(&WorldParams { obstacles: 12, ..params }, 3);
+        let w = World::generate(
+            &WorldParams {
+                obstacles: 12,
+                ..params
+            },
+            3,
+        );
         let d = rf.domain();
         assert!(d.cols.wraps);
         let mut est = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 8 }, 1).unwrap();
@@ -255,7 +261,12 @@ mod tests {
         for j in 0..40 {
             let (x, yy, th) = (1.0 + 0.2 * j as f64, 1.0 + 0.15 * j as f64, 0.7 * j as f64);
             rf.observe(&w, &pose(x, yy, th), &mut rng, &mut y0);
-            rf.observe(&w, &pose(x, yy, th + k as f64 * PI / 180.0), &mut rng, &mut y1);
+            rf.observe(
+                &w,
+                &pose(x, yy, th + k as f64 * PI / 180.0),
+                &mut rng,
+                &mut y1,
+            );
             for i in 0..n {
                 let want = y0[(i + k) % n];
                 assert!((y1[i] - want).abs() < 1e-3, "y1[{i}] = y0[{i} + {k}]");
@@ -309,7 +320,13 @@ mod tests {
             }
         }
         let total = active.iter().filter(|a| **a).count();
-        assert!(total > 500 && right as f64 >= 0.99 * total as f64, "{right} of {total}");
-        assert!(seam_rows.iter().all(|&m| m >= 3), "rows 88, 89, 0, 1 shift by +2: {seam_rows:?}");
+        assert!(
+            total > 500 && right as f64 >= 0.99 * total as f64,
+            "{right} of {total}"
+        );
+        assert!(
+            seam_rows.iter().all(|&m| m >= 3),
+            "rows 88, 89, 0, 1 shift by +2: {seam_rows:?}"
+        );
     }
 }
