@@ -134,6 +134,41 @@ fn differential_drive_shards_merge_to_the_whole_run_byte_for_byte() {
     }
 }
 
+/// The car-like pipeline finds its expected structure end to end (`run
+/// --check` exits 0): the robot cannot turn in place, so its three
+/// steering commands at zero speed are null and one redundant group, and
+/// its reversible pairs keep the steering. Two shards merge to the whole
+/// run. At the fixture's seed (deterministic; when it was written it also
+/// passed at seeds 2, 3, 5, 6, 7 and missed at seed 1). The
+/// differential-drive fixture is a shard fixture only: in 600 s it misses
+/// its straight and spinning pairs (their best reverser is "nothing").
+#[test]
+fn car_like_finds_its_structure_and_its_shards_merge() {
+    let t = tempfile::tempdir().unwrap();
+    let st = bin()
+        .args([
+            "run",
+            fixture("small-car-like.toml").to_str().unwrap(),
+            "--quiet",
+            "--check",
+            "--out",
+        ])
+        .arg(t.path().join("r"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        st.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let s = common::summary(&t.path().join("r"));
+    assert_eq!(s.structure.null_commands.len(), 3);
+    assert_eq!(s.structure.redundant_groups.len(), 1);
+    assert_eq!(s.structure.reversible_pairs.len(), 3);
+    contract("small-car-like.toml", &[SHORT], 4, 2);
+}
+
 #[test]
 fn shards_of_a_quantile_code_share_shard_zeros_calibration() {
     let q = [
