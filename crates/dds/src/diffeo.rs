@@ -322,6 +322,29 @@ mod tests {
         (0..n).map(|i| i as f32).collect()
     }
 
+    /// `translation(dr, dc)` moves the content by `(+dr, +dc)`: cell
+    /// `(r, c)` pulls from `(r − dr, c − dc)` (rows wrap here); a source off
+    /// the bounded columns keeps the cell itself with Γ = ∞. (The doc-test
+    /// says so too, but `cargo test --lib` and the mutation runs skip
+    /// doc-tests.)
+    #[test]
+    fn translation_moves_the_content_by_plus_dr_dc() {
+        let d = Domain::new_2d(4, true, 5, false);
+        let t = Diffeo::translation(d, 1, 2);
+        for i in 0..d.len() {
+            let (r, c) = d.coords(i);
+            if c >= 2 {
+                assert_eq!(t.map()[i] as usize, ((r + 3) % 4) * 5 + c - 2, "cell {i}");
+                assert_eq!(t.gamma()[i], 0.0);
+            } else {
+                assert_eq!(t.map()[i] as usize, i);
+                assert_eq!(t.gamma()[i], f32::INFINITY);
+            }
+        }
+        let y = ramp(20);
+        assert_eq!(t.apply(&y)[5 + 3], y[1], "(1, 3) from (0, 1)");
+    }
+
     #[test]
     fn bijection_then_inverse_is_identity() {
         let d = Domain::new_2d(9, true, 7, true);
