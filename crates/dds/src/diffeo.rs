@@ -345,6 +345,43 @@ mod tests {
         assert_eq!(t.apply(&y)[5 + 3], y[1], "(1, 3) from (0, 1)");
     }
 
+    /// A hole of the inverse takes the mean of all eight neighbours: Γ
+    /// distinct per cell, so leaving one neighbour out or counting one twice
+    /// changes the hole's Γ.
+    #[test]
+    fn a_hole_averages_its_eight_neighbours() {
+        let d = Domain::new_2d(5, false, 5, false);
+        let h = 2 * 5 + 2;
+        let mut map: Vec<u32> = (0..25).collect();
+        map[h] = h as u32 + 1; // the centre pulls from its right: nothing maps to it
+        let gamma: Vec<f32> = (0..25).map(|i| i as f32 + 1.0).collect();
+        let inv = Diffeo::from_parts(d, map, gamma.clone()).inverse();
+        // (2, 3) is the source of itself and of the centre: the mean Γ
+        let g23 = (gamma[h + 1] + gamma[h]) / 2.0;
+        assert_eq!(inv.gamma()[h + 1], g23);
+        let neighbours = [h - 6, h - 5, h - 4, h - 1, h + 4, h + 5, h + 6];
+        let sum: f32 = neighbours.iter().map(|&j| gamma[j]).sum::<f32>() + g23;
+        assert_eq!(inv.gamma()[h], sum / 8.0);
+        assert_eq!(inv.map()[h] as usize, h, "mean displacement (0, -1/16): itself");
+    }
+
+    /// A hole's displacement is the mean of its neighbours' column
+    /// displacements, with their sign: on one wrapping row (or column), φ(l) = l − 1
+    /// except φ(3) = 1, so cell 2 is a hole between cell 1 (mean of +1 and
+    /// +2) and cell 3 (+1): (1.5 + 1)/2 = 1.25 rounds to +1, ψ(2) = 3.
+    #[test]
+    fn a_hole_takes_its_neighbours_mean_column_displacement() {
+        // along the columns of one row, and along the rows of one column
+        for d in [Domain::new_1d(8, true), Domain::new_2d(8, true, 1, false)] {
+            let mut map: Vec<u32> = (0..8).map(|l| ((l + 7) % 8) as u32).collect();
+            map[3] = 1;
+            let inv = Diffeo::from_parts(d, map, vec![0.0; 8]).inverse();
+            assert_eq!(inv.map()[1], 3, "1.5 rounds away from zero");
+            assert_eq!(inv.map()[2], 3, "the hole");
+            assert_eq!(inv.map()[4], 5);
+        }
+    }
+
     #[test]
     fn bijection_then_inverse_is_identity() {
         let d = Domain::new_2d(9, true, 7, true);
