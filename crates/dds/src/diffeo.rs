@@ -382,6 +382,21 @@ mod tests {
         }
     }
 
+    /// The weighted distance is the weighted mean `Σ w·d / Σ w`, cell `i`
+    /// weighted by `(wa[i] + wb[i]) / 2`; with no weight anywhere it is the
+    /// unweighted distance (not 0/0).
+    #[test]
+    fn weighted_distance_is_a_weighted_mean_and_falls_back_without_weights() {
+        let d = Domain::new_1d(4, true);
+        let a = Diffeo::identity(d);
+        let b = Diffeo::from_parts(d, vec![0, 2, 2, 3], vec![0.0; 4]);
+        // w = [1, 0.5, 0, 0]; only cell 1 differs, by one cell
+        let w = a.distance_weighted_by(&b, &[1.0, 1.0, 0.0, 0.0], &[1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(w, 0.5 / 1.5);
+        assert_eq!(a.distance_weighted_by(&b, &[0.0; 4], &[0.0; 4]), 0.25);
+        assert_eq!(a.distance(&b), 0.25);
+    }
+
     #[test]
     fn bijection_then_inverse_is_identity() {
         let d = Domain::new_2d(9, true, 7, true);
