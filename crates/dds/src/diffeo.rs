@@ -398,6 +398,16 @@ mod tests {
     }
 
     #[test]
+    fn identity_distance_is_the_mean_displacement() {
+        let d = Domain::new_1d(6, true);
+        assert_eq!(Diffeo::translation(d, 0, 2).identity_distance(), 2.0);
+        assert_eq!(Diffeo::translation(d, 0, -3).identity_distance(), 3.0);
+        let b = Diffeo::from_parts(d, vec![0, 1, 2, 3, 4, 0], vec![0.0; 6]);
+        assert_eq!(b.identity_distance(), 1.0 / 6.0, "5 → 0 across the seam: 1 cell");
+        assert_eq!(Diffeo::identity(d).identity_distance(), 0.0);
+    }
+
+    #[test]
     fn bijection_then_inverse_is_identity() {
         let d = Domain::new_2d(9, true, 7, true);
         let a = Diffeo::translation(d, 2, -3);

@@ -364,3 +364,18 @@ fn a_command_without_reverse_pairs_with_nothing() {
     let s = detect(&tables(&m), 4.0);
     assert_eq!(s.reversible_pairs, vec![(1, 2)]);
 }
+
+/// The canonical form sorts and deduplicates everything, and writes every
+/// pair low index first.
+#[test]
+fn canonical_sorts_dedups_and_orders_pairs() {
+    let s = Structure {
+        null_commands: vec![4, 1, 4],
+        redundant_groups: vec![vec![7, 5, 5], vec![3, 2]],
+        reversible_pairs: vec![(3, 1), (0, 2), (1, 3), (2, 2)],
+    }
+    .canonical();
+    assert_eq!(s.null_commands, [1, 4]);
+    assert_eq!(s.redundant_groups, [vec![2, 3], vec![5, 7]]);
+    assert_eq!(s.reversible_pairs, [(0, 2), (1, 3), (2, 2)]);
+}
