@@ -177,6 +177,41 @@ mod tests {
         assert_eq!(velocity(CommandModel::Unicycle, &b, &a), None);
     }
 
+    /// Headings wrap at ±π: from π − 0.05 to −π + 0.05 is a left turn of
+    /// 0.1 rad (not −2π + 0.1), the other way a right turn; forward is
+    /// along the heading also there (facing −x, moving −x is forward).
+    #[test]
+    fn heading_differences_wrap_at_plus_minus_pi() {
+        use std::f64::consts::PI;
+        let p = |t: f64, x: f64, th: f64| scan(t, Odometry::Pose([x, 0.0, th]));
+        let v = velocity(
+            CommandModel::Unicycle,
+            &p(0.0, 0.0, PI - 0.05),
+            &p(0.5, -0.1, -PI + 0.05),
+        )
+        .unwrap();
+        assert!((v[1] - 0.2).abs() < 1e-9, "{v:?}");
+        assert!((v[0] - 0.2 * (PI - 0.05).cos().abs()).abs() < 1e-9, "{v:?}");
+        let v = velocity(
+            CommandModel::Unicycle,
+            &p(0.0, 0.0, -PI + 0.05),
+            &p(0.5, 0.0, PI - 0.05),
+        )
+        .unwrap();
+        assert!((v[1] + 0.2).abs() < 1e-9, "{v:?}");
+        // a whole turn and a bit between two scans reads as the bit
+        let v = velocity(
+            CommandModel::Unicycle,
+            &p(0.0, 0.0, 0.1),
+            &p(1.0, 0.0, 0.3 + 2.0 * PI),
+        )
+        .unwrap();
+        assert!((v[1] - 0.2).abs() < 1e-9, "{v:?}");
+        // exactly π either way is +π (the half-open interval (−π, π])
+        assert_eq!(wrap(PI), PI);
+        assert_eq!(wrap(-PI), PI);
+    }
+
     #[test]
     fn deadband_scales_with_the_data() {
         let s: Vec<[f64; 2]> = (0..100).map(|i| [i as f64 * 0.01, -(i as f64)]).collect();

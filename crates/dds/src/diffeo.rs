@@ -362,7 +362,11 @@ mod tests {
         let neighbours = [h - 6, h - 5, h - 4, h - 1, h + 4, h + 5, h + 6];
         let sum: f32 = neighbours.iter().map(|&j| gamma[j]).sum::<f32>() + g23;
         assert_eq!(inv.gamma()[h], sum / 8.0);
-        assert_eq!(inv.map()[h] as usize, h, "mean displacement (0, -1/16): itself");
+        assert_eq!(
+            inv.map()[h] as usize,
+            h,
+            "mean displacement (0, -1/16): itself"
+        );
     }
 
     /// A hole's displacement is the mean of its neighbours' column
@@ -403,7 +407,11 @@ mod tests {
         assert_eq!(Diffeo::translation(d, 0, 2).identity_distance(), 2.0);
         assert_eq!(Diffeo::translation(d, 0, -3).identity_distance(), 3.0);
         let b = Diffeo::from_parts(d, vec![0, 1, 2, 3, 4, 0], vec![0.0; 6]);
-        assert_eq!(b.identity_distance(), 1.0 / 6.0, "5 → 0 across the seam: 1 cell");
+        assert_eq!(
+            b.identity_distance(),
+            1.0 / 6.0,
+            "5 → 0 across the seam: 1 cell"
+        );
         assert_eq!(Diffeo::identity(d).identity_distance(), 0.0);
     }
 

@@ -379,3 +379,50 @@ fn canonical_sorts_dedups_and_orders_pairs() {
     assert_eq!(s.redundant_groups, [vec![2, 3], vec![5, 7]]);
     assert_eq!(s.reversible_pairs, [(0, 2), (1, 3), (2, 2)]);
 }
+
+/// Tables of maps that are all equal: nothing to normalise by (every raw
+/// distance is 0), so the normaliser is 1 and the tables are 0, not 0/0.
+#[test]
+fn equal_maps_give_zero_tables_not_nan() {
+    let maps = shifts(&[(1, 0), (1, 0), (1, 0)]);
+    let t = tables(&maps);
+    for row in t.distance.iter().chain(&t.anti_distance) {
+        assert!(
+            row.iter().all(|&v| v == 0.0 || (v > 0.0 && v.is_finite())),
+            "{row:?}"
+        );
+    }
+    assert!(t.distance.iter().flatten().all(|&v| v == 0.0));
+    assert_eq!(t.identity, t.identity_raw, "normaliser 1");
+    assert!(t.identity_raw.iter().all(|&v| v > 0.0));
+}
+
+#[test]
+fn method_names_round_trip() {
+    let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    assert_eq!(
+        names,
+        [
+            "paper",
+            "learned-inverse",
+            "weighted",
+            "weighted-learned-inverse"
+        ]
+    );
+    for m in Method::ALL {
+        assert_eq!(Method::from_name(m.name()), Some(m));
+    }
+    assert_eq!(Method::from_name("Paper"), None);
+    assert_eq!(Method::from_name(""), None);
+}
+
+/// The weights of a computed inverse: cell φ(l) gets the mean weight of
+/// the cells l that map to it; a cell no l maps to gets 0.
+#[test]
+fn transported_weights_are_means_over_the_preimage() {
+    let d = Domain::new_1d(4, false);
+    // cells 0 and 1 pull from 1, cell 2 from 3, cell 3 from 3: 0 and 2 are holes
+    let phi = Diffeo::from_parts(d, vec![1, 1, 3, 3], vec![0.0; 4]);
+    let w = super::transport(&phi, &[0.25, 0.75, 2.0, 6.0]);
+    assert_eq!(w, [0.0, 0.5, 0.0, 4.0]);
+}
