@@ -426,3 +426,18 @@ fn transported_weights_are_means_over_the_preimage() {
     let w = super::transport(&phi, &[0.25, 0.75, 2.0, 6.0]);
     assert_eq!(w, [0.0, 0.5, 0.0, 4.0]);
 }
+
+/// How well "doing nothing" reverses j: ½ (D(φ_j, Id) + D(φ_j⁻¹, Id)); for
+/// a translation on the torus both terms are its motion.
+#[test]
+fn identity_reverse_is_the_mean_of_both_identity_distances() {
+    let maps = shifts(&[(1, 0), (0, 2), (2, 2), (0, 0)]);
+    let t = tables(&maps);
+    for (j, m) in maps.iter().enumerate() {
+        let want = 0.5 * (m.identity_distance() + m.inverse().identity_distance());
+        assert_eq!(t.identity_reverse_raw[j], want, "map {j}");
+        assert_eq!(t.identity_reverse_raw[j], t.identity_raw[j]);
+    }
+    assert_eq!(t.identity_reverse_raw[1], 2.0);
+    assert_eq!(t.identity_reverse_raw[3], 0.0);
+}
