@@ -663,6 +663,69 @@ mod tests {
         }
     }
 
+    /// The measured log of a CARMEN log at `times` with these keys.
+    fn measured(
+        dir: &Path,
+        (hold, settle, min): (f64, usize, u64),
+        times: &[f64],
+    ) -> Result<crate::config::RealLog, String> {
+        let p = dir.join("t.toml");
+        let toml = format!(
+            "name = \"t\"\n[log]\nformat = \"carmen\"\npath = \"t.clf\"\nfov_deg = 180.0\nholdout_fraction = {hold}\nmax_gap_factor = 3.0\n[odometry]\nmodel = \"unicycle\"\nmin_pairs = {min}\nsettle_pairs = {settle}\n[learner]\nsearch_radius_cells = [1, 1]\n"
+        );
+        std::fs::write(&p, toml).unwrap();
+        std::fs::write(dir.join("t.clf"), carmen(times)).unwrap();
+        match load_experiment(&p) {
+            Ok(Experiment::Single(e)) => Ok(e.real.clone().unwrap()),
+            Ok(_) => panic!("single"),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    /// `prepare`: 30 scans 0.1 s apart, forward over pairs 0..9 and still
+    /// over 10..28 (see `carmen`). The hold-out split is by time; settling
+    /// drops the pairs within `settle_pairs` of a command change or of an
+    /// end; a gap longer than `max_gap_factor` median periods drops its
+    /// pair; a command needs `min_pairs` training pairs, exactly.
+    #[test]
+    fn settle_min_pairs_hold_out_and_gaps_count_as_documented() {
+        let d = tempfile::tempdir().unwrap();
+        let t = times(30);
+        // split at 0 + 0.5 · 2.9 = 1.45 s: the first held-out scan is 15
+        let r = measured(d.path(), (0.5, 0, 1), &t).unwrap();
+        assert_eq!(r.holdout_from, 15);
+        let per = |r: &crate::config::RealLog, u: [f64; 2]| {
+            let (_, a, b) = r.stats.pairs_per_command.iter().find(|p| p.0 == u).unwrap();
+            (*a, *b)
+        };
+        let (fwd, still) = ([1.0, 0.0], [0.0, 0.0]);
+        assert_eq!((per(&r, fwd), per(&r, still)), ((10, 0), (5, 14)));
+        assert_eq!((r.stats.dropped_unsettled, r.stats.dropped_gap), (0, 0));
+        assert!(r.alphabet.contains(&fwd) && r.alphabet.contains(&still));
+        // settle_pairs = 1: pairs 0, 9, 10 and 28 are unsettled
+        let r = measured(d.path(), (0.5, 1, 1), &t).unwrap();
+        assert_eq!(r.stats.dropped_unsettled, 4);
+        assert_eq!((per(&r, fwd), per(&r, still)), ((8, 0), (4, 13)));
+        let unsettled: Vec<usize> = (0..29).filter(|&k| r.pair_commands[k].is_none()).collect();
+        assert_eq!(unsettled, [0, 9, 10, 28]);
+        // min_pairs: the still command has 5 training pairs; 5 keeps it, 6 does not
+        assert!(measured(d.path(), (0.5, 0, 5), &t).is_ok());
+        let e = measured(d.path(), (0.5, 0, 6), &t).unwrap_err();
+        assert!(
+            e.contains("odometry.min_pairs") && e.contains("fewer than 2 commands"),
+            "{e}"
+        );
+        // a 5 s gap before scan 20: that pair is dropped, the others kept
+        let mut g = t.clone();
+        for x in &mut g[20..] {
+            *x += 5.0;
+        }
+        let r = measured(d.path(), (0.5, 0, 1), &g).unwrap();
+        assert_eq!(r.stats.dropped_gap, 1);
+        assert!(r.pair_commands[19].is_none() && r.pair_commands[18].is_some());
+        assert!((r.stats.median_period_s - 0.1).abs() < 1e-9);
+    }
+
     #[test]
     fn equal_and_reversed_timestamps_are_clear_errors() {
         let d = tempfile::tempdir().unwrap();

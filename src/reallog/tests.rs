@@ -18,6 +18,33 @@ mod reading {
         Reader::new(Path::new("t.log"), text.as_bytes(), f, None, 80.0).collect()
     }
 
+    /// A reading is valid when `0 < r < no_return_at` (80 here): 0, a
+    /// negative reading, exactly `no_return_at` and above are invalid
+    /// (NaN); just inside both ends is kept as written. BreezySLAM
+    /// millimetres the same way: 0 (no return) is invalid.
+    #[test]
+    fn readings_at_zero_below_and_at_no_return_at_are_invalid() {
+        let line =
+            "FLASER 7 0 -0.5 1e-6 79.99 80 80.01 2.5 1.0 2.0 0.5 1.0 2.0 0.5 100.25 host 100.3\n";
+        let s = read(line, Format::Carmen).remove(0).unwrap();
+        let valid: Vec<bool> = s.ranges.iter().map(|r| !r.is_nan()).collect();
+        assert_eq!(valid, [false, false, true, true, false, false, true]);
+        assert_eq!((s.ranges[2], s.ranges[3], s.ranges[6]), (1e-6, 79.99, 2.5));
+        let mut f: Vec<String> = vec!["1000".into(), "0".into(), "0".into(), "0".into()];
+        f.extend((0..20).map(|_| "0".to_string()));
+        f.extend(["0", "1500", "80000", "79990"].map(String::from));
+        let s = read(&(f.join(" ") + "\n"), Format::BreezySlam)
+            .remove(0)
+            .unwrap();
+        assert_eq!(s.ranges.len(), 4);
+        assert!(
+            s.ranges[0].is_nan() && s.ranges[2].is_nan(),
+            "{:?}",
+            s.ranges
+        );
+        assert_eq!((s.ranges[1], s.ranges[3]), (1.5, 79.99));
+    }
+
     #[test]
     fn reads_flaser_and_marks_no_return() {
         let text = format!(
