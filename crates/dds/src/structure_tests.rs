@@ -441,3 +441,47 @@ fn identity_reverse_is_the_mean_of_both_identity_distances() {
     assert_eq!(t.identity_reverse_raw[1], 2.0);
     assert_eq!(t.identity_reverse_raw[3], 0.0);
 }
+
+/// Tables written by hand: identity distances `d`, every map far from every
+/// other (D = 100) and no reverser (a = 100) unless set.
+fn hand_tables(d: &[f64]) -> Tables {
+    let n = d.len();
+    let far = |v: f64| {
+        (0..n)
+            .map(|j| (0..n).map(|k| if j == k { 0.0 } else { v }).collect())
+            .collect::<Vec<Vec<f64>>>()
+    };
+    Tables {
+        distance_raw: far(100.0),
+        anti_distance_raw: far(100.0),
+        distance: far(1.0),
+        anti_distance: far(1.0),
+        identity_raw: d.to_vec(),
+        identity: d.to_vec(),
+        identity_reverse_raw: d.to_vec(),
+    }
+}
+
+/// Equal ratio breaks (5, 5 and 5 after the first, second and third
+/// smallest): the first wins, so the fewest commands are called null.
+#[test]
+fn an_exact_tie_between_null_breaks_takes_the_first() {
+    let t = hand_tables(&[25.0, 1.0, 125.0, 5.0, 130.0, 140.0]);
+    assert_eq!(detect(&t, 4.0).null_commands, [1]);
+    // a larger second break wins
+    let t = hand_tables(&[30.0, 1.0, 150.0, 5.0, 155.0, 160.0]);
+    assert_eq!(detect(&t, 4.0).null_commands, [1, 3]);
+}
+
+/// A reverser must undo the motion strictly better than doing nothing: at
+/// an exact tie with "nothing" there is no pair; just below it, a pair.
+#[test]
+fn a_reverser_that_only_ties_with_doing_nothing_pairs_with_nothing() {
+    let mut t = hand_tables(&[3.0, 3.0, 3.0]);
+    t.anti_distance_raw[0][1] = 3.0;
+    t.anti_distance_raw[1][0] = 3.0;
+    assert!(detect(&t, 4.0).reversible_pairs.is_empty());
+    t.anti_distance_raw[0][1] = 2.999;
+    t.anti_distance_raw[1][0] = 2.999;
+    assert_eq!(detect(&t, 4.0).reversible_pairs, [(0, 1)]);
+}
