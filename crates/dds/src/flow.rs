@@ -304,6 +304,59 @@ mod tests {
         }
     }
 
+    /// A tip exactly on a side (the chosen cost ties with a neighbour) is
+    /// the half-way point towards it; the doc-test's cases, which `--lib`
+    /// runs skip.
+    #[test]
+    fn refine_at_the_ends_and_without_a_side() {
+        assert_eq!(refine(Some(1.0), 1.0, Some(2.0)), -0.5);
+        assert_eq!(refine(Some(2.0), 1.0, Some(1.0)), 0.5);
+        assert!((refine(Some(1.25), 0.25, Some(0.75)) - 0.25).abs() < 1e-6);
+        assert_eq!(refine(None, 0.0, Some(1.0)), 0.0);
+        assert_eq!(refine(Some(1.0), 0.0, None), 0.0);
+        assert_eq!(
+            refine(Some(f64::INFINITY), 0.0, Some(1.0)),
+            0.0,
+            "not finite"
+        );
+    }
+
+    /// `refined` reads each axis's correction from the two neighbours along
+    /// that axis: a landscape with its tip at (+0.25, −0.375) from the
+    /// learned displacement (1, −1).
+    #[test]
+    fn refined_corrects_each_axis_from_its_own_neighbours() {
+        let d = Domain::new_2d(6, false, 7, false);
+        let map = Diffeo::translation(d, -1, 1); // pull from (r + 1, c − 1)
+        let f = refined(&map, |i, dr, dc| {
+            let (r, c) = d.coords(i);
+            if !(1..=4).contains(&r) || !(1..=5).contains(&c) {
+                return None; // only inner cells have a landscape
+            }
+            Some(2.0 * (dr as f64 - 1.25).abs() + 3.0 * (dc as f64 + 1.375).abs())
+        });
+        let inner = d.cell(2, 3);
+        let [a, b] = f.displacements()[inner];
+        assert!(
+            (a - 1.25).abs() < 1e-6 && (b + 1.375).abs() < 1e-6,
+            "{a} {b}"
+        );
+        // no cost at the chosen displacement: the integer displacement
+        assert_eq!(f.displacements()[d.cell(0, 3)], [1.0, -1.0]);
+    }
+
+    /// A step past a bounded axis stops at its last cell (n − 1), and below
+    /// 0 at 0; a wrapping axis wraps.
+    #[test]
+    fn steps_clamp_on_bounded_axes_and_wrap_on_circles() {
+        let d = Domain::new_2d(3, true, 4, false);
+        let f = Flow::new(d, vec![[2.5, 10.0]; 12]);
+        assert_eq!(f.step([0.0, 0.0]), [2.5, 3.0]);
+        assert_eq!(f.step([1.0, 2.0]), [0.5, 3.0]);
+        let f = Flow::new(d, vec![[-1.0, -10.0]; 12]);
+        assert_eq!(f.step([0.0, 2.0]), [2.0, 0.0]);
+    }
+
     #[test]
     fn refine_finds_the_tip_of_a_v() {
         for s in [-0.5f64, -0.3, 0.0, 0.1, 0.45] {
