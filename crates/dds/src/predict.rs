@@ -543,3 +543,72 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod by_hand {
+    use super::*;
+    use crate::domain::Domain;
+
+    #[test]
+    fn known_cells_and_their_fraction() {
+        assert!(is_known(0.1, 2, 0.05) && !is_known(0.11, 2, 0.05));
+        assert!(is_known(0.3, 3, 0.1) && !is_known(0.3, 2, 0.1));
+        assert!(!is_known(f32::INFINITY, 200, 0.05));
+        let g = [0.0, 0.04, 0.2, f32::INFINITY];
+        assert_eq!(certain_fraction(&g, 1, 0.05), 0.5);
+        assert_eq!(certain_fraction(&g, 4, 0.05), 0.75);
+    }
+
+    /// Five frames through an evaluator of a shift with Γ [0, 0, 0.2, ∞]
+    /// (command 0) and the identity (command 1), horizons 1 and 2, every
+    /// number worked out by hand: a contact on arrival at frame 2 drops the
+    /// tuples that end there or span it, a command change drops the
+    /// horizon-2 tuple over it, only known cells count.
+    #[test]
+    fn an_evaluator_counts_known_cells_held_commands_and_contacts() {
+        let d = Domain::new_1d(4, true);
+        let shift = Diffeo::from_parts(d, vec![3, 0, 1, 2], vec![0.0, 0.0, 0.2, f32::INFINITY]);
+        let mut e = Evaluator::new(&[shift, Diffeo::identity(d)], &[1, 2], 1, 0.1);
+        assert_eq!(e.horizons(), &[1, 2]);
+        let frames: [([f32; 4], usize, bool); 5] = [
+            ([1.0, 2.0, 3.0, 4.0], 0, false),
+            ([4.0, 1.0, 2.0, 3.5], 0, false),
+            ([3.0, 4.0, 1.0, 2.0], 0, true),
+            ([2.0, 3.0, 4.0, 1.0], 1, false),
+            ([2.0, 3.0, 4.0, 1.5], 1, false),
+        ];
+        for (y, u, c) in frames {
+            e.push(y.to_vec(), y.to_vec(), u, c);
+        }
+        let r = e.results();
+        assert_eq!(r.len(), 2, "{r:?}");
+        let (s0, s1) = (&r[0], &r[1]);
+        // command 0, horizon 1: frames 0 → 1 and 2 → 3, cells 0 and 1 known
+        assert_eq!((s0.command, s0.horizon, s0.samples), (0, 1, 2));
+        assert_eq!((s0.error, s0.baseline_error, s0.certain_fraction), (0.0, 1.5, 0.5));
+        assert_eq!(s0.error_integer_maps, 0.0);
+        // command 1, horizon 1: frame 3 → 4, all four cells known
+        assert_eq!((s1.command, s1.horizon, s1.samples), (1, 1, 1));
+        assert_eq!((s1.error, s1.baseline_error, s1.certain_fraction), (0.125, 0.125, 1.0));
+        assert_eq!(s1.error_integer_maps, 0.125);
+        // no horizon-2 tuple survived, so no example
+        assert!(e.examples().iter().all(|x| x.is_none()));
+    }
+
+    /// An interval of 2 frames: horizon 1 spans 2 frames, so three frames
+    /// give one tuple (0 → 2), kept as the example of the largest horizon.
+    #[test]
+    fn horizons_count_in_intervals_of_frames() {
+        let d = Domain::new_1d(3, true);
+        let mut e = Evaluator::new(&[Diffeo::identity(d)], &[1], 2, 0.1);
+        for k in 0..3 {
+            let y = vec![k as f32; 3];
+            e.push(y.clone(), y, 0, false);
+        }
+        let r = e.results();
+        assert_eq!(r.len(), 1);
+        assert_eq!((r[0].samples, r[0].baseline_error), (1, 2.0));
+        let ex = e.examples()[0].as_ref().unwrap();
+        assert_eq!((ex.horizon, ex.start[0], ex.truth[0]), (1, 0.0, 2.0));
+    }
+}
