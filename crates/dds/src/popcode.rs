@@ -311,6 +311,36 @@ mod tests {
         img
     }
 
+    /// A wide kernel (σ = one cell) activates the cells on both sides of
+    /// the reading, each `exp(−d²/2σ²)`, up to 3σ and no further.
+    #[test]
+    fn a_wide_kernel_activates_both_sides_up_to_three_sigma() {
+        let pc = uniform(10, 10.0, 1.0);
+        let img = code(&pc, 5.0);
+        for (j, &v) in img.iter().enumerate() {
+            let d = 5.0 - pc.center(j);
+            let want = if d.abs() <= 3.0 { (-d * d / 2.0).exp() } else { 0.0 };
+            assert!((v - want).abs() < 1e-6, "cell {j}: {v} vs {want}");
+        }
+        assert!(img[2] > 0.0 && img[7] > 0.0 && img[1] == 0.0 && img[8] == 0.0);
+    }
+
+    /// A calibrated code keeps σ as the same fraction of the range (0.1 of
+    /// 0..10 is 0.01 of 0..1), and a reading between two knots maps
+    /// linearly between their levels.
+    #[test]
+    fn calibration_keeps_sigma_as_a_fraction_and_interpolates_between_knots() {
+        let pc = uniform(10, 10.0, 0.1);
+        // 0, 2, 4, …, 8192 (one sample per level): knot k is 2k
+        let q = pc.calibrated((0..=QUANTILE_LEVELS).map(|k| 2.0 * k as f32)).unwrap();
+        assert!((q.sigma - 0.01).abs() < 1e-9, "{}", q.sigma);
+        assert_eq!((q.lo, q.hi), (0.0, 1.0));
+        let k = QUANTILE_LEVELS as f32;
+        assert_eq!(q.coordinate(10.0), 5.0 / k);
+        assert!((q.coordinate(10.5) - 5.25 / k).abs() < 1e-7);
+        assert!((q.coordinate(201.5) - 100.75 / k).abs() < 1e-7);
+    }
+
     /// A reading exactly at the maximum (or minimum) of the range is in
     /// range and activates the last (first) cell, half a cell from its
     /// centre; the next float beyond activates nothing.
