@@ -319,7 +319,11 @@ mod tests {
         let img = code(&pc, 5.0);
         for (j, &v) in img.iter().enumerate() {
             let d = 5.0 - pc.center(j);
-            let want = if d.abs() <= 3.0 { (-d * d / 2.0).exp() } else { 0.0 };
+            let want = if d.abs() <= 3.0 {
+                (-d * d / 2.0).exp()
+            } else {
+                0.0
+            };
             assert!((v - want).abs() < 1e-6, "cell {j}: {v} vs {want}");
         }
         assert!(img[2] > 0.0 && img[7] > 0.0 && img[1] == 0.0 && img[8] == 0.0);
@@ -332,7 +336,9 @@ mod tests {
     fn calibration_keeps_sigma_as_a_fraction_and_interpolates_between_knots() {
         let pc = uniform(10, 10.0, 0.1);
         // 0, 2, 4, …, 8192 (one sample per level): knot k is 2k
-        let q = pc.calibrated((0..=QUANTILE_LEVELS).map(|k| 2.0 * k as f32)).unwrap();
+        let q = pc
+            .calibrated((0..=QUANTILE_LEVELS).map(|k| 2.0 * k as f32))
+            .unwrap();
         assert!((q.sigma - 0.01).abs() < 1e-9, "{}", q.sigma);
         assert_eq!((q.lo, q.hi), (0.0, 1.0));
         let k = QUANTILE_LEVELS as f32;

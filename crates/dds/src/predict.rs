@@ -585,11 +585,17 @@ mod by_hand {
         let (s0, s1) = (&r[0], &r[1]);
         // command 0, horizon 1: frames 0 → 1 and 2 → 3, cells 0 and 1 known
         assert_eq!((s0.command, s0.horizon, s0.samples), (0, 1, 2));
-        assert_eq!((s0.error, s0.baseline_error, s0.certain_fraction), (0.0, 1.5, 0.5));
+        assert_eq!(
+            (s0.error, s0.baseline_error, s0.certain_fraction),
+            (0.0, 1.5, 0.5)
+        );
         assert_eq!(s0.error_integer_maps, 0.0);
         // command 1, horizon 1: frame 3 → 4, all four cells known
         assert_eq!((s1.command, s1.horizon, s1.samples), (1, 1, 1));
-        assert_eq!((s1.error, s1.baseline_error, s1.certain_fraction), (0.125, 0.125, 1.0));
+        assert_eq!(
+            (s1.error, s1.baseline_error, s1.certain_fraction),
+            (0.125, 0.125, 1.0)
+        );
         assert_eq!(s1.error_integer_maps, 0.125);
         // no horizon-2 tuple survived, so no example
         assert!(e.examples().iter().all(|x| x.is_none()));

@@ -293,3 +293,96 @@ fn still_preference_reaches_both_learners() {
         assert_eq!(cell0(0.9), (0, true), "{images:?}");
     }
 }
+
+/// The window's offsets: membership on each axis, storage index and its
+/// inverse, and the tie order (smallest displacement, then rows before
+/// columns moved, then negative first).
+#[test]
+fn window_offsets_index_and_order() {
+    let w = SearchWindow { rows: 1, cols: 2 };
+    assert_eq!(w.cells(), 15);
+    assert!(w.contains(1, 2) && w.contains(-1, -2) && w.contains(0, 0));
+    assert!(!w.contains(2, 0) && !w.contains(0, 3) && !w.contains(-2, -3));
+    for o in 0..w.cells() {
+        let (dr, dc) = w.offset_of(o);
+        assert_eq!(w.index(dr, dc), o);
+    }
+    assert_eq!(
+        (w.offset_of(0), w.offset_of(14), w.offset_of(7)),
+        ((-1, -2), (1, 2), (0, 0))
+    );
+    assert_eq!(w.offset_of(6), (0, -1));
+    let w = SearchWindow { rows: 1, cols: 1 };
+    let order: Vec<(i32, i32)> = w
+        .by_displacement()
+        .iter()
+        .map(|&(r, c, _)| (r, c))
+        .collect();
+    assert_eq!(
+        order,
+        [
+            (0, 0),
+            (0, -1),
+            (0, 1),
+            (-1, 0),
+            (1, 0),
+            (-1, -1),
+            (-1, 1),
+            (1, -1),
+            (1, 1)
+        ]
+    );
+    assert!(
+        w.by_displacement()
+            .iter()
+            .all(|&(r, c, o)| w.index(r, c) == o)
+    );
+    let w = SearchWindow { rows: 2, cols: 2 };
+    let order: Vec<(i32, i32)> = w
+        .by_displacement()
+        .iter()
+        .map(|&(r, c, _)| (r, c))
+        .collect();
+    assert_eq!(
+        &order[9..13],
+        [(0, -2), (0, 2), (-2, 0), (2, 0)],
+        "|d| = 2 after every |d| = √2"
+    );
+}
+
+/// A window fits a domain when its side 2r + 1 does, on each axis; the
+/// error names the axis, the side and the largest radius that fits.
+#[test]
+fn windows_larger_than_the_domain_are_refused_with_the_largest_radius() {
+    let d = Domain::new_2d(5, true, 6, false);
+    assert_eq!(check_window(&d, &SearchWindow { rows: 2, cols: 2 }), Ok(()));
+    assert_eq!(
+        check_window(&d, &SearchWindow { rows: 3, cols: 0 }),
+        Err(WindowError::TooLarge {
+            axis: "rows",
+            side: 7,
+            len: 5,
+            max: 2
+        })
+    );
+    assert_eq!(
+        check_window(&d, &SearchWindow { rows: 0, cols: 3 }),
+        Err(WindowError::TooLarge {
+            axis: "columns",
+            side: 7,
+            len: 6,
+            max: 2
+        })
+    );
+}
+
+/// Columns are padded to whole 16-lane chunks, or 8 for a remainder of at
+/// most 8.
+#[test]
+fn columns_pad_to_whole_chunks() {
+    let p: Vec<usize> = [0, 1, 8, 9, 16, 17, 24, 25, 100]
+        .into_iter()
+        .map(super::padded_cols)
+        .collect();
+    assert_eq!(p, [0, 8, 8, 16, 16, 24, 24, 32, 104]);
+}
