@@ -477,6 +477,22 @@ mod tests {
         .filter(|_| dr.unsigned_abs() as usize <= w.rows && dc.unsigned_abs() as usize <= w.cols)
     }
 
+    /// The memory estimate by hand, equal to a built learner's: 3 × 20
+    /// cells, window 1 × 2 (15 offsets, padded image 5 × 24), two
+    /// commands: u64 sums 60·15·8 B, three 60-cell buffers and one padded
+    /// image per batch slot (256).
+    #[test]
+    fn memory_estimate_by_hand() {
+        let d = Domain::new_2d(3, true, 20, false);
+        let w = SearchWindow { rows: 1, cols: 2 };
+        let per = 60 * 15 * 8 + 60 * 3 * 256 + 5 * 24 * 256;
+        assert_eq!(memory_bytes(&d, &w, 2), 2 * per);
+        let est = DdsEstimatorU8::new(d, w, 2).unwrap();
+        assert_eq!(est.memory_bytes() as u64, 2 * per);
+        let huge = Domain::new_2d(1 << 40, false, 1 << 20, false);
+        assert_eq!(memory_bytes(&huge, &w, 3), u64::MAX);
+    }
+
     #[test]
     fn sums_equal_the_plain_algorithm_on_every_path() {
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
