@@ -493,6 +493,33 @@ mod tests {
         assert_eq!(memory_bytes(&huge, &w, 3), u64::MAX);
     }
 
+    /// 8-bit quantisation: `round(255 (v − lo)/(hi − lo))`, clamped;
+    /// non-finite values read 0.
+    #[test]
+    fn quantise_rounds_clamps_and_zeroes_non_finite_values() {
+        assert_eq!(quantise(5.0, 0.0, 10.0), 128, "127.5 rounds up");
+        assert_eq!(quantise(3.0, 2.0, 6.0), 64, "63.75");
+        assert_eq!(quantise(9.0, 2.0, 6.0), 255);
+        assert_eq!(quantise(-1.0, 2.0, 6.0), 0);
+        assert_eq!(quantise(6.0, 2.0, 6.0), 255);
+        assert_eq!(quantise(f32::NAN, 0.0, 1.0), 0);
+        assert_eq!(quantise(f32::INFINITY, 0.0, 1.0), 0);
+    }
+
+    /// `still_cost`: the zero displacement's cost per cell and tuple on the
+    /// [0, 1] scale, by hand: two tuples with changes 255 and 51 over 3
+    /// cells give 306 / (2 · 255 · 3) = 0.2.
+    #[test]
+    fn still_cost_by_hand() {
+        let d = Domain::new_1d(3, false);
+        let mut e = DdsEstimatorU8::new(d, SearchWindow { rows: 0, cols: 1 }, 1).unwrap();
+        assert_eq!(e.still_cost(0), None, "no tuple yet");
+        e.update(0, &[0, 255, 0], &[255, 255, 0]);
+        e.update(0, &[10, 10, 10], &[10, 61, 10]);
+        assert!((e.still_cost(0).unwrap() - 0.2).abs() < 1e-12);
+        assert!(kernel_peak_pairs_per_s() > 0.0);
+    }
+
     #[test]
     fn sums_equal_the_plain_algorithm_on_every_path() {
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
