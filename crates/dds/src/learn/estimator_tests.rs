@@ -403,3 +403,44 @@ fn memory_estimate_by_hand_and_saturating() {
     let huge = Domain::new_2d(1 << 40, false, 1 << 20, false);
     assert_eq!(memory_bytes(&huge, &w, 3), u64::MAX);
 }
+
+/// `still_cost` by hand: two tuples with changes 1 and 0.2 over 3 cells
+/// give 1.2 / (2 · 3) = 0.2.
+#[test]
+fn still_cost_by_hand() {
+    let d = Domain::new_1d(3, false);
+    let mut e = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1).unwrap();
+    assert_eq!(e.still_cost(0), None);
+    e.update(0, &[0.0, 1.0, 0.0], &[1.0, 1.0, 0.0]);
+    e.update(0, &[0.25, 0.25, 0.25], &[0.25, 0.45, 0.25]);
+    assert!((e.still_cost(0).unwrap() - 0.2).abs() < 1e-6);
+}
+
+/// `still_preference = p` keeps a cell in place when its best cost is at
+/// least `(1 − p)` times the cost of staying: best 0.6, staying 1.0, so
+/// p = 0.5 keeps it and p = 0.3 moves it.
+#[test]
+fn still_preference_threshold_is_one_minus_p_times_staying() {
+    let d = Domain::new_1d(4, true);
+    let learn = |p: f32| {
+        let mut e = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1)
+            .unwrap()
+            .with_still_preference(p);
+        // cell 0: staying costs |1 − 0| = 1, the source at +1 costs |1 − 0.4|
+        e.update(0, &[0.0, 0.4, 5.0, 0.0], &[1.0, 5.0, 9.0, 3.0]);
+        e.estimate(0).unwrap().map()[0]
+    };
+    assert_eq!(learn(0.0), 1);
+    assert_eq!(learn(0.3), 1);
+    assert_eq!(learn(0.5), 0);
+}
+
+#[test]
+fn kernel_name_and_peak_are_real() {
+    assert!(
+        KernelPath::from_name(kernel_path()).is_some(),
+        "{}",
+        kernel_path()
+    );
+    assert!(kernel_peak_pairs_per_s() > 1e3);
+}
