@@ -315,10 +315,15 @@ mod tests {
     /// the reading, each `exp(−d²/2σ²)`, up to 3σ and no further.
     #[test]
     fn a_wide_kernel_activates_both_sides_up_to_three_sigma() {
-        let pc = uniform(10, 10.0, 1.0);
-        let img = code(&pc, 5.0);
+        // a range that does not start at 0: cell j's centre is 2.5 + j
+        let pc = PopCode {
+            lo: 2.0,
+            hi: 12.0,
+            ..uniform(10, 10.0, 1.0)
+        };
+        let img = code(&pc, 7.0);
         for (j, &v) in img.iter().enumerate() {
-            let d = 5.0 - pc.center(j);
+            let d = 7.0 - pc.center(j);
             let want = if d.abs() <= 3.0 {
                 (-d * d / 2.0).exp()
             } else {
@@ -330,11 +335,15 @@ mod tests {
     }
 
     /// A calibrated code keeps σ as the same fraction of the range (0.1 of
-    /// 0..10 is 0.01 of 0..1), and a reading between two knots maps
+    /// −2..8 is 0.01 of 0..1), and a reading between two knots maps
     /// linearly between their levels.
     #[test]
     fn calibration_keeps_sigma_as_a_fraction_and_interpolates_between_knots() {
-        let pc = uniform(10, 10.0, 0.1);
+        let pc = PopCode {
+            lo: -2.0,
+            hi: 8.0,
+            ..uniform(10, 10.0, 0.1)
+        };
         // 0, 2, 4, …, 8192 (one sample per level): knot k is 2k
         let q = pc
             .calibrated((0..=QUANTILE_LEVELS).map(|k| 2.0 * k as f32))
