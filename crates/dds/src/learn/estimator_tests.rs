@@ -388,14 +388,14 @@ fn columns_pad_to_whole_chunks() {
 }
 
 /// The memory estimate made before building a learner, by hand: 3 × 20
-/// cells (columns padded to 24), window 1 × 2 (15 offsets, source rows of
-/// 24 + 4), two commands: accumulators 3·15·24·4 B, buffers 64·3·(28 +
+/// cells (columns padded to 24), window 1 × 3 (21 offsets, source rows of
+/// 24 + 6), two commands: accumulators 3·21·24·4 B, buffers 64·3·(30 +
 /// 24)·4 B, per command; it saturates instead of overflowing.
 #[test]
 fn memory_estimate_by_hand_and_saturating() {
     let d = Domain::new_2d(3, true, 20, false);
-    let w = SearchWindow { rows: 1, cols: 2 };
-    let per = 3 * 15 * 24 * 4 + 64 * 3 * (28 + 24) * 4;
+    let w = SearchWindow { rows: 1, cols: 3 };
+    let per = 3 * 21 * 24 * 4 + 64 * 3 * (30 + 24) * 4;
     assert_eq!(memory_bytes(&d, &w, 2), 2 * per);
     let est = DdsEstimator::new(d, w, 2).unwrap();
     assert_eq!(est.n_commands(), 2);

@@ -478,14 +478,14 @@ mod tests {
     }
 
     /// The memory estimate by hand, equal to a built learner's: 3 × 20
-    /// cells, window 1 × 2 (15 offsets, padded image 5 × 24), two
-    /// commands: u64 sums 60·15·8 B, three 60-cell buffers and one padded
+    /// cells, window 1 × 3 (21 offsets, padded image 5 × 26), two
+    /// commands: u64 sums 60·21·8 B, three 60-cell buffers and one padded
     /// image per batch slot (256).
     #[test]
     fn memory_estimate_by_hand() {
         let d = Domain::new_2d(3, true, 20, false);
-        let w = SearchWindow { rows: 1, cols: 2 };
-        let per = 60 * 15 * 8 + 60 * 3 * 256 + 5 * 24 * 256;
+        let w = SearchWindow { rows: 1, cols: 3 };
+        let per = 60 * 21 * 8 + 60 * 3 * 256 + 5 * 26 * 256;
         assert_eq!(memory_bytes(&d, &w, 2), 2 * per);
         let est = DdsEstimatorU8::new(d, w, 2).unwrap();
         assert_eq!(est.memory_bytes() as u64, 2 * per);
