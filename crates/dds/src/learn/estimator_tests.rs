@@ -417,8 +417,9 @@ fn still_cost_by_hand() {
 }
 
 /// `still_preference = p` keeps a cell in place when its best cost is at
-/// least `(1 − p)` times the cost of staying: best 0.6, staying 1.0, so
-/// p = 0.5 keeps it and p = 0.3 moves it.
+/// least `(1 − p)` times the cost of staying: best 1.2, staying 2.0 (not
+/// 1, so a product and a quotient differ), so p = 0.5 keeps it (1.2 ≥ 1.0)
+/// and p = 0.3 moves it (1.2 < 1.4).
 #[test]
 fn still_preference_threshold_is_one_minus_p_times_staying() {
     let d = Domain::new_1d(4, true);
@@ -426,8 +427,8 @@ fn still_preference_threshold_is_one_minus_p_times_staying() {
         let mut e = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1)
             .unwrap()
             .with_still_preference(p);
-        // cell 0: staying costs |1 − 0| = 1, the source at +1 costs |1 − 0.4|
-        e.update(0, &[0.0, 0.4, 5.0, 0.0], &[1.0, 5.0, 9.0, 3.0]);
+        // cell 0: staying costs |2 − 0| = 2, the source at +1 costs |2 − 0.8|
+        e.update(0, &[0.0, 0.8, 10.0, 0.0], &[2.0, 10.0, 18.0, 6.0]);
         e.estimate(0).unwrap().map()[0]
     };
     assert_eq!(learn(0.0), 1);
