@@ -427,13 +427,18 @@ fn still_preference_threshold_is_one_minus_p_times_staying() {
         let mut e = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1)
             .unwrap()
             .with_still_preference(p);
-        // cell 0: staying costs |2 − 0| = 2, the source at +1 costs |2 − 0.8|
-        e.update(0, &[0.0, 0.8, 10.0, 0.0], &[2.0, 10.0, 18.0, 6.0]);
-        e.estimate(0).unwrap().map()[0]
+        // cell 0: staying costs |2 − 0| = 2, the source at +1 costs |2 − 0.8|;
+        // the tuple twice, so sums and means differ
+        for _ in 0..2 {
+            e.update(0, &[0.0, 0.8, 10.0, 0.0], &[2.0, 10.0, 18.0, 6.0]);
+        }
+        let phi = e.estimate(0).unwrap();
+        (phi.map()[0], phi.gamma()[0])
     };
-    assert_eq!(learn(0.0), 1);
-    assert_eq!(learn(0.3), 1);
-    assert_eq!(learn(0.5), 0);
+    assert_eq!(learn(0.0).0, 1);
+    assert_eq!(learn(0.3).0, 1);
+    // kept in place: Γ is the mean cost of staying, 2
+    assert_eq!(learn(0.5), (0, 2.0));
 }
 
 #[test]
