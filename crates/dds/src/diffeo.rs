@@ -322,6 +322,99 @@ mod tests {
         (0..n).map(|i| i as f32).collect()
     }
 
+    /// `translation(dr, dc)` moves the content by `(+dr, +dc)`: cell
+    /// `(r, c)` pulls from `(r − dr, c − dc)` (rows wrap here); a source off
+    /// the bounded columns keeps the cell itself with Γ = ∞. (The doc-test
+    /// says so too, but `cargo test --lib` and the mutation runs skip
+    /// doc-tests.)
+    #[test]
+    fn translation_moves_the_content_by_plus_dr_dc() {
+        let d = Domain::new_2d(4, true, 5, false);
+        let t = Diffeo::translation(d, 1, 2);
+        for i in 0..d.len() {
+            let (r, c) = d.coords(i);
+            if c >= 2 {
+                assert_eq!(t.map()[i] as usize, ((r + 3) % 4) * 5 + c - 2, "cell {i}");
+                assert_eq!(t.gamma()[i], 0.0);
+            } else {
+                assert_eq!(t.map()[i] as usize, i);
+                assert_eq!(t.gamma()[i], f32::INFINITY);
+            }
+        }
+        let y = ramp(20);
+        assert_eq!(t.apply(&y)[5 + 3], y[1], "(1, 3) from (0, 1)");
+    }
+
+    /// A hole of the inverse takes the mean of all eight neighbours: Γ
+    /// distinct per cell, so leaving one neighbour out or counting one twice
+    /// changes the hole's Γ.
+    #[test]
+    fn a_hole_averages_its_eight_neighbours() {
+        let d = Domain::new_2d(5, false, 5, false);
+        let h = 2 * 5 + 2;
+        let mut map: Vec<u32> = (0..25).collect();
+        map[h] = h as u32 + 1; // the centre pulls from its right: nothing maps to it
+        let gamma: Vec<f32> = (0..25).map(|i| i as f32 + 1.0).collect();
+        let inv = Diffeo::from_parts(d, map, gamma.clone()).inverse();
+        // (2, 3) is the source of itself and of the centre: the mean Γ
+        let g23 = (gamma[h + 1] + gamma[h]) / 2.0;
+        assert_eq!(inv.gamma()[h + 1], g23);
+        let neighbours = [h - 6, h - 5, h - 4, h - 1, h + 4, h + 5, h + 6];
+        let sum: f32 = neighbours.iter().map(|&j| gamma[j]).sum::<f32>() + g23;
+        assert_eq!(inv.gamma()[h], sum / 8.0);
+        assert_eq!(
+            inv.map()[h] as usize,
+            h,
+            "mean displacement (0, -1/16): itself"
+        );
+    }
+
+    /// A hole's displacement is the mean of its neighbours' column
+    /// displacements, with their sign: on one wrapping row (or column), φ(l) = l − 1
+    /// except φ(3) = 1, so cell 2 is a hole between cell 1 (mean of +1 and
+    /// +2) and cell 3 (+1): (1.5 + 1)/2 = 1.25 rounds to +1, ψ(2) = 3.
+    #[test]
+    fn a_hole_takes_its_neighbours_mean_column_displacement() {
+        // along the columns of one row, and along the rows of one column
+        for d in [Domain::new_1d(8, true), Domain::new_2d(8, true, 1, false)] {
+            let mut map: Vec<u32> = (0..8).map(|l| ((l + 7) % 8) as u32).collect();
+            map[3] = 1;
+            let inv = Diffeo::from_parts(d, map, vec![0.0; 8]).inverse();
+            assert_eq!(inv.map()[1], 3, "1.5 rounds away from zero");
+            assert_eq!(inv.map()[2], 3, "the hole");
+            assert_eq!(inv.map()[4], 5);
+        }
+    }
+
+    /// The weighted distance is the weighted mean `Σ w·d / Σ w`, cell `i`
+    /// weighted by `(wa[i] + wb[i]) / 2`; with no weight anywhere it is the
+    /// unweighted distance (not 0/0).
+    #[test]
+    fn weighted_distance_is_a_weighted_mean_and_falls_back_without_weights() {
+        let d = Domain::new_1d(4, true);
+        let a = Diffeo::identity(d);
+        let b = Diffeo::from_parts(d, vec![0, 2, 2, 3], vec![0.0; 4]);
+        // w = [1, 0.5, 0, 0]; only cell 1 differs, by one cell
+        let w = a.distance_weighted_by(&b, &[1.0, 1.0, 0.0, 0.0], &[1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(w, 0.5 / 1.5);
+        assert_eq!(a.distance_weighted_by(&b, &[0.0; 4], &[0.0; 4]), 0.25);
+        assert_eq!(a.distance(&b), 0.25);
+    }
+
+    #[test]
+    fn identity_distance_is_the_mean_displacement() {
+        let d = Domain::new_1d(6, true);
+        assert_eq!(Diffeo::translation(d, 0, 2).identity_distance(), 2.0);
+        assert_eq!(Diffeo::translation(d, 0, -3).identity_distance(), 3.0);
+        let b = Diffeo::from_parts(d, vec![0, 1, 2, 3, 4, 0], vec![0.0; 6]);
+        assert_eq!(
+            b.identity_distance(),
+            1.0 / 6.0,
+            "5 → 0 across the seam: 1 cell"
+        );
+        assert_eq!(Diffeo::identity(d).identity_distance(), 0.0);
+    }
+
     #[test]
     fn bijection_then_inverse_is_identity() {
         let d = Domain::new_2d(9, true, 7, true);

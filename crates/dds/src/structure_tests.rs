@@ -364,3 +364,124 @@ fn a_command_without_reverse_pairs_with_nothing() {
     let s = detect(&tables(&m), 4.0);
     assert_eq!(s.reversible_pairs, vec![(1, 2)]);
 }
+
+/// The canonical form sorts and deduplicates everything, and writes every
+/// pair low index first.
+#[test]
+fn canonical_sorts_dedups_and_orders_pairs() {
+    let s = Structure {
+        null_commands: vec![4, 1, 4],
+        redundant_groups: vec![vec![7, 5, 5], vec![3, 2]],
+        reversible_pairs: vec![(3, 1), (0, 2), (1, 3), (2, 2)],
+    }
+    .canonical();
+    assert_eq!(s.null_commands, [1, 4]);
+    assert_eq!(s.redundant_groups, [vec![2, 3], vec![5, 7]]);
+    assert_eq!(s.reversible_pairs, [(0, 2), (1, 3), (2, 2)]);
+}
+
+/// Tables of maps that are all equal: nothing to normalise by (every raw
+/// distance is 0), so the normaliser is 1 and the tables are 0, not 0/0.
+#[test]
+fn equal_maps_give_zero_tables_not_nan() {
+    let maps = shifts(&[(1, 0), (1, 0), (1, 0)]);
+    let t = tables(&maps);
+    for row in t.distance.iter().chain(&t.anti_distance) {
+        assert!(
+            row.iter().all(|&v| v == 0.0 || (v > 0.0 && v.is_finite())),
+            "{row:?}"
+        );
+    }
+    assert!(t.distance.iter().flatten().all(|&v| v == 0.0));
+    assert_eq!(t.identity, t.identity_raw, "normaliser 1");
+    assert!(t.identity_raw.iter().all(|&v| v > 0.0));
+}
+
+#[test]
+fn method_names_round_trip() {
+    let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    assert_eq!(
+        names,
+        [
+            "paper",
+            "learned-inverse",
+            "weighted",
+            "weighted-learned-inverse"
+        ]
+    );
+    for m in Method::ALL {
+        assert_eq!(Method::from_name(m.name()), Some(m));
+    }
+    assert_eq!(Method::from_name("Paper"), None);
+    assert_eq!(Method::from_name(""), None);
+}
+
+/// The weights of a computed inverse: cell φ(l) gets the mean weight of
+/// the cells l that map to it; a cell no l maps to gets 0.
+#[test]
+fn transported_weights_are_means_over_the_preimage() {
+    let d = Domain::new_1d(4, false);
+    // cells 0 and 1 pull from 1, cell 2 from 3, cell 3 from 3: 0 and 2 are holes
+    let phi = Diffeo::from_parts(d, vec![1, 1, 3, 3], vec![0.0; 4]);
+    let w = super::transport(&phi, &[0.25, 0.75, 2.0, 6.0]);
+    assert_eq!(w, [0.0, 0.5, 0.0, 4.0]);
+}
+
+/// How well "doing nothing" reverses j: ½ (D(φ_j, Id) + D(φ_j⁻¹, Id)); for
+/// a translation on the torus both terms are its motion.
+#[test]
+fn identity_reverse_is_the_mean_of_both_identity_distances() {
+    let maps = shifts(&[(1, 0), (0, 2), (2, 2), (0, 0)]);
+    let t = tables(&maps);
+    for (j, m) in maps.iter().enumerate() {
+        let want = 0.5 * (m.identity_distance() + m.inverse().identity_distance());
+        assert_eq!(t.identity_reverse_raw[j], want, "map {j}");
+        assert_eq!(t.identity_reverse_raw[j], t.identity_raw[j]);
+    }
+    assert_eq!(t.identity_reverse_raw[1], 2.0);
+    assert_eq!(t.identity_reverse_raw[3], 0.0);
+}
+
+/// Tables written by hand: identity distances `d`, every map far from every
+/// other (D = 100) and no reverser (a = 100) unless set.
+fn hand_tables(d: &[f64]) -> Tables {
+    let n = d.len();
+    let far = |v: f64| {
+        (0..n)
+            .map(|j| (0..n).map(|k| if j == k { 0.0 } else { v }).collect())
+            .collect::<Vec<Vec<f64>>>()
+    };
+    Tables {
+        distance_raw: far(100.0),
+        anti_distance_raw: far(100.0),
+        distance: far(1.0),
+        anti_distance: far(1.0),
+        identity_raw: d.to_vec(),
+        identity: d.to_vec(),
+        identity_reverse_raw: d.to_vec(),
+    }
+}
+
+/// Equal ratio breaks (5, 5 and 5 after the first, second and third
+/// smallest): the first wins, so the fewest commands are called null.
+#[test]
+fn an_exact_tie_between_null_breaks_takes_the_first() {
+    let t = hand_tables(&[25.0, 1.0, 125.0, 5.0, 130.0, 140.0]);
+    assert_eq!(detect(&t, 4.0).null_commands, [1]);
+    // a larger second break wins
+    let t = hand_tables(&[30.0, 1.0, 150.0, 5.0, 155.0, 160.0]);
+    assert_eq!(detect(&t, 4.0).null_commands, [1, 3]);
+}
+
+/// A reverser must undo the motion strictly better than doing nothing: at
+/// an exact tie with "nothing" there is no pair; just below it, a pair.
+#[test]
+fn a_reverser_that_only_ties_with_doing_nothing_pairs_with_nothing() {
+    let mut t = hand_tables(&[3.0, 3.0, 3.0]);
+    t.anti_distance_raw[0][1] = 3.0;
+    t.anti_distance_raw[1][0] = 3.0;
+    assert!(detect(&t, 4.0).reversible_pairs.is_empty());
+    t.anti_distance_raw[0][1] = 2.999;
+    t.anti_distance_raw[1][0] = 2.999;
+    assert_eq!(detect(&t, 4.0).reversible_pairs, [(0, 1)]);
+}

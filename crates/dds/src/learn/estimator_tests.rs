@@ -86,15 +86,21 @@ fn batch_size_and_threads_do_not_change_the_result() {
         }
         (est.estimate(0).unwrap(), est.estimate(1).unwrap())
     };
-    let a = run(1);
-    let b = run(5);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let c = pool.install(|| run(64));
+    // explicit thread counts (1 and 3), not "the default pool"
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let (one, three) = (pool(1), pool(3));
+    let a = three.install(|| run(1));
+    let b = three.install(|| run(5));
+    let c = one.install(|| run(64));
+    let e = one.install(|| run(1));
     assert_eq!(a, b);
     assert_eq!(a, c);
+    assert_eq!(a, e);
 }
 
 /// The plain algorithm, straight from the definition: per tuple, per
@@ -180,6 +186,9 @@ fn fast_update_equals_plain_algorithm_bitwise() {
             d.cols.len,
             kernels.iter().map(|k| k.name()).collect::<Vec<_>>()
         );
+        for k in KernelPath::ALL.into_iter().filter(|k| !k.is_available()) {
+            eprintln!("  {}: not on this CPU, not tested", k.name());
+        }
         for k in kernels {
             let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
             est.geom.kernel = k;
@@ -283,4 +292,161 @@ fn still_preference_reaches_both_learners() {
         assert_eq!(cell0(0.0), (1, false), "{images:?}");
         assert_eq!(cell0(0.9), (0, true), "{images:?}");
     }
+}
+
+/// The window's offsets: membership on each axis, storage index and its
+/// inverse, and the tie order (smallest displacement, then rows before
+/// columns moved, then negative first).
+#[test]
+fn window_offsets_index_and_order() {
+    let w = SearchWindow { rows: 1, cols: 2 };
+    assert_eq!(w.cells(), 15);
+    assert!(w.contains(1, 2) && w.contains(-1, -2) && w.contains(0, 0));
+    assert!(!w.contains(2, 0) && !w.contains(0, 3) && !w.contains(-2, -3));
+    for o in 0..w.cells() {
+        let (dr, dc) = w.offset_of(o);
+        assert_eq!(w.index(dr, dc), o);
+    }
+    assert_eq!(
+        (w.offset_of(0), w.offset_of(14), w.offset_of(7)),
+        ((-1, -2), (1, 2), (0, 0))
+    );
+    assert_eq!(w.offset_of(6), (0, -1));
+    let w = SearchWindow { rows: 1, cols: 1 };
+    let order: Vec<(i32, i32)> = w
+        .by_displacement()
+        .iter()
+        .map(|&(r, c, _)| (r, c))
+        .collect();
+    assert_eq!(
+        order,
+        [
+            (0, 0),
+            (0, -1),
+            (0, 1),
+            (-1, 0),
+            (1, 0),
+            (-1, -1),
+            (-1, 1),
+            (1, -1),
+            (1, 1)
+        ]
+    );
+    assert!(
+        w.by_displacement()
+            .iter()
+            .all(|&(r, c, o)| w.index(r, c) == o)
+    );
+    let w = SearchWindow { rows: 2, cols: 2 };
+    let order: Vec<(i32, i32)> = w
+        .by_displacement()
+        .iter()
+        .map(|&(r, c, _)| (r, c))
+        .collect();
+    assert_eq!(
+        &order[9..13],
+        [(0, -2), (0, 2), (-2, 0), (2, 0)],
+        "|d| = 2 after every |d| = √2"
+    );
+}
+
+/// A window fits a domain when its side 2r + 1 does, on each axis; the
+/// error names the axis, the side and the largest radius that fits.
+#[test]
+fn windows_larger_than_the_domain_are_refused_with_the_largest_radius() {
+    let d = Domain::new_2d(5, true, 6, false);
+    assert_eq!(check_window(&d, &SearchWindow { rows: 2, cols: 2 }), Ok(()));
+    assert_eq!(
+        check_window(&d, &SearchWindow { rows: 3, cols: 0 }),
+        Err(WindowError::TooLarge {
+            axis: "rows",
+            side: 7,
+            len: 5,
+            max: 2
+        })
+    );
+    assert_eq!(
+        check_window(&d, &SearchWindow { rows: 0, cols: 3 }),
+        Err(WindowError::TooLarge {
+            axis: "columns",
+            side: 7,
+            len: 6,
+            max: 2
+        })
+    );
+}
+
+/// Columns are padded to whole 16-lane chunks, or 8 for a remainder of at
+/// most 8.
+#[test]
+fn columns_pad_to_whole_chunks() {
+    let p: Vec<usize> = [0, 1, 8, 9, 16, 17, 24, 25, 100]
+        .into_iter()
+        .map(super::padded_cols)
+        .collect();
+    assert_eq!(p, [0, 8, 8, 16, 16, 24, 24, 32, 104]);
+}
+
+/// The memory estimate made before building a learner, by hand: 3 × 20
+/// cells (columns padded to 24), window 1 × 3 (21 offsets, source rows of
+/// 24 + 6), two commands: accumulators 3·21·24·4 B, buffers 64·3·(30 +
+/// 24)·4 B, per command; it saturates instead of overflowing.
+#[test]
+fn memory_estimate_by_hand_and_saturating() {
+    let d = Domain::new_2d(3, true, 20, false);
+    let w = SearchWindow { rows: 1, cols: 3 };
+    let per = 3 * 21 * 24 * 4 + 64 * 3 * (30 + 24) * 4;
+    assert_eq!(memory_bytes(&d, &w, 2), 2 * per);
+    let est = DdsEstimator::new(d, w, 2).unwrap();
+    assert_eq!(est.n_commands(), 2);
+    assert_eq!(est.memory_bytes() as u64, memory_bytes(&d, &w, 2));
+    let huge = Domain::new_2d(1 << 40, false, 1 << 20, false);
+    assert_eq!(memory_bytes(&huge, &w, 3), u64::MAX);
+}
+
+/// `still_cost` by hand: two tuples with changes 1 and 0.2 over 3 cells
+/// give 1.2 / (2 · 3) = 0.2.
+#[test]
+fn still_cost_by_hand() {
+    let d = Domain::new_1d(3, false);
+    let mut e = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1).unwrap();
+    assert_eq!(e.still_cost(0), None);
+    e.update(0, &[0.0, 1.0, 0.0], &[1.0, 1.0, 0.0]);
+    e.update(0, &[0.25, 0.25, 0.25], &[0.25, 0.45, 0.25]);
+    assert!((e.still_cost(0).unwrap() - 0.2).abs() < 1e-6);
+}
+
+/// `still_preference = p` keeps a cell in place when its best cost is at
+/// least `(1 − p)` times the cost of staying: best 1.2, staying 2.0 (not
+/// 1, so a product and a quotient differ), so p = 0.5 keeps it (1.2 ≥ 1.0)
+/// and p = 0.3 moves it (1.2 < 1.4).
+#[test]
+fn still_preference_threshold_is_one_minus_p_times_staying() {
+    let d = Domain::new_1d(4, true);
+    let learn = |p: f32| {
+        let mut e = DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1)
+            .unwrap()
+            .with_still_preference(p);
+        // cell 0: staying costs |2 − 0| = 2, the source at +1 costs |2 − 0.8|;
+        // the tuple twice, so sums and means differ
+        for _ in 0..2 {
+            e.update(0, &[0.0, 0.8, 10.0, 0.0], &[2.0, 10.0, 18.0, 6.0]);
+        }
+        let phi = e.estimate(0).unwrap();
+        (phi.map()[0], phi.gamma()[0])
+    };
+    assert_eq!(learn(0.0).0, 1);
+    assert_eq!(learn(0.3).0, 1);
+    // kept in place: Γ is the mean cost of staying, 2
+    assert_eq!(learn(0.5), (0, 2.0));
+}
+
+#[test]
+fn kernel_name_and_peak_are_real() {
+    assert!(
+        KernelPath::from_name(kernel_path()).is_some(),
+        "{}",
+        kernel_path()
+    );
+    assert!(kernel_peak_pairs_per_s() > 1e3);
 }
