@@ -23,7 +23,7 @@
 
 use crate::npz::{get, need, put, put_str};
 use dds::diffeo::Diffeo;
-use dds::domain::{Axis, Domain};
+use dds::domain::Domain;
 use dds::flow::Flow;
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
@@ -162,9 +162,7 @@ impl ModelFile {
             file: path.to_path_buf(),
             message,
         };
-        let f = sim::bounded::open_regular(path).map_err(|e| invalid(e.to_string()))?;
-        let mut zip = zip::ZipArchive::new(std::io::BufReader::new(f))
-            .map_err(|e| invalid(format!("not an .npz (zip) archive: {e}")))?;
+        let mut zip = crate::npz::open(path).map_err(invalid)?;
         read_from(&mut zip).map_err(invalid)
     }
 }
@@ -221,21 +219,7 @@ fn read_domain<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<Domain, S
             v[0]
         ));
     }
-    let shape: Vec<i64> = need(zip, "domain_shape", &[2])?;
-    let wraps: Vec<u8> = need(zip, "domain_wraps", &[2])?;
-    if shape.iter().any(|&s| !(1..=1 << 20).contains(&s)) || shape[0] * shape[1] > 1 << 26 {
-        return Err(format!(
-            "domain_shape {shape:?}: each side must be in [1, 2^20]"
-        ));
-    }
-    let axis = |k: usize| Axis {
-        len: shape[k] as usize,
-        wraps: wraps[k] != 0,
-    };
-    Ok(Domain {
-        rows: axis(0),
-        cols: axis(1),
-    })
+    crate::npz::read_domain(zip)
 }
 
 fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<ModelFile, String> {

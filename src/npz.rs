@@ -100,3 +100,44 @@ pub(crate) fn need<T: npyz::Deserialize, R: Read + Seek>(
     }
     Ok(v)
 }
+
+/// `domain_shape` and `domain_wraps` as a domain, each side in [1, 2^20]
+/// and at most 2^26 cells.
+pub(crate) fn read_domain<R: Read + Seek>(
+    zip: &mut zip::ZipArchive<R>,
+) -> Result<dds::domain::Domain, String> {
+    let shape: Vec<i64> = need(zip, "domain_shape", &[2])?;
+    let wraps: Vec<u8> = need(zip, "domain_wraps", &[2])?;
+    if shape.iter().any(|&s| !(1..=1 << 20).contains(&s)) || shape[0] * shape[1] > 1 << 26 {
+        return Err(format!(
+            "domain_shape {shape:?}: each side must be in [1, 2^20]"
+        ));
+    }
+    let axis = |k: usize| dds::domain::Axis {
+        len: shape[k] as usize,
+        wraps: wraps[k] != 0,
+    };
+    Ok(dds::domain::Domain {
+        rows: axis(0),
+        cols: axis(1),
+    })
+}
+
+/// Open `path` (a regular file) as a zip archive.
+pub(crate) fn open(
+    path: &std::path::Path,
+) -> Result<zip::ZipArchive<std::io::BufReader<std::fs::File>>, String> {
+    let f = sim::bounded::open_regular(path).map_err(|e| e.to_string())?;
+    zip::ZipArchive::new(std::io::BufReader::new(f))
+        .map_err(|e| format!("not an .npz (zip) archive: {e}"))
+}
+
+/// FNV-1a, 64 bits, continuing from `h` (start with [`FNV_START`]).
+pub(crate) fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The FNV-1a offset basis.
+pub(crate) const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;

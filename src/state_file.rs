@@ -21,7 +21,6 @@
 //! 8-bit learner); φ is its argmin. States of disjoint data add up.
 
 use crate::npz::{get, need, put, put_str};
-use dds::domain::{Axis, Domain};
 use dds::learn::{Images, LearnerParams, LearnerState, Statistics, Sums};
 use serde_json::{Value, json};
 use std::io::{Read, Seek, Write};
@@ -231,9 +230,7 @@ impl StateFile {
             file: path.to_path_buf(),
             message,
         };
-        let f = sim::bounded::open_regular(path).map_err(|e| invalid(e.to_string()))?;
-        let mut zip = zip::ZipArchive::new(std::io::BufReader::new(f))
-            .map_err(|e| invalid(format!("not an .npz (zip) archive: {e}")))?;
+        let mut zip = crate::npz::open(path).map_err(invalid)?;
         read_from(&mut zip).map_err(invalid)
     }
 
@@ -250,9 +247,7 @@ impl StateFile {
             file: path.to_path_buf(),
             message,
         };
-        let f = sim::bounded::open_regular(path).map_err(|e| invalid(e.to_string()))?;
-        let mut zip = zip::ZipArchive::new(std::io::BufReader::new(f))
-            .map_err(|e| invalid(format!("not an .npz (zip) archive: {e}")))?;
+        let mut zip = crate::npz::open(path).map_err(invalid)?;
         read_meta(&mut zip).map_err(invalid)
     }
 }
@@ -275,24 +270,6 @@ fn read_meta<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<Value, Stri
         ));
     }
     Ok(meta)
-}
-
-fn read_domain<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<Domain, String> {
-    let shape: Vec<i64> = need(zip, "domain_shape", &[2])?;
-    let wraps: Vec<u8> = need(zip, "domain_wraps", &[2])?;
-    if shape.iter().any(|&s| !(1..=1 << 20).contains(&s)) || shape[0] * shape[1] > 1 << 26 {
-        return Err(format!(
-            "domain_shape {shape:?}: each side must be in [1, 2^20]"
-        ));
-    }
-    let axis = |k: usize| Axis {
-        len: shape[k] as usize,
-        wraps: wraps[k] != 0,
-    };
-    Ok(Domain {
-        rows: axis(0),
-        cols: axis(1),
-    })
 }
 
 fn read_statistics<R: Read + Seek>(
@@ -322,7 +299,7 @@ fn read_statistics<R: Read + Seek>(
 fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<StateFile, String> {
     let meta = read_meta(zip)?;
     let params = learner_from_meta(&meta["learner"])?;
-    let domain = read_domain(zip)?;
+    let domain = crate::npz::read_domain(zip)?;
     let (s, values) = get::<f64, R>(zip, "commands")?.ok_or("no array `commands`")?;
     if s.len() != 2 || s[0] == 0 || s[1] == 0 {
         return Err(format!(
@@ -364,6 +341,7 @@ fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<StateFile, 
 mod tests {
     use super::*;
     use dds::diffeo::Diffeo;
+    use dds::domain::Domain;
     use dds::synthetic::pairs;
 
     fn sample(images: Images) -> StateFile {

@@ -166,16 +166,14 @@ impl MergeKey {
     pub fn of(meta: &Value, file: &Path) -> Result<MergeKey> {
         let f = sim::bounded::open_regular(file).with_context(|| file.display().to_string())?;
         let mut r = std::io::BufReader::with_capacity(1 << 20, f);
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut h = crate::npz::FNV_START;
         loop {
             let buf =
                 std::io::BufRead::fill_buf(&mut r).with_context(|| file.display().to_string())?;
             if buf.is_empty() {
                 break;
             }
-            for &b in buf {
-                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-            }
+            h = crate::npz::fnv1a(h, buf);
             let n = buf.len();
             std::io::BufRead::consume(&mut r, n);
         }

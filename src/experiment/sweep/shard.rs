@@ -42,13 +42,12 @@ pub struct ShardFile {
 
 /// FNV-1a of the texts a sweep was loaded from.
 fn digest(s: &Sweep) -> Result<String> {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = crate::npz::FNV_START;
     for p in [&s.path, &s.base.path, &s.base.scenario.path] {
         let text = crate::bounded::read_text(p, crate::bounded::MAX_CONFIG_BYTES)
             .with_context(|| p.display().to_string())?;
-        for b in text.bytes().chain([0]) {
-            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-        }
+        h = crate::npz::fnv1a(h, text.as_bytes());
+        h = crate::npz::fnv1a(h, &[0]);
     }
     Ok(format!("{h:016x}"))
 }
