@@ -45,7 +45,7 @@ fn plans_are_found_graded_and_reproducible_in_a_small_world() {
     let a = benchmark(&exp, &l, |_| {}).unwrap();
     let b = benchmark(&exp, &l, |_| {}).unwrap();
     let rows = &a.file.planners;
-    assert_eq!(rows.len(), 2 * 4, "two lengths × four planners");
+    assert_eq!(rows.len(), 2 * 5, "two lengths × five planners");
     for r in rows.iter().filter(|r| r.length == 1) {
         // one step: the true command itself passes the goal test
         assert_eq!(r.success_rate, 1.0, "{}", r.name);
@@ -110,7 +110,7 @@ fn the_plan_command_writes_its_outputs_and_check_exits_3_when_acceptance_fails()
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
     assert_eq!(json["experiment"], "small");
-    assert_eq!(json["planners"].as_array().unwrap().len(), 4);
+    assert_eq!(json["planners"].as_array().unwrap().len(), 5);
     assert!(
         std::fs::read_to_string(out.join("plan.md"))
             .unwrap()

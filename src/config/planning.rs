@@ -14,8 +14,8 @@ pub struct PlanningSection {
     pub lengths: Option<Vec<i64>>,
     /// Cases per length, in [1, 1000] (default 20).
     pub cases: Option<i64>,
-    /// Planners, any of "bfs", "bidirectional", "structure", "greedy"
-    /// (default all four).
+    /// Planners, any of "bfs", "bidirectional", "structure",
+    /// "structure-bfs", "greedy" (default all five).
     pub planners: Option<Vec<String>>,
     /// Longest plan searched, in [1, 16] (default: the longest L).
     pub max_depth: Option<i64>,

@@ -123,9 +123,14 @@ impl PlanFile {
 
     /// Mean nodes of bfs over those of structure at `len`.
     pub fn node_ratio(&self, len: usize) -> Option<f64> {
-        let b = self.row("bfs", len)?;
-        let s = self.row("structure", len)?;
-        (s.mean_nodes > 0.0).then(|| b.mean_nodes / s.mean_nodes)
+        self.nodes_ratio("bfs", "structure", len)
+    }
+
+    /// Mean nodes of planner `a` over those of planner `b` at `len`.
+    pub fn nodes_ratio(&self, a: &str, b: &str, len: usize) -> Option<f64> {
+        let a = self.row(a, len)?;
+        let b = self.row(b, len)?;
+        (b.mean_nodes > 0.0).then(|| a.mean_nodes / b.mean_nodes)
     }
 
     /// The lengths present.
@@ -222,9 +227,16 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
             r.mean_time_s
         );
     }
-    s += "\n## Nodes: bfs / structure\n\n| L | ratio |\n|---|---|\n";
+    s += "\n## Nodes saved\n\nMean nodes of one planner over another's: `structure` against the baseline, \
+          the pruning alone (breadth-first over canonical sequences), and the pruning inside the \
+          bidirectional search.\n\n| L | bfs / structure | bfs / structure-bfs | bidirectional / structure |\n|---|---|---|---|\n";
     for l in f.lengths() {
-        s += &format!("| {l} | {} |\n", opt(f.node_ratio(l), 2));
+        s += &format!(
+            "| {l} | {} | {} | {} |\n",
+            opt(f.node_ratio(l), 2),
+            opt(f.nodes_ratio("bfs", "structure-bfs", l), 2),
+            opt(f.nodes_ratio("bidirectional", "structure", l), 2)
+        );
     }
     s += "\n## Servoing\n\n| L | cases | model | random | oracle | mean steps | budget |\n|---|---|---|---|---|---|---|\n";
     for r in &f.servo {

@@ -9,9 +9,12 @@
 //! goal when the [`distance`] between its prediction and the goal `y1` is
 //! at most the tolerance `ε` of the [`Problem`].
 //!
-//! Four planners ([`Planner`]): breadth-first over all sequences, the same
-//! over canonical sequences only ([`Canon`]), bidirectional (forward from
-//! `y0`, backward from `y1` with the inverse maps) and greedy best-first.
+//! Five planners ([`Planner`]): breadth-first over all sequences;
+//! bidirectional (forward from `y0`, backward from `y1` with the inverse
+//! maps); `structure`, bidirectional over canonical sequences only
+//! ([`Canon`]: the learned structure prunes both trees); `structure-bfs`,
+//! breadth-first over canonical sequences (the pruning alone, for
+//! comparison); and greedy best-first.
 //! All stop at the [`Limits`]; why they stopped is a [`Stop`]. A node is
 //! one predicted image evaluated; every planner counts them the same way.
 
@@ -139,19 +142,24 @@ pub enum Planner {
     Bfs,
     /// Forward from `y0` and backward from `y1`, connecting the trees.
     Bidirectional,
-    /// Breadth-first over canonical sequences only ([`Canon`]).
+    /// Bidirectional over canonical sequences only ([`Canon`]), the
+    /// backward tree two levels deep.
     Structure,
     /// Best-first on the distance to the goal, near-duplicates collapsed.
     Greedy,
+    /// Breadth-first over canonical sequences only: what the pruning
+    /// alone saves against [`Planner::Bfs`].
+    StructureBfs,
 }
 
 impl Planner {
     /// All planners, for reports.
-    pub const ALL: [Planner; 4] = [
+    pub const ALL: [Planner; 5] = [
         Planner::Bfs,
         Planner::Bidirectional,
         Planner::Structure,
         Planner::Greedy,
+        Planner::StructureBfs,
     ];
 
     /// The name used in experiment files and reports.
@@ -161,6 +169,7 @@ impl Planner {
             Planner::Bidirectional => "bidirectional",
             Planner::Structure => "structure",
             Planner::Greedy => "greedy",
+            Planner::StructureBfs => "structure-bfs",
         }
     }
 
@@ -171,13 +180,18 @@ impl Planner {
 }
 
 /// Plan with `planner`; `canon` is the learned structure (only
-/// [`Planner::Structure`] uses it).
+/// [`Planner::Structure`] and [`Planner::StructureBfs`] use it).
 pub fn plan(planner: Planner, p: &Problem, canon: &Canon, limits: Limits) -> Search {
     let all = Canon::free(p.maps.len());
     match planner {
         Planner::Bfs => bfs::search(p, &all, limits),
-        Planner::Structure => bfs::search(p, canon, limits),
-        Planner::Bidirectional => bidirectional::search(p, limits),
+        Planner::StructureBfs => bfs::search(p, canon, limits),
+        Planner::Bidirectional => {
+            bidirectional::search(p, &all, bidirectional::BACKWARD_LEVELS, limits)
+        }
+        Planner::Structure => {
+            bidirectional::search(p, canon, bidirectional::STRUCTURE_BACKWARD_LEVELS, limits)
+        }
         Planner::Greedy => greedy::search(p, limits),
     }
 }

@@ -126,9 +126,16 @@ fn structure_never_prunes_the_true_plans_canonical_form() {
         let p = problem(&maps, &inv, &truth);
         // shifts are exact: the canonical form reaches the goal too
         assert!(p.reaches(&form), "{truth:?} -> {form:?}");
-        // and the structure planner finds a plan no longer than it
-        let s = plan(Planner::Structure, &p, &c, limits());
-        assert!(s.plan.is_some_and(|f| f.len() <= form.len()), "{truth:?}");
+        // and both structure planners find a canonical plan no longer
+        // than it
+        for planner in [Planner::Structure, Planner::StructureBfs] {
+            let s = plan(planner, &p, &c, limits());
+            let found = s
+                .plan
+                .unwrap_or_else(|| panic!("{}: {truth:?}", planner.name()));
+            assert!(found.len() <= form.len(), "{}: {truth:?}", planner.name());
+            assert!(c.is_canonical(&found), "{}: {found:?}", planner.name());
+        }
     }
 }
 
