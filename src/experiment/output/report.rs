@@ -1,7 +1,7 @@
 //! `report.md` of one run, section by section. Every section but the
 //! timings is reproducible byte for byte from the seed.
 
-use super::{Timings, fmt_structure, label, params, plots};
+use super::{Timings, fmt_structure, label, list_or_none, params, plots};
 use crate::config::Single;
 use crate::experiment::pipeline::Outcome;
 use crate::structure::Method;
@@ -17,6 +17,7 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     super::why::section(&mut s, &crate::experiment::detection::summary(exp, o));
     command_tables(&mut s, exp, o, &labels);
     identity_table(&mut s, exp, o, &labels);
+    commutation_section(&mut s, exp, o, &labels);
     prediction_section(&mut s, exp, o, &labels);
     let _ = writeln!(s, "\n## Parameters\n");
     params::parameters(&mut s, exp, o);
@@ -166,6 +167,22 @@ fn identity_table(s: &mut String, exp: &Single, o: &Outcome, labels: &[String]) 
             labels[j], o.tables.identity[j], o.tables.identity_raw[j], o.counts[j]
         );
     }
+}
+
+/// The commutation table and the commuting pairs.
+fn commutation_section(s: &mut String, exp: &Single, o: &Outcome, labels: &[String]) {
+    let c = crate::experiment::summary::CommutationSummary::new(exp, o);
+    let pairs: Vec<String> = c
+        .commuting_pairs
+        .iter()
+        .map(|(a, b)| format!("({}, {})", label(&a.values()), label(&b.values())))
+        .collect();
+    let _ = writeln!(
+        s,
+        "\n## Commuting commands\n\nC(j,k) = D(φ_j then φ_k, φ_k then φ_j), normalised like D_cmd: 0 when the order of two commands does not matter. Two moving commands commute when c · C(j,k) ≤ min(d_j, d_k) (d = D(φ, Id) in cells, c = the contrast; the redundancy rule's form). The planner `structure` searches commuting commands in one order only.\n\n{}\nCommuting pairs: {}\n",
+        md_table(labels, &c.table),
+        list_or_none(&pairs, ", ")
+    );
 }
 
 /// The commands with no held-out stretch long enough for the longest

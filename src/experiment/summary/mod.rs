@@ -24,8 +24,8 @@ pub use detection::{
 };
 pub use prediction::{PredictionFile, PredictionStep, Ranges, Shapes};
 pub use run::{
-    CombinedSummary, CommandTuples, DomainSummary, LogPairs, LogSummary, LogTopic, MethodSummary,
-    PredictionRow, PredictionSummary, Summary,
+    CombinedSummary, CommandTuples, CommutationSummary, DomainSummary, LogPairs, LogSummary,
+    LogTopic, MethodSummary, PredictionRow, PredictionSummary, Summary,
 };
 pub use sweep::{CommandPair, SweepBase, SweepSummary, VariantSummary};
 

@@ -244,6 +244,37 @@ pub struct Summary {
     /// differs from the expected one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub detection: Option<DetectionSummary>,
+    /// Which commands commute (the learned maps; absent in summaries
+    /// written before it was added).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commutation: Option<CommutationSummary>,
+}
+
+/// The commutation table `C(j,k) = D(φ_j then φ_k, φ_k then φ_j)`,
+/// normalised like D_cmd, and the commuting pairs of moving commands
+/// (`c · C(j,k) ≤ min(d_j, d_k)`, the redundancy rule's form).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CommutationSummary {
+    /// `C(j,k)` / normaliser, alphabet order; symmetric, zero diagonal.
+    pub table: Vec<Vec<f64>>,
+    /// Commuting pairs.
+    pub commuting_pairs: Vec<(Cmd, Cmd)>,
+}
+
+impl CommutationSummary {
+    /// The commutation of run `o` of `exp`.
+    pub fn new(exp: &Single, o: &Outcome) -> Self {
+        let c = dds::structure::commutation(&o.maps, &o.tables, &o.structure, exp.contrast);
+        let a = &exp.alphabet;
+        CommutationSummary {
+            table: rounded(&c.normalised),
+            commuting_pairs: c
+                .pairs
+                .iter()
+                .map(|&(j, k)| (a[j].into(), a[k].into()))
+                .collect(),
+        }
+    }
 }
 
 impl Summary {
@@ -291,6 +322,7 @@ impl Summary {
                 .as_ref()
                 .map(|p| PredictionSummary::new(p, exp, a)),
             detection: Some(crate::experiment::detection::summary(exp, o)),
+            commutation: Some(CommutationSummary::new(exp, o)),
         }
     }
 
