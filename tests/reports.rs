@@ -143,6 +143,7 @@ fn check_run_report(dir: &Path) {
     let s = summary(dir);
     check_tables(dir, &md, &s);
     assert!(md.contains("## Why this structure"), "{}", dir.display());
+    check_commutation(dir, &md, &s);
     if s.log.is_some() {
         for w in SIMULATION_WORDS {
             assert!(
@@ -152,6 +153,25 @@ fn check_run_report(dir: &Path) {
             );
         }
     }
+}
+
+/// The commutation table: symmetric, zero diagonal, one row per command,
+/// pairs of moving commands only, in the report.
+fn check_commutation(dir: &Path, md: &str, s: &Summary) {
+    let c = s.commutation.as_ref().expect("commutation");
+    let n = s.commands.len();
+    assert_eq!(c.table.len(), n, "{}", dir.display());
+    for (j, row) in c.table.iter().enumerate() {
+        assert_eq!(row.len(), n);
+        assert_eq!(row[j], 0.0, "{}: diagonal", dir.display());
+        for (k, &v) in row.iter().enumerate() {
+            assert!(v.is_finite() && v >= 0.0 && v == c.table[k][j], "{v}");
+        }
+    }
+    for (a, b) in &c.commuting_pairs {
+        assert!(!s.structure.null_commands.contains(a) && !s.structure.null_commands.contains(b));
+    }
+    assert!(md.contains("## Commuting commands"), "{}", dir.display());
 }
 
 /// Links resolve and numbers are short in a markdown file.
