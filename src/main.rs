@@ -65,7 +65,7 @@ enum Command {
     /// Learn from any data: frames from a NumPy .npy file, commands from a
     /// CSV file; writes model.npz, tables, summary.json and plots.
     Fit(FitArgs),
-    /// Measure speed (see `bench learn --help`).
+    /// Measure speed (see `bench learn --help`, `bench sim --help`).
     #[command(subcommand)]
     Bench(BenchCommand),
 }
@@ -137,6 +137,21 @@ fn dispatch(cli: Cli) -> Result<bool> {
                 u8,
             };
             commands::bench::learn(&setup, threads)
+        }
+        Command::Bench(BenchCommand::Sim {
+            rays,
+            frames,
+            movers,
+            repeat,
+            threads,
+        }) => {
+            let setup = diffeolab::bench_sim::SimBench {
+                rays,
+                frames,
+                movers,
+                repeat,
+            };
+            commands::bench::sim(&setup, threads)
         }
     }
 }

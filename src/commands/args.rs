@@ -172,6 +172,27 @@ pub enum BenchCommand {
         #[arg(long)]
         u8: bool,
     },
+    /// Simulator throughput on the default cluttered lab with a 360°
+    /// range-finder: scans alone, whole frames in the static world and with
+    /// moving pedestrians. Prints one line with static_scans_per_s=,
+    /// sim_frames_per_s=, sim_movers_frames_per_s= and their ratios.
+    Sim {
+        /// Rays of the range-finder.
+        #[arg(long, default_value_t = 360)]
+        rays: usize,
+        /// Scans (and frames, over all simulators) per repetition.
+        #[arg(long, default_value_t = 4000)]
+        frames: usize,
+        /// Pedestrians in the moving world.
+        #[arg(long, default_value_t = 10)]
+        movers: usize,
+        /// Repetitions; the best is reported.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// Where results go and how the run reports.

@@ -38,6 +38,19 @@ pub struct WorldSection {
     pub min_free_space: Option<f64>,
     /// Fraction of non-convex obstacles, in [0, 1].
     pub nonconvex_fraction: Option<f64>,
+    /// Pedestrians (discs walking between random free-space waypoints;
+    /// the sensors see them), in [0, 200]; default 0 (a static world).
+    /// Those that find no free room are left out.
+    pub movers: Option<i64>,
+    /// Pedestrian radius, metres, in (0, 1]; default 0.2.
+    pub mover_radius: Option<f64>,
+    /// Pedestrian walking speed, m/s, in [0, 5]; default 0.3.
+    pub mover_speed: Option<f64>,
+    /// Pushable boxes (dynamic bodies the robot pushes), in [0, 200];
+    /// default 0.
+    pub boxes: Option<i64>,
+    /// Box side, metres, in (0, 2]; default 0.4.
+    pub box_side: Option<f64>,
 }
 
 /// `[robot]`

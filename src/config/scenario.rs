@@ -206,9 +206,33 @@ fn world(p: &Path, w: &WorldSection) -> Result<(WorldParams, [f64; 2]), ConfigEr
             }
             v as f32
         },
+        ..movers(p, w)?
     };
 
     Ok((world, arena))
+}
+
+/// The `[world]` keys of things that move: the generator's defaults with
+/// the movers and boxes asked for.
+fn movers(p: &Path, w: &WorldSection) -> Result<WorldParams, ConfigError> {
+    let d = WorldParams::default();
+    let size = |key: &str, v: Option<f64>, dv: f32, hi: f64| {
+        pos_max(p, key, v.unwrap_or(dv as f64), hi, "m").map(|v| v as f32)
+    };
+    Ok(WorldParams {
+        movers: count(p, "world.movers", w.movers.unwrap_or(0), 0, 200)?,
+        mover_radius: size("world.mover_radius", w.mover_radius, d.mover_radius, 1.0)?,
+        mover_speed: nonneg_max(
+            p,
+            "world.mover_speed",
+            w.mover_speed.unwrap_or(d.mover_speed as f64),
+            5.0,
+            "m/s",
+        )? as f32,
+        boxes: count(p, "world.boxes", w.boxes.unwrap_or(0), 0, 200)?,
+        box_side: size("world.box_side", w.box_side, d.box_side, 2.0)?,
+        ..d
+    })
 }
 
 /// `robot.kind` and its parameters.

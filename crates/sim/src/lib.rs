@@ -9,6 +9,7 @@
 pub mod bounded;
 pub mod dynamics;
 pub mod logfile;
+pub mod physics;
 pub mod policy;
 pub mod sensor;
 pub mod simulator;

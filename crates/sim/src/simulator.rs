@@ -5,12 +5,16 @@
 //! the command `u_k` held over `[t_k, t_{k+1})`, and whether the robot
 //! touched an obstacle while moving from `t_{k-1}` to `t_k`.
 //!
-//! The robot is a disc. A step whose end pose would overlap an obstacle
-//! slides: the disc is pushed back out along the contact normal (motion
-//! along the surface is kept). If that fails the robot stops. Either way
-//! the contact is recorded and the pose stays in free space.
+//! The robot is a disc, a kinematic body in the rapier2d world of
+//! [`crate::physics`]: a step that would run into a wall, an obstacle or a
+//! pedestrian stops at the surface and slides along it (motion into the
+//! surface is dropped); boxes are pushed. Either way the contact is
+//! recorded and the pose stays in free space. Pedestrians and boxes move
+//! with every integration step; the sensors see them where they are at
+//! each frame.
 
 use crate::dynamics::{Dynamics, Pose};
+use crate::physics::Physics;
 use crate::policy::Policy;
 use crate::sensor::{Sensor, SimRng};
 use crate::world::World;
@@ -62,6 +66,8 @@ pub mod purpose {
     pub const SHARD: u64 = 7;
     /// The start poses and true plans of the planning benchmark.
     pub const PLAN: u64 = 8;
+    /// Where the pedestrians and boxes start and where pedestrians walk.
+    pub const MOVERS: u64 = 9;
 }
 
 /// A running simulation.
@@ -82,6 +88,7 @@ pub struct Simulator {
     contacts_total: u64,
     noise_rng: SimRng,
     policy_rng: SimRng,
+    physics: Physics,
 }
 
 /// Everything needed to build a [`Simulator`] (already checked).
@@ -177,8 +184,17 @@ impl Simulator {
                 }
             }
         };
+        let physics = Physics::new(
+            &s.world,
+            s.radius,
+            &pose,
+            derive_seed(s.seed, purpose::MOVERS),
+        );
+        let mut world = s.world;
+        world.set_movers(physics.outlines());
         Ok(Simulator {
-            world: s.world,
+            world,
+            physics,
             dynamics: s.dynamics,
             radius: s.radius,
             alphabet: s.alphabet,
@@ -233,6 +249,7 @@ impl Simulator {
     /// world's clearance allows).
     pub fn place(&mut self, pose: Pose) {
         self.pose = pose;
+        self.physics.place(&pose);
     }
 
     /// The sensor's readings at the current pose (draws sensor noise).
@@ -247,13 +264,31 @@ impl Simulator {
     /// [`Simulator::next_frame`] moves; whether any step touched an
     /// obstacle.
     pub fn hold(&mut self, command: usize, frames: usize) -> bool {
+        let mut contact = false;
+        for _ in 0..frames {
+            contact |= self.advance(command);
+        }
+        contact
+    }
+
+    /// The physics: pedestrians placed, boxes placed.
+    pub fn movers(&self) -> (usize, usize) {
+        (self.physics.pedestrians(), self.physics.boxes())
+    }
+
+    /// Hold `command` for one frame's integration steps; whether any step
+    /// touched something.
+    fn advance(&mut self, command: usize) -> bool {
         let twist = self.dynamics.twist(self.alphabet[command]);
         let mut contact = false;
-        for _ in 0..frames * self.steps_per_frame {
+        for _ in 0..self.steps_per_frame {
             let next = self.pose.integrate(twist, self.dt);
-            let (p, hit) = self.resolve(&self.pose, &next);
+            let (p, hit) = self.physics.step(&self.pose, &next, self.dt as f32);
             contact |= hit;
             self.pose = p;
+        }
+        if self.physics.has_movers() {
+            self.world.set_movers(self.physics.outlines());
         }
         contact
     }
@@ -282,57 +317,11 @@ impl Simulator {
             contact: self.contact,
             readings,
         };
-        let twist = self.dynamics.twist(self.alphabet[self.command]);
-        let mut contact = false;
-        for _ in 0..self.steps_per_frame {
-            let next = self.pose.integrate(twist, self.dt);
-            let (p, hit) = self.resolve(&self.pose, &next);
-            contact |= hit;
-            self.pose = p;
-        }
+        let contact = self.advance(self.command);
         self.contact = contact;
         self.contacts_total += contact as u64;
         self.index += 1;
         frame
-    }
-
-    /// Keep the disc out of obstacles: slide along the surface, or stop.
-    fn resolve(&self, from: &Pose, to: &Pose) -> (Pose, bool) {
-        let r = self.radius;
-        let mut p = [to.x as f32, to.y as f32];
-        let (c, _) = self.world.clearance(p);
-        if c >= r {
-            return (*to, false);
-        }
-        for _ in 0..4 {
-            let (c, near) = self.world.clearance(p);
-            if c >= r {
-                break;
-            }
-            let (dx, dy) = (p[0] - near[0], p[1] - near[1]);
-            let len = (dx * dx + dy * dy).sqrt().max(1e-9);
-            let sign = if c < 0.0 { -1.0 } else { 1.0 };
-            let n = [sign * dx / len, sign * dy / len];
-            p = [near[0] + n[0] * r * 1.001, near[1] + n[1] * r * 1.001];
-        }
-        if self.world.clearance(p).0 >= r {
-            (
-                Pose {
-                    x: p[0] as f64,
-                    y: p[1] as f64,
-                    theta: to.theta,
-                },
-                true,
-            )
-        } else {
-            (
-                Pose {
-                    theta: to.theta,
-                    ..*from
-                },
-                true,
-            )
-        }
     }
 }
 

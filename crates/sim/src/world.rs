@@ -2,12 +2,16 @@
 //! with randomly placed obstacles, convex (random convex hulls) and
 //! non-convex (L-, T- and U-shaped unions of rectangles).
 //!
-//! The whole world is one `parry2d::shape::Compound` of `ConvexPolygon`
-//! parts (walls are `Segment` parts), which is what makes ray casting fast.
+//! The whole static world is one `parry2d::shape::Compound` of
+//! `ConvexPolygon` parts (walls are `Segment` parts), which is what makes
+//! ray casting fast. Things that move (pedestrians, pushable boxes; see
+//! [`crate::physics`]) are kept beside it as a short list of outlines
+//! ([`Mover`]) the physics rewrites after every step; rays are cast against
+//! both, and a world without movers casts against the compound alone.
 
 use parry2d::math::{Pose, Vector};
 use parry2d::query::{PointQuery, Ray, RayCast};
-use parry2d::shape::{CompositeShapeRef, Compound, ConvexPolygon, SharedShape};
+use parry2d::shape::{Ball, CompositeShapeRef, Compound, ConvexPolygon, Cuboid, SharedShape};
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
@@ -30,6 +34,16 @@ pub struct WorldParams {
     pub min_free_space: f32,
     /// Fraction of obstacles that are non-convex.
     pub nonconvex_fraction: f32,
+    /// Pedestrians: discs walking between random free-space waypoints.
+    pub movers: usize,
+    /// Pedestrian radius, metres.
+    pub mover_radius: f32,
+    /// Pedestrian walking speed, m/s.
+    pub mover_speed: f32,
+    /// Pushable boxes (dynamic bodies the robot can push).
+    pub boxes: usize,
+    /// Box side, metres.
+    pub box_side: f32,
 }
 
 impl Default for WorldParams {
@@ -41,8 +55,33 @@ impl Default for WorldParams {
             size: [0.3, 1.2],
             min_free_space: 0.6,
             nonconvex_fraction: 0.4,
+            movers: 0,
+            mover_radius: 0.2,
+            mover_speed: 0.3,
+            boxes: 0,
+            box_side: 0.4,
         }
     }
+}
+
+/// The outline of something that moves, where it is now.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Mover {
+    /// Centre, world coordinates.
+    pub center: [f32; 2],
+    /// Heading, radians.
+    pub angle: f32,
+    /// The outline.
+    pub shape: MoverShape,
+}
+
+/// The outline of a [`Mover`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum MoverShape {
+    /// A pedestrian: a disc of this radius.
+    Disc(f32),
+    /// A box with these half extents.
+    Box([f32; 2]),
 }
 
 /// One obstacle: a union of convex polygons (world coordinates).
@@ -66,6 +105,8 @@ pub struct World {
     shape: Compound,
     /// For each compound part, the obstacle it belongs to (walls: `None`).
     part_owner: Vec<Option<usize>>,
+    /// Where the movers are now (empty until the physics places them).
+    movers: Vec<Mover>,
 }
 
 /// What a ray hit.
@@ -73,9 +114,10 @@ pub struct World {
 pub struct Hit {
     /// Distance along the ray.
     pub distance: f32,
-    /// The obstacle hit, or `None` for an arena wall.
+    /// The obstacle hit, or `None` for an arena wall or a mover.
     pub obstacle: Option<usize>,
-    /// The surface hit: walls 0–3, obstacle `i` is `4 + i`.
+    /// The surface hit: walls 0–3, obstacle `i` is `4 + i`, mover `m` is
+    /// `4 + obstacles + m`.
     pub surface: usize,
     /// The hit point, world coordinates.
     pub point: [f32; 2],
@@ -165,7 +207,39 @@ impl World {
             obstacles,
             shape: Compound::new(parts),
             part_owner,
+            movers: Vec::new(),
         }
+    }
+
+    /// Where the movers are now.
+    pub fn movers(&self) -> &[Mover] {
+        &self.movers
+    }
+
+    /// Move the movers (the physics calls this after each step).
+    pub fn set_movers(&mut self, movers: &[Mover]) {
+        self.movers.clear();
+        self.movers.extend_from_slice(movers);
+    }
+
+    /// The nearest mover a ray hits before `max_range`: its index and the
+    /// hit.
+    fn cast_movers(&self, ray: &Ray, max_range: f32) -> Option<(usize, f32)> {
+        let mut best: Option<(usize, f32)> = None;
+        for (m, mover) in self.movers.iter().enumerate() {
+            let pose = Pose::new(Vector::new(mover.center[0], mover.center[1]), mover.angle);
+            let limit = best.map_or(max_range, |(_, t)| t);
+            let t = match mover.shape {
+                MoverShape::Disc(r) => Ball::new(r).cast_ray(&pose, ray, limit, true),
+                MoverShape::Box([hx, hy]) => {
+                    Cuboid::new(Vector::new(hx, hy)).cast_ray(&pose, ray, limit, true)
+                }
+            };
+            if let Some(t) = t {
+                best = Some((m, t));
+            }
+        }
+        best
     }
 
     /// The generator parameters.
@@ -173,9 +247,10 @@ impl World {
         &self.params
     }
 
-    /// Number of distinct surfaces (4 walls and the obstacles).
+    /// Number of distinct surfaces (4 walls, the obstacles, then the
+    /// movers: pedestrians, then boxes).
     pub fn surfaces(&self) -> usize {
-        4 + self.obstacles.len()
+        4 + self.obstacles.len() + self.params.movers + self.params.boxes
     }
 
     /// The placed obstacles.
@@ -207,7 +282,14 @@ impl World {
             Vector::new(origin[0], origin[1]),
             Vector::new(dir[0], dir[1]),
         );
-        self.shape.cast_local_ray(&ray, max_range, true)
+        let d = self.shape.cast_local_ray(&ray, max_range, true);
+        if self.movers.is_empty() {
+            return d;
+        }
+        match self.cast_movers(&ray, d.unwrap_or(max_range)) {
+            Some((_, t)) => Some(t),
+            None => d,
+        }
     }
 
     /// Like [`World::cast`], also telling which obstacle was hit.
@@ -216,8 +298,18 @@ impl World {
             Vector::new(origin[0], origin[1]),
             Vector::new(dir[0], dir[1]),
         );
-        let (part, hit) =
-            CompositeShapeRef(&self.shape).cast_local_ray_and_get_normal(&ray, max_range, true)?;
+        let stat =
+            CompositeShapeRef(&self.shape).cast_local_ray_and_get_normal(&ray, max_range, true);
+        let limit = stat.map_or(max_range, |(_, h)| h.time_of_impact);
+        if let Some((m, t)) = self.cast_movers(&ray, limit) {
+            return Some(Hit {
+                distance: t,
+                obstacle: None,
+                surface: 4 + self.obstacles.len() + m,
+                point: [origin[0] + dir[0] * t, origin[1] + dir[1] * t],
+            });
+        }
+        let (part, hit) = stat?;
         Some(Hit {
             distance: hit.time_of_impact,
             obstacle: self.part_owner.get(part as usize).copied().flatten(),
