@@ -378,3 +378,116 @@ fn pick_goal(
     }
     goal
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::WorldParams;
+
+    fn world(obstacles: usize, movers: usize, boxes: usize) -> World {
+        let p = WorldParams {
+            arena: [6.0, 5.0],
+            obstacles,
+            size: [0.3, 0.9],
+            movers,
+            mover_speed: 1.0,
+            boxes,
+            ..WorldParams::default()
+        };
+        World::generate(&p, 4)
+    }
+
+    fn pose(x: f64, y: f64) -> Pose {
+        Pose { x, y, theta: 0.0 }
+    }
+
+    #[test]
+    fn the_robot_stops_at_a_wall_and_slides_along_it() {
+        let w = world(0, 0, 0);
+        let mut at = pose(3.0, 4.5);
+        let mut ph = Physics::new(&w, 0.2, &at, 1);
+        let mut contacts = 0;
+        for _ in 0..20 {
+            let to = pose(at.x + 0.1, at.y + 0.1);
+            let (p, c) = ph.step(&at, &to, 0.05);
+            contacts += c as usize;
+            at = p;
+            assert!(at.y <= 5.0 - 0.2 + 1e-4, "into the wall: y = {}", at.y);
+        }
+        assert!(at.y > 4.79, "it reaches the wall: y = {}", at.y);
+        assert!(at.x > 4.9, "it slides along the wall: x = {}", at.x);
+        assert!(contacts >= 15, "{contacts} contacts");
+        // free motion is exact (the kinematics' own f64 pose)
+        let from = pose(3.0, 2.5);
+        ph.place(&from);
+        let to = pose(3.0125, 2.5);
+        assert_eq!(ph.step(&from, &to, 0.05), (to, false));
+    }
+
+    #[test]
+    fn pedestrians_walk_and_never_walk_through_walls_or_obstacles() {
+        let w = world(8, 6, 0);
+        let robot = w.free_point(0.6, 1).unwrap();
+        let robot = pose(robot[0] as f64, robot[1] as f64);
+        let mut ph = Physics::new(&w, 0.2, &robot, 2);
+        assert_eq!(ph.pedestrians(), 6);
+        let start: Vec<[f32; 2]> = ph.outlines().iter().map(|m| m.center).collect();
+        let mut walked = vec![0.0f32; 6];
+        let mut last = start.clone();
+        for step in 0..2000 {
+            ph.step(&robot, &robot, 0.05);
+            for (k, m) in ph.outlines().iter().enumerate() {
+                let (c, _) = w.clearance(m.center);
+                assert!(
+                    c >= 0.2 * 0.99,
+                    "pedestrian {k} at step {step}: clearance {c}"
+                );
+                let d = ((m.center[0] - last[k][0]).powi(2) + (m.center[1] - last[k][1]).powi(2))
+                    .sqrt();
+                assert!(d <= 1.0 * 0.05 + 1e-4, "a step longer than speed × dt: {d}");
+                walked[k] += d;
+                last[k] = m.center;
+            }
+        }
+        // 100 s at 1 m/s: every pedestrian walks most of the time
+        assert!(walked.iter().all(|&d| d > 40.0), "{walked:?}");
+    }
+
+    #[test]
+    fn a_pushed_box_moves() {
+        let w = world(0, 0, 1);
+        let mut at = pose(1.0, 2.5);
+        let mut ph = Physics::new(&w, 0.2, &at, 3);
+        assert_eq!(ph.boxes(), 1);
+        let b0 = ph.outlines()[0].center;
+        let (dx, dy) = (b0[0] as f64 - at.x, b0[1] as f64 - at.y);
+        let len = (dx * dx + dy * dy).sqrt();
+        let mut contacts = 0;
+        // drive at 0.3 m/s towards the box, 1 m past where it was
+        for _ in 0..((len + 1.0) / 0.015) as usize {
+            let to = pose(at.x + 0.015 * dx / len, at.y + 0.015 * dy / len);
+            let (p, c) = ph.step(&at, &to, 0.05);
+            contacts += c as usize;
+            at = p;
+        }
+        let b1 = ph.outlines()[0].center;
+        let moved = ((b1[0] - b0[0]).powi(2) + (b1[1] - b0[1]).powi(2)).sqrt();
+        assert!(moved > 0.3, "the box moved {moved} m");
+        assert!(contacts > 0, "pushing is a contact");
+    }
+
+    #[test]
+    fn same_seed_same_walks() {
+        let w = world(8, 5, 1);
+        let robot = pose(0.5, 0.5);
+        let run = |seed| {
+            let mut ph = Physics::new(&w, 0.2, &robot, seed);
+            for _ in 0..300 {
+                ph.step(&robot, &robot, 0.05);
+            }
+            ph.outlines().to_vec()
+        };
+        assert_eq!(run(7), run(7));
+        assert_ne!(run(7), run(8));
+    }
+}
