@@ -56,6 +56,8 @@ pub enum SensorSpec {
         /// Mounting pose.
         mount: [f32; 3],
     },
+    /// A 2D pinhole camera.
+    Camera2d(crate::sensor::Camera2dParams),
     /// A field sampler.
     FieldSampler {
         /// Grid rows.
@@ -77,6 +79,7 @@ impl SensorSpec {
         match self {
             SensorSpec::RangeFinder(r) => r.rays,
             SensorSpec::Camera { pixels, .. } => *pixels,
+            SensorSpec::Camera2d(c) => c.width * c.height,
             SensorSpec::FieldSampler { rows, cols, .. } => rows * cols,
         }
     }
@@ -96,6 +99,7 @@ impl SensorSpec {
         match self {
             SensorSpec::RangeFinder(r) => Domain::new_1d(r.rays, r.is_full_circle()),
             SensorSpec::Camera { pixels, .. } => Domain::new_1d(*pixels, false),
+            SensorSpec::Camera2d(c) => Domain::new_2d(c.height, false, c.width, false),
             SensorSpec::FieldSampler { rows, cols, .. } => {
                 Domain::new_2d(*rows, false, *cols, false)
             }
@@ -136,6 +140,12 @@ impl SensorSpec {
                 mount: *mount,
                 appearance: appearance(0),
             }),
+            SensorSpec::Camera2d(c) => Box::new(crate::sensor::Camera2d::new(
+                c.clone(),
+                world,
+                appearance(0),
+                seed ^ 0x2d,
+            )),
             SensorSpec::FieldSampler {
                 rows,
                 cols,
@@ -175,6 +185,14 @@ impl SensorSpec {
                     fov.to_degrees()
                 )
             }
+            SensorSpec::Camera2d(c) => format!(
+                "2D camera: {}×{} pixels over {:.0}° at {} m height, luminance noise σ = {}",
+                c.width,
+                c.height,
+                c.fov.to_degrees(),
+                c.mount_height,
+                c.noise_std
+            ),
             SensorSpec::FieldSampler {
                 rows,
                 cols,

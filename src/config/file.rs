@@ -89,8 +89,14 @@ pub struct RobotSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSection {
-    /// "range-finder", "camera" or "field-sampler".
+    /// "range-finder", "camera", "camera-2d" or "field-sampler".
     pub kind: String,
+    /// Camera-2d: image `[width, height]`, pixels, each in [2, 1000],
+    /// width × height ≤ 100 000; default [64, 48].
+    pub image: Option<[i64; 2]>,
+    /// Camera-2d: height of the optical centre above the floor, metres, in
+    /// (0, 2.4] (below the 2.5 m walls); default 0.5.
+    pub mount_height: Option<f64>,
     /// Camera: photoreceptors, in [2, 100 000].
     pub pixels: Option<i64>,
     /// Field sampler: sensel grid `[rows, cols]`, each in [2, 10 000],

@@ -395,13 +395,21 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
             "occlusions",
         ],
         "camera" => &["fov_deg", "pixels", "max_range", "noise_std", "mount"],
+        "camera-2d" => &[
+            "fov_deg",
+            "image",
+            "mount_height",
+            "max_range",
+            "noise_std",
+            "mount",
+        ],
         "field-sampler" => &["grid", "spacing", "noise_std", "field_bumps"],
         other => {
             return Err(invalid(
                 p,
                 "sensor.kind",
                 format!("\"{other}\""),
-                "valid kinds are \"range-finder\", \"camera\", \"field-sampler\"",
+                "valid kinds are \"range-finder\", \"camera\", \"camera-2d\", \"field-sampler\"",
             ));
         }
     };
@@ -418,6 +426,8 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
         ("grid", s.grid.is_some()),
         ("spacing", s.spacing.is_some()),
         ("field_bumps", s.field_bumps.is_some()),
+        ("image", s.image.is_some()),
+        ("mount_height", s.mount_height.is_some()),
     ];
     let mut sensor_all = sensor_keys.to_vec();
     sensor_all.push("rate_hz");
@@ -431,10 +441,67 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
     )?;
     let sensor = match s.kind.as_str() {
         "camera" => camera(p, s)?,
+        "camera-2d" => camera_2d(p, s)?,
         "field-sampler" => field_sampler(p, s)?,
         _ => SensorSpec::RangeFinder(range_finder(p, s)?),
     };
     Ok((sensor, rate_hz))
+}
+
+/// A 2D camera.
+fn camera_2d(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
+    let fov = s.fov_deg.unwrap_or(default::CAMERA_FOV_DEG);
+    if !(fov.is_finite() && fov > 0.0 && fov < 170.0) {
+        return Err(invalid(
+            p,
+            "sensor.fov_deg",
+            fov,
+            "a 2D (pinhole) camera's field of view must be in (0, 170) degrees",
+        ));
+    }
+    let [w, h] = s.image.unwrap_or([64, 48]);
+    let width = count(p, "sensor.image[0]", w, 2, 1000)?;
+    let height = count(p, "sensor.image[1]", h, 2, 1000)?;
+    if width * height > MAX_READINGS {
+        return Err(invalid(
+            p,
+            "sensor.image",
+            format!("[{w}, {h}]"),
+            format!("width × height must be at most {MAX_READINGS} pixels"),
+        ));
+    }
+    let mount = pose3(p, "sensor.mount", s.mount.unwrap_or([0.0; 3]), MAX_LENGTH_M)?;
+    Ok(SensorSpec::Camera2d(crate::sensor::Camera2dParams {
+        fov: (fov as f32).to_radians(),
+        width,
+        height,
+        mount_height: pos_max(
+            p,
+            "sensor.mount_height",
+            s.mount_height.unwrap_or(0.5),
+            2.4,
+            "m (below the 2.5 m walls)",
+        )? as f32,
+        max_range: pos_max(
+            p,
+            "sensor.max_range",
+            s.max_range.unwrap_or(default::CAMERA_MAX_RANGE),
+            MAX_LENGTH_M,
+            "m",
+        )? as f32,
+        noise_std: nonneg_max(
+            p,
+            "sensor.noise_std",
+            s.noise_std.unwrap_or(default::CAMERA_NOISE_STD),
+            MAX_UNIT_NOISE,
+            "(luminance is in [0, 1])",
+        )? as f32,
+        mount: [
+            mount[0] as f32,
+            mount[1] as f32,
+            (mount[2] as f32).to_radians(),
+        ],
+    }))
 }
 
 /// A camera.

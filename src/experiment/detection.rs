@@ -45,6 +45,7 @@ fn noise_std(exp: &Single) -> Option<f32> {
     }
     let s = match &exp.scenario.sensor {
         SensorSpec::RangeFinder(r) => r.noise_std,
+        SensorSpec::Camera2d(c) => c.noise_std,
         SensorSpec::Camera { noise_std, .. } | SensorSpec::FieldSampler { noise_std, .. } => {
             *noise_std
         }

@@ -4,11 +4,13 @@
 //! sequentially so results do not depend on the thread count.
 
 mod camera;
+mod camera2d;
 mod field_sampler;
 mod range_finder;
 mod texture;
 
 pub use camera::Camera;
+pub use camera2d::{Camera2d, Camera2dParams};
 pub use field_sampler::FieldSampler;
 pub use range_finder::{Occlusion, RangeFinder};
 pub use texture::Appearance;
