@@ -5,8 +5,8 @@ mod commands;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use commands::args::{
-    AnalyseArgs, BenchCommand, FitArgs, LearnArgs, MergeArgs, PlanArgs, PredictArgs, RunArgs,
-    SimulateArgs, SweepArgs,
+    AnalyseArgs, BenchCommand, CurveArgs, FitArgs, LearnArgs, MergeArgs, PlanArgs, PredictArgs,
+    RunArgs, SimulateArgs, SweepArgs,
 };
 
 /// Learning diffeomorphism models of robotic sensorimotor cascades
@@ -59,6 +59,13 @@ enum Command {
     /// A variant is preserved when the structure it finds equals the base's
     /// expected structure mapped through the nuisance.
     Sweep(SweepArgs),
+    /// Run an experiment over a grid of up to two axes (training
+    /// durations, or any dotted key with `--axis KEY=V1,V2,...`) × seeds,
+    /// in parallel; write per cell the fraction of seeds whose structure
+    /// matches and the held-out one-step error relative to "nothing
+    /// changes": curve.json, curve.csv, curve.md and curve.png (a line plot
+    /// for one axis, a heat map of the match fraction for two).
+    Curve(CurveArgs),
     /// Tables, structure and summary.json from a model file (model.npz)
     /// alone, without learning again.
     Analyse(AnalyseArgs),
@@ -115,6 +122,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Predict(a) => commands::predict::predict(&a),
         Command::Plan(a) => commands::plan::plan(a),
         Command::Sweep(a) => commands::sweep::sweep(a),
+        Command::Curve(a) => commands::curve::curve(a),
         Command::Analyse(a) => {
             commands::analyse::analyse(&a.model, a.out, a.method.as_deref(), a.contrast)
         }

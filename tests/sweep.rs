@@ -283,3 +283,100 @@ fn a_sweep_in_shards_merges_to_the_same_files_as_one_sweep() {
     assert!(e.contains("seed"), "{e}");
     assert!(!Path::new(&d("x")).exists());
 }
+
+/// `curve.json` of a curve output.
+fn curve_summary(dir: &Path) -> diffeolab::experiment::curve_output::CurveSummary {
+    common::read(&dir.join("curve.json"))
+}
+
+#[test]
+fn curve_counts_matches_per_cell_and_does_not_depend_on_threads() {
+    let out = tempfile::tempdir().unwrap();
+    let run = |name: &str, threads: &str| {
+        let dir = out.path().join(name);
+        let st = bin()
+            .env("RAYON_NUM_THREADS", threads)
+            .args(["curve", fixture("small.toml").to_str().unwrap()])
+            .args([
+                "--durations",
+                "20,600",
+                "--seeds",
+                "1-2",
+                "--quiet",
+                "--out",
+            ])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        dir
+    };
+    let a = run("a", "1");
+    let b = run("b", "3");
+    for f in ["curve.json", "curve.csv", "curve.md", "curve.png"] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    for f in ["curve.json", "curve.csv", "curve.md"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs with the thread count"
+        );
+    }
+    let s = curve_summary(&a);
+    assert_eq!(s.axes[0].key, "duration_s");
+    assert_eq!(s.cells.len(), 2);
+    // 20 s is too short for every command to get a tuple: the runs fail
+    // and count as misses, with the reason kept
+    let short = &s.cells[0];
+    assert_eq!((short.matched, short.seeds.clone()), (0, vec![1, 2]));
+    assert!(short.runs.iter().all(|r| {
+        r.error
+            .as_deref()
+            .is_some_and(|e| e.contains("no training tuples"))
+    }));
+    // 10 minutes find the structure; prediction beats "nothing changes"
+    let long = &s.cells[1];
+    assert_eq!(long.matched, 2, "{long:?}");
+    assert_eq!(long.fraction, 1.0);
+    let rel = long.relative_error_mean.unwrap();
+    assert!(rel > 0.0 && rel < 0.9, "{rel}");
+    let csv = std::fs::read_to_string(a.join("curve.csv")).unwrap();
+    assert!(
+        csv.starts_with("duration_s,seeds,matched,fraction"),
+        "{csv}"
+    );
+    assert!(csv.contains("\n600,2,2,1.0000,"), "{csv}");
+}
+
+#[test]
+fn curve_refuses_bad_grids() {
+    let out = tempfile::tempdir().unwrap();
+    let small = fixture("small.toml");
+    for (args, says) in [
+        (vec!["--durations", "60,x"], "--durations 60,x"),
+        (vec!["--durations", "60", "--seeds", "3-1"], "--seeds 3-1"),
+        (
+            vec!["--axis", "a=1", "--axis", "b=1", "--axis", "c=1"],
+            "one or two axes",
+        ),
+        (vec!["--axis", "no_such_key=1"], "no_such_key"),
+    ] {
+        let st = bin()
+            .arg("curve")
+            .arg(&small)
+            .args(&args)
+            .arg("--out")
+            .arg(out.path().join("x"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    assert!(!out.path().join("x").exists());
+}

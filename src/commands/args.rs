@@ -297,3 +297,30 @@ pub struct PlanArgs {
     #[command(flatten)]
     pub overrides: Overrides,
 }
+
+/// Flags of `curve`.
+#[derive(Args)]
+pub struct CurveArgs {
+    /// Experiment file (a single robot).
+    pub experiment: PathBuf,
+    /// Training durations, seconds: shorthand for `--axis duration_s=V1,V2,...`.
+    #[arg(long, value_name = "S1,S2,...")]
+    pub durations: Option<String>,
+    /// An axis: a dotted key (as for `--set`) and its values,
+    /// `KEY=V1,V2,...` (commas inside brackets belong to a value:
+    /// `learner.search_radius_cells=[5,5],[7,7]`). At most two axes in
+    /// all, `--durations` counted; the first is the outer one.
+    #[arg(long = "axis", value_name = "KEY=V1,V2,...")]
+    pub axes: Vec<String>,
+    /// Seeds of every cell: `1-10`, `3`, `1,4,7` or `1-3,11-20`.
+    #[arg(long, default_value = "1-5")]
+    pub seeds: String,
+    /// Output directory [default: results/curve-<experiment name>/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub overrides: Overrides,
+}

@@ -6,6 +6,7 @@
 pub mod analyse;
 pub mod args;
 pub mod bench;
+pub mod curve;
 pub mod fit;
 pub mod learn;
 pub mod merge;

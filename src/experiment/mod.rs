@@ -2,6 +2,8 @@
 //! writes results. The core (simulator, learner) knows nothing of this.
 
 pub mod analyse;
+pub mod curve;
+pub mod curve_output;
 pub mod detection;
 pub mod fit;
 pub mod outdir;

@@ -46,6 +46,8 @@ pub enum Kind {
     Fit,
     /// `plan`.
     Plan,
+    /// `curve`.
+    Curve,
 }
 
 impl Kind {
@@ -58,6 +60,7 @@ impl Kind {
             Kind::Analyse => "analyse",
             Kind::Fit => "fit",
             Kind::Plan => "plan",
+            Kind::Curve => "curve",
         }
     }
 
@@ -69,6 +72,7 @@ impl Kind {
             Kind::Analyse,
             Kind::Fit,
             Kind::Plan,
+            Kind::Curve,
         ]
         .into_iter()
         .find(|k| k.name() == s)
@@ -82,6 +86,7 @@ impl Kind {
             Kind::Sweep => "sweep.json",
             Kind::Analyse | Kind::Fit => "summary.json",
             Kind::Plan => "plan.json",
+            Kind::Curve => "curve.json",
         }
     }
 
@@ -105,7 +110,7 @@ impl Kind {
             ],
             Kind::Predict => &["prediction.json", "prediction.png"],
             Kind::Sweep => &["sweep.md", "sweep.csv", "sweep.json", "sweep.png"],
-            Kind::Analyse | Kind::Fit | Kind::Plan => &[],
+            Kind::Analyse | Kind::Fit | Kind::Plan | Kind::Curve => &[],
         }
     }
 }

@@ -100,7 +100,7 @@ pub fn heatmap(
 
 /// The colour bar of a heat map: `bh` pixels high at `(bx, top)`, from
 /// `hi` (top) to `lo`, with its legend below.
-fn colour_bar(
+pub(super) fn colour_bar(
     path: &Path,
     root: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
     (bx, top): (i32, i32),

@@ -7,6 +7,7 @@
 //! Text is rendered from the DejaVu Sans font shipped in `assets/fonts/`,
 //! so no system font library is needed.
 
+mod curve;
 mod heatmap;
 mod maps;
 mod plan;
@@ -15,6 +16,7 @@ mod scan;
 mod sweep;
 mod world;
 
+pub use curve::{CurvePoint, curve_grid, curve_lines};
 pub use heatmap::heatmap;
 pub use maps::{GridLayout, MapAxes, Shade, diffeo_grid, grid_layout, panel_boxes, template};
 pub use plan::{Series, against_length};
