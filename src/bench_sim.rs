@@ -6,11 +6,13 @@
 //!   one scan per task (the baseline the other rates are divided by);
 //! * `sim_frames_per_s`: whole simulator frames (policy, physics, scan),
 //!   one simulator per worker thread, for the static world;
-//! * `sim_movers_frames_per_s`: the same with `movers` pedestrians.
+//! * `sim_movers_frames_per_s`: the same with `movers` pedestrians;
+//! * `camera_2d_frames_per_s`: 64 × 48 camera-2d images alone at the same
+//!   poses, one image per task.
 
 use crate::dynamics::{Pose, Unicycle};
 use crate::policy::{Policy, RandomHold};
-use crate::sensor::{RangeFinder, Sensor, SimRng};
+use crate::sensor::{Appearance, Camera2d, Camera2dParams, RangeFinder, Sensor, SimRng};
 use crate::sim::{SimSetup, Simulator, derive_seed, purpose};
 use crate::world::{World, WorldParams};
 use rand::SeedableRng;
@@ -43,6 +45,8 @@ pub struct SimBenchResult {
     pub sim_frames_per_s: f64,
     /// Simulator frames per second with `movers` pedestrians.
     pub sim_movers_frames_per_s: f64,
+    /// Camera-2d images (64 × 48) per second, rendering only.
+    pub camera_2d_frames_per_s: f64,
 }
 
 impl std::fmt::Display for SimBenchResult {
@@ -50,7 +54,7 @@ impl std::fmt::Display for SimBenchResult {
         let s = &self.setup;
         write!(
             f,
-            "bench sim rays={} frames={} movers={} repeat={} threads={} static_scans_per_s={:.1} sim_frames_per_s={:.1} sim_movers_frames_per_s={:.1} sim_over_static={:.3} movers_over_static={:.3}",
+            "bench sim rays={} frames={} movers={} repeat={} threads={} static_scans_per_s={:.1} sim_frames_per_s={:.1} sim_movers_frames_per_s={:.1} camera_2d_frames_per_s={:.1} sim_over_static={:.3} movers_over_static={:.3} camera_2d_over_static={:.3}",
             s.rays,
             s.frames,
             s.movers,
@@ -59,8 +63,10 @@ impl std::fmt::Display for SimBenchResult {
             self.static_scans_per_s,
             self.sim_frames_per_s,
             self.sim_movers_frames_per_s,
+            self.camera_2d_frames_per_s,
             self.sim_frames_per_s / self.static_scans_per_s,
             self.sim_movers_frames_per_s / self.static_scans_per_s,
+            self.camera_2d_frames_per_s / self.static_scans_per_s,
         )
     }
 }
@@ -130,16 +136,39 @@ pub fn sim(b: &SimBench) -> Result<SimBenchResult, SimBenchError> {
             })
         })
         .collect();
-    let static_scans_per_s = best(b.repeat, || {
-        let t = Instant::now();
-        (0..b.frames).into_par_iter().for_each(|k| {
-            let mut rng = SimRng::seed_from_u64(k as u64);
-            let mut out = Vec::with_capacity(b.rays);
-            rf.observe(&world, &poses[k % poses.len()], &mut rng, &mut out);
-            std::hint::black_box(&out);
-        });
-        b.frames as f64 / t.elapsed().as_secs_f64()
-    });
+    let rate = |sensor: &dyn Sensor| {
+        best(b.repeat, || {
+            let t = Instant::now();
+            (0..b.frames).into_par_iter().for_each(|k| {
+                let mut rng = SimRng::seed_from_u64(k as u64);
+                let mut out = Vec::with_capacity(sensor.len());
+                sensor.observe(&world, &poses[k % poses.len()], &mut rng, &mut out);
+                std::hint::black_box(&out);
+            });
+            b.frames as f64 / t.elapsed().as_secs_f64()
+        })
+    };
+    let static_scans_per_s = rate(&rf);
+    let camera = Camera2d::new(
+        Camera2dParams {
+            fov: 70f32.to_radians(),
+            width: 64,
+            height: 48,
+            mount_height: 0.5,
+            max_range: 30.0,
+            noise_std: 0.01,
+            mount: [0.0; 3],
+        },
+        &world,
+        std::sync::Arc::new(Appearance::generate(
+            world.surfaces(),
+            world.params().arena,
+            0,
+            5,
+        )),
+        6,
+    );
+    let camera_2d_frames_per_s = rate(&camera);
     let frames = |movers: usize| -> Result<f64, SimBenchError> {
         let mut sims: Vec<Simulator> = (0..threads)
             .map(|k| simulator(bench_world(movers), b.rays, k as u64 + 1))
@@ -160,5 +189,6 @@ pub fn sim(b: &SimBench) -> Result<SimBenchResult, SimBenchError> {
         static_scans_per_s,
         sim_frames_per_s: frames(0)?,
         sim_movers_frames_per_s: frames(b.movers)?,
+        camera_2d_frames_per_s,
     })
 }

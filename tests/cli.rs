@@ -372,6 +372,10 @@ fn every_command_has_help() {
                 "--u8",
             ][..],
         ),
+        (
+            vec!["bench", "sim"],
+            &["--rays", "--frames", "--movers", "--repeat", "--threads"][..],
+        ),
     ] {
         let mut args = sub.clone();
         if sub != ["--help"] {

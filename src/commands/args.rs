@@ -174,8 +174,10 @@ pub enum BenchCommand {
     },
     /// Simulator throughput on the default cluttered lab with a 360°
     /// range-finder: scans alone, whole frames in the static world and with
-    /// moving pedestrians. Prints one line with static_scans_per_s=,
-    /// sim_frames_per_s=, sim_movers_frames_per_s= and their ratios.
+    /// moving pedestrians, and 64 × 48 camera-2d images. Prints one line
+    /// with static_scans_per_s=, sim_frames_per_s=,
+    /// sim_movers_frames_per_s=, camera_2d_frames_per_s= and their ratios
+    /// to static_scans_per_s.
     Sim {
         /// Rays of the range-finder.
         #[arg(long, default_value_t = 360)]
