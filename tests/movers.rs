@@ -75,3 +75,51 @@ fn mover_keys_are_checked() {
         "{err}"
     );
 }
+
+#[test]
+fn camera_2d_simulates_images_and_checks_its_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("cam.jsonl");
+    let st = bin()
+        .args([
+            "simulate",
+            fixture("camera-2d-small.toml").to_str().unwrap(),
+            "--quiet",
+            "--set",
+            "duration_s=2",
+            "--out",
+        ])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let text = std::fs::read_to_string(&log).unwrap();
+    let header: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    assert_eq!(header["readings"], 24 * 16);
+    for (key, value, valid) in [
+        ("scenario.sensor.image", "[1, 16]", "[2, 1000]"),
+        ("scenario.sensor.mount_height", "3.0", "2.4"),
+        ("scenario.sensor.fov_deg", "175.0", "(0, 170)"),
+    ] {
+        let st = bin()
+            .args([
+                "simulate",
+                fixture("camera-2d-small.toml").to_str().unwrap(),
+                "--quiet",
+                "--set",
+                &format!("{key}={value}"),
+                "--out",
+            ])
+            .arg(&log)
+            .output()
+            .unwrap();
+        assert!(!st.status.success(), "{key}={value}");
+        let err = String::from_utf8_lossy(&st.stderr);
+        let short = key.trim_start_matches("scenario.");
+        assert!(err.contains(short) && err.contains(valid), "{key}: {err}");
+    }
+}
