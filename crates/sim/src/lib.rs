@@ -1,6 +1,8 @@
-//! diffeolab's simulator: seeded polygon worlds, unicycle, car-like and
-//! differential-drive robots, range-finder, camera and field-sampler
-//! sensors, the exploration policy, and the simulation log format. It
+//! diffeolab's simulator: seeded polygon worlds with walking pedestrians
+//! and pushable boxes on rapier2d physics, unicycle, car-like and
+//! differential-drive robots, range-finder, camera, 2D camera and
+//! field-sampler sensors, the exploration policy, and the simulation log
+//! format. It
 //! depends on the learner library only for the sensel domain.
 
 #![deny(unsafe_code)]
