@@ -172,6 +172,29 @@ pub enum BenchCommand {
         #[arg(long)]
         u8: bool,
     },
+    /// Simulator throughput on the default cluttered lab with a 360°
+    /// range-finder: scans alone, whole frames in the static world and with
+    /// moving pedestrians, and 64 × 48 camera-2d images. Prints one line
+    /// with static_scans_per_s=, sim_frames_per_s=,
+    /// sim_movers_frames_per_s=, camera_2d_frames_per_s= and their ratios
+    /// to static_scans_per_s.
+    Sim {
+        /// Rays of the range-finder.
+        #[arg(long, default_value_t = 360)]
+        rays: usize,
+        /// Scans (and frames, over all simulators) per repetition.
+        #[arg(long, default_value_t = 4000)]
+        frames: usize,
+        /// Pedestrians in the moving world.
+        #[arg(long, default_value_t = 10)]
+        movers: usize,
+        /// Repetitions; the best is reported.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// Where results go and how the run reports.
@@ -294,6 +317,33 @@ pub struct PlanArgs {
     /// Exit with status 3 when the acceptance rule fails (see plan.md).
     #[arg(long)]
     pub check: bool,
+    #[command(flatten)]
+    pub overrides: Overrides,
+}
+
+/// Flags of `curve`.
+#[derive(Args)]
+pub struct CurveArgs {
+    /// Experiment file (a single robot).
+    pub experiment: PathBuf,
+    /// Training durations, seconds: shorthand for `--axis duration_s=V1,V2,...`.
+    #[arg(long, value_name = "S1,S2,...")]
+    pub durations: Option<String>,
+    /// An axis: a dotted key (as for `--set`) and its values,
+    /// `KEY=V1,V2,...` (commas inside brackets belong to a value:
+    /// `learner.search_radius_cells=[5,5],[7,7]`). At most two axes in
+    /// all, `--durations` counted; the first is the outer one.
+    #[arg(long = "axis", value_name = "KEY=V1,V2,...")]
+    pub axes: Vec<String>,
+    /// Seeds of every cell: `1-10`, `3`, `1,4,7` or `1-3,11-20`.
+    #[arg(long, default_value = "1-5")]
+    pub seeds: String,
+    /// Output directory [default: results/curve-<experiment name>/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
     #[command(flatten)]
     pub overrides: Overrides,
 }

@@ -38,6 +38,19 @@ pub struct WorldSection {
     pub min_free_space: Option<f64>,
     /// Fraction of non-convex obstacles, in [0, 1].
     pub nonconvex_fraction: Option<f64>,
+    /// Pedestrians (discs walking between random free-space waypoints;
+    /// the sensors see them), in [0, 200]; default 0 (a static world).
+    /// Those that find no free room are left out.
+    pub movers: Option<i64>,
+    /// Pedestrian radius, metres, in (0, 1]; default 0.2.
+    pub mover_radius: Option<f64>,
+    /// Pedestrian walking speed, m/s, in [0, 5]; default 0.3.
+    pub mover_speed: Option<f64>,
+    /// Pushable boxes (dynamic bodies the robot pushes), in [0, 200];
+    /// default 0.
+    pub boxes: Option<i64>,
+    /// Box side, metres, in (0, 2]; default 0.4.
+    pub box_side: Option<f64>,
 }
 
 /// `[robot]`
@@ -76,8 +89,14 @@ pub struct RobotSection {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSection {
-    /// "range-finder", "camera" or "field-sampler".
+    /// "range-finder", "camera", "camera-2d" or "field-sampler".
     pub kind: String,
+    /// Camera-2d: image `[width, height]`, pixels, each in [2, 1000],
+    /// width × height ≤ 100 000; default [64, 48].
+    pub image: Option<[i64; 2]>,
+    /// Camera-2d: height of the optical centre above the floor, metres, in
+    /// (0, 2.4] (below the 2.5 m walls); default 0.5.
+    pub mount_height: Option<f64>,
     /// Camera: photoreceptors, in [2, 100 000].
     pub pixels: Option<i64>,
     /// Field sampler: sensel grid `[rows, cols]`, each in [2, 10 000],
