@@ -21,7 +21,7 @@
 //! 8-bit learner); φ is its argmin. States of disjoint data add up.
 
 use crate::npz::{get, need, put, put_str};
-use dds::learn::{Images, LearnerParams, LearnerState, Statistics, Sums};
+use dds::learn::{Aggregation, Images, LearnerParams, LearnerState, Statistics, Sums};
 use serde_json::{Value, json};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
@@ -82,6 +82,11 @@ fn learner_meta(p: &LearnerParams) -> Value {
         "learn_inverses": p.learn_inverses,
         "flows": p.flows,
         "batch": p.batch,
+        "aggregation": p.aggregation.name(),
+        "aggregation_radius_cells": match p.aggregation {
+            Aggregation::None => [0, 0],
+            Aggregation::Box { radius } | Aggregation::Gaussian { radius } => radius,
+        },
     })
 }
 
@@ -106,7 +111,24 @@ fn learner_from_meta(v: &Value) -> Result<LearnerParams, String> {
         images,
         learn_inverses: flag("learn_inverses")?,
         flows: flag("flows")?,
+        aggregation: aggregation_from_meta(v)?,
     })
+}
+
+/// The aggregation of a state's learner (none in files written before it
+/// existed).
+fn aggregation_from_meta(v: &Value) -> Result<Aggregation, String> {
+    let bad = |key: &str| format!("meta.learner.{key}: missing or of the wrong type");
+    let radius = || -> Result<[usize; 2], String> {
+        serde_json::from_value(v["aggregation_radius_cells"].clone())
+            .map_err(|_| bad("aggregation_radius_cells"))
+    };
+    match v["aggregation"].as_str() {
+        None | Some("none") => Ok(Aggregation::None),
+        Some("box") => Ok(Aggregation::Box { radius: radius()? }),
+        Some("gaussian") => Ok(Aggregation::Gaussian { radius: radius()? }),
+        Some(_) => Err(bad("aggregation (\"none\", \"box\" or \"gaussian\")")),
+    }
 }
 
 fn sums_shape(s: &LearnerState) -> [u64; 5] {

@@ -239,8 +239,14 @@ pub struct Single {
     pub window: SearchWindow,
     /// Frames between the two observations of a tuple.
     pub interval_frames: usize,
-    /// Drop tuples with contacts.
+    /// Drop tuples with contacts (the simulator's flag: an oracle).
     pub skip_contacts: bool,
+    /// The still gate's fraction (0: off): see `dds::tuples`.
+    pub still_gate: f32,
+    /// Cost aggregation before the argmin.
+    pub aggregation: dds::learn::Aggregation,
+    /// The least-tried command next (else uniformly random).
+    pub balanced_policy: bool,
     /// The learner's preference for zero displacement.
     pub still_preference: f32,
     /// Learn on 8-bit quantised images with the exact 8-bit learner.

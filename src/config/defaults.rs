@@ -23,8 +23,16 @@ pub const CALIBRATION_S: f64 = 120.0;
 pub const TUPLE_INTERVAL_S: f64 = 1.0;
 /// `learner.search_radius_cells`.
 pub const SEARCH_RADIUS_CELLS: [usize; 2] = [7, 7];
-/// `learner.skip_contacts`.
-pub const SKIP_CONTACTS: bool = true;
+/// `learner.skip_contacts` (the simulator's contact flag: an oracle).
+pub const SKIP_CONTACTS: bool = false;
+/// `learner.still_gate`.
+pub const STILL_GATE: f64 = 0.5;
+/// `learner.aggregation`.
+pub const AGGREGATION: &str = "box";
+/// `learner.aggregation_radius_cells`.
+pub const AGGREGATION_RADIUS_CELLS: [i64; 2] = [1, 1];
+/// `policy.kind`.
+pub const POLICY_KIND: &str = "balanced";
 /// `learner.still_preference`.
 pub const STILL_PREFERENCE: f64 = 0.0;
 /// `learner.images`.

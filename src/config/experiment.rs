@@ -283,6 +283,8 @@ pub fn check_single(
     check_size(p, &l, &domain, &learner, prediction.as_ref())?;
     let expected = expected(p, f, &alphabet, simulated)?;
     let still_preference = still_preference(p, &l)?;
+    let (still_gate, aggregation) = (still_gate(p, &l)?, aggregation(p, &l)?);
+    let balanced_policy = policy_kind(p, f)?;
     Ok(Single {
         name: f.name.clone(),
         description: f.description.clone().unwrap_or_default(),
@@ -296,6 +298,9 @@ pub fn check_single(
         window,
         interval_frames,
         skip_contacts: l.skip_contacts.unwrap_or(default::SKIP_CONTACTS),
+        still_gate,
+        aggregation,
+        balanced_policy,
         still_preference,
         images_u8,
         alphabet,
@@ -401,6 +406,21 @@ fn policy(
         ));
     }
     Ok((min_hold, max_hold))
+}
+
+/// `policy.kind`: whether the policy is balanced.
+fn policy_kind(p: &Path, f: &ExperimentFile) -> Result<bool, ConfigError> {
+    let kind = f.policy.as_ref().and_then(|x| x.kind.clone());
+    match kind.as_deref().unwrap_or(default::POLICY_KIND) {
+        "balanced" => Ok(true),
+        "random" => Ok(false),
+        other => Err(invalid(
+            p,
+            "policy.kind",
+            format!("\"{other}\""),
+            "must be \"random\" (each command uniformly) or \"balanced\" (the command held least so far)",
+        )),
+    }
 }
 
 /// `structure.contrast` and `structure.method`.

@@ -266,6 +266,9 @@ pub struct PolicySection {
     pub min_hold_s: Option<f64>,
     /// Longest hold, seconds, in [min_hold_s, duration_s] (default 6).
     pub max_hold_s: Option<f64>,
+    /// Which command next: "random" (uniformly) or "balanced" (the one
+    /// held least so far) (default "balanced").
+    pub kind: Option<String>,
 }
 
 /// `[popcode]`
@@ -306,8 +309,23 @@ pub struct LearnerSection {
     /// Search radius as a fraction of each domain side (the paper's M), in
     /// (0, 1); the same memory bound applies.
     pub search_radius_fraction: Option<f64>,
-    /// Drop tuples with a contact inside.
+    /// Oracle, for comparison: drop tuples with a contact inside, as the
+    /// simulator's contact flag says (information the learner does not
+    /// have otherwise; default false). Without it blocked motion is
+    /// handled from the observations (`still_gate`).
     pub skip_contacts: Option<bool>,
+    /// Drop a tuple whose mean |y_{k+L} − y_k| is below this fraction of
+    /// the median of its command's tuples so far (a robot that did not
+    /// move as commanded, seen from the observations), in [0, 1); 0 turns
+    /// it off (default 0.5).
+    pub still_gate: Option<f64>,
+    /// Pool each candidate displacement's cost over neighbouring cells
+    /// before the argmin: "none" (the paper's argmin), "box" or
+    /// "gaussian" (σ = radius / 2) (default "box").
+    pub aggregation: Option<String>,
+    /// The pooling radius in cells `[rows, columns]`, each in [0, 16]
+    /// (default [1, 1]).
+    pub aggregation_radius_cells: Option<[i64; 2]>,
     /// A cell moves only if its best cost beats staying put by this
     /// fraction (0, the default, is the paper's plain argmin), in [0, 1).
     pub still_preference: Option<f64>,

@@ -11,6 +11,7 @@ use crate::encoding::Encoding;
 use crate::estimator::{SearchWindow, check_window};
 use crate::popcode::{Centres, PopCode};
 use crate::sensor::RangeFinder;
+use dds::learn::Aggregation;
 use std::path::Path;
 
 /// The population code's centres: `"uniform"` (None) or `"quantiles"`,
@@ -343,6 +344,48 @@ pub(crate) fn still_preference(p: &Path, l: &LearnerSection) -> Result<f32, Conf
         ));
     }
     Ok(v as f32)
+}
+
+/// `learner.still_gate`, in [0, 1).
+pub(crate) fn still_gate(p: &Path, l: &LearnerSection) -> Result<f32, ConfigError> {
+    let v = l.still_gate.unwrap_or(default::STILL_GATE);
+    if !(0.0..1.0).contains(&v) {
+        return Err(invalid(
+            p,
+            "learner.still_gate",
+            v,
+            "must be in [0, 1) (0 turns it off)",
+        ));
+    }
+    Ok(v as f32)
+}
+
+/// `learner.aggregation` and `learner.aggregation_radius_cells`.
+pub(crate) fn aggregation(p: &Path, l: &LearnerSection) -> Result<Aggregation, ConfigError> {
+    let r = l
+        .aggregation_radius_cells
+        .unwrap_or(default::AGGREGATION_RADIUS_CELLS);
+    let max = Aggregation::MAX_RADIUS as i64;
+    if r.iter().any(|&x| !(0..=max).contains(&x)) {
+        return Err(invalid(
+            p,
+            "learner.aggregation_radius_cells",
+            format!("{r:?}"),
+            format!("each radius must be in [0, {max}]"),
+        ));
+    }
+    let radius = [r[0] as usize, r[1] as usize];
+    match l.aggregation.as_deref().unwrap_or(default::AGGREGATION) {
+        "none" => Ok(Aggregation::None),
+        "box" => Ok(Aggregation::Box { radius }),
+        "gaussian" => Ok(Aggregation::Gaussian { radius }),
+        other => Err(invalid(
+            p,
+            "learner.aggregation",
+            format!("\"{other}\""),
+            "must be \"none\" (the paper's argmin), \"box\" or \"gaussian\" (costs pooled over neighbouring cells)",
+        )),
+    }
 }
 
 /// What sizes a learner.

@@ -43,6 +43,7 @@ impl Part {
         a.dropped_command_change += b.dropped_command_change;
         a.dropped_contact += b.dropped_contact;
         a.dropped_no_command += b.dropped_no_command;
+        a.dropped_still += b.dropped_still;
         self.contacts += other.contacts;
         self.trajectory.extend_from_slice(&other.trajectory);
         Ok(())

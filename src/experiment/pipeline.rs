@@ -6,7 +6,7 @@ use crate::config::{Prediction, Single};
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::flow::Flow;
-use crate::policy::{Cycle, Policy, RandomHold};
+use crate::policy::{Balanced, Cycle, Policy, RandomHold};
 use crate::predict::{Evaluator, PredictionStat};
 use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
@@ -129,6 +129,20 @@ pub fn simulation_seed(exp: &Single) -> u64 {
     }
 }
 
+/// The exploration policy of an experiment's training frames.
+pub fn exploration(exp: &Single) -> Policy {
+    let (min_frames, max_frames) = exp.hold_frames;
+    if exp.balanced_policy {
+        Policy::Balanced(Balanced::new(exp.alphabet.len(), min_frames, max_frames))
+    } else {
+        Policy::RandomHold(RandomHold {
+            n_commands: exp.alphabet.len(),
+            min_frames,
+            max_frames,
+        })
+    }
+}
+
 /// A simulator for an experiment.
 pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
     let sc = &exp.scenario;
@@ -161,11 +175,7 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
         radius: sc.radius,
         alphabet: exp.alphabet.clone(),
         sensor,
-        policy: Policy::RandomHold(RandomHold {
-            n_commands: exp.alphabet.len(),
-            min_frames: exp.hold_frames.0,
-            max_frames: exp.hold_frames.1,
-        }),
+        policy: exploration(exp),
         dt: sc.dt,
         steps_per_frame: sc.steps_per_frame,
         seed: simulation_seed(exp),
@@ -201,6 +211,7 @@ fn learner_params(exp: &Single, encoding: &Encoding) -> LearnerParams {
         images,
         learn_inverses: true,
         flows: exp.prediction.as_ref().is_some_and(|p| p.subcell),
+        aggregation: exp.aggregation,
         ..LearnerParams::default()
     }
 }
@@ -269,7 +280,8 @@ where
     E: std::fmt::Display,
 {
     let mut t = Training {
-        tuples: TupleLearner::new(encoding.clone(), exp.interval_frames, exp.skip_contacts),
+        tuples: TupleLearner::new(encoding.clone(), exp.interval_frames, exp.skip_contacts)
+            .with_still_gate(exp.still_gate),
         trajectory: Vec::new(),
         sample: Vec::new(),
         contacts: 0,

@@ -67,6 +67,7 @@ pub fn part_file_with(source: Value, exp: &Single, part: Part) -> StateFile {
             "dropped_command_change": s.dropped_command_change,
             "dropped_contact": s.dropped_contact,
             "dropped_no_command": s.dropped_no_command,
+            "dropped_still": s.dropped_still,
             "contact_frames": part.contacts,
         },
     });
@@ -109,6 +110,8 @@ pub fn part_of(f: StateFile) -> Result<Part, String> {
             dropped_command_change: count("dropped_command_change")?,
             dropped_contact: count("dropped_contact")?,
             dropped_no_command: count("dropped_no_command")?,
+            // absent from state files written before the still gate
+            dropped_still: m["tuples"]["dropped_still"].as_u64().unwrap_or(0),
         },
         contacts: count("contact_frames")?,
         encoding,

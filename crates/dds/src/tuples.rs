@@ -6,6 +6,18 @@
 //! set, no contact happened inside it (a blocked robot does not move as
 //! the command says). Only the last `L + 1` encoded frames are kept, so
 //! memory is constant in the length of the stream.
+//!
+//! Every frame that starts a held interval starts a tuple: tuples overlap
+//! (frames `k` and `k + 1` start two tuples sharing `L − 1` frames).
+//!
+//! `skip_contacts` reads the simulator's contact flag, which an agent does
+//! not have: it is an oracle, for comparison. Without it, a blocked robot
+//! can be seen from the observations alone ([`TupleLearner::with_still_gate`]):
+//! a tuple whose observation hardly changes (mean `|y_{k+L} − y_k|` below
+//! a fraction of the median of that command's tuples so far) is taken for
+//! a robot that did not move as commanded and is dropped. A command that
+//! does not move the robot changes the observation by noise alone on every
+//! tuple, so the median is noise too and its tuples are kept.
 
 use crate::encoding::Encoding;
 use std::collections::VecDeque;
@@ -28,7 +40,14 @@ pub struct TupleStats {
     pub dropped_contact: u64,
     /// Tuples dropped because no valid command was held ([`NO_COMMAND`]).
     pub dropped_no_command: u64,
+    /// Tuples dropped because the observation hardly changed under a
+    /// command that usually changes it (a blocked robot, seen from the
+    /// observations: [`TupleLearner::with_still_gate`]).
+    pub dropped_still: u64,
 }
+
+/// Tuples a command must have had before the still gate judges its next.
+pub const STILL_GATE_WARMUP: usize = 20;
 
 /// Buffers encoded frames and hands valid tuples to a sink (the learner).
 pub struct TupleLearner {
@@ -39,6 +58,10 @@ pub struct TupleLearner {
     window: VecDeque<(Vec<f32>, usize, bool)>,
     spare: Vec<Vec<f32>>,
     stats: TupleStats,
+    /// The still gate's fraction (0: off).
+    still_gate: f32,
+    /// Per command, the sorted still costs of its tuples so far.
+    still_costs: Vec<Vec<f32>>,
 }
 
 impl TupleLearner {
@@ -51,7 +74,38 @@ impl TupleLearner {
             window: VecDeque::new(),
             spare: Vec::new(),
             stats: TupleStats::default(),
+            still_gate: 0.0,
+            still_costs: Vec::new(),
         }
+    }
+
+    /// Drop a tuple whose still cost (mean `|y_{k+L} − y_k|` over cells)
+    /// is below `fraction` times the median still cost of the command's
+    /// tuples so far (judged once the command has had
+    /// [`STILL_GATE_WARMUP`] tuples; every tuple's cost counts toward the
+    /// median, dropped or not). `fraction` in `[0, 1)`; 0 turns it off.
+    pub fn with_still_gate(mut self, fraction: f32) -> Self {
+        self.still_gate = fraction.clamp(0.0, 0.999);
+        self
+    }
+
+    /// Whether the still gate drops the tuple `(y0, y1)` of `command`
+    /// (and remember its cost).
+    fn still(&mut self, command: usize, y0: &[f32], y1: &[f32]) -> bool {
+        if self.still_gate <= 0.0 {
+            return false;
+        }
+        let n = y0.len().max(1) as f64;
+        let c = (y0.iter().zip(y1).map(|(a, b)| (a - b).abs() as f64)).sum::<f64>() / n;
+        let c = c as f32;
+        if self.still_costs.len() <= command {
+            self.still_costs.resize(command + 1, Vec::new());
+        }
+        let h = &mut self.still_costs[command];
+        let drop = h.len() >= STILL_GATE_WARMUP && c < self.still_gate * h[h.len() / 2];
+        let at = h.partition_point(|&x| x <= c);
+        h.insert(at, c);
+        drop
     }
 
     /// The observation encoding in use.
@@ -104,6 +158,17 @@ impl TupleLearner {
         // contacts recorded on arrival at frames k+1 .. k+L
         if self.skip_contacts && self.window.iter().skip(1).any(|f| f.2) {
             self.stats.dropped_contact += 1;
+            return;
+        }
+        let (w0, w1) = (
+            std::mem::take(&mut self.window[0].0),
+            std::mem::take(&mut self.window[self.interval].0),
+        );
+        let still = self.still(first_cmd, &w0, &w1);
+        self.window[0].0 = w0;
+        self.window[self.interval].0 = w1;
+        if still {
+            self.stats.dropped_still += 1;
             return;
         }
         let y0 = &self.window[0].0;
@@ -178,6 +243,7 @@ mod tests {
                 dropped_command_change: 2,
                 dropped_contact: 3,
                 dropped_no_command: 0,
+                dropped_still: 0,
             }
         );
         // without skip_contacts, only command changes drop tuples
@@ -194,6 +260,33 @@ mod tests {
             ),
             (6, 2, 0)
         );
+    }
+
+    /// The still gate drops a tuple whose observation hardly changes under
+    /// a command whose tuples usually change it, and never the tuples of a
+    /// command that always changes it by as little.
+    #[test]
+    fn the_still_gate_drops_tuples_that_do_not_move() {
+        let mut t = TupleLearner::new(Encoding::Raw(Domain::new_1d(1, false)), 1, false)
+            .with_still_gate(0.5);
+        let mut out = Vec::new();
+        // command 0 moves the reading by 1 a frame; command 1 by 0.01
+        let mut y = 0.0f32;
+        let mut feed = |t: &mut TupleLearner, u: usize, step: f32, frames: usize| {
+            for _ in 0..frames {
+                t.push(&[y], u, false, |j, a, b| out.push((j, a[0], b[0])));
+                y += step;
+            }
+        };
+        feed(&mut t, 0, 1.0, STILL_GATE_WARMUP + 5);
+        feed(&mut t, 0, 0.0, 4); // blocked: the reading stays
+        feed(&mut t, 1, 0.01, STILL_GATE_WARMUP + 10);
+        let st = t.stats().clone();
+        // the 4 blocked frames start 4 tuples that do not move (the last
+        // ends on command 1's first frame): 4 dropped; command 1's never
+        assert_eq!(st.dropped_still, 4, "{st:?}");
+        assert!(out.iter().filter(|o| o.0 == 1).count() >= STILL_GATE_WARMUP + 8);
+        assert!(out.iter().all(|o| o.0 == 1 || (o.2 - o.1).abs() > 0.5));
     }
 
     /// A change of command together with a contact counts once, as a

@@ -1,6 +1,8 @@
 //! Exploration: pick a command from the alphabet at random and hold it for
-//! a random duration (the paper's "commands held fixed over [t1, t2]"), or,
-//! for held-out evaluation, hold every command in turn for a fixed time.
+//! a random duration (the paper's "commands held fixed over [t1, t2]"), or
+//! pick the least-tried command so far ([`Balanced`]: every command gets
+//! its share of a short run), or, for held-out evaluation, hold every
+//! command in turn for a fixed time.
 
 use rand::RngExt;
 
@@ -20,6 +22,44 @@ impl RandomHold {
     pub fn next(&self, rng: &mut impl RngExt) -> (usize, usize) {
         let j = rng.random_range(0..self.n_commands);
         let k = rng.random_range(self.min_frames..=self.max_frames);
+        (j, k)
+    }
+}
+
+/// The command held for the fewest frames so far (ties broken at random),
+/// held for a random duration: random holds as [`RandomHold`], with every
+/// command's share of the frames equal to within one hold. An agent that
+/// chooses how it explores can balance its commands; a random choice
+/// leaves some with few tuples in a short run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Balanced {
+    /// Shortest hold, in frames (≥ 1).
+    pub min_frames: usize,
+    /// Longest hold, in frames (≥ min_frames).
+    pub max_frames: usize,
+    /// Frames each command was held so far (its length is the alphabet's).
+    pub held: Vec<u64>,
+}
+
+impl Balanced {
+    /// A balanced policy over `n_commands` commands, none tried yet.
+    pub fn new(n_commands: usize, min_frames: usize, max_frames: usize) -> Self {
+        Balanced {
+            min_frames,
+            max_frames,
+            held: vec![0; n_commands],
+        }
+    }
+
+    /// The next command index and how many frames to hold it.
+    pub fn next(&mut self, rng: &mut impl RngExt) -> (usize, usize) {
+        let least = self.held.iter().copied().min().unwrap_or(0);
+        let ties: Vec<usize> = (0..self.held.len())
+            .filter(|&j| self.held[j] == least)
+            .collect();
+        let j = ties[rng.random_range(0..ties.len())];
+        let k = rng.random_range(self.min_frames..=self.max_frames);
+        self.held[j] += k as u64;
         (j, k)
     }
 }
@@ -60,6 +100,8 @@ pub enum Policy {
     RandomHold(RandomHold),
     /// All commands in turn, fixed holds.
     Cycle(Cycle),
+    /// The least-tried command next, random holds.
+    Balanced(Balanced),
 }
 
 impl Policy {
@@ -68,6 +110,7 @@ impl Policy {
         match self {
             Policy::RandomHold(p) => p.next(rng),
             Policy::Cycle(p) => p.next(rng),
+            Policy::Balanced(p) => p.next(rng),
         }
     }
 }
@@ -76,6 +119,24 @@ impl Policy {
 mod tests {
     use super::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn balanced_keeps_every_command_within_one_hold() {
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+        let mut p = Balanced::new(9, 20, 60);
+        let mut first = Vec::new();
+        for step in 0..500 {
+            let (j, k) = p.next(&mut rng);
+            assert!((20..=60).contains(&k));
+            if step < 9 {
+                first.push(j);
+            }
+            let (lo, hi) = (p.held.iter().min().unwrap(), p.held.iter().max().unwrap());
+            assert!(hi - lo <= 60, "step {step}: {:?}", p.held);
+        }
+        first.sort();
+        assert_eq!(first, (0..9).collect::<Vec<_>>(), "each command once first");
+    }
 
     #[test]
     fn cycle_visits_every_command_each_round() {

@@ -186,6 +186,13 @@ pub fn model_file(exp: &Single, o: &Outcome) -> ModelFile {
             "still_preference": exp.still_preference,
             "images": if exp.images_u8 { "u8" } else { "f32" },
             "skip_contacts": exp.skip_contacts,
+            "still_gate": exp.still_gate,
+            "aggregation": exp.aggregation.name(),
+            "aggregation_radius_cells": match exp.aggregation {
+                dds::learn::Aggregation::None => [0, 0],
+                dds::learn::Aggregation::Box { radius }
+                | dds::learn::Aggregation::Gaussian { radius } => radius,
+            },
         },
         "structure": {"method": exp.method.name(), "contrast": exp.contrast},
         "tau": o.tau,

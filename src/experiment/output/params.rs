@@ -43,9 +43,20 @@ fn simulation_parameters(s: &mut String, exp: &Single, o: &Outcome) {
     let ts = &o.tuple_stats;
     let _ = writeln!(s, "- scenario: `{}`", sc.path.display());
     let contacts = if exp.skip_contacts {
-        format!(", {} dropped (a contact inside)", ts.dropped_contact)
+        format!(
+            ", {} dropped (a contact inside: the simulator's flag, an oracle)",
+            ts.dropped_contact
+        )
     } else {
-        " (tuples with a contact kept: `skip_contacts = false`)".to_string()
+        " (no contact flag read: `skip_contacts = false`)".to_string()
+    };
+    let contacts = if exp.still_gate > 0.0 {
+        format!(
+            "{contacts}, {} dropped by the still gate (observation changed less than {} × its command's median)",
+            ts.dropped_still, exp.still_gate
+        )
+    } else {
+        contacts
     };
     let _ = writeln!(
         s,

@@ -206,6 +206,10 @@ pub struct Summary {
     /// pairs; absent when zero).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub dropped_no_command: u64,
+    /// Tuples dropped by the still gate (a blocked robot seen from the
+    /// observations; absent when zero).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub dropped_still: u64,
     /// Frames with a contact.
     pub contact_frames: u64,
     /// Duration, s.
@@ -268,6 +272,7 @@ impl Summary {
             dropped_command_change: o.tuple_stats.dropped_command_change,
             dropped_contact: o.tuple_stats.dropped_contact,
             dropped_no_command: o.tuple_stats.dropped_no_command,
+            dropped_still: o.tuple_stats.dropped_still,
             contact_frames: o.contacts,
             duration_s: exp.duration_s,
             tuple_interval_frames: exp.interval_frames,

@@ -257,6 +257,8 @@ pub struct DdsEstimator {
     /// A displacement must beat staying put by this fraction of the
     /// zero-displacement cost (0: the paper's plain argmin).
     still_preference: f32,
+    /// Costs pooled over neighbouring cells before the argmin.
+    aggregation: super::aggregate::Aggregation,
 }
 
 /// Accumulator bytes per cell per window cell (one f32 sum).
@@ -333,6 +335,7 @@ impl DdsEstimator {
             stats,
             batch,
             still_preference: 0.0,
+            aggregation: Default::default(),
         })
     }
 
@@ -343,6 +346,14 @@ impl DdsEstimator {
     /// still commands) from moving at random.
     pub fn with_still_preference(mut self, p: f32) -> Self {
         self.still_preference = p.clamp(0.0, 0.999);
+        self
+    }
+
+    /// Pool each candidate's cost over neighbouring cells before the
+    /// argmin ([`Aggregation`](super::aggregate::Aggregation)); the sums
+    /// (and so states and merging) are unchanged.
+    pub fn with_aggregation(mut self, a: super::aggregate::Aggregation) -> Self {
+        self.aggregation = a;
         self
     }
 
@@ -462,6 +473,16 @@ impl DdsEstimator {
         let inv = 1.0 / s.count as f32;
         let d = self.domain;
         let o0 = self.window.index(0, 0);
+        let no = self.geom.n_offsets();
+        let raw = |o: usize, i: usize| s.acc[self.acc_index(o, i)];
+        let pooled = super::aggregate::aggregated(&self.aggregation, d, no, |i, o| {
+            self.source(o, i).map(|_| raw(o, i) as f64)
+        });
+        // the cost the argmin compares: pooled over neighbours, or the cell's own
+        let cost = |o: usize, i: usize| match &pooled {
+            Some(p) => p[i * no + o].map_or(f32::INFINITY, |v| v as f32),
+            None => raw(o, i),
+        };
         let results: Vec<(u32, f32, f32)> = (0..n)
             .into_par_iter()
             .map(|i| {
@@ -472,31 +493,30 @@ impl DdsEstimator {
                     let Some(src) = self.source(o, i) else {
                         continue;
                     };
-                    let v = s.acc[self.acc_index(o, i)];
-                    if v < best {
+                    let v = cost(o, i);
+                    if v < best || best_src.is_none() {
                         second = best;
                         best = v;
-                        best_src = Some(src);
+                        best_src = Some((src, o));
                     } else if v < second {
                         second = v;
                     }
                 }
                 if self.still_preference > 0.0 {
-                    let v0 = s.acc[self.acc_index(o0, i)];
+                    let v0 = cost(o0, i);
                     if best >= (1.0 - self.still_preference) * v0 {
-                        // staying put is as good, within the preference; the
-                        // data do not single out a displacement: margin 0
-                        return (i as u32, v0 * inv, 0.0);
+                        return (i as u32, raw(o0, i) * inv, 0.0);
                     }
                 }
                 match best_src {
-                    Some(src) => {
+                    Some((src, o)) => {
                         let margin = if second.is_finite() {
                             (second - best) * inv
                         } else {
                             0.0
                         };
-                        (src as u32, best * inv, margin)
+                        // Γ is the cell's own mean cost at the chosen source
+                        (src as u32, raw(o, i) * inv, margin)
                     }
                     None => (i as u32, f32::INFINITY, 0.0),
                 }

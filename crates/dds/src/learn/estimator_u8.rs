@@ -89,6 +89,7 @@ pub struct DdsEstimatorU8 {
     stats: Vec<Stats>,
     pub(crate) kernel: KernelPath,
     still_preference: f32,
+    aggregation: super::aggregate::Aggregation,
 }
 
 fn wrap_or_none(x: i64, len: usize, wraps: bool) -> Option<usize> {
@@ -145,6 +146,7 @@ impl DdsEstimatorU8 {
                 .unwrap_or_else(|_| KernelPath::best())
                 .for_u8(),
             still_preference: 0.0,
+            aggregation: Default::default(),
         })
     }
 
@@ -152,6 +154,13 @@ impl DdsEstimatorU8 {
     /// [`DdsEstimator::with_still_preference`](crate::estimator::DdsEstimator::with_still_preference).
     pub fn with_still_preference(mut self, p: f32) -> Self {
         self.still_preference = p.clamp(0.0, 0.999);
+        self
+    }
+
+    /// Pool costs over neighbouring cells before the argmin, as
+    /// [`DdsEstimator::with_aggregation`](crate::estimator::DdsEstimator::with_aggregation).
+    pub fn with_aggregation(mut self, a: super::aggregate::Aggregation) -> Self {
+        self.aggregation = a;
         self
     }
 
@@ -301,40 +310,53 @@ impl DdsEstimatorU8 {
         let o0 = self.window.index(0, 0);
         let scale = 1.0 / (s.count as f64 * 255.0);
         let pref = self.still_preference as f64;
+        let raw = |i: usize, o: usize| s.acc[i * no + o];
+        let pooled = super::aggregate::aggregated(&self.aggregation, d, no, |i, o| {
+            let (r, c) = d.coords(i);
+            let (dr, dc) = self.window.offset_of(o);
+            d.offset(r, c, dr, dc).map(|_| raw(i, o) as f64)
+        });
+        // the cost the argmin compares: pooled over neighbours, or the
+        // cell's own (exact in f64: sums stay below 2^53)
+        let cost = |i: usize, o: usize| match &pooled {
+            Some(p) => p[i * no + o].unwrap_or(f64::INFINITY),
+            None => raw(i, o) as f64,
+        };
         let res: Vec<(u32, f32, f32)> = (0..d.len())
             .into_par_iter()
             .map(|i| {
                 let (r, c) = d.coords(i);
-                let mut best: Option<(u64, usize)> = None;
-                let mut second = u64::MAX;
+                let mut best: Option<(f64, usize, usize)> = None;
+                let mut second = f64::INFINITY;
                 for &(dr, dc, o) in &self.priority {
                     let Some(src) = d.offset(r, c, dr, dc) else {
                         continue;
                     };
-                    let v = s.acc[i * no + o];
+                    let v = cost(i, o);
                     match best {
-                        Some((b, _)) if v >= b => second = second.min(v),
-                        Some((b, _)) => {
+                        Some((b, _, _)) if v >= b => second = second.min(v),
+                        Some((b, _, _)) => {
                             second = b;
-                            best = Some((v, src));
+                            best = Some((v, src, o));
                         }
-                        None => best = Some((v, src)),
+                        None => best = Some((v, src, o)),
                     }
                 }
                 if pref > 0.0 {
-                    let v0 = s.acc[i * no + o0];
-                    if best.is_some_and(|(b, _)| b as f64 >= (1.0 - pref) * v0 as f64) {
-                        return (i as u32, (v0 as f64 * scale) as f32, 0.0);
+                    let v0 = cost(i, o0);
+                    if best.is_some_and(|(b, _, _)| b >= (1.0 - pref) * v0) {
+                        return (i as u32, (raw(i, o0) as f64 * scale) as f32, 0.0);
                     }
                 }
                 match best {
-                    Some((v, src)) => {
-                        let margin = if second == u64::MAX {
+                    Some((v, src, o)) => {
+                        let margin = if second == f64::INFINITY {
                             0.0
                         } else {
-                            ((second - v) as f64 * scale) as f32
+                            ((second - v) * scale) as f32
                         };
-                        (src as u32, (v as f64 * scale) as f32, margin)
+                        // Γ is the cell's own mean cost at the chosen source
+                        (src as u32, (raw(i, o) as f64 * scale) as f32, margin)
                     }
                     None => (i as u32, f32::INFINITY, 0.0),
                 }

@@ -35,6 +35,7 @@
 //! assert_eq!(model.maps[1].map(), truth[1].map());
 //! ```
 
+pub mod aggregate;
 pub mod estimator;
 pub mod estimator_u8;
 pub mod kernel;
@@ -44,6 +45,7 @@ use crate::diffeo::Diffeo;
 use crate::domain::Domain;
 use crate::flow::Flow;
 use crate::structure::{self, Method, Structure, Tables};
+pub use aggregate::Aggregation;
 use estimator::{DdsEstimator, SearchWindow, WindowError};
 use estimator_u8::DdsEstimatorU8;
 pub use state::{LearnerState, StateError, Statistics, Sums};
@@ -79,6 +81,9 @@ pub struct LearnerParams {
     pub learn_inverses: bool,
     /// Also refine each map into a sub-cell [`Flow`]. Default true.
     pub flows: bool,
+    /// Pool each candidate's cost over neighbouring cells before the
+    /// argmin ([`Aggregation`]). Default none (the paper's argmin).
+    pub aggregation: Aggregation,
 }
 
 impl Default for LearnerParams {
@@ -90,6 +95,7 @@ impl Default for LearnerParams {
             images: Images::F32,
             learn_inverses: true,
             flows: true,
+            aggregation: Aggregation::None,
         }
     }
 }
@@ -114,6 +120,9 @@ pub enum ParamError {
     /// `still_preference` outside `[0, 1)`.
     #[error("still_preference = {0}: must be in [0, 1)")]
     StillPreference(f32),
+    /// An aggregation radius above [`Aggregation::MAX_RADIUS`].
+    #[error("aggregation radius {0:?}: at most {max} cells an axis", max = Aggregation::MAX_RADIUS)]
+    AggregationRadius([usize; 2]),
     /// An 8-bit range that is not finite and increasing.
     #[error("images u8 range {0:?}: must be finite with lo < hi")]
     Range([f32; 2]),
@@ -147,6 +156,11 @@ impl LearnerParams {
         }
         if !(0.0..1.0).contains(&self.still_preference) {
             return Err(ParamError::StillPreference(self.still_preference));
+        }
+        if let Aggregation::Box { radius } | Aggregation::Gaussian { radius } = self.aggregation
+            && radius.iter().any(|&r| r > Aggregation::MAX_RADIUS)
+        {
+            return Err(ParamError::AggregationRadius(radius));
         }
         if let Images::U8 { range: [lo, hi] } = self.images
             && !(lo.is_finite() && hi.is_finite() && lo < hi)
@@ -201,12 +215,14 @@ impl CheckedParams {
                         self.params.batch,
                     )
                     .expect("window checked")
-                    .with_still_preference(self.params.still_preference),
+                    .with_still_preference(self.params.still_preference)
+                    .with_aggregation(self.params.aggregation),
                 ),
                 Images::U8 { range } => Kernel::U8 {
                     est: DdsEstimatorU8::new(self.domain, self.window, self.n_commands)
                         .expect("window checked")
-                        .with_still_preference(self.params.still_preference),
+                        .with_still_preference(self.params.still_preference)
+                        .with_aggregation(self.params.aggregation),
                     range,
                     q: (Vec::new(), Vec::new()),
                 },
