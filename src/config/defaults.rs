@@ -30,7 +30,7 @@ pub const STILL_GATE: f64 = 0.5;
 /// `learner.aggregation`.
 pub const AGGREGATION: &str = "box";
 /// `learner.aggregation_radius_cells`.
-pub const AGGREGATION_RADIUS_CELLS: [i64; 2] = [1, 1];
+pub const AGGREGATION_RADIUS_CELLS: [i64; 2] = [3, 3];
 /// `policy.kind`.
 pub const POLICY_KIND: &str = "balanced";
 /// `learner.still_preference`.

@@ -324,7 +324,7 @@ pub struct LearnerSection {
     /// "gaussian" (σ = radius / 2) (default "box").
     pub aggregation: Option<String>,
     /// The pooling radius in cells `[rows, columns]`, each in [0, 16]
-    /// (default [1, 1]).
+    /// (default [3, 3]).
     pub aggregation_radius_cells: Option<[i64; 2]>,
     /// A cell moves only if its best cost beats staying put by this
     /// fraction (0, the default, is the paper's plain argmin), in [0, 1).
