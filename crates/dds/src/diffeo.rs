@@ -171,11 +171,13 @@ impl Diffeo {
     ///
     /// For a pull-back φ, cell `l` takes its value from `φ(l)`, so the
     /// inverse ψ must send `φ(l)` back to `l`. Where several cells `l` share
-    /// the same `φ(l)` their displacements are averaged; cells that are not
-    /// in the image of φ (holes) take the average displacement of their
-    /// already-filled neighbours, filling inwards ring by ring. Uncertainty
-    /// follows the same averaging. For a bijection this is exact:
-    /// `φ.then(&φ.inverse())` is the identity.
+    /// the same `φ(l)` their displacements are averaged, and so are their
+    /// uncertainties. Cells that are not in the image of φ (holes: content
+    /// that appears from nowhere, which no cell of φ explains) take the
+    /// average displacement of their already-filled neighbours, filling
+    /// inwards ring by ring, and Γ = ∞: nothing was learned about them.
+    /// For a bijection this is exact: `φ.then(&φ.inverse())` is the
+    /// identity.
     pub fn inverse(&self) -> Diffeo {
         let d = self.domain;
         let n = d.len();
@@ -255,7 +257,12 @@ impl Diffeo {
                 .or_else(|| d.offset(r, c, 0, dc))
                 .unwrap_or(i);
             map.push(target as u32);
-            gamma.push(g as f32);
+            // a hole's displacement is interpolated, its certainty is not
+            gamma.push(if count[i] == 0 {
+                f32::INFINITY
+            } else {
+                g as f32
+            });
         }
         Diffeo {
             domain: d,
@@ -569,9 +576,10 @@ mod tests {
         assert_eq!(t.gamma(), &[f32::INFINITY, 0.0, 0.0, 0.0, 0.0]);
         let inv = t.inverse();
         // source 0: cells 0 (disp 0, Γ ∞) and 1 (disp +1, Γ 0): mean 0.5 → 1, Γ ∞;
-        // cell 4 is a hole: disp +1 from cell 3, off the edge → clamped to 4
+        // cell 4 is a hole: disp +1 from cell 3, off the edge → clamped to 4,
+        // with Γ = ∞ (nothing maps to it)
         assert_eq!(inv.map(), &[1, 2, 3, 4, 4]);
-        assert_eq!(inv.gamma(), &[f32::INFINITY, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(inv.gamma(), &[f32::INFINITY, 0.0, 0.0, 0.0, f32::INFINITY]);
         // 2D corner: a displacement off both bounded axes keeps its row part
         // if that fits, else its column part, else stays put
         let d = Domain::new_2d(3, false, 3, false);
@@ -586,6 +594,25 @@ mod tests {
         assert_eq!(inv.map()[d.cell(0, 2)] as usize, d.cell(1, 2));
         // (2, 2): nothing fits, stays
         assert_eq!(inv.map()[d.cell(2, 2)] as usize, d.cell(2, 2));
+    }
+
+    /// Content that appears from nowhere: a cell of the inverse outside the
+    /// image of φ gets Γ = ∞, not the Γ of its neighbours, while its map is
+    /// still interpolated from them.
+    #[test]
+    fn inverse_cells_outside_the_image_are_uncertain() {
+        let d = Domain::new_1d(6, true);
+        // cells 1 and 2 both pull from 1: nothing pulls from 2
+        let phi = Diffeo::from_parts(d, vec![0, 1, 1, 3, 4, 5], vec![0.5; 6]);
+        let inv = phi.inverse();
+        assert_eq!(inv.gamma()[2], f32::INFINITY);
+        for i in [0, 1, 3, 4, 5] {
+            assert_eq!(inv.gamma()[i], 0.5, "cell {i} is in the image");
+        }
+        // source 1: cells 1 (disp 0) and 2 (disp +1), mean 0.5 → rounds to 1 → 2;
+        // the hole 2 takes its neighbours' mean displacement (0.25 → 0)
+        assert_eq!(inv.map()[1], 2);
+        assert_eq!(inv.map()[2], 2);
     }
 
     #[test]

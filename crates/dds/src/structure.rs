@@ -5,9 +5,10 @@
 //!
 //! # Tables
 //! With `D` the distance of eq. (3) ([`Diffeo::distance`]):
-//! * `D_cmd(j,k) = D(φ_j, φ_k) / mean_{j≠k} D(φ_j, φ_k)`;
+//! * `D_cmd(j,k) = D(φ_j, φ_k) / mean_{j,k} D(φ_j, φ_k)`, the mean over
+//!   all n² entries, the zero diagonal included, as in the paper;
 //! * `a(j,k) = ½ (D(φ_j, φ_k⁻¹) + D(φ_j⁻¹, φ_k))`, and
-//!   `A_cmd(j,k) = a(j,k) / mean_{j≠k} a(j,k)`;
+//!   `A_cmd(j,k) = a(j,k) / mean_{j,k} a(j,k)` (all n² entries);
 //! * the identity distance `d_j = D(φ_j, Id)`, reported raw (cells) and
 //!   divided by the same normaliser as D_cmd.
 //!
@@ -110,16 +111,14 @@ impl Structure {
     }
 }
 
-fn mean_off_diagonal(m: &[Vec<f64>]) -> f64 {
+/// The normaliser of a table: the mean of all its n² entries, the
+/// diagonal included (the paper's convention); 1 when they are all zero.
+fn mean_all_entries(m: &[Vec<f64>]) -> f64 {
     let mut s = 0.0;
     let mut k = 0usize;
-    for (j, row) in m.iter().enumerate() {
-        for (l, &v) in row.iter().enumerate() {
-            if j != l {
-                s += v;
-                k += 1;
-            }
-        }
+    for &v in m.iter().flatten() {
+        s += v;
+        k += 1;
     }
     // All maps equal (or a single command): nothing to normalise by.
     if k == 0 || s == 0.0 {
@@ -275,8 +274,8 @@ pub fn tables_with(
             }
         }
     }
-    let nd = mean_off_diagonal(&d);
-    let na = mean_off_diagonal(&a);
+    let nd = mean_all_entries(&d);
+    let na = mean_all_entries(&a);
     let id = Diffeo::identity(maps[0].domain());
     // The identity knows nothing of its own: against it, a map's cells count
     // by that map's weight alone.

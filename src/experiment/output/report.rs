@@ -126,7 +126,7 @@ fn methods_table(s: &mut String, exp: &Single, o: &Outcome) {
 }
 
 /// What the tables hold, as in the README.
-const DEFINITIONS: &str = "## Tables\n\nD(φ_j, φ_k) is the mean distance, in cells, between the sources the two maps give each cell (eq. 3; the weighted methods weight cells by the maps' certainty). **D_cmd** = D(φ_j, φ_k) divided by its *normaliser*, the mean of D over all pairs j ≠ k: a D_cmd of 1 is an average difference between two commands; its diagonal is 0. **A_cmd** = ½ (D(φ_j, φ_k⁻¹) + D(φ_j⁻¹, φ_k)) divided by its own mean over j ≠ k: small when k undoes j. Its diagonal is D(φ_j, φ_j⁻¹), normalised: not zero, about twice the motion for a translation (0 only for a map that is its own inverse). Both tables are symmetric, so the lower triangle is left blank; the values are those of `distance.csv`, `anti_distance.csv` and `summary.json`, to 2 decimals. **D(φ, Id) / normaliser** is a command's distance from the identity (its mean motion in cells) divided by the D_cmd normaliser.\n";
+const DEFINITIONS: &str = "## Tables\n\nD(φ_j, φ_k) is the mean distance, in cells, between the sources the two maps give each cell (eq. 3; the weighted methods weight cells by the maps' certainty). **D_cmd** = D(φ_j, φ_k) divided by its *normaliser*, the mean of D over all n² entries, the zero diagonal included, as in the paper: a D_cmd of 1 is an average entry; its diagonal is 0. **A_cmd** = ½ (D(φ_j, φ_k⁻¹) + D(φ_j⁻¹, φ_k)) divided by its own mean over all n² entries: small when k undoes j. Its diagonal is D(φ_j, φ_j⁻¹), normalised: not zero, about twice the motion for a translation (0 only for a map that is its own inverse). Both tables are symmetric, so the lower triangle is left blank; the values are those of `distance.csv`, `anti_distance.csv` and `summary.json`, to 2 decimals. **D(φ, Id) / normaliser** is a command's distance from the identity (its mean motion in cells) divided by the D_cmd normaliser.\n";
 
 /// D_cmd and A_cmd of the method used, and of the paper's method when
 /// another one is used.
@@ -137,6 +137,12 @@ fn command_tables(s: &mut String, exp: &Single, o: &Outcome, labels: &[String]) 
         sections.push((Method::Paper, &p.tables));
     }
     let _ = writeln!(s, "{DEFINITIONS}");
+    if exp.real.is_none() && exp.scenario.robot.dynamics().name() == "unicycle" {
+        let _ = writeln!(
+            s,
+            "Commands are (v, ω), linear velocity first; the paper's Table II lists the unicycle's as (ω, v), so its rows and columns are in another order.\n"
+        );
+    }
     for (m, t) in sections {
         let _ = writeln!(
             s,

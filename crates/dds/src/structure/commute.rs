@@ -2,7 +2,7 @@
 //! commuting pairs found from it.
 //!
 //! `C` is in cells (raw) and divided by the D_cmd normaliser (the mean
-//! off-diagonal `D(φ_j, φ_k)`), like D_cmd. It is symmetric with a zero
+//! of all n² entries `D(φ_j, φ_k)`, the zero diagonal included), like D_cmd. It is symmetric with a zero
 //! diagonal by construction.
 //!
 //! **Rule** (in the spirit of the redundancy rule, with the same
@@ -46,7 +46,7 @@ pub fn commutation_table(maps: &[Diffeo]) -> Vec<Vec<f64>> {
 pub fn commutation(maps: &[Diffeo], t: &Tables, s: &Structure, contrast: f64) -> Commutation {
     let raw = commutation_table(maps);
     let n = maps.len();
-    let norm = super::mean_off_diagonal(&t.distance_raw);
+    let norm = super::mean_all_entries(&t.distance_raw);
     let normalised = raw
         .iter()
         .map(|r| r.iter().map(|v| v / norm).collect())

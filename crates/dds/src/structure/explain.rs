@@ -8,7 +8,7 @@
 //! by the D_cmd normaliser, anti-distances by the A_cmd normaliser (the
 //! raw identity distances, in cells, are given as well).
 
-use super::{Structure, Tables, break_ratio, detect, largest_break, mean_off_diagonal};
+use super::{Structure, Tables, break_ratio, detect, largest_break, mean_all_entries};
 
 /// One command's distance from the identity.
 #[derive(Clone, Debug, PartialEq)]
@@ -119,7 +119,7 @@ pub fn explain(t: &Tables, contrast: f64) -> Detection {
     let structure = detect(t, contrast);
     let n = t.identity_raw.len();
     let nd = normaliser(&t.distance_raw, &t.distance);
-    let na = mean_off_diagonal(&t.anti_distance_raw);
+    let na = mean_all_entries(&t.anti_distance_raw);
     let (order, best) = largest_break(&t.identity_raw);
     let null_break = best.map(|(ratio, index)| NullBreak {
         index,
@@ -155,7 +155,7 @@ pub fn explain(t: &Tables, contrast: f64) -> Detection {
 }
 
 /// The normaliser of a table: raw / normalised at the first nonzero entry
-/// (1 when every entry is zero, as `mean_off_diagonal` gives then).
+/// (1 when every entry is zero, as `mean_all_entries` gives then).
 fn normaliser(raw: &[Vec<f64>], normalised: &[Vec<f64>]) -> f64 {
     raw.iter()
         .flatten()
