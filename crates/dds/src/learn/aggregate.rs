@@ -10,9 +10,12 @@
 //! It applies when a map is estimated, to the summed costs: learner
 //! states keep the raw sums, so shards still merge exactly.
 //!
-//! Neighbours outside the domain (on a bounded axis) and neighbours whose
-//! source under the displacement is outside the domain do not count: the
-//! mean is over the neighbours that have the cost. The filter is
+//! Neighbours outside the domain (on a bounded axis) do not count. A
+//! neighbour whose source under the displacement is outside the domain has
+//! no cost of its own: the cell's own cost stands in for it, so every
+//! displacement is judged on the same neighbours with the same weights (a
+//! mean over fewer neighbours would favour the displacements that leave
+//! out the neighbours with large costs). The filter is
 //! separable (rows, then columns), each output summed in a fixed order
 //! by one thread, so the result does not depend on the thread count.
 
@@ -142,10 +145,17 @@ pub(crate) fn aggregated(
         });
     let rows = pass(&base, n_offsets, domain, true, &wr);
     let both = pass(&rows, n_offsets, domain, false, &wc);
+    // the weight of every in-domain neighbour, whatever the offset
+    let ones = vec![(1.0, 1.0); n];
+    let full = pass(&pass(&ones, 1, domain, true, &wr), 1, domain, false, &wc);
     Some(
         both.into_iter()
             .zip(base)
-            .map(|((s, w), (_, own))| (own > 0.0 && w > 0.0).then(|| s / w))
+            .enumerate()
+            .map(|(k, ((s, w), (own, has)))| {
+                let total = full[k / n_offsets].1;
+                (has > 0.0).then(|| (s + (total - w) * own) / total)
+            })
             .collect(),
     )
 }
@@ -159,19 +169,16 @@ mod tests {
     }
 
     #[test]
-    fn a_box_averages_the_neighbours_that_have_the_cost() {
+    fn a_box_averages_the_neighbours_in_the_domain() {
         // 1 × 4 cells, one offset; cell 3 has no cost
         let d = line(4);
         let c = [1.0, 2.0, 6.0, 0.0];
         let a = Aggregation::Box { radius: [0, 1] };
         let out = aggregated(&a, d, 1, |i, _| (i < 3).then(|| c[i])).unwrap();
-        assert_eq!(out[0], Some(1.5));
+        assert_eq!(out[0], Some(1.5), "off the domain does not count");
         assert_eq!(out[1], Some(3.0));
-        assert_eq!(
-            out[2],
-            Some(4.0),
-            "the neighbour without a cost does not count"
-        );
+        // the neighbour without a cost counts with the cell's own: (2 + 6 + 6) / 3
+        assert_eq!(out[2], Some(14.0 / 3.0));
         assert_eq!(out[3], None, "a cell without the cost keeps none");
     }
 
