@@ -352,9 +352,9 @@ mod tests {
         assert_eq!(t.apply(&y)[5 + 3], y[1], "(1, 3) from (0, 1)");
     }
 
-    /// A hole of the inverse takes the mean of all eight neighbours: Γ
-    /// distinct per cell, so leaving one neighbour out or counting one twice
-    /// changes the hole's Γ.
+    /// A hole of the inverse takes the mean displacement of all eight
+    /// neighbours and Γ = ∞ (nothing maps to it); a shared source averages
+    /// the Γ of the cells that pull from it.
     #[test]
     fn a_hole_averages_its_eight_neighbours() {
         let d = Domain::new_2d(5, false, 5, false);
@@ -366,9 +366,7 @@ mod tests {
         // (2, 3) is the source of itself and of the centre: the mean Γ
         let g23 = (gamma[h + 1] + gamma[h]) / 2.0;
         assert_eq!(inv.gamma()[h + 1], g23);
-        let neighbours = [h - 6, h - 5, h - 4, h - 1, h + 4, h + 5, h + 6];
-        let sum: f32 = neighbours.iter().map(|&j| gamma[j]).sum::<f32>() + g23;
-        assert_eq!(inv.gamma()[h], sum / 8.0);
+        assert_eq!(inv.gamma()[h], f32::INFINITY);
         assert_eq!(
             inv.map()[h] as usize,
             h,
@@ -521,7 +519,7 @@ mod tests {
     }
 
     /// Γ of the inverse: where several cells share a source, their Γ are
-    /// averaged; a hole takes the mean Γ of its filled neighbours.
+    /// averaged; a hole (content from nowhere) gets Γ = ∞.
     #[test]
     fn inverse_gamma_averages_shared_sources_and_fills_holes() {
         let d = Domain::new_1d(6, false);
@@ -534,17 +532,19 @@ mod tests {
         let inv = a.inverse();
         assert_eq!(inv.map(), &[0, 1, 3, 4, 5, 5]);
         // source 2: mean of Γ(2) = 3 and Γ(3) = 5; source 3 ← cell 4 (7);
-        // the hole 4 averages its neighbours 3 (7) and 5 (11)
-        assert_eq!(inv.gamma(), &[1.0, 2.0, 4.0, 7.0, 9.0, 11.0]);
+        // the hole 4 is unknown
+        assert_eq!(inv.gamma(), &[1.0, 2.0, 4.0, 7.0, f32::INFINITY, 11.0]);
     }
 
     /// Holes fill ring by ring: a constant map (every cell pulls from one
-    /// cell) leaves every other cell a hole, and the rings carry the mean Γ
-    /// outwards, finite everywhere. The ∞ fallback ("nothing maps anywhere
-    /// near") is never reached on a domain: at least one cell is always in
-    /// the image of φ and the grid is connected.
+    /// cell) leaves every other cell a hole; the rings carry the mean
+    /// displacement outwards (every cell gets a map in the domain), the
+    /// holes get Γ = ∞ and the one source the mean Γ. The identity
+    /// fallback ("nothing maps anywhere near") is never reached on a
+    /// domain: at least one cell is always in the image of φ and the grid
+    /// is connected.
     #[test]
-    fn inverse_of_a_constant_map_is_finite_everywhere() {
+    fn inverse_of_a_constant_map_maps_everywhere_and_marks_holes() {
         for d in [
             Domain::new_2d(5, false, 7, false),
             Domain::new_2d(4, true, 6, true),
@@ -555,12 +555,13 @@ mod tests {
             let a = Diffeo::from_parts(d, vec![0; d.len()], gamma);
             let inv = a.inverse();
             for (i, &g) in inv.gamma().iter().enumerate() {
-                assert!(g.is_finite(), "{d:?} cell {i}");
-                assert!(
-                    (g as f64 - mean).abs() < 1e-5,
-                    "{d:?} cell {i}: {g} vs {mean}"
-                );
+                if i == 0 {
+                    assert!((g as f64 - mean).abs() < 1e-5, "{d:?}: {g} vs {mean}");
+                } else {
+                    assert_eq!(g, f32::INFINITY, "{d:?} cell {i}");
+                }
             }
+            assert!(inv.map().iter().all(|&m| (m as usize) < d.len()));
         }
     }
 

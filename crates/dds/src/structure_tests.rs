@@ -76,12 +76,13 @@ pub(crate) fn oracle(
     }
     let id: Vec<u32> = (0..d.len() as u32).collect();
     let ident: Vec<f64> = (0..n).map(|j| dd(&perms[j], &wm(j), &id, &wm(j))).collect();
+    // the paper's normaliser: the mean of all n² entries, diagonal included
     let mean = |m: &Vec<Vec<f64>>| {
         let s: f64 = (0..n)
-            .flat_map(|j| (0..n).filter(move |&k| k != j).map(move |k| (j, k)))
+            .flat_map(|j| (0..n).map(move |k| (j, k)))
             .map(|(j, k)| m[j][k])
             .sum();
-        s / (n * (n - 1)) as f64
+        s / (n * n) as f64
     };
     let (nd, na) = (mean(&dist), mean(&anti));
     let norm = |m: Vec<Vec<f64>>, z: f64| -> Vec<Vec<f64>> {
