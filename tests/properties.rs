@@ -97,7 +97,7 @@ proptest! {
     /// here from the maps directly: D the mean geodesic distance between
     /// the sources (weighted: cell `i` counts `(w_a[i] + w_b[i]) / 2`),
     /// `a(j,k) = ½ (D(φ_j, φ_k⁻¹) + D(φ_j⁻¹, φ_k))`, each divided by its
-    /// mean over `j ≠ k`. D_cmd is symmetric with a zero diagonal; A_cmd is
+    /// mean over all n² entries. D_cmd is symmetric with a zero diagonal; A_cmd is
     /// symmetric, but its diagonal is `D(φ_j, φ_j⁻¹) / mean`, not zero.
     #[test]
     fn tables_equal_their_definitions(
@@ -188,9 +188,9 @@ proptest! {
             }
             let mean = |m: &Vec<Vec<f64>>| {
                 let s: f64 = (0..n)
-                    .flat_map(|j| (0..n).filter(move |&k| k != j).map(move |k| m[j][k]))
+                    .flat_map(|j| (0..n).map(move |k| m[j][k]))
                     .sum();
-                if s == 0.0 { 1.0 } else { s / (n * (n - 1)) as f64 }
+                if s == 0.0 { 1.0 } else { s / (n * n) as f64 }
             };
             let (nd, na) = (mean(&dist), mean(&anti));
             let near = |x: f64, y: f64| (x - y).abs() <= 1e-9 * (1.0 + y.abs());
