@@ -258,6 +258,8 @@ fn dropped_pairs_are_not_learned_without_skip_contacts() {
         .arg("run")
         .arg(&exp)
         .args(["--set", "learner.skip_contacts=false", "--quiet", "--out"])
+        // the still gate would drop a few stationary moving pairs too
+        .args(["--set", "learner.still_gate=0"])
         .arg(out.path().join("r"))
         .output()
         .unwrap();
