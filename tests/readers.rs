@@ -257,9 +257,9 @@ fn dropped_pairs_are_not_learned_without_skip_contacts() {
     let st = std::process::Command::new(env!("CARGO_BIN_EXE_diffeolab"))
         .arg("run")
         .arg(&exp)
-        .args(["--set", "learner.skip_contacts=false", "--quiet", "--out"])
         // the still gate would drop a few stationary moving pairs too
         .args(["--set", "learner.still_gate=0"])
+        .args(["--set", "learner.skip_contacts=false", "--quiet", "--out"])
         .arg(out.path().join("r"))
         .output()
         .unwrap();
