@@ -185,7 +185,7 @@ fn commutation_section(s: &mut String, exp: &Single, o: &Outcome, labels: &[Stri
         .collect();
     let _ = writeln!(
         s,
-        "\n## Commuting commands\n\nC(j,k) = D(φ_j then φ_k, φ_k then φ_j), normalised like D_cmd: 0 when the order of two commands does not matter. Two moving commands commute when c · C(j,k) ≤ min(d_j, d_k) (d = D(φ, Id) in cells, c = the contrast; the redundancy rule's form). The planner `structure` searches commuting commands in one order only.\n\n{}\nCommuting pairs: {}\n",
+        "\n## Commuting commands\n\nC(j,k) = D(φ_j then φ_k, φ_k then φ_j), normalised like D_cmd: 0 when the order of two commands does not matter. Two moving commands commute when c · C(j,k) ≤ min(d_j, d_k) (d = D(φ, Id) in cells, c = the contrast; the redundancy rule's form) and, unless every moving pair passes that, C(j,k) lies below the largest ratio break (≥ c) of the sorted C of the moving pairs (the null rule's form): commuting pairs must stand apart from the rest. The planner `structure` searches commuting commands in one order only.\n\n{}\nCommuting pairs: {}\n",
         md_table(labels, &c.table),
         list_or_none(&pairs, ", ")
     );

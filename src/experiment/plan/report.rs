@@ -271,7 +271,7 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
         .map(|&(a, b)| format!("({}, {})", labels[a], labels[b]))
         .collect();
     s += &format!(
-        "\nCommuting pairs (c · C(j,k) ≤ min(d_j, d_k)): {}\n",
+        "\nCommuting pairs (c · C(j,k) ≤ min(d_j, d_k), and below a ratio break ≥ c of the sorted C unless every moving pair passes): {}\n",
         if pairs.is_empty() {
             "none".into()
         } else {

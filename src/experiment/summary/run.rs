@@ -256,7 +256,8 @@ pub struct Summary {
 
 /// The commutation table `C(j,k) = D(φ_j then φ_k, φ_k then φ_j)`,
 /// normalised like D_cmd, and the commuting pairs of moving commands
-/// (`c · C(j,k) ≤ min(d_j, d_k)`, the redundancy rule's form).
+/// (`c · C(j,k) ≤ min(d_j, d_k)`, the redundancy rule's form, and below
+/// the largest ratio break ≥ c of the sorted C; `dds::structure::commutation`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CommutationSummary {
     /// `C(j,k)` / normaliser, alphabet order; symmetric, zero diagonal.
