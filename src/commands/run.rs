@@ -8,9 +8,10 @@ use diffeolab::experiment::check::{Experiment, Single};
 use diffeolab::experiment::outdir::OutFile;
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::{self, WorldView};
+use diffeolab::experiment::pipeline::Outcome;
 use diffeolab::experiment::shards;
 use diffeolab::experiment::summary::{CombinedSummary, Summary};
-use diffeolab::experiment::{pipeline, real, sweep};
+use diffeolab::experiment::{pipeline, real, scale, sweep};
 use std::path::{Path, PathBuf};
 
 /// How one run learns: whole, or in shards; and where its state goes.
@@ -106,21 +107,15 @@ fn run_combined(
     Ok(sum)
 }
 
-/// One run, from its real log or simulated (whole or in shards), into
-/// `dir`.
-fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
-    let pb = bar(pipeline::total_frames(exp), how.quiet, &exp.name);
-    if let Some(real) = &exp.real {
-        if how.shards.is_some() || how.state.is_some() {
-            shards::source_meta(exp)?;
-        }
-        let frames = real::frames(real)?;
-        let o = pipeline::learn(exp, frames, Some(real.holdout_from), |k| pb.set_position(k))?;
-        pb.finish_and_clear();
-        let source = format!("real log `{}`", real.path.display());
-        return finish_single(exp, &o, None, &source, dir);
-    }
-    let (exp, o, source) = match how.shards {
+/// One simulated attempt at `exp`'s tuple interval, whole or in shards:
+/// the source's description, the experiment as learned (a merged one for
+/// shards) and the outcome.
+fn attempt(
+    exp: &Single,
+    how: How,
+    pb: &indicatif::ProgressBar,
+) -> Result<((String, Single), Outcome)> {
+    match how.shards {
         Some(n) => {
             pb.set_length(exp.frames);
             let t0 = std::time::Instant::now();
@@ -131,7 +126,7 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
             if let Some(f) = how.state {
                 write_state(f, &shards::part_file(&merged, part)?)?;
             }
-            (merged, o, format!("simulation in {n} shards, merged"))
+            Ok(((format!("simulation in {n} shards, merged"), merged), o))
         }
         None => {
             let keep = how.state.is_some();
@@ -142,9 +137,30 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
             if let (Some(f), Some(part)) = (how.state, kept.part) {
                 write_state(f, &shards::part_file(exp, part)?)?;
             }
-            (exp.clone(), kept.outcome?, "simulation".to_string())
+            Ok((("simulation".to_string(), exp.clone()), kept.outcome?))
         }
-    };
+    }
+}
+
+/// One run, from its real log or simulated (whole or in shards), into
+/// `dir`, at a tuple interval adapted to the motion
+/// ([`scale::adapt`]; `learner.adapt_interval`).
+fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
+    let pb = bar(pipeline::total_frames(exp), how.quiet, &exp.name);
+    if let Some(real) = &exp.real {
+        if how.shards.is_some() || how.state.is_some() {
+            shards::source_meta(exp)?;
+        }
+        let (exp, (), o) = scale::adapt(exp, |exp| -> Result<((), _)> {
+            let frames = real::frames(real)?;
+            let o = pipeline::learn(exp, frames, Some(real.holdout_from), |k| pb.set_position(k))?;
+            Ok(((), o))
+        })?;
+        pb.finish_and_clear();
+        let source = format!("real log `{}`", real.path.display());
+        return finish_single(&exp, &o, None, &source, dir);
+    }
+    let (_, (source, exp), o) = scale::adapt(exp, |exp| attempt(exp, how, &pb))?;
     pb.finish_and_clear();
     let world = pipeline::world_of(&exp);
     let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();

@@ -239,6 +239,9 @@ pub struct Single {
     pub window: SearchWindow,
     /// Frames between the two observations of a tuple.
     pub interval_frames: usize,
+    /// Halve the tuple interval while the motion leaves the search window
+    /// (`learner.adapt_interval`).
+    pub adapt_interval: bool,
     /// Drop tuples with contacts.
     pub skip_contacts: bool,
     /// The learner's preference for zero displacement.

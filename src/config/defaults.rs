@@ -25,6 +25,8 @@ pub const TUPLE_INTERVAL_S: f64 = 1.0;
 pub const SEARCH_RADIUS_CELLS: [usize; 2] = [7, 7];
 /// `learner.skip_contacts`.
 pub const SKIP_CONTACTS: bool = true;
+/// `learner.adapt_interval`.
+pub const ADAPT_INTERVAL: bool = true;
 /// `learner.still_preference`.
 pub const STILL_PREFERENCE: f64 = 0.0;
 /// `learner.images`.

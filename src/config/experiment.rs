@@ -295,6 +295,7 @@ pub fn check_single(
         calibration_frames,
         window,
         interval_frames,
+        adapt_interval: l.adapt_interval.unwrap_or(default::ADAPT_INTERVAL),
         skip_contacts: l.skip_contacts.unwrap_or(default::SKIP_CONTACTS),
         still_preference,
         images_u8,

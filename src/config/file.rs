@@ -297,6 +297,14 @@ pub struct LearnerSection {
     /// sensor frames; given, at most duration_s (default 1; a real log's
     /// default is one scan period).
     pub tuple_interval_s: Option<f64>,
+    /// Adapt the tuple interval to the motion (default true): when the
+    /// motion of some command leaves the search window (most of its map's
+    /// certainty on the window's edge, see `dds::learn::scale`), halve the
+    /// interval (whole frames, at least one) and learn again;
+    /// `tuple_interval_s` is then the longest interval tried. `false`
+    /// learns at `tuple_interval_s` only and reports the commands whose
+    /// motion leaves the window.
+    pub adapt_interval: Option<bool>,
     /// Search radius in cells `[rows, columns]` (window side 2r+1), each in
     /// [0, 10 000] and fitting the domain. The learner and its inverse
     /// (domain × window × commands) must fit in memory: at most

@@ -10,6 +10,7 @@ pub mod parts;
 pub mod pipeline;
 pub mod plan;
 pub mod real;
+pub mod scale;
 pub mod shards;
 pub mod summary;
 pub mod sweep;

@@ -102,6 +102,12 @@ pub struct Outcome {
     pub learn_seconds: f64,
     /// Seconds spent on tables and structure.
     pub structure_seconds: f64,
+    /// Per command, the share of its map's certainty on the search
+    /// window's edge ([`dds::learn::scale`]).
+    pub window_edge: Vec<f64>,
+    /// The tuple intervals learned at, in frames, in order (the last is
+    /// this outcome's; more than one when the interval was adapted).
+    pub interval_tries: Vec<usize>,
 }
 
 impl Outcome {
@@ -547,6 +553,8 @@ pub(crate) fn conclude(
         .expect("every method analysed")
         .clone();
     let tau = model.tau();
+    let radius = [exp.window.rows, exp.window.cols];
+    let window_edge = dds::learn::scale::edge_fractions(&model.maps, &model.certainty, radius);
     let maps = model.maps;
     let flows = prediction_flows(model.flows, &maps, &chosen.structure.null_commands);
     let prediction = predict(&maps, &flows)?;
@@ -571,6 +579,8 @@ pub(crate) fn conclude(
         estimator_bytes: model.learner_bytes,
         learn_seconds: x.learn_seconds,
         structure_seconds,
+        window_edge,
+        interval_tries: vec![exp.interval_frames],
     })
 }
 

@@ -15,6 +15,7 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     structure_table(&mut s, exp, o);
     methods_table(&mut s, exp, o);
     super::why::section(&mut s, &crate::experiment::detection::summary(exp, o));
+    window_section(&mut s, exp, o);
     command_tables(&mut s, exp, o, &labels);
     identity_table(&mut s, exp, o, &labels);
     prediction_section(&mut s, exp, o, &labels);
@@ -22,6 +23,18 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     params::parameters(&mut s, exp, o);
     plots_and_timings(&mut s, exp, o, t);
     s
+}
+
+/// "Search window": shown when the interval was adapted or the motion
+/// leaves the window ([`crate::experiment::scale::advice`]).
+fn window_section(s: &mut String, exp: &Single, o: &Outcome) {
+    if let Some(a) = crate::experiment::scale::advice(exp, o) {
+        let mut a = a;
+        if let Some(c) = a.get(..1) {
+            a = c.to_uppercase() + &a[1..];
+        }
+        let _ = writeln!(s, "## Search window\n\n{a}.\n");
+    }
 }
 
 /// The paper's layout: the upper triangle with the diagonal (the tables

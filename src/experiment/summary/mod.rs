@@ -17,6 +17,7 @@ mod prediction;
 mod run;
 mod sweep;
 mod wide;
+mod window;
 
 pub use detection::{
     DetectionSummary, IdentityDistance, Mismatch, NullBreak, RedundancyEntry, ReverserEntry,
@@ -28,6 +29,7 @@ pub use run::{
     PredictionRow, PredictionSummary, Summary,
 };
 pub use sweep::{CommandPair, SweepBase, SweepSummary, VariantSummary};
+pub use window::WindowSummary;
 
 use crate::command::Command;
 use crate::structure::Structure;

@@ -244,6 +244,10 @@ pub struct Summary {
     /// differs from the expected one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub detection: Option<DetectionSummary>,
+    /// Whether the motion fits the search window, and the tuple intervals
+    /// tried (absent in summaries written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search_window: Option<super::WindowSummary>,
 }
 
 impl Summary {
@@ -291,6 +295,7 @@ impl Summary {
                 .as_ref()
                 .map(|p| PredictionSummary::new(p, exp, a)),
             detection: Some(crate::experiment::detection::summary(exp, o)),
+            search_window: Some(super::WindowSummary::new(exp, o)),
         }
     }
 

@@ -38,6 +38,7 @@
 pub mod estimator;
 pub mod estimator_u8;
 pub mod kernel;
+pub mod scale;
 pub mod state;
 
 use crate::diffeo::Diffeo;
