@@ -71,6 +71,25 @@ pub enum SensorSpec {
     },
 }
 
+/// A range-finder's reading model beyond Gaussian noise, in words (empty
+/// for the paper's model).
+fn reading_model(r: &RangeFinder) -> String {
+    let mut s = String::new();
+    if r.dropout > 0.0 {
+        s += &format!(", {} % dropouts", 100.0 * r.dropout);
+    }
+    if r.no_return == crate::sensor::NoReturn::Invalid {
+        s += ", no return invalid";
+    }
+    if r.angular_jitter_std > 0.0 {
+        s += &format!(
+            ", angular jitter σ = {:.2}°",
+            r.angular_jitter_std.to_degrees()
+        );
+    }
+    s
+}
+
 impl SensorSpec {
     /// Readings per frame.
     pub fn readings(&self) -> usize {
@@ -156,13 +175,19 @@ impl SensorSpec {
     pub fn describe(&self) -> String {
         match self {
             SensorSpec::RangeFinder(r) => format!(
-                "range-finder: {} rays over {:.0}°, range [{}, {}] m, noise σ = {} m, {} occlusions",
+                "range-finder: {} rays over {:.0}°, range [{}, {}] m, noise σ = {} m{}, {} occlusions{}",
                 r.rays,
                 r.fov.to_degrees(),
                 r.min_range,
                 r.max_range,
                 r.noise_std,
-                r.occlusions.len()
+                if r.noise_proportional > 0.0 {
+                    format!(" + {} · range", r.noise_proportional)
+                } else {
+                    String::new()
+                },
+                r.occlusions.len(),
+                reading_model(r)
             ),
             SensorSpec::Camera {
                 fov,

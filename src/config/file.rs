@@ -89,7 +89,12 @@ pub struct SensorSection {
     /// Field sampler: Gaussian bumps of the world's scalar field, in
     /// [1, 100 000].
     pub field_bumps: Option<i64>,
-    /// "360" or "hokuyo-270": defaults that the other keys override.
+    /// A range-finder preset, defaults that the other keys override: "360"
+    /// (the paper's), "hokuyo-270" (the paper's Hokuyo-like, with its
+    /// antenna), or a real sensor after its datasheet (figures cited in
+    /// `sim::sensor::RangeFinder`): "cheap-360" (an RPLIDAR A1-class 360°
+    /// lidar: 0.15–12 m, 1 % noise, 3 % dropouts), "sick-lms200" (180°,
+    /// 8.191 m, 1 cm), "hokuyo-urg-04lx" (240°, 0.06–5.6 m, 1 cm + 1 %).
     pub preset: Option<String>,
     /// Field of view, degrees, in (0, 360] (a camera: (0, 360)).
     pub fov_deg: Option<f64>,
@@ -104,6 +109,18 @@ pub struct SensorSection {
     /// Noise standard deviation: a range-finder's in metres, in
     /// [0, max_range]; a camera's (luminance) or field sampler's in [0, 10].
     pub noise_std: Option<f64>,
+    /// Range-finder: the noise std's part proportional to the range,
+    /// σ = noise_std + noise_proportional · ρ; in [0, 1].
+    pub noise_proportional: Option<f64>,
+    /// Range-finder: probability that a ray returns nothing, in [0, 0.9].
+    pub dropout: Option<f64>,
+    /// Range-finder: what a ray without a return reads: "max-range" (the
+    /// paper's model, the default of "360" and "hokuyo-270") or "invalid"
+    /// (NaN, as real logs mark it; then a return closer than min_range is
+    /// invalid too, and the population code gives it no activation).
+    pub no_return: Option<String>,
+    /// Range-finder: std of each ray's angular jitter, degrees, in [0, 10].
+    pub angular_jitter_deg: Option<f64>,
     /// Mounting pose `[x, y, heading_deg]`: finite, |x|, |y| ≤ 1000 m,
     /// |heading_deg| ≤ 360.
     pub mount: Option<[f64; 3]>,

@@ -7,7 +7,7 @@ use super::file::{RobotSection, ScenarioFile, SensorSection, WorldSection};
 use super::overrides::Override;
 use super::rules::*;
 use crate::dynamics::{CarLike, DifferentialDrive, Pose, Unicycle};
-use crate::sensor::{Occlusion, RangeFinder};
+use crate::sensor::{NoReturn, Occlusion, RangeFinder};
 use crate::world::WorldParams;
 use std::path::Path;
 
@@ -15,12 +15,15 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
     let mut sensor = match s.preset.as_deref() {
         None | Some("360") => RangeFinder::full_circle(360),
         Some("hokuyo-270") => RangeFinder::hokuyo(270),
+        Some("cheap-360") => RangeFinder::cheap_360(),
+        Some("sick-lms200") => RangeFinder::sick_lms200(),
+        Some("hokuyo-urg-04lx") => RangeFinder::hokuyo_urg04lx(),
         Some(other) => {
             return Err(invalid(
                 p,
                 "sensor.preset",
                 format!("\"{other}\""),
-                "valid presets are \"360\", \"hokuyo-270\"",
+                "valid presets are \"360\", \"hokuyo-270\", \"cheap-360\", \"sick-lms200\", \"hokuyo-urg-04lx\"",
             ));
         }
     };
@@ -65,6 +68,7 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
             "m (at most sensor.max_range)",
         )? as f32;
     }
+    reading_model(p, s, &mut sensor)?;
     if let Some(m) = s.mount {
         let [x, y, h] = pose3(p, "sensor.mount", m, MAX_LENGTH_M)?;
         sensor.mount = [x as f32, y as f32, (h as f32).to_radians()];
@@ -102,6 +106,36 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
         }
     }
     Ok(sensor)
+}
+
+/// A range-finder's reading model beyond `noise_std`: proportional noise,
+/// dropouts, what no return reads, angular jitter.
+fn reading_model(p: &Path, s: &SensorSection, sensor: &mut RangeFinder) -> Result<(), ConfigError> {
+    if let Some(v) = s.noise_proportional {
+        sensor.noise_proportional = nonneg_max(p, "sensor.noise_proportional", v, 1.0, "")? as f32;
+    }
+    if let Some(v) = s.dropout {
+        sensor.dropout = nonneg_max(p, "sensor.dropout", v, 0.9, "(a probability)")? as f32;
+    }
+    if let Some(v) = &s.no_return {
+        sensor.no_return = match v.as_str() {
+            "max-range" => NoReturn::MaxRange,
+            "invalid" => NoReturn::Invalid,
+            other => {
+                return Err(invalid(
+                    p,
+                    "sensor.no_return",
+                    format!("\"{other}\""),
+                    "valid values are \"max-range\", \"invalid\"",
+                ));
+            }
+        };
+    }
+    if let Some(v) = s.angular_jitter_deg {
+        sensor.angular_jitter_std =
+            (nonneg_max(p, "sensor.angular_jitter_deg", v, 10.0, "degrees")? as f32).to_radians();
+    }
+    Ok(())
 }
 
 /// Load and check a scenario file with `overrides` (keys inside it).
@@ -367,6 +401,10 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
             "min_range",
             "max_range",
             "noise_std",
+            "noise_proportional",
+            "dropout",
+            "no_return",
+            "angular_jitter_deg",
             "mount",
             "occlusions",
         ],
@@ -388,6 +426,10 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
         ("min_range", s.min_range.is_some()),
         ("max_range", s.max_range.is_some()),
         ("noise_std", s.noise_std.is_some()),
+        ("noise_proportional", s.noise_proportional.is_some()),
+        ("dropout", s.dropout.is_some()),
+        ("no_return", s.no_return.is_some()),
+        ("angular_jitter_deg", s.angular_jitter_deg.is_some()),
         ("mount", s.mount.is_some()),
         ("occlusions", s.occlusions.is_some()),
         ("pixels", s.pixels.is_some()),

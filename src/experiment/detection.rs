@@ -98,12 +98,12 @@ fn null_mismatch(t: &Tables, d: &Detection, expected: &Structure, ctx: &Context)
         Some(b) => {
             let (lo, hi) = (&d.identity_sorted[b.index - 1], &d.identity_sorted[b.index]);
             format!(
-                "the largest ratio break among the sorted identity distances is {}, between {} ({:.3} cells) and {} ({:.3} cells), {} the contrast c = {c}",
+                "the largest ratio break among the sorted identity distances (where the maps are known) is {}, between {} ({:.3} cells) and {} ({:.3} cells), {} the contrast c = {c}",
                 ratio(b.ratio),
                 name(a, lo.command),
-                lo.cells,
+                lo.known_cells,
                 name(a, hi.command),
-                hi.cells,
+                hi.known_cells,
                 if b.accepted { "at least" } else { "below" }
             )
         }

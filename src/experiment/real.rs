@@ -444,6 +444,12 @@ fn log_scenario(s: &RealLogSpec, fov_deg: f64, beams: usize, median: f64) -> Sce
             mount: [0.0; 3],
             occlusions: vec![],
             beam_warp: 0.0,
+            noise_proportional: 0.0,
+            dropout: 0.0,
+            // unused: a log's readings are read, not simulated (its
+            // no-returns are NaN already)
+            no_return: crate::sensor::NoReturn::MaxRange,
+            angular_jitter_std: 0.0,
         }),
         rate_hz: 1.0 / median,
         steps_per_frame: 1,

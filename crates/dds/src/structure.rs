@@ -29,6 +29,22 @@
 //! dimensionless contrast `c` (default 4, `structure.contrast` in the
 //! experiment file): "a difference smaller than 1/c of the motion is noise".
 //!
+//! Rules 1 and 2 measure distances *where the maps are known*: `d_j` is
+//! D(φ_j, Id) with each cell counted by φ_j's certainty (the learner's
+//! argmin margin), and D(φ_j, φ_k) counts cell `i` by `(w_j[i] + w_k[i]) / 2`
+//! ([`known`]; without certainties they are the plain distances). Why: at a
+//! cell the data leave undetermined (a flat cost over the window) the
+//! argmin is a guess, and its displacement is noise of a size set by the
+//! window, the same for every command. Counted plainly, those guesses put
+//! a floor under every identity distance that rises with the sensor noise,
+//! and the null command's distance — which is nothing but that floor —
+//! approaches a moving command's, whose motion sits on top of it. Counted
+//! by certainty, a null map is the identity wherever it is determined, so
+//! its distance falls toward zero with data, while a moving map's is its
+//! motion. The weights only rank cells against each other (their scale
+//! cancels), so the rule stays a comparison of two distances on the same
+//! domain.
+//!
 //! 1. **Null commands.** Sort the identity distances `d_(1) ≤ … ≤ d_(n)` and
 //!    find the largest ratio between consecutive values `d_(m+1)/d_(m)`
 //!    over the lower half (`m ≤ n/2`: a useful alphabet mostly moves). If
@@ -40,7 +56,9 @@
 //! 2. **Redundant groups.** All null commands have the same effect
 //!    (nothing), so two or more of them form one group. Two moving commands
 //!    are redundant when their maps differ by less than `1/c` of the smaller
-//!    of their motions, `c · D(φ_j, φ_k) ≤ min(d_j, d_k)`; groups are the
+//!    of their motions, `c · D(φ_j, φ_k) ≤ min(d_j, d_k)` (both known
+//!    distances: noise raises a plain D(φ_j, φ_k) between two equal motions
+//!    as it raises the floor, which would split a redundant group); groups are the
 //!    connected components of that relation.
 //! 3. **Reversible pairs** (moving commands only): `(j, k)` is reversible
 //!    when each is the other's best reverser, `a(j,k) < a(j,l)` for every
@@ -75,6 +93,14 @@ pub struct Tables {
     /// Raw a(j, Id) = ½ (D(φ_j, Id) + D(φ_j⁻¹, Id)): how well "doing
     /// nothing" reverses j.
     pub identity_reverse_raw: Vec<f64>,
+    /// D(φ_j, Id) on the cells where φ_j is known: each cell counts by
+    /// φ_j's certainty ([`known`]); equal to `identity_raw` when the tables
+    /// were computed without certainties. Rules 1 and 2 compare these.
+    pub identity_known_raw: Vec<f64>,
+    /// D(φ_j, φ_k) on the cells where either map is known, cell `i`
+    /// counting `(w_j[i] + w_k[i]) / 2`; equal to `distance_raw` without
+    /// certainties. Rule 2 compares these.
+    pub distance_known_raw: Vec<Vec<f64>>,
 }
 
 /// Detected structure, as indices into the command alphabet.
@@ -296,11 +322,36 @@ pub fn tables_with(
             .map(|r| r.iter().map(|v| v / na).collect())
             .collect(),
         identity: identity_raw.iter().map(|v| v / nd).collect(),
+        identity_known_raw: identity_raw.clone(),
+        distance_known_raw: d.clone(),
         distance_raw: d,
         anti_distance_raw: a,
         identity_raw,
         identity_reverse_raw,
     }
+}
+
+/// Fill the tables' known distances (`identity_known_raw`,
+/// `distance_known_raw`) from the maps' certainties — one weight vector
+/// per map, larger meaning better determined (the learner's argmin
+/// margins). Rules 1 and 2 then measure motion only where the data
+/// determine it (see the module docs). The weights' scale cancels.
+pub fn known(t: &mut Tables, maps: &[Diffeo], certainty: &[Vec<f32>]) {
+    let n = maps.len();
+    assert_eq!(certainty.len(), n, "one certainty vector per map");
+    let id = maps.first().map(|m| Diffeo::identity(m.domain()));
+    let Some(id) = id else { return };
+    t.identity_known_raw = (0..n)
+        .map(|j| maps[j].distance_weighted_by(&id, &certainty[j], &certainty[j]))
+        .collect();
+    let mut d = vec![vec![0.0; n]; n];
+    for j in 0..n {
+        for k in j + 1..n {
+            d[j][k] = maps[j].distance_weighted_by(&maps[k], &certainty[j], &certainty[k]);
+            d[k][j] = d[j][k];
+        }
+    }
+    t.distance_known_raw = d;
 }
 
 /// The commands in order of their identity distances `d` (ties by index),
@@ -337,8 +388,8 @@ fn break_ratio(lo: f64, hi: f64) -> f64 {
 /// Detect null, redundant and reversible commands from the tables alone,
 /// with the dimensionless contrast `c` (see the module docs).
 pub fn detect(t: &Tables, contrast: f64) -> Structure {
-    let n = t.identity_raw.len();
-    let d = &t.identity_raw;
+    let n = t.identity_known_raw.len();
+    let d = &t.identity_known_raw;
     // 1. null commands: largest ratio break in the lower half.
     let (order, best) = largest_break(d);
     let mut null = vec![false; n];
@@ -372,7 +423,7 @@ pub fn detect(t: &Tables, contrast: f64) -> Structure {
     }
     for j in 0..n {
         for k in j + 1..n {
-            if !null[j] && !null[k] && contrast * t.distance_raw[j][k] <= d[j].min(d[k]) {
+            if !null[j] && !null[k] && contrast * t.distance_known_raw[j][k] <= d[j].min(d[k]) {
                 union(&mut parent, j, k);
             }
         }

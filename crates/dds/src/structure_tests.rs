@@ -459,6 +459,8 @@ fn hand_tables(d: &[f64]) -> Tables {
         identity_raw: d.to_vec(),
         identity: d.to_vec(),
         identity_reverse_raw: d.to_vec(),
+        identity_known_raw: d.to_vec(),
+        distance_known_raw: far(100.0),
     }
 }
 

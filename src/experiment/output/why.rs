@@ -23,11 +23,11 @@ fn nulls(s: &mut String, d: &DetectionSummary) {
     let sorted: Vec<String> = d
         .identity_sorted
         .iter()
-        .map(|e| format!("{} {:.3}", e.command, e.cells))
+        .map(|e| format!("{} {:.3} ({:.3})", e.command, e.known_cells, e.cells))
         .collect();
     let _ = writeln!(
         s,
-        "**Null commands.** D(φ, Id) in cells, sorted: {}.",
+        "**Null commands.** D(φ, Id) where φ is known (cells weighted by the map's certainty), in cells, sorted, with the unweighted D(φ, Id) in parentheses: {}.",
         sorted.join(" < ")
     );
     match &d.null_break {

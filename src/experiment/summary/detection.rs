@@ -15,6 +15,10 @@ pub struct IdentityDistance {
     pub cells: f64,
     /// D(φ, Id) / normaliser (the normaliser of D_cmd).
     pub normalised: f64,
+    /// D(φ, Id) where φ is known (certainty-weighted), cells: the value
+    /// the null rule sorts and breaks.
+    #[serde(default)]
+    pub known_cells: f64,
 }
 
 /// The largest ratio break in the lower half of the sorted identity
@@ -115,6 +119,7 @@ impl DetectionSummary {
                     command: a[e.command].into(),
                     cells: r6(e.cells),
                     normalised: r6(e.normalised),
+                    known_cells: r6(e.known_cells),
                 })
                 .collect(),
             null_break: d.null_break.as_ref().map(|b| NullBreak {

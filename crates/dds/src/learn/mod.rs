@@ -287,7 +287,9 @@ impl Model {
             maps: &self.certainty,
             inverses: inverse_certainty,
         });
-        Some(structure::tables_with(&self.maps, inverses, weights))
+        let mut t = structure::tables_with(&self.maps, inverses, weights);
+        structure::known(&mut t, &self.maps, &self.certainty);
+        Some(t)
     }
 
     /// The command structure — null, redundant and reversible commands —

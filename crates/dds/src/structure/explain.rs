@@ -20,6 +20,9 @@ pub struct IdentityEntry {
     pub cells: f64,
     /// D(φ, Id) divided by the D_cmd normaliser.
     pub normalised: f64,
+    /// D(φ, Id) where φ is known (certainty-weighted), in cells: the value
+    /// rule 1 sorts and breaks (equal to `cells` without certainties).
+    pub known_cells: f64,
 }
 
 /// The largest ratio break in the lower half of the sorted identity
@@ -70,9 +73,10 @@ pub struct Redundancy {
     pub command: usize,
     /// Its nearest other moving command (index).
     pub nearest: usize,
-    /// D_cmd between them.
+    /// D between them where either map is known (`distance_known_raw`),
+    /// divided by the D_cmd normaliser.
     pub distance: f64,
-    /// `min(d_j, d_k) / c` in D_cmd units: redundant when `distance` is at
+    /// `min(d_j, d_k) / c` (known identity distances), in the same units: redundant when `distance` is at
     /// most this.
     pub threshold: f64,
     /// Whether `distance ≤ threshold`.
@@ -120,7 +124,7 @@ pub fn explain(t: &Tables, contrast: f64) -> Detection {
     let n = t.identity_raw.len();
     let nd = normaliser(&t.distance_raw, &t.distance);
     let na = mean_off_diagonal(&t.anti_distance_raw);
-    let (order, best) = largest_break(&t.identity_raw);
+    let (order, best) = largest_break(&t.identity_known_raw);
     let null_break = best.map(|(ratio, index)| NullBreak {
         index,
         ratio,
@@ -139,6 +143,7 @@ pub fn explain(t: &Tables, contrast: f64) -> Detection {
                 command: j,
                 cells: t.identity_raw[j],
                 normalised: t.identity_raw[j] / nd,
+                known_cells: t.identity_known_raw[j],
             })
             .collect(),
         null_break,
@@ -202,13 +207,13 @@ fn reversers_of(t: &Tables, j: usize, class: &[usize], na: f64) -> ReverserChoic
 
 /// The moving command nearest to `j` in D, with rule 2's comparison.
 fn nearest(t: &Tables, j: usize, moving: &[usize], c: f64, nd: f64) -> Option<Redundancy> {
-    let d = &t.distance_raw[j];
+    let d = &t.distance_known_raw[j];
     let k = moving
         .iter()
         .copied()
         .filter(|&k| k != j)
         .min_by(|&x, &y| d[x].total_cmp(&d[y]))?;
-    let threshold = t.identity_raw[j].min(t.identity_raw[k]) / c;
+    let threshold = t.identity_known_raw[j].min(t.identity_known_raw[k]) / c;
     Some(Redundancy {
         command: j,
         nearest: k,
@@ -222,7 +227,7 @@ fn nearest(t: &Tables, j: usize, moving: &[usize], c: f64, nd: f64) -> Option<Re
 /// `lower` and the smallest of the others: the break rule 1 would need to
 /// find to call exactly `lower` null (`None` if either side is empty).
 pub fn break_between(t: &Tables, lower: &[usize]) -> Option<f64> {
-    let d = &t.identity_raw;
+    let d = &t.identity_known_raw;
     let lo = lower.iter().map(|&j| d[j]).fold(None, max_opt)?;
     let hi = (0..d.len())
         .filter(|j| !lower.contains(j))

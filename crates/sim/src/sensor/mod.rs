@@ -10,7 +10,7 @@ mod texture;
 
 pub use camera::Camera;
 pub use field_sampler::FieldSampler;
-pub use range_finder::{Occlusion, RangeFinder};
+pub use range_finder::{NoReturn, Occlusion, RangeFinder};
 pub use texture::Appearance;
 
 use crate::dynamics::Pose;

@@ -1,7 +1,8 @@
 use super::{Sensor, SimRng};
 use crate::dynamics::Pose;
 use crate::world::World;
-use rand_distr::{Distribution, Normal};
+use rand::RngExt as _;
+use rand_distr::{Distribution, Normal, StandardNormal};
 use serde::Serialize;
 
 /// An angular interval blocked by the robot's own parts (for example an
@@ -24,9 +25,24 @@ pub struct Occlusion {
 /// `α(θ) = θ + w·(fov/2π)·sin(2πθ/fov)`, a smooth monotone warp (|w| < 1)
 /// that fixes the ends of the field of view (and is a circle diffeomorphism
 /// for a full circle); beams are denser where `α' = 1 + w·cos(2πθ/fov)` is
-/// small. A ray with no return reads
-/// `max_range`; readings get additive Gaussian noise and are clamped to
-/// `[min_range, max_range]`; occluded rays read their occlusion's range.
+/// small. Occluded rays read their occlusion's range.
+///
+/// # The reading model
+/// Ray `i` is cast at its angle plus, with `angular_jitter_std` = `s_θ` >
+/// 0, a Gaussian jitter of std `s_θ` (a spinning lidar's encoder and timing
+/// error). A return at true range `ρ` reads `ρ + σ(ρ)·z`, `z` standard
+/// normal, with `σ(ρ) = noise_std + noise_proportional · ρ` (a constant part
+/// and one proportional to the range, as datasheets state accuracy), clamped
+/// to `[min_range, max_range]`. With probability `dropout` a ray returns
+/// nothing at all (dark or specular surfaces, grazing angles). What "nothing"
+/// reads is [`NoReturn`]: `max_range` (the model of the paper's simulations
+/// and the default), or *invalid* (`NaN`), as real logs mark it — the MIT
+/// log's 81.91 m, BreezySLAM's 0 — and then a true range below `min_range`
+/// is invalid too (too close to measure). The population code gives an
+/// invalid reading no activation, exactly as for a real log. Each random
+/// draw happens only when its parameter is on, so a sensor without jitter,
+/// proportional noise or dropouts draws the same stream as before they
+/// existed.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RangeFinder {
     /// Field of view, radians, in (0, 2π].
@@ -45,6 +61,28 @@ pub struct RangeFinder {
     pub occlusions: Vec<Occlusion>,
     /// Non-uniform beam spacing, in (-1, 1); 0 = uniform (see above).
     pub beam_warp: f32,
+    /// The part of the noise std proportional to the range (σ = noise_std
+    /// + noise_proportional · ρ), dimensionless.
+    pub noise_proportional: f32,
+    /// Probability that a ray returns nothing, in [0, 1).
+    pub dropout: f32,
+    /// What a ray without a return reads.
+    pub no_return: NoReturn,
+    /// Standard deviation of the angular jitter of each ray, radians.
+    pub angular_jitter_std: f32,
+}
+
+/// What a ray without a return (nothing within `max_range`, or a dropout)
+/// reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoReturn {
+    /// `max_range`, and a return closer than `min_range` reads `min_range`
+    /// (the paper's simulated sensor).
+    MaxRange,
+    /// `NaN`, as in real logs; a return closer than `min_range` is invalid
+    /// too.
+    Invalid,
 }
 
 impl RangeFinder {
@@ -74,6 +112,10 @@ impl RangeFinder {
             mount: [0.0; 3],
             occlusions: vec![],
             beam_warp: 0.0,
+            noise_proportional: 0.0,
+            dropout: 0.0,
+            no_return: NoReturn::MaxRange,
+            angular_jitter_std: 0.0,
         }
     }
 
@@ -101,7 +143,108 @@ impl RangeFinder {
                 },
             ],
             beam_warp: 0.0,
+            noise_proportional: 0.0,
+            dropout: 0.0,
+            no_return: NoReturn::MaxRange,
+            angular_jitter_std: 0.0,
         }
+    }
+
+    /// A cheap 360° spinning lidar after the Slamtec RPLIDAR A1M8 datasheet
+    /// (Slamtec, "RPLIDAR A1 Low Cost 360 Degree Laser Range Scanner —
+    /// Introduction and Datasheet", rev. 1.0): range 0.15–12 m, angular
+    /// resolution ≤ 1° (360 rays), distance resolution < 1 % of the range
+    /// (σ = 1 % · ρ here), scan rate 5.5 Hz typical, up to 10 Hz. Not in the
+    /// datasheet, assumed: 3 % dropouts (dark and specular surfaces) and a
+    /// 0.2° angular jitter (a belt-driven head); no return is invalid, as the
+    /// driver reports it (distance 0).
+    pub fn cheap_360() -> Self {
+        RangeFinder {
+            min_range: 0.15,
+            max_range: 12.0,
+            noise_std: 0.0,
+            noise_proportional: 0.01,
+            dropout: 0.03,
+            no_return: NoReturn::Invalid,
+            angular_jitter_std: 0.2f32.to_radians(),
+            ..RangeFinder::full_circle(360)
+        }
+    }
+
+    /// The SICK LMS 200 (SICK AG, "LMS200/211/221/291 Laser Measurement
+    /// Systems, Technical Description", 2006): 180° at 0.5° (the MIT CSAIL
+    /// log has 361 beams; 360 here so that 90 population-code rows divide
+    /// them), statistical error 5 mm (1σ) and systematic error ±15 mm in
+    /// mm mode, whose range ends at 8.191 m (the log's cm mode ends at
+    /// 81.91 m, its no-return mark). σ = 1 cm here (the two errors
+    /// together); no dropouts (a 10 %-reflectivity target is seen to 30 m);
+    /// no return is invalid. The near limit is not specified: 0.05 m.
+    pub fn sick_lms200() -> Self {
+        RangeFinder {
+            fov: std::f32::consts::PI,
+            min_range: 0.05,
+            max_range: 8.191,
+            noise_std: 0.01,
+            no_return: NoReturn::Invalid,
+            ..RangeFinder::full_circle(360)
+        }
+    }
+
+    /// The Hokuyo URG-04LX of BreezySLAM's logs (Hokuyo, "Scanning Laser
+    /// Range Finder URG-04LX Specifications", C-42-3320A): 240° in 682
+    /// steps of 0.36° (720 rays here, 0.33°, so that 90 rows divide them),
+    /// detection 20–5600 mm, guaranteed 60–4095 mm, accuracy ±10 mm to 1 m
+    /// and ±1 % of the range beyond (σ = 1 cm + 1 % · ρ here, the accuracy
+    /// taken as 1σ), 100 ms per scan (10 Hz). Assumed: 1 % dropouts; no
+    /// return is invalid (BreezySLAM logs write 0).
+    pub fn hokuyo_urg04lx() -> Self {
+        RangeFinder {
+            fov: 240f32.to_radians(),
+            min_range: 0.06,
+            max_range: 5.6,
+            noise_std: 0.01,
+            noise_proportional: 0.01,
+            dropout: 0.01,
+            no_return: NoReturn::Invalid,
+            ..RangeFinder::full_circle(720)
+        }
+    }
+
+    /// The reading of a ray whose cast found `hit` (`None`: no return
+    /// within `max_range`); see the type's docs. `noise` is N(0,
+    /// `noise_std`).
+    fn reading(&self, hit: Option<f32>, noise: &Normal<f32>, rng: &mut SimRng) -> f32 {
+        let nothing = match self.no_return {
+            NoReturn::MaxRange => self.max_range,
+            NoReturn::Invalid => f32::NAN,
+        };
+        if self.dropout > 0.0 && rng.random::<f32>() < self.dropout {
+            return nothing;
+        }
+        let Some(r) = hit else {
+            return match self.no_return {
+                // the paper's model: noise on the max-range reading, clamped
+                NoReturn::MaxRange => self.noisy(self.max_range, noise, rng),
+                NoReturn::Invalid => nothing,
+            };
+        };
+        if self.no_return == NoReturn::Invalid && r < self.min_range {
+            return nothing;
+        }
+        self.noisy(r, noise, rng)
+    }
+
+    /// `r` with the range noise σ(r), clamped to `[min_range, max_range]`.
+    fn noisy(&self, r: f32, noise: &Normal<f32>, rng: &mut SimRng) -> f32 {
+        let r = if self.noise_proportional > 0.0 {
+            let z: f32 = StandardNormal.sample(rng);
+            r + (self.noise_std + self.noise_proportional * r) * z
+        } else if self.noise_std > 0.0 {
+            r + noise.sample(rng)
+        } else {
+            r
+        };
+        r.clamp(self.min_range, self.max_range)
     }
 }
 
@@ -138,16 +281,15 @@ impl Sensor for RangeFinder {
                 out.push(o.range);
                 continue;
             }
-            let dir = [(heading + a).cos(), (heading + a).sin()];
-            let r = world
-                .cast(origin, dir, self.max_range)
-                .unwrap_or(self.max_range);
-            let r = if self.noise_std > 0.0 {
-                r + noise.sample(rng)
+            let a = if self.angular_jitter_std > 0.0 {
+                let z: f32 = StandardNormal.sample(rng);
+                a + self.angular_jitter_std * z
             } else {
-                r
+                a
             };
-            out.push(r.clamp(self.min_range, self.max_range));
+            let dir = [(heading + a).cos(), (heading + a).sin()];
+            let hit = world.cast(origin, dir, self.max_range);
+            out.push(self.reading(hit, &noise, rng));
         }
     }
 }
