@@ -12,7 +12,7 @@
 
 use crate::command::Command;
 use crate::config::Single;
-use crate::experiment::pipeline::Outcome;
+use crate::experiment::pipeline::{self, Outcome, RunError};
 use dds::learn::scale::{self, EDGE_MAJORITY};
 
 /// Learn with `attempt` at `exp`'s interval, then at halved intervals
@@ -36,6 +36,13 @@ pub fn adapt<T, E>(
         }
         exp.interval_frames = (exp.interval_frames / 2).max(1);
     }
+}
+
+/// Simulate and learn ([`pipeline::run`]) at an interval adapted to the
+/// motion: the outcome of the last attempt (its `interval_tries` say which
+/// intervals were learned at).
+pub fn run(exp: &Single, mut progress: impl FnMut(u64)) -> Result<Outcome, RunError> {
+    adapt(exp, |e| pipeline::run(e, &mut progress).map(|o| ((), o))).map(|(_, (), o)| o)
 }
 
 fn seconds(exp: &Single, frames: usize) -> f64 {
