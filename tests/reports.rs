@@ -201,6 +201,8 @@ fn shipped_reports_link_existing_files_agree_with_their_tables_and_round_numbers
 
 #[test]
 fn a_mismatch_names_the_failed_criterion_with_its_numbers() {
+    // 10 cm of range noise: the still command stays null (rule 1 measures
+    // where the maps are known), the reversible pairs are lost.
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("noisy");
     ok([
@@ -218,32 +220,93 @@ fn a_mismatch_names_the_failed_criterion_with_its_numbers() {
     let d = s.detection.expect("detection");
     let b = d.null_break.as_ref().unwrap();
     assert!(
-        !b.accepted && b.ratio.unwrap() < 4.0 && b.index == 1,
+        b.accepted && b.ratio.unwrap() >= 4.0 && b.index == 1,
         "{b:?}"
     );
     assert_eq!(d.identity_sorted.len(), 9);
     assert!(
         d.identity_sorted
             .windows(2)
-            .all(|w| w[0].cells <= w[1].cells)
+            .all(|w| w[0].known_cells <= w[1].known_cells)
     );
-    let null = d.mismatches.iter().find(|m| m.criterion == "null").unwrap();
-    let ratio = format!("{:.2}", b.ratio.unwrap());
-    assert!(null.message.contains(&ratio), "{null:?}");
-    assert!(
-        null.message.contains("below the contrast c = 4"),
-        "{null:?}"
-    );
-    assert!(null.hint.as_ref().unwrap().starts_with("noise"), "{null:?}");
+    // The still map's plain distance is the noise floor; where it is
+    // known, it is far below.
+    let still = &d.identity_sorted[0];
+    assert!(still.cells > 4.0 * still.known_cells, "{still:?}");
+    assert!(d.mismatches.iter().all(|m| m.criterion != "null"));
+    let pair = d
+        .mismatches
+        .iter()
+        .find(|m| m.criterion == "reversible")
+        .unwrap();
+    // The message quotes the best reverser's A_cmd as `detection` has it.
+    let quoted = d
+        .reversers
+        .iter()
+        .any(|r| pair.message.contains(&format!("(A = {:.3})", r.best.a)));
+    assert!(quoted, "{pair:?}");
+    assert!(pair.hint.is_some(), "{pair:?}");
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("What differs from the expected structure"));
     assert!(
-        md.contains(&null.message),
+        md.contains(&pair.message),
         "the report says what the JSON says"
     );
     // Every moving command has its reversers, with a margin.
-    assert_eq!(d.reversers.len(), 9);
+    assert_eq!(d.reversers.len(), 8);
     assert!(d.reversers.iter().all(|r| r.margin >= 0.0));
+}
+
+/// A robot too fast for the window: with `learner.adapt_interval = false`
+/// the summary and the report say the motion leaves the window and name
+/// the keys; by default the interval is halved until it fits.
+#[test]
+fn motion_past_the_window_is_reported_or_adapted() {
+    let out = tempfile::tempdir().unwrap();
+    let run = |name: &str, adapt: &str| {
+        let dir = out.path().join(name);
+        ok([
+            "run",
+            fixture("small.toml").to_str().unwrap(),
+            "--quiet",
+            "--set",
+            "scenario.robot.max_linear=0.6",
+            "--set",
+            "scenario.robot.max_angular=1.0",
+            "--set",
+            &format!("learner.adapt_interval={adapt}"),
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        dir
+    };
+    let dir = run("fixed", "false");
+    let w = summary(&dir).search_window.expect("search_window");
+    assert!(!w.adapt_interval && w.tuple_interval_frames_tried == [10]);
+    // the rotations move 10° = 2.5 rows a frame: far past 4 rows a tuple
+    assert!(w.leaving.iter().any(|c| c.values() == [0.0, 1.0]), "{w:?}");
+    assert!(w.leaving.iter().all(|c| c.values() != [0.0, 0.0]), "{w:?}");
+    let advice = w.advice.expect("advice");
+    for key in [
+        "learner.adapt_interval = true",
+        "learner.tuple_interval_s",
+        "learner.search_radius_cells",
+    ] {
+        assert!(advice.contains(key), "{advice}");
+    }
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("## Search window") && md.contains("`learner.adapt_interval = true`"));
+
+    let dir = run("adapted", "true");
+    let s = summary(&dir);
+    let w = s.search_window.expect("search_window");
+    assert!(w.tuple_interval_frames_tried.len() > 1, "{w:?}");
+    assert_eq!(
+        s.tuple_interval_frames,
+        *w.tuple_interval_frames_tried.last().unwrap()
+    );
+    assert!(w.leaving.is_empty(), "{w:?}");
+    assert!(s.matches_expected, "adapted, the structure is found");
 }
 
 #[test]

@@ -51,6 +51,27 @@ fn experiment_err(body: &str) -> String {
 }
 
 #[test]
+fn sensor_presets_load_and_their_keys_override() {
+    let text = scenario_with("sensor", "preset = \"cheap-360\"")
+        .replace("min_range = 0.05\n", "")
+        .replace("max_range = 8.0\n", "")
+        .replace("noise_std = 0.01\n", "");
+    let sc = load_scenario_str(&text, Path::new(ORIGIN)).unwrap();
+    let rf = sc.sensor.range_finder().unwrap();
+    assert_eq!((rf.min_range, rf.max_range), (0.15, 12.0));
+    assert_eq!(rf.no_return, crate::sensor::NoReturn::Invalid);
+    assert!(rf.dropout > 0.0 && rf.noise_proportional > 0.0);
+    let text = text.replace(
+        "[sensor]\n",
+        "[sensor]\ndropout = 0.0\nno_return = \"max-range\"\n",
+    );
+    let sc = load_scenario_str(&text, Path::new(ORIGIN)).unwrap();
+    let rf = sc.sensor.range_finder().unwrap();
+    assert_eq!(rf.dropout, 0.0);
+    assert_eq!(rf.no_return, crate::sensor::NoReturn::MaxRange);
+}
+
+#[test]
 fn shipped_scenario_is_accepted() {
     let text = std::fs::read_to_string("scenarios/unicycle-360.toml").unwrap();
     assert!(load_scenario_str(&text, Path::new(ORIGIN)).is_ok());
@@ -353,6 +374,31 @@ fn scenario_error_families_name_the_origin_key_and_value() {
             "sensor",
             "pixels = 10",
             vec![ORIGIN, "sensor.pixels", "not a parameter of a range-finder"],
+        ),
+        (
+            "sensor",
+            "dropout = 1.5",
+            vec![ORIGIN, "sensor.dropout = 1.5", "[0, 0.9]"],
+        ),
+        (
+            "sensor",
+            "noise_proportional = -0.1",
+            vec![ORIGIN, "sensor.noise_proportional = -0.1", "[0, 1]"],
+        ),
+        (
+            "sensor",
+            "angular_jitter_deg = 90",
+            vec![ORIGIN, "sensor.angular_jitter_deg = 90", "[0, 10]"],
+        ),
+        (
+            "sensor",
+            "no_return = \"zero\"",
+            vec![ORIGIN, "sensor.no_return = \"zero\"", "\"invalid\""],
+        ),
+        (
+            "sensor",
+            "preset = \"lidar\"",
+            vec![ORIGIN, "sensor.preset = \"lidar\"", "\"cheap-360\""],
         ),
         (
             "world",

@@ -9,6 +9,7 @@ use crate::config::{SensorSpec, Single};
 use crate::experiment::pipeline::Outcome;
 use crate::experiment::summary::{DetectionSummary, Mismatch};
 use crate::structure::{Detection, Structure, Tables, break_between, explain};
+use dds::learn::scale::EDGE_MAJORITY;
 
 /// Fewer tuples than this for a command is "little data" in hints.
 const FEW_TUPLES: u64 = 100;
@@ -23,6 +24,9 @@ pub struct Context<'a> {
     pub noise_std: Option<f32>,
     /// The search radius, rows and columns.
     pub window: [usize; 2],
+    /// Per command, the share of its map's certainty on the window's edge
+    /// (`dds::learn::scale`).
+    pub window_edge: &'a [f64],
 }
 
 /// The `detection` summary of run `o` of `exp`.
@@ -32,6 +36,7 @@ pub fn summary(exp: &Single, o: &Outcome) -> DetectionSummary {
         counts: &o.counts,
         noise_std: noise_std(exp),
         window: [exp.window.rows, exp.window.cols],
+        window_edge: &o.window_edge,
     };
     let d = explain(&o.tables, exp.contrast);
     let m = mismatches(&o.tables, &d, &exp.expected, &ctx);
@@ -304,6 +309,23 @@ fn missed_pair(t: &Tables, d: &Detection, j: usize, k: usize, a: &[[f64; 2]]) ->
 }
 
 fn pair_hint(t: &Tables, j: usize, k: usize, ctx: &Context) -> Option<String> {
+    let leaving: Vec<String> = [j, k]
+        .iter()
+        .filter(|&&x| ctx.window_edge.get(x).is_some_and(|&e| e > EDGE_MAJORITY))
+        .map(|&x| {
+            format!(
+                "{} ({:.0} % of its map's certainty on the edge)",
+                name(ctx.alphabet, x),
+                100.0 * ctx.window_edge[x]
+            )
+        })
+        .collect();
+    if !leaving.is_empty() {
+        return Some(format!(
+            "window: the motion leaves the search window for {}; `learner.adapt_interval = true`, a shorter `learner.tuple_interval_s` or a larger `learner.search_radius_cells` would help",
+            leaving.join(", ")
+        ));
+    }
     let radius = ctx.window[0].max(ctx.window[1]) as f64;
     let motion = t.identity_raw[j].max(t.identity_raw[k]);
     if motion > 0.6 * radius {

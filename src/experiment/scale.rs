@@ -88,7 +88,7 @@ pub fn advice(exp: &Single, o: &Outcome) -> Option<String> {
     }
     let r = [exp.window.rows, exp.window.cols];
     let mut s = format!(
-        "the motion over one tuple leaves the search window (radius {r:?} cells) for {}: more than {:.0} % of their maps' certainty sits on the window's edge, so those maps understate the motion and the tables built from them mislead",
+        "the motion over one tuple leaves the search window (radius {r:?} cells) for {}: more than {:.0} % of their maps' certainty sits on the window's edge, so those maps understate the motion",
         leaving_text(exp, o, &leaving),
         100.0 * EDGE_MAJORITY
     );

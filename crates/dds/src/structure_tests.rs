@@ -487,3 +487,46 @@ fn a_reverser_that_only_ties_with_doing_nothing_pairs_with_nothing() {
     t.anti_distance_raw[1][0] = 2.999;
     assert_eq!(detect(&t, 4.0).reversible_pairs, [(0, 1)]);
 }
+
+/// Rule 1 on known distances: a still map whose uninformative cells (low
+/// certainty) took noise displacements is null once its cells count by
+/// certainty, though its plain distance from the identity is too close to
+/// the moving maps' for the contrast.
+#[test]
+fn a_still_map_with_noisy_uninformative_cells_is_null_where_it_is_known() {
+    let d = Domain::new_1d(40, true);
+    let shift = |s: i32| Diffeo::translation(d, 0, s);
+    // every third cell (14 of 40) displaced by 3: plain d = 1.05 against 3
+    let map: Vec<u32> = (0..40u32)
+        .map(|i| if i % 3 == 0 { (i + 3) % 40 } else { i })
+        .collect();
+    let still = Diffeo::from_parts(d, map, vec![0.0; 40]);
+    let maps = [shift(3), shift(-3), still];
+    let mut t = tables(&maps);
+    assert!(detect(&t, 4.0).null_commands.is_empty());
+    let sure = vec![1.0f32; 40];
+    let guessed: Vec<f32> = (0..40)
+        .map(|i| if i % 3 == 0 { 0.01 } else { 1.0 })
+        .collect();
+    let weights = [sure.clone(), sure, guessed];
+    known(&mut t, &maps, &weights);
+    assert!(t.identity_known_raw[2] < 0.05, "{:?}", t.identity_known_raw);
+    assert_eq!(t.identity_known_raw[0], 3.0);
+    let s = detect(&t, 4.0);
+    assert_eq!(s.null_commands, [2]);
+    assert_eq!(s.reversible_pairs, [(0, 1)]);
+    // the explanation breaks where detect does
+    let e = explain(&t, 4.0);
+    assert_eq!(e.identity_sorted[0].command, 2);
+    assert!(e.null_break.unwrap().accepted);
+    // the weights' scale cancels
+    let scaled: Vec<Vec<f32>> = weights
+        .iter()
+        .map(|w| w.iter().map(|v| v * 1000.0).collect())
+        .collect();
+    let mut t2 = tables(&maps);
+    known(&mut t2, &maps, &scaled);
+    for j in 0..3 {
+        assert!((t2.identity_known_raw[j] - t.identity_known_raw[j]).abs() < 1e-9);
+    }
+}

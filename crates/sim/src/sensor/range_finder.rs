@@ -344,6 +344,98 @@ mod tests {
         rf.observe(&w, &pose, &mut SimRng::seed_from_u64(0), &mut out);
         assert_eq!(out[135], 8.0);
     }
+    /// The reading model: no return and dropouts are NaN when invalid,
+    /// `max_range` otherwise; proportional noise grows with the range; a
+    /// return closer than `min_range` is invalid; jitter moves the rays.
+    #[test]
+    fn invalid_no_returns_dropouts_and_proportional_noise() {
+        let p = WorldParams {
+            arena: [10.0, 10.0],
+            obstacles: 0,
+            ..WorldParams::default()
+        };
+        let w = World::generate(&p, 0);
+        let corner = Pose {
+            x: 0.5,
+            y: 0.5,
+            theta: std::f64::consts::FRAC_PI_4,
+        };
+        let mut rng = SimRng::seed_from_u64(1);
+        let mut out = vec![];
+        let mut rf = RangeFinder::full_circle(360);
+        rf.noise_std = 0.0;
+        // ray 180 points along the diagonal: 12.7 m to the far corner
+        rf.observe(&w, &corner, &mut rng, &mut out);
+        assert_eq!(out[180], 8.0, "max-range model");
+        rf.no_return = NoReturn::Invalid;
+        rf.observe(&w, &corner, &mut rng, &mut out);
+        assert!(out[180].is_nan(), "no return is invalid");
+        // ray 0 points back at the corner: 0.71 m, a return
+        assert!((out[0] - 0.5f32.hypot(0.5)).abs() < 0.01, "{}", out[0]);
+        rf.min_range = 1.0;
+        rf.observe(&w, &corner, &mut rng, &mut out);
+        let near = (0..360).filter(|&i| out[i].is_nan()).count();
+        assert!(near > 180, "returns under 1 m are invalid too: {near}");
+        // dropouts: about the given fraction of valid rays, NaN
+        let centre = Pose {
+            x: 5.0,
+            y: 5.0,
+            theta: 0.0,
+        };
+        rf.min_range = 0.05;
+        rf.dropout = 0.25;
+        let mut lost = 0;
+        for _ in 0..40 {
+            rf.observe(&w, &centre, &mut rng, &mut out);
+            lost += out.iter().filter(|r| r.is_nan()).count();
+        }
+        let f = lost as f64 / (40.0 * 360.0);
+        assert!((f - 0.25).abs() < 0.02, "{f}");
+        // proportional noise: σ = b·ρ, measured at two ranges
+        rf.dropout = 0.0;
+        rf.noise_proportional = 0.02;
+        let (mut near, mut far) = (vec![], vec![]);
+        for _ in 0..200 {
+            rf.observe(&w, &centre, &mut rng, &mut out);
+            far.push(out[180] as f64 - 5.0); // 5 m ahead
+        }
+        let off = Pose {
+            x: 9.0,
+            y: 5.0,
+            theta: 0.0,
+        };
+        for _ in 0..200 {
+            rf.observe(&w, &off, &mut rng, &mut out);
+            near.push(out[180] as f64 - 1.0); // 1 m ahead
+        }
+        let sd = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        assert!((sd(&far) - 0.1).abs() < 0.02, "{}", sd(&far));
+        assert!((sd(&near) - 0.02).abs() < 0.005, "{}", sd(&near));
+        // angular jitter: the same pose reads differently near a corner
+        rf.noise_proportional = 0.0;
+        rf.angular_jitter_std = 2f32.to_radians();
+        let mut a = vec![];
+        rf.observe(&w, &corner, &mut rng, &mut a);
+        rf.observe(&w, &corner, &mut rng, &mut out);
+        assert!(
+            a.iter()
+                .zip(&out)
+                .any(|(x, y)| x.is_finite() && (x - y).abs() > 1e-3)
+        );
+    }
+
+    #[test]
+    fn presets_follow_their_datasheets() {
+        let c = RangeFinder::cheap_360();
+        assert_eq!((c.min_range, c.max_range, c.rays), (0.15, 12.0, 360));
+        assert!(c.is_full_circle() && c.no_return == NoReturn::Invalid);
+        let s = RangeFinder::sick_lms200();
+        assert!((s.fov.to_degrees() - 180.0).abs() < 1e-3 && s.max_range == 8.191);
+        let h = RangeFinder::hokuyo_urg04lx();
+        assert!((h.fov.to_degrees() - 240.0).abs() < 1e-3 && h.max_range == 5.6);
+        assert!(!h.is_full_circle() && h.rays % 90 == 0 && s.rays % 90 == 0);
+    }
+
     /// The pull-back sign end to end, sensor to learner. Rays go
     /// counter-clockwise (pinned with a scene that is not left-right
     /// symmetric: one box on the robot's left), and a counter-clockwise
