@@ -41,7 +41,11 @@
 //! approaches a moving command's, whose motion sits on top of it. Counted
 //! by certainty, a null map is the identity wherever it is determined, so
 //! its distance falls toward zero with data, while a moving map's is its
-//! motion. The weights only rank cells against each other (their scale
+//! motion. A known distance is resolved to one cell moved on one of the
+//! cells the weights count (`1/N_eff`, the effective number of cells
+//! `N_eff = (Σw)²/Σw²`): below that it is "nothing moved", so two still
+//! maps at the level of a stray cell (or one at exactly 0) make no break
+//! between them ([`Tables::rule_identity`]). The weights only rank cells against each other (their scale
 //! cancels), so the rule stays a comparison of two distances on the same
 //! domain.
 //!
@@ -101,6 +105,25 @@ pub struct Tables {
     /// counting `(w_j[i] + w_k[i]) / 2`; equal to `distance_raw` without
     /// certainties. Rule 2 compares these.
     pub distance_known_raw: Vec<Vec<f64>>,
+    /// The resolution of `identity_known_raw[j]`: one cell moved on one of
+    /// the cells the weights count, `1 / N_eff` with `N_eff = (Σw)² / Σw²`
+    /// the effective number of cells (0 without certainties). A known
+    /// distance below it is "nothing moved", however small.
+    pub identity_known_floor: Vec<f64>,
+}
+
+impl Tables {
+    /// The identity distances rules 1 and 2 compare: the known distance,
+    /// at least its resolution (`identity_known_floor`), so that two
+    /// still maps whose known distances are both at the level of one stray
+    /// cell do not make a break between them.
+    pub fn rule_identity(&self) -> Vec<f64> {
+        self.identity_known_raw
+            .iter()
+            .zip(&self.identity_known_floor)
+            .map(|(&d, &f)| d.max(f))
+            .collect()
+    }
 }
 
 /// Detected structure, as indices into the command alphabet.
@@ -323,6 +346,7 @@ pub fn tables_with(
             .collect(),
         identity: identity_raw.iter().map(|v| v / nd).collect(),
         identity_known_raw: identity_raw.clone(),
+        identity_known_floor: vec![0.0; n],
         distance_known_raw: d.clone(),
         distance_raw: d,
         anti_distance_raw: a,
@@ -344,6 +368,7 @@ pub fn known(t: &mut Tables, maps: &[Diffeo], certainty: &[Vec<f32>]) {
     t.identity_known_raw = (0..n)
         .map(|j| maps[j].distance_weighted_by(&id, &certainty[j], &certainty[j]))
         .collect();
+    t.identity_known_floor = certainty.iter().map(|w| resolution(w)).collect();
     let mut d = vec![vec![0.0; n]; n];
     for j in 0..n {
         for k in j + 1..n {
@@ -352,6 +377,15 @@ pub fn known(t: &mut Tables, maps: &[Diffeo], certainty: &[Vec<f32>]) {
         }
     }
     t.distance_known_raw = d;
+}
+
+/// `1 / N_eff` of weights `w`, `N_eff = (Σw)² / Σw²` (0 for no weight).
+fn resolution(w: &[f32]) -> f64 {
+    let (s, s2) = w.iter().fold((0.0f64, 0.0f64), |(s, s2), &v| {
+        let v = v.max(0.0) as f64;
+        (s + v, s2 + v * v)
+    });
+    if s > 0.0 { s2 / (s * s) } else { 0.0 }
 }
 
 /// The commands in order of their identity distances `d` (ties by index),
@@ -389,7 +423,7 @@ fn break_ratio(lo: f64, hi: f64) -> f64 {
 /// with the dimensionless contrast `c` (see the module docs).
 pub fn detect(t: &Tables, contrast: f64) -> Structure {
     let n = t.identity_known_raw.len();
-    let d = &t.identity_known_raw;
+    let d = &t.rule_identity();
     // 1. null commands: largest ratio break in the lower half.
     let (order, best) = largest_break(d);
     let mut null = vec![false; n];

@@ -461,6 +461,7 @@ fn hand_tables(d: &[f64]) -> Tables {
         identity_reverse_raw: d.to_vec(),
         identity_known_raw: d.to_vec(),
         distance_known_raw: far(100.0),
+        identity_known_floor: vec![0.0; n],
     }
 }
 
@@ -529,4 +530,27 @@ fn a_still_map_with_noisy_uninformative_cells_is_null_where_it_is_known() {
     for j in 0..3 {
         assert!((t2.identity_known_raw[j] - t.identity_known_raw[j]).abs() < 1e-9);
     }
+}
+
+/// Two still maps, one exactly the identity and one with a single stray
+/// cell: on known distances 0 and 1/40, an infinite ratio, but both lie at
+/// the resolution of one cell moved on one of 40 counted cells, so both
+/// are null together.
+#[test]
+fn still_maps_below_the_resolution_of_their_weights_break_together() {
+    let d = Domain::new_1d(40, true);
+    let shift = |s: i32| Diffeo::translation(d, 0, s);
+    let mut stray: Vec<u32> = (0..40u32).collect();
+    stray[5] = 6;
+    let stray = Diffeo::from_parts(d, stray, vec![0.0; 40]);
+    let maps = [shift(3), shift(-3), Diffeo::identity(d), stray];
+    let mut t = tables(&maps);
+    let w = vec![vec![1.0f32; 40]; 4];
+    known(&mut t, &maps, &w);
+    assert_eq!(t.identity_known_raw[2], 0.0);
+    assert!((t.identity_known_floor[2] - 1.0 / 40.0).abs() < 1e-12);
+    assert_eq!(detect(&t, 4.0).null_commands, [2, 3]);
+    // without the floor the zero would break alone
+    t.identity_known_floor = vec![0.0; 4];
+    assert_eq!(detect(&t, 4.0).null_commands, [2]);
 }

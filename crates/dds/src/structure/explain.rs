@@ -20,8 +20,9 @@ pub struct IdentityEntry {
     pub cells: f64,
     /// D(φ, Id) divided by the D_cmd normaliser.
     pub normalised: f64,
-    /// D(φ, Id) where φ is known (certainty-weighted), in cells: the value
-    /// rule 1 sorts and breaks (equal to `cells` without certainties).
+    /// D(φ, Id) where φ is known (certainty-weighted, at least its
+    /// resolution: [`Tables::rule_identity`]), in cells: the value rule 1
+    /// sorts and breaks (equal to `cells` without certainties).
     pub known_cells: f64,
 }
 
@@ -124,7 +125,8 @@ pub fn explain(t: &Tables, contrast: f64) -> Detection {
     let n = t.identity_raw.len();
     let nd = normaliser(&t.distance_raw, &t.distance);
     let na = mean_off_diagonal(&t.anti_distance_raw);
-    let (order, best) = largest_break(&t.identity_known_raw);
+    let rule = t.rule_identity();
+    let (order, best) = largest_break(&rule);
     let null_break = best.map(|(ratio, index)| NullBreak {
         index,
         ratio,
@@ -143,7 +145,7 @@ pub fn explain(t: &Tables, contrast: f64) -> Detection {
                 command: j,
                 cells: t.identity_raw[j],
                 normalised: t.identity_raw[j] / nd,
-                known_cells: t.identity_known_raw[j],
+                known_cells: rule[j],
             })
             .collect(),
         null_break,
@@ -213,7 +215,8 @@ fn nearest(t: &Tables, j: usize, moving: &[usize], c: f64, nd: f64) -> Option<Re
         .copied()
         .filter(|&k| k != j)
         .min_by(|&x, &y| d[x].total_cmp(&d[y]))?;
-    let threshold = t.identity_known_raw[j].min(t.identity_known_raw[k]) / c;
+    let rule = t.rule_identity();
+    let threshold = rule[j].min(rule[k]) / c;
     Some(Redundancy {
         command: j,
         nearest: k,
@@ -227,7 +230,7 @@ fn nearest(t: &Tables, j: usize, moving: &[usize], c: f64, nd: f64) -> Option<Re
 /// `lower` and the smallest of the others: the break rule 1 would need to
 /// find to call exactly `lower` null (`None` if either side is empty).
 pub fn break_between(t: &Tables, lower: &[usize]) -> Option<f64> {
-    let d = &t.identity_known_raw;
+    let d = &t.rule_identity();
     let lo = lower.iter().map(|&j| d[j]).fold(None, max_opt)?;
     let hi = (0..d.len())
         .filter(|j| !lower.contains(j))
