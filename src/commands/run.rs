@@ -151,7 +151,9 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
         if how.shards.is_some() || how.state.is_some() {
             shards::source_meta(exp)?;
         }
-        let (exp, (), o) = scale::adapt(exp, |exp| -> Result<((), _)> {
+        let mut fixed = exp.clone();
+        fixed.adapt_interval &= how.shards.is_none() && how.state.is_none();
+        let (exp, (), o) = scale::adapt(&fixed, |exp| -> Result<((), _)> {
             let frames = real::frames(real)?;
             let o = pipeline::learn(exp, frames, Some(real.holdout_from), |k| pb.set_position(k))?;
             Ok(((), o))
@@ -160,7 +162,11 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
         let source = format!("real log `{}`", real.path.display());
         return finish_single(&exp, &o, None, &source, dir);
     }
-    let (_, (source, exp), o) = scale::adapt(exp, |exp| attempt(exp, how, &pb))?;
+    // A state (--state, --shards) must merge with states learned elsewhere
+    // at the configured interval: no adaptation then (it is reported).
+    let mut fixed = exp.clone();
+    fixed.adapt_interval &= how.shards.is_none() && how.state.is_none();
+    let (_, (source, exp), o) = scale::adapt(&fixed, |exp| attempt(exp, how, &pb))?;
     pb.finish_and_clear();
     let world = pipeline::world_of(&exp);
     let obstacles: Vec<_> = world.obstacles().iter().map(|o| o.parts.clone()).collect();

@@ -323,7 +323,8 @@ pub struct LearnerSection {
     /// interval (whole frames, at least one) and learn again;
     /// `tuple_interval_s` is then the longest interval tried. `false`
     /// learns at `tuple_interval_s` only and reports the commands whose
-    /// motion leaves the window.
+    /// motion leaves the window (as does every `run --shards` or `--state`,
+    /// whose states must merge with states learned at `tuple_interval_s`).
     pub adapt_interval: Option<bool>,
     /// Search radius in cells `[rows, columns]` (window side 2r+1), each in
     /// [0, 10 000] and fitting the domain. The learner and its inverse

@@ -98,7 +98,7 @@ pub fn advice(exp: &Single, o: &Outcome) -> Option<String> {
         )
     } else {
         format!(
-            "; set `learner.adapt_interval = true`, or shorten `learner.tuple_interval_s` (now {} s, try {} s), or widen `learner.search_radius_cells` (now {r:?})",
+            "; set `learner.adapt_interval = true` (a run with `--shards` or `--state` never adapts: its state must merge with states learned at the configured interval), or shorten `learner.tuple_interval_s` (now {} s, try {} s), or widen `learner.search_radius_cells` (now {r:?})",
             seconds(exp, exp.interval_frames),
             seconds(exp, (exp.interval_frames / 2).max(1))
         )
