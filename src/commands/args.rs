@@ -16,14 +16,17 @@ pub struct RunArgs {
     #[arg(long)]
     pub log: Option<PathBuf>,
     /// Also write the learner's sufficient statistics to this file (a
-    /// NumPy .npz; merge states with `diffeolab merge`).
+    /// NumPy .npz; merge states with `diffeolab merge`). Learns at the
+    /// configured `learner.tuple_interval_s` (no adaptation), so the state
+    /// merges with others.
     #[arg(long)]
     pub state: Option<PathBuf>,
     /// Simulate the experiment as N shards (each `duration_s / N`, its own
     /// start, policy and noise streams), learn each and merge them: the
     /// same result, byte for byte, as `simulate --shard I/N` + `learn
     /// --state` per shard and `merge`. No held-out prediction (predict
-    /// with the merged model: `predict --model`).
+    /// with the merged model: `predict --model`); no adaptation of the
+    /// tuple interval (`learner.adapt_interval` applies to whole runs).
     #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(u64).range(1..=diffeolab::config::MAX_SHARDS))]
     pub shards: Option<u64>,
     #[command(flatten)]
