@@ -152,6 +152,8 @@ pub fn merged_experiment(exp: &Single, part: &Part) -> Single {
     e.shard = None;
     e.frames = part.tuple_stats.frames;
     e.prediction = None;
+    // states are learned at the configured interval, never adapted
+    e.adapt_interval = false;
     e
 }
 
