@@ -23,6 +23,8 @@ pub const CALIBRATION_S: f64 = 120.0;
 pub const TUPLE_INTERVAL_S: f64 = 1.0;
 /// `learner.search_radius_cells`.
 pub const SEARCH_RADIUS_CELLS: [usize; 2] = [7, 7];
+/// `learner.adapt_interval`.
+pub const ADAPT_INTERVAL: bool = true;
 /// `learner.skip_contacts` (the simulator's contact flag: an oracle).
 pub const SKIP_CONTACTS: bool = false;
 /// `learner.still_gate`.

@@ -277,7 +277,7 @@ pub fn run_all(jobs: &[Single], progress: &(dyn Fn(u64) + Sync)) -> Vec<RunRecor
     jobs.par_iter()
         .map(|exp| {
             let mut last = 0u64;
-            let r = pipeline::run(exp, |k| {
+            let r = super::scale::run(exp, |k| {
                 progress(k.saturating_sub(last));
                 last = k;
             });

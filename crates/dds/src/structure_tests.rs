@@ -460,6 +460,9 @@ fn hand_tables(d: &[f64]) -> Tables {
         identity_raw: d.to_vec(),
         identity: d.to_vec(),
         identity_reverse_raw: d.to_vec(),
+        identity_known_raw: d.to_vec(),
+        distance_known_raw: far(100.0),
+        identity_known_floor: vec![0.0; n],
     }
 }
 
@@ -485,4 +488,70 @@ fn a_reverser_that_only_ties_with_doing_nothing_pairs_with_nothing() {
     t.anti_distance_raw[0][1] = 2.999;
     t.anti_distance_raw[1][0] = 2.999;
     assert_eq!(detect(&t, 4.0).reversible_pairs, [(0, 1)]);
+}
+
+/// Rule 1 on known distances: a still map whose uninformative cells (low
+/// certainty) took noise displacements is null once its cells count by
+/// certainty, though its plain distance from the identity is too close to
+/// the moving maps' for the contrast.
+#[test]
+fn a_still_map_with_noisy_uninformative_cells_is_null_where_it_is_known() {
+    let d = Domain::new_1d(40, true);
+    let shift = |s: i32| Diffeo::translation(d, 0, s);
+    // every third cell (14 of 40) displaced by 3: plain d = 1.05 against 3
+    let map: Vec<u32> = (0..40u32)
+        .map(|i| if i % 3 == 0 { (i + 3) % 40 } else { i })
+        .collect();
+    let still = Diffeo::from_parts(d, map, vec![0.0; 40]);
+    let maps = [shift(3), shift(-3), still];
+    let mut t = tables(&maps);
+    assert!(detect(&t, 4.0).null_commands.is_empty());
+    let sure = vec![1.0f32; 40];
+    let guessed: Vec<f32> = (0..40)
+        .map(|i| if i % 3 == 0 { 0.01 } else { 1.0 })
+        .collect();
+    let weights = [sure.clone(), sure, guessed];
+    known(&mut t, &maps, &weights);
+    assert!(t.identity_known_raw[2] < 0.05, "{:?}", t.identity_known_raw);
+    assert_eq!(t.identity_known_raw[0], 3.0);
+    let s = detect(&t, 4.0);
+    assert_eq!(s.null_commands, [2]);
+    assert_eq!(s.reversible_pairs, [(0, 1)]);
+    // the explanation breaks where detect does
+    let e = explain(&t, 4.0);
+    assert_eq!(e.identity_sorted[0].command, 2);
+    assert!(e.null_break.unwrap().accepted);
+    // the weights' scale cancels
+    let scaled: Vec<Vec<f32>> = weights
+        .iter()
+        .map(|w| w.iter().map(|v| v * 1000.0).collect())
+        .collect();
+    let mut t2 = tables(&maps);
+    known(&mut t2, &maps, &scaled);
+    for j in 0..3 {
+        assert!((t2.identity_known_raw[j] - t.identity_known_raw[j]).abs() < 1e-9);
+    }
+}
+
+/// Two still maps, one exactly the identity and one with a single stray
+/// cell: on known distances 0 and 1/40, an infinite ratio, but both lie at
+/// the resolution of one cell moved on one of 40 counted cells, so both
+/// are null together.
+#[test]
+fn still_maps_below_the_resolution_of_their_weights_break_together() {
+    let d = Domain::new_1d(40, true);
+    let shift = |s: i32| Diffeo::translation(d, 0, s);
+    let mut stray: Vec<u32> = (0..40u32).collect();
+    stray[5] = 6;
+    let stray = Diffeo::from_parts(d, stray, vec![0.0; 40]);
+    let maps = [shift(3), shift(-3), Diffeo::identity(d), stray];
+    let mut t = tables(&maps);
+    let w = vec![vec![1.0f32; 40]; 4];
+    known(&mut t, &maps, &w);
+    assert_eq!(t.identity_known_raw[2], 0.0);
+    assert!((t.identity_known_floor[2] - 1.0 / 40.0).abs() < 1e-12);
+    assert_eq!(detect(&t, 4.0).null_commands, [2, 3]);
+    // without the floor the zero would break alone
+    t.identity_known_floor = vec![0.0; 4];
+    assert_eq!(detect(&t, 4.0).null_commands, [2]);
 }

@@ -252,6 +252,10 @@ pub struct Summary {
     /// written before it was added).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub commutation: Option<CommutationSummary>,
+    /// Whether the motion fits the search window, and the tuple intervals
+    /// tried (absent in summaries written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search_window: Option<super::WindowSummary>,
 }
 
 /// The commutation table `C(j,k) = D(φ_j then φ_k, φ_k then φ_j)`,
@@ -329,6 +333,7 @@ impl Summary {
                 .map(|p| PredictionSummary::new(p, exp, a)),
             detection: Some(crate::experiment::detection::summary(exp, o)),
             commutation: Some(CommutationSummary::new(exp, o)),
+            search_window: Some(super::WindowSummary::new(exp, o)),
         }
     }
 

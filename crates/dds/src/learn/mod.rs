@@ -39,6 +39,7 @@ pub mod aggregate;
 pub mod estimator;
 pub mod estimator_u8;
 pub mod kernel;
+pub mod scale;
 pub mod state;
 
 use crate::diffeo::Diffeo;
@@ -302,7 +303,9 @@ impl Model {
             maps: &self.certainty,
             inverses: inverse_certainty,
         });
-        Some(structure::tables_with(&self.maps, inverses, weights))
+        let mut t = structure::tables_with(&self.maps, inverses, weights);
+        structure::known(&mut t, &self.maps, &self.certainty);
+        Some(t)
     }
 
     /// The command structure — null, redundant and reversible commands —

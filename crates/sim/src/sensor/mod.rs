@@ -12,7 +12,7 @@ mod texture;
 pub use camera::Camera;
 pub use camera2d::{Camera2d, Camera2dParams};
 pub use field_sampler::FieldSampler;
-pub use range_finder::{Occlusion, RangeFinder};
+pub use range_finder::{NoReturn, Occlusion, RangeFinder};
 pub use texture::Appearance;
 
 use crate::dynamics::Pose;
