@@ -231,9 +231,6 @@ fn a_mismatch_names_the_failed_criterion_with_its_numbers() {
         "--quiet",
         "--set",
         "scenario.sensor.noise_std=0.1",
-        // the paper's argmin: cost aggregation finds the null through this noise
-        "--set",
-        "learner.aggregation=none",
         "--out",
         dir.to_str().unwrap(),
     ]);
