@@ -490,6 +490,32 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
     Ok((sensor, rate_hz))
 }
 
+/// The keys both cameras share: `max_range`, `noise_std` (luminance) and
+/// `mount` (x, y in metres, heading in degrees → radians).
+fn camera_common(p: &Path, s: &SensorSection) -> Result<(f32, f32, [f32; 3]), ConfigError> {
+    let mount = pose3(p, "sensor.mount", s.mount.unwrap_or([0.0; 3]), MAX_LENGTH_M)?;
+    let max_range = pos_max(
+        p,
+        "sensor.max_range",
+        s.max_range.unwrap_or(default::CAMERA_MAX_RANGE),
+        MAX_LENGTH_M,
+        "m",
+    )?;
+    let noise_std = nonneg_max(
+        p,
+        "sensor.noise_std",
+        s.noise_std.unwrap_or(default::CAMERA_NOISE_STD),
+        MAX_UNIT_NOISE,
+        "(luminance is in [0, 1])",
+    )?;
+    let mount = [
+        mount[0] as f32,
+        mount[1] as f32,
+        (mount[2] as f32).to_radians(),
+    ];
+    Ok((max_range as f32, noise_std as f32, mount))
+}
+
 /// A 2D camera.
 fn camera_2d(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
     let fov = s.fov_deg.unwrap_or(default::CAMERA_FOV_DEG);
@@ -512,7 +538,7 @@ fn camera_2d(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
             format!("width × height must be at most {MAX_READINGS} pixels"),
         ));
     }
-    let mount = pose3(p, "sensor.mount", s.mount.unwrap_or([0.0; 3]), MAX_LENGTH_M)?;
+    let (max_range, noise_std, mount) = camera_common(p, s)?;
     Ok(SensorSpec::Camera2d(crate::sensor::Camera2dParams {
         fov: (fov as f32).to_radians(),
         width,
@@ -524,25 +550,9 @@ fn camera_2d(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
             2.4,
             "m (below the 2.5 m walls)",
         )? as f32,
-        max_range: pos_max(
-            p,
-            "sensor.max_range",
-            s.max_range.unwrap_or(default::CAMERA_MAX_RANGE),
-            MAX_LENGTH_M,
-            "m",
-        )? as f32,
-        noise_std: nonneg_max(
-            p,
-            "sensor.noise_std",
-            s.noise_std.unwrap_or(default::CAMERA_NOISE_STD),
-            MAX_UNIT_NOISE,
-            "(luminance is in [0, 1])",
-        )? as f32,
-        mount: [
-            mount[0] as f32,
-            mount[1] as f32,
-            (mount[2] as f32).to_radians(),
-        ],
+        max_range,
+        noise_std,
+        mount,
     }))
 }
 
@@ -557,7 +567,7 @@ fn camera(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
             "a camera's field of view must be in (0, 360) degrees",
         ));
     }
-    let mount = pose3(p, "sensor.mount", s.mount.unwrap_or([0.0; 3]), MAX_LENGTH_M)?;
+    let (max_range, noise_std, mount) = camera_common(p, s)?;
     Ok(SensorSpec::Camera {
         fov: (fov as f32).to_radians(),
         pixels: count(
@@ -567,25 +577,9 @@ fn camera(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
             2,
             MAX_READINGS as i64,
         )?,
-        max_range: pos_max(
-            p,
-            "sensor.max_range",
-            s.max_range.unwrap_or(default::CAMERA_MAX_RANGE),
-            MAX_LENGTH_M,
-            "m",
-        )? as f32,
-        noise_std: nonneg_max(
-            p,
-            "sensor.noise_std",
-            s.noise_std.unwrap_or(default::CAMERA_NOISE_STD),
-            MAX_UNIT_NOISE,
-            "(luminance is in [0, 1])",
-        )? as f32,
-        mount: [
-            mount[0] as f32,
-            mount[1] as f32,
-            (mount[2] as f32).to_radians(),
-        ],
+        max_range,
+        noise_std,
+        mount,
     })
 }
 
