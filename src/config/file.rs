@@ -314,6 +314,12 @@ pub struct PopCodeSection {
     /// Rows of the image; consecutive rays are grouped into rows. In
     /// [1, rays], dividing the number of rays.
     pub rows: Option<i64>,
+    /// The angular width of a row, degrees, in (0, 360], instead of `rows`
+    /// (not both): the rows are the divisor of the rays (in a simulation;
+    /// any count for a real log) whose width is nearest. A rotation then
+    /// moves the image by the same rows whatever the sensor's field of
+    /// view and ray count.
+    pub row_deg: Option<f64>,
     /// Cells per row over the range, in [1, 10 000].
     pub cells: Option<i64>,
     /// Kernel σ as a fraction of the range, in (0, 10].

@@ -3,7 +3,7 @@
 
 use super::checked::{Prediction, RealLog, Scenario, canonical_commands};
 use super::defaults as default;
-use super::error::{ConfigError, invalid};
+use super::error::{ConfigError, invalid, num};
 use super::file::{LearnerSection, PopCodeSection};
 use super::rules::*;
 use crate::domain::Domain;
@@ -118,13 +118,7 @@ pub(crate) fn popcode(
     simulated: bool,
 ) -> Result<(Encoding, Option<u64>), ConfigError> {
     let rays = rf.rays;
-    let rows = count(
-        p,
-        "popcode.rows",
-        pc.rows.unwrap_or(default::POPCODE_ROWS.min(rays as i64)),
-        1,
-        rays as i64,
-    )?;
+    let rows = popcode_rows(p, pc, rf, simulated)?;
     if simulated && rays % rows != 0 {
         return Err(invalid(
             p,
@@ -169,6 +163,39 @@ pub(crate) fn popcode(
         centres: Centres::Uniform,
     };
     Ok((Encoding::PopCode(code), calibration_frames))
+}
+
+/// `popcode.rows`, or the rows of angular width nearest `popcode.row_deg`:
+/// among the divisors of the rays in a simulation (each row groups the same
+/// rays), any count in [1, rays] for a real log; ties go to more rows.
+fn popcode_rows(
+    p: &Path,
+    pc: &PopCodeSection,
+    rf: &RangeFinder,
+    simulated: bool,
+) -> Result<usize, ConfigError> {
+    let rays = rf.rays;
+    let Some(deg) = pc.row_deg else {
+        let rows = pc.rows.unwrap_or(default::POPCODE_ROWS.min(rays as i64));
+        return count(p, "popcode.rows", rows, 1, rays as i64);
+    };
+    if let Some(r) = pc.rows {
+        return Err(invalid(
+            p,
+            "popcode.row_deg",
+            num(deg),
+            format!("give popcode.rows (here {r}) or popcode.row_deg, not both"),
+        ));
+    }
+    let deg = pos_max(p, "popcode.row_deg", deg, 360.0, " degrees")?;
+    let fov = (rf.fov as f64).to_degrees();
+    let width = |rows: usize| (fov / rows as f64 - deg).abs();
+    let rows = (1..=rays)
+        .rev()
+        .filter(|r| !simulated || rays % r == 0)
+        .min_by(|&a, &b| width(a).total_cmp(&width(b)))
+        .unwrap_or(1);
+    Ok(rows)
 }
 
 /// `learner.tuple_interval_s`: seconds and frames (a whole number of
@@ -429,4 +456,59 @@ pub(crate) fn check_size(
         buffered_images,
         limit,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows_of(rf: &RangeFinder, rows: Option<i64>, row_deg: Option<f64>, sim: bool) -> String {
+        let pc = PopCodeSection {
+            rows,
+            row_deg,
+            ..Default::default()
+        };
+        match popcode_rows(Path::new("e.toml"), &pc, rf, sim) {
+            Ok(r) => r.to_string(),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn row_deg_picks_the_dividing_rows_nearest_the_width() {
+        let deg = Some(4.0);
+        // 360 rays over 360°: 90 rows of 4°; over the SICK's 180°, 45.
+        assert_eq!(
+            rows_of(&RangeFinder::full_circle(360), None, deg, true),
+            "90"
+        );
+        assert_eq!(rows_of(&RangeFinder::sick_lms200(), None, deg, true), "45");
+        let urg = RangeFinder::hokuyo_urg04lx();
+        let sim = rows_of(&urg, None, deg, true).parse::<usize>().unwrap();
+        assert_eq!(urg.rays % sim, 0, "a simulated row groups whole rays");
+        // 7° over 360 rays: 51.4 rows; 51 does not divide 360, 45 (8°) and
+        // 60 (6°) do and are equally near: ties go to more rows. A real
+        // log takes the nearest count.
+        let ring = RangeFinder::full_circle(360);
+        assert_eq!(rows_of(&ring, None, Some(7.0), true), "60");
+        assert_eq!(rows_of(&ring, None, Some(7.0), false), "51");
+        assert_eq!(rows_of(&ring, Some(30), None, true), "30");
+    }
+
+    #[test]
+    fn row_deg_errors_name_the_key() {
+        let ring = RangeFinder::full_circle(360);
+        let both = rows_of(&ring, Some(90), Some(4.0), true);
+        assert!(
+            both.contains("popcode.row_deg") && both.contains("not both"),
+            "{both}"
+        );
+        for bad in [0.0, -1.0, 400.0, f64::NAN] {
+            let e = rows_of(&ring, None, Some(bad), true);
+            assert!(
+                e.contains("popcode.row_deg") && e.contains("(0, 360]"),
+                "{e}"
+            );
+        }
+    }
 }
