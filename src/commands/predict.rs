@@ -73,9 +73,16 @@ fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
         None => pipeline::run(exp, |k| pb.set_position(k))?,
     };
     pb.finish_and_clear();
+    // as the held-out evaluation predicts (`prediction.null_identity`)
+    let maps = match &exp.prediction {
+        Some(p) if p.null_identity => {
+            dds::predict::null_as_identity(&o.maps, &o.structure.null_commands)
+        }
+        _ => o.maps,
+    };
     Ok(Learned {
         encoding: o.encoding,
-        maps: o.maps,
+        maps,
         flows: o.flows,
     })
 }

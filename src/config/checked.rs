@@ -376,6 +376,9 @@ pub struct Prediction {
     /// Predict with sub-cell flows ([`crate::flow`]) instead of the integer
     /// maps alone.
     pub subcell: bool,
+    /// Predict the commands the structure finds null as the identity
+    /// ([`dds::predict::null_as_identity`]) instead of their learned maps.
+    pub null_identity: bool,
 }
 
 /// A checked experiment: one run or several.

@@ -51,6 +51,8 @@ pub const HORIZONS: [i64; 4] = [1, 2, 4, 8];
 pub const KNOWN_PER_STEP: f64 = 0.05;
 /// `prediction.subcell`.
 pub const SUBCELL: bool = true;
+/// `prediction.null_identity`.
+pub const NULL_IDENTITY: bool = true;
 
 /// `robot.radius`, metres.
 pub const ROBOT_RADIUS: f64 = 0.2;

@@ -528,6 +528,7 @@ fn prediction(
         horizons,
         known_per_step: kb as f32,
         subcell: pr.subcell.unwrap_or(default::SUBCELL),
+        null_identity: pr.null_identity.unwrap_or(default::NULL_IDENTITY),
     }))
 }
 

@@ -292,6 +292,10 @@ pub struct PredictionSection {
     /// Predict with sub-cell flows (default true); false: the integer maps
     /// alone, as the paper.
     pub subcell: Option<bool>,
+    /// Predict the commands the structure finds null as the identity
+    /// (default true; their Γ, and so the known cells, are their learned
+    /// maps'); false: with their learned maps, as the paper.
+    pub null_identity: Option<bool>,
 }
 
 /// `[policy]`

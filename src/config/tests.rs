@@ -290,6 +290,10 @@ fn each_error_family_names_the_origin_key_and_value() {
             "[learner]\ntuple_interval_s = \"one\"",
             vec![o, "tuple_interval_s", "\"one\""],
         ),
+        (
+            "[prediction]\nnull_identity = \"yes\"",
+            vec![o, "null_identity", "\"yes\""],
+        ),
         // out of range
         (
             "duration_s = 1e9",
@@ -445,6 +449,10 @@ fn overrides_are_checked_like_the_file_and_name_the_flag() {
     assert_eq!(s.duration_s, 300.0);
     assert_eq!((s.window.rows, s.window.cols), (5, 5));
     assert!(s.images_u8);
+    // prediction.null_identity: on by default, off when set so
+    assert!(s.prediction.as_ref().unwrap().null_identity);
+    let off = ok(&["prediction.null_identity=false"]);
+    assert!(!off.prediction.as_ref().unwrap().null_identity);
     match &s.scenario.robot {
         RobotKind::Unicycle(u) => assert_eq!(u.max_linear, 0.2),
         other => panic!("{other:?}"),

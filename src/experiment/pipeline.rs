@@ -338,7 +338,7 @@ fn analyse(exp: &Single, model: &Model) -> Vec<Analysis> {
 
 /// Sub-cell flows refining the maps, for prediction. A null command's map
 /// is the identity up to noise: refining it would only blur, so it keeps
-/// its integer map.
+/// its integer map (the identity with `prediction.null_identity`).
 fn prediction_flows(refined: Option<Vec<Flow>>, maps: &[Diffeo], nulls: &[usize]) -> Vec<Flow> {
     let Some(refined) = refined else {
         return Vec::new();
@@ -568,8 +568,15 @@ pub(crate) fn conclude(
     let radius = [exp.window.rows, exp.window.cols];
     let window_edge = dds::learn::scale::edge_fractions(&model.maps, &model.certainty, radius);
     let maps = model.maps;
-    let flows = prediction_flows(model.flows, &maps, &chosen.structure.null_commands);
-    let prediction = predict(&maps, &flows)?;
+    let nulls = &chosen.structure.null_commands;
+    // the maps prediction uses: with `prediction.null_identity`, the
+    // commands found null are predicted as the identity (with their Γ)
+    let predicting = match &exp.prediction {
+        Some(p) if p.null_identity => dds::predict::null_as_identity(&maps, nulls),
+        _ => maps.clone(),
+    };
+    let flows = prediction_flows(model.flows, &predicting, nulls);
+    let prediction = predict(&predicting, &flows)?;
     Ok(Outcome {
         matches_expected: chosen.matches_expected,
         structure: chosen.structure,

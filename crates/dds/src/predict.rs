@@ -35,6 +35,43 @@ pub fn sequence(domain: crate::domain::Domain, maps: &[&Diffeo]) -> Diffeo {
         .fold(Diffeo::identity(domain), |acc, m| acc.then(m))
 }
 
+/// The maps prediction uses when the commands `nulls` are known to be
+/// null (the structure found them to be, [`crate::structure::detect`]):
+/// each null command's map becomes the identity, carrying the learned
+/// map's Γ (so the same cells are known); the others are cloned.
+///
+/// A null command's learned map is the identity up to noise: its argmin
+/// is free to follow noise wherever the zero displacement is not clearly
+/// best (few tuples, a cell that flickers, content that moved while the
+/// robot stood), and transporting values by those moves predicts worse
+/// than "nothing changes" (on the real logs by 24 % and 41 %). The model
+/// has already concluded that the command changes nothing; predicting with
+/// the identity uses that conclusion.
+///
+/// ```
+/// use dds::{diffeo::Diffeo, domain::Domain, predict::null_as_identity};
+/// let d = Domain::new_1d(4, true);
+/// let noisy = Diffeo::from_parts(d, vec![1, 1, 2, 3], vec![0.1, 0.2, 0.3, 0.4]);
+/// let moving = Diffeo::translation(d, 0, 1);
+/// let p = null_as_identity(&[noisy.clone(), moving.clone()], &[0]);
+/// assert_eq!(p[0].map(), &[0, 1, 2, 3]);
+/// assert_eq!(p[0].gamma(), noisy.gamma());
+/// assert_eq!(p[1], moving);
+/// ```
+pub fn null_as_identity(maps: &[Diffeo], nulls: &[usize]) -> Vec<Diffeo> {
+    maps.iter()
+        .enumerate()
+        .map(|(j, m)| {
+            if nulls.contains(&j) {
+                let d = m.domain();
+                Diffeo::from_parts(d, (0..d.len() as u32).collect(), m.gamma().to_vec())
+            } else {
+                m.clone()
+            }
+        })
+        .collect()
+}
+
 /// Predict the observation after each prefix of a command sequence:
 /// element `h` is the prediction after `h + 1` commands, with its Γ. The
 /// starting observation is taken as certain (Γ = 0).
@@ -338,6 +375,53 @@ mod tests {
     use super::*;
     use crate::domain::Domain;
     use crate::estimator::{DdsEstimator, SearchWindow};
+
+    /// A null command whose learned map moved a few cells on noise
+    /// predicts worse than "nothing changes"; predicted as the identity it
+    /// makes exactly the baseline's error, on the same known cells, while
+    /// the moving command is predicted as before.
+    #[test]
+    fn null_commands_predicted_as_the_identity_make_the_baseline_error() {
+        let d = Domain::new_1d(30, true);
+        let mut map: Vec<u32> = (0..30).collect();
+        map[3] = 5;
+        map[10] = 8;
+        map[20] = 21;
+        let noisy = Diffeo::from_parts(d, map, vec![0.01; 30]);
+        let moving = Diffeo::translation(d, 0, 1);
+        let maps = [noisy, moving];
+        let run = |maps: &[Diffeo]| {
+            let mut ev = Evaluator::new(maps, &[1], 1, 0.05);
+            let y = crate::synthetic::random_image(d, 7);
+            for k in 0..6u64 {
+                // command 0 holds still (noise only), then command 1 moves
+                let cmd = usize::from(k >= 3);
+                let img: Vec<f32> = if k < 3 {
+                    y.iter()
+                        .enumerate()
+                        .map(|(i, v)| v + 1e-3 * ((i as u64 + k) % 3) as f32)
+                        .collect()
+                } else {
+                    Diffeo::translation(d, 0, 1).power(k as usize - 3).apply(&y)
+                };
+                ev.push(img, vec![], cmd, false);
+            }
+            ev.results()
+        };
+        let learned = run(&maps);
+        let identity = run(&null_as_identity(&maps, &[0]));
+        let still = |r: &[PredictionStat]| r.iter().find(|s| s.command == 0).unwrap().clone();
+        let (a, b) = (still(&learned), still(&identity));
+        assert!(a.error > a.baseline_error, "{a:?}");
+        assert_eq!(b.error, b.baseline_error);
+        assert_eq!(
+            (a.samples, a.certain_fraction),
+            (b.samples, b.certain_fraction)
+        );
+        let mv = |r: &[PredictionStat]| r.iter().find(|s| s.command == 1).unwrap().error;
+        assert_eq!(mv(&learned), mv(&identity));
+        assert!(mv(&identity) < 1e-6);
+    }
 
     /// The prediction after a whole sequence, chased cell by cell from the
     /// pull-back convention: after `m_1, …, m_k` (first first), cell `i`
