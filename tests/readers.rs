@@ -181,8 +181,9 @@ proptest! {
 /// The shipped real-log experiments, as run by `diffeolab run`: every
 /// moving command with at least `MIN_HELD_OUT` held-out pairs predicts one
 /// step better than "no change", the still command is detected null and is
-/// the nearest to the identity, and its prediction stays within 50 % of the
-/// baseline (the baseline is the still command's own exact model).
+/// the nearest to the identity, and it is predicted as the identity
+/// (`prediction.null_identity`): exactly the baseline's error (the
+/// baseline is the still command's own exact model).
 #[test]
 fn real_log_experiments_predict_better_than_no_change() {
     const MIN_HELD_OUT: u64 = 20;
@@ -230,7 +231,7 @@ fn real_log_experiments_predict_better_than_no_change() {
             .filter(|s| s.horizon == 1 && s.samples >= MIN_HELD_OUT)
         {
             if s.command == still {
-                assert!(s.error <= 1.5 * s.baseline_error, "{exp} still: {s:?}");
+                assert_eq!(s.error, s.baseline_error, "{exp} still: {s:?}");
             } else {
                 moving += 1;
                 assert!(
