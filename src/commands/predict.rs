@@ -74,12 +74,7 @@ fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
     };
     pb.finish_and_clear();
     // as the held-out evaluation predicts (`prediction.null_identity`)
-    let maps = match &exp.prediction {
-        Some(p) if p.null_identity => {
-            dds::predict::null_as_identity(&o.maps, &o.structure.null_commands)
-        }
-        _ => o.maps,
-    };
+    let maps = pipeline::prediction_maps(exp, &o.maps, &o.structure.null_commands);
     Ok(Learned {
         encoding: o.encoding,
         maps,

@@ -336,6 +336,16 @@ fn analyse(exp: &Single, model: &Model) -> Vec<Analysis> {
         .collect()
 }
 
+/// The maps prediction uses: with `prediction.null_identity`, the commands
+/// found null (`nulls`) are predicted as the identity, with their Γ
+/// ([`dds::predict::null_as_identity`]); otherwise the learned maps.
+pub fn prediction_maps(exp: &Single, maps: &[Diffeo], nulls: &[usize]) -> Vec<Diffeo> {
+    match &exp.prediction {
+        Some(p) if p.null_identity => dds::predict::null_as_identity(maps, nulls),
+        _ => maps.to_vec(),
+    }
+}
+
 /// Sub-cell flows refining the maps, for prediction. A null command's map
 /// is the identity up to noise: refining it would only blur, so it keeps
 /// its integer map (the identity with `prediction.null_identity`).
@@ -569,12 +579,7 @@ pub(crate) fn conclude(
     let window_edge = dds::learn::scale::edge_fractions(&model.maps, &model.certainty, radius);
     let maps = model.maps;
     let nulls = &chosen.structure.null_commands;
-    // the maps prediction uses: with `prediction.null_identity`, the
-    // commands found null are predicted as the identity (with their Γ)
-    let predicting = match &exp.prediction {
-        Some(p) if p.null_identity => dds::predict::null_as_identity(&maps, nulls),
-        _ => maps.clone(),
-    };
+    let predicting = prediction_maps(exp, &maps, nulls);
     let flows = prediction_flows(model.flows, &predicting, nulls);
     let prediction = predict(&predicting, &flows)?;
     Ok(Outcome {
