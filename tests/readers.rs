@@ -180,13 +180,14 @@ proptest! {
 
 /// The shipped real-log experiments, as run by `diffeolab run`: every
 /// moving command with at least `MIN_HELD_OUT` held-out pairs predicts one
-/// step better than "no change", the still command is detected null and is
+/// step at least `MIN_GAIN` (15 %) better than "no change", the still command is detected null and is
 /// the nearest to the identity, and it is predicted as the identity
 /// (`prediction.null_identity`): exactly the baseline's error (the
 /// baseline is the still command's own exact model).
 #[test]
 fn real_log_experiments_predict_better_than_no_change() {
     const MIN_HELD_OUT: u64 = 20;
+    const MIN_GAIN: f64 = 0.15;
     for (exp, log) in [
         ("real-mit-csail.toml", "mit-csail.clf"),
         ("real-breezyslam.toml", "breezyslam_exp1.dat"),
@@ -234,8 +235,9 @@ fn real_log_experiments_predict_better_than_no_change() {
                 assert_eq!(s.error, s.baseline_error, "{exp} still: {s:?}");
             } else {
                 moving += 1;
+                // issue 15's bar: at least 15 % better than "no change"
                 assert!(
-                    s.error < s.baseline_error,
+                    s.error <= (1.0 - MIN_GAIN) * s.baseline_error,
                     "{exp} {:?}: {s:?}",
                     e.alphabet[s.command]
                 );
