@@ -343,7 +343,10 @@ impl DdsEstimator {
     /// below `(1 − p)` times the cost of staying put (`0 ≤ p < 1`). With
     /// `p = 0` (the default) this is the paper's plain argmin. A small `p`
     /// keeps cells whose few samples only fit noise (a real log's rare or
-    /// still commands) from moving at random.
+    /// still commands) from moving at random. A cell kept by the
+    /// preference alone (some move was cheaper) has margin 0, unknown; a
+    /// cell whose plain argmin is staying keeps its margin (how much
+    /// staying beats the best move), so a still command stays known.
     pub fn with_still_preference(mut self, p: f32) -> Self {
         self.still_preference = p.clamp(0.0, 0.999);
         self
@@ -502,7 +505,9 @@ impl DdsEstimator {
                         second = v;
                     }
                 }
-                if self.still_preference > 0.0 {
+                // kept by the preference alone (a move was best): margin 0;
+                // where staying is the plain argmin, the usual margin
+                if self.still_preference > 0.0 && best_src.is_some_and(|(_, o)| o != o0) {
                     let v0 = cost(o0, i);
                     if best >= (1.0 - self.still_preference) * v0 {
                         return (i as u32, raw(o0, i) * inv, 0.0);

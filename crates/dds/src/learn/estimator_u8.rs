@@ -342,7 +342,9 @@ impl DdsEstimatorU8 {
                         None => best = Some((v, src, o)),
                     }
                 }
-                if pref > 0.0 {
+                // kept by the preference alone (a move was best): margin 0;
+                // where staying is the plain argmin, the usual margin
+                if pref > 0.0 && best.is_some_and(|(_, _, o)| o != o0) {
                     let v0 = cost(i, o0);
                     if best.is_some_and(|(b, _, _)| b >= (1.0 - pref) * v0) {
                         return (i as u32, (raw(i, o0) as f64 * scale) as f32, 0.0);
@@ -650,8 +652,19 @@ mod tests {
         assert_eq!((m.map()[0], m.gamma()[0], margin[0]), (1, s(100), s(50)));
         let (m, margin) = run(0.5);
         assert_eq!((m.map()[0], m.gamma()[0], margin[0]), (0, s(200), 0.0));
-        // cell 2's best is staying: it stays, and a preference zeroes its margin
-        assert_eq!((m.map()[2], margin[2]), (2, 0.0));
+        // cell 2's plain argmin is staying: it keeps its margin, so a
+        // preference never makes a clearly still cell unknown
+        assert_eq!((m.map()[2], m.gamma()[2], margin[2]), (2, 0.0, s(30)));
+        // the f32 learner keeps and zeroes the same cells
+        let mut e32 = crate::estimator::DdsEstimator::new(d, SearchWindow { rows: 0, cols: 1 }, 1)
+            .unwrap()
+            .with_still_preference(0.5);
+        e32.update(0, &f(&y0), &f(&y1));
+        let (m32, margin32) = e32.estimate_with_margin(0).unwrap();
+        assert_eq!(m32.map(), m.map());
+        for (a, b) in margin32.iter().zip(&margin) {
+            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        }
     }
 
     #[test]
