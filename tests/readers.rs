@@ -180,8 +180,9 @@ proptest! {
 
 /// The shipped real-log experiments, as run by `diffeolab run`: every
 /// moving command with at least `MIN_HELD_OUT` held-out pairs predicts one
-/// step at least `MIN_GAIN` (15 %) better than "no change", the still command is detected null and is
-/// the nearest to the identity, and it is predicted as the identity
+/// step at least `MIN_GAIN` (15 %) better than "no change", the still
+/// command is detected null and is the nearest to the identity, and it is
+/// predicted as the identity
 /// (`prediction.null_identity`): exactly the baseline's error (the
 /// baseline is the still command's own exact model).
 #[test]

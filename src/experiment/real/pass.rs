@@ -14,8 +14,8 @@ pub(super) struct Pass {
     pub(super) vels: Vec<Option<[f64; 2]>>,
     pub(super) beams: usize,
     pub(super) invalid_fraction: f64,
-    pub(super) first_line: u64,
-    pub(super) last_line: u64,
+    first_line: u64,
+    last_line: u64,
     pub(super) read: ReadReport,
 }
 

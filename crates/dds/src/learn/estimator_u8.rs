@@ -344,11 +344,12 @@ impl DdsEstimatorU8 {
                 }
                 // kept by the preference alone (a move was best): margin 0;
                 // where staying is the plain argmin, the usual margin
-                if pref > 0.0 && best.is_some_and(|(_, _, o)| o != o0) {
-                    let v0 = cost(i, o0);
-                    if best.is_some_and(|(b, _, _)| b >= (1.0 - pref) * v0) {
-                        return (i as u32, (raw(i, o0) as f64 * scale) as f32, 0.0);
-                    }
+                if let Some((b, _, o)) = best
+                    && pref > 0.0
+                    && o != o0
+                    && b >= (1.0 - pref) * cost(i, o0)
+                {
+                    return (i as u32, (raw(i, o0) as f64 * scale) as f32, 0.0);
                 }
                 match best {
                     Some((v, src, o)) => {
