@@ -25,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod command;
+pub mod continuous;
 pub mod diffeo;
 pub mod domain;
 pub mod encoding;
