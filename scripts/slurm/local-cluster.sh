@@ -7,23 +7,45 @@
 # against `diffeolab run --shards 4` with cmp.
 #
 #   sudo scripts/slurm/local-cluster.sh [EXPERIMENT] [WORK]
+#   sudo DIFFEOLAB=/path/to/diffeolab scripts/slurm/local-cluster.sh   (a binary user: no cargo build)
 #
-# Leaves the cluster running (stop it with: scripts/slurm/local-cluster.sh --stop).
+# Leaves the cluster running (stop it with: scripts/slurm/local-cluster.sh --stop,
+# which stops only the daemons this script started, by the PIDs it recorded).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 conf_dir=/etc/slurm
+# The daemons this script started, one "NAME PID" a line; --stop stops
+# exactly these (never a daemon someone else started).
+started=/run/diffeolab-local-cluster.pids
 if [ "${1:-}" = --stop ]; then
-    for d in slurmd slurmctld munged; do
-        pkill -x "$d" || true
-        for _ in $(seq 20); do pgrep -x "$d" >/dev/null || break; sleep 0.5; done
-    done
-    echo "stopped"; exit 0
+    [ -s "$started" ] || { echo "nothing to stop: $started lists no daemon this script started"; exit 0; }
+    while read -r name pid; do
+        if [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = "$name" ]; then
+            kill "$pid" || true
+            for _ in $(seq 20); do [ -d "/proc/$pid" ] || break; sleep 0.5; done
+            echo "stopped $name (pid $pid)"
+        else
+            echo "$name (pid $pid) is no longer running"
+        fi
+    done < "$started"
+    rm -f "$started"
+    exit 0
 fi
 EXPERIMENT=$(realpath "${1:-$repo/experiments/unicycle.toml}")
 WORK=$(realpath -m "${2:-/tmp/diffeolab-slurm}")
 N=4
 
 step() { echo "== $*"; }
+
+# Record a daemon this script started: its name and the PID from its pid
+# file (waiting briefly for the file).
+remember() {
+    local name=$1 pidfile=$2 pid=""
+    for _ in $(seq 20); do [ -s "$pidfile" ] && break; sleep 0.25; done
+    pid=$(cat "$pidfile" 2>/dev/null || true)
+    [ -n "$pid" ] || pid=$(pgrep -n -x "$name" || true)
+    [ -n "$pid" ] && echo "$name $pid" >> "$started"
+}
 
 install() {
     if command -v slurmctld >/dev/null && command -v munged >/dev/null; then return; fi
@@ -69,10 +91,13 @@ CONF
 
 start() {
     step "starting munged, slurmctld, slurmd"
-    pgrep -x munged >/dev/null || runuser -u munge -- munged --force
+    if ! pgrep -x munged >/dev/null; then
+        runuser -u munge -- munged --force
+        remember munged /run/munge/munged.pid
+    fi
     for _ in $(seq 20); do [ -S /run/munge/munge.socket.2 ] && break; sleep 0.5; done
-    pgrep -x slurmctld >/dev/null || slurmctld
-    pgrep -x slurmd >/dev/null || slurmd
+    if ! pgrep -x slurmctld >/dev/null; then slurmctld; remember slurmctld /run/slurmctld.pid; fi
+    if ! pgrep -x slurmd >/dev/null; then slurmd; remember slurmd /run/slurmd.pid; fi
     for _ in $(seq 60); do
         sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)' && break
         scontrol update nodename=localhost state=resume >/dev/null 2>&1 || true
@@ -82,7 +107,14 @@ start() {
 }
 
 build() {
-    step "building diffeolab (release)"
+    if [ -n "${DIFFEOLAB:-}" ]; then
+        DIFFEOLAB=$(command -v "$DIFFEOLAB" || true)
+        [ -x "$DIFFEOLAB" ] || { echo "DIFFEOLAB is set but is not an executable: ${DIFFEOLAB:-?}" >&2; exit 2; }
+        step "using the binary DIFFEOLAB=$DIFFEOLAB (no build)"
+        export DIFFEOLAB
+        return
+    fi
+    step "building diffeolab (release; set DIFFEOLAB to use a binary instead)"
     (cd "$repo" && cargo build --release --quiet)
     export DIFFEOLAB="$repo/target/release/diffeolab"
 }
