@@ -323,6 +323,7 @@ impl LogReader {
                 theta: f.pose[2],
             },
             command: f.u,
+            value: Some(self.header.alphabet[f.u]),
             contact: f.contact,
             readings,
         }))
@@ -406,6 +407,7 @@ mod tests {
                 theta: 0.1 * k as f64,
             },
             command: (k % 2) as usize,
+            value: Some([(k % 2) as f64, 0.0]),
             contact: k == 3,
             readings: vec![1.0 / 3.0, 2.5, 7.999_999],
         }

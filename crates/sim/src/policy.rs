@@ -2,7 +2,8 @@
 //! a random duration (the paper's "commands held fixed over [t1, t2]"), or
 //! pick the least-tried command so far ([`Balanced`]: every command gets
 //! its share of a short run), or, for held-out evaluation, hold every
-//! command in turn for a fixed time.
+//! command in turn for a fixed time; or, for continuous commands, draw a
+//! command value over the robot's limits and hold it ([`ContinuousHold`]).
 
 use rand::RngExt;
 
@@ -93,6 +94,41 @@ impl Cycle {
     }
 }
 
+/// Continuous exploration: a command value drawn uniformly over the
+/// robot's normalised limits `[−1, 1]²` (the dynamics scale it to the
+/// robot's speeds), held for a random duration as [`RandomHold`]; with
+/// probability `still` the hold is a stop (`u = 0`), as real robots stop.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ContinuousHold {
+    /// Shortest hold, in frames (≥ 1).
+    pub min_frames: usize,
+    /// Longest hold, in frames (≥ min_frames).
+    pub max_frames: usize,
+    /// The probability that a hold is a stop, in `[0, 1]`.
+    pub still: f64,
+}
+
+impl ContinuousHold {
+    /// The next command value and how many frames to hold it.
+    pub fn next(&self, rng: &mut impl RngExt) -> ([f64; 2], usize) {
+        let u = if rng.random_range(0.0..1.0) < self.still {
+            [0.0, 0.0]
+        } else {
+            [rng.random_range(-1.0..=1.0), rng.random_range(-1.0..=1.0)]
+        };
+        (u, rng.random_range(self.min_frames..=self.max_frames))
+    }
+}
+
+/// What a policy holds: a command of the alphabet, or a command value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Held {
+    /// The index of a command of the alphabet.
+    Index(usize),
+    /// A command value (normalised, as the alphabet's entries).
+    Value([f64; 2]),
+}
+
 /// A policy the simulator can run.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Policy {
@@ -102,15 +138,22 @@ pub enum Policy {
     Cycle(Cycle),
     /// The least-tried command next, random holds.
     Balanced(Balanced),
+    /// Continuous command values, random holds.
+    Continuous(ContinuousHold),
 }
 
 impl Policy {
-    /// The next command index and how many frames to hold it.
-    pub fn next(&mut self, rng: &mut impl RngExt) -> (usize, usize) {
+    /// The next command (index or value) and how many frames to hold it.
+    pub fn next(&mut self, rng: &mut impl RngExt) -> (Held, usize) {
+        let index = |(j, k)| (Held::Index(j), k);
         match self {
-            Policy::RandomHold(p) => p.next(rng),
-            Policy::Cycle(p) => p.next(rng),
-            Policy::Balanced(p) => p.next(rng),
+            Policy::RandomHold(p) => index(p.next(rng)),
+            Policy::Cycle(p) => index(p.next(rng)),
+            Policy::Balanced(p) => index(p.next(rng)),
+            Policy::Continuous(p) => {
+                let (u, k) = p.next(rng);
+                (Held::Value(u), k)
+            }
         }
     }
 }
@@ -136,6 +179,30 @@ mod tests {
         }
         first.sort();
         assert_eq!(first, (0..9).collect::<Vec<_>>(), "each command once first");
+    }
+
+    #[test]
+    fn continuous_values_cover_the_limits_and_stop_as_often_as_asked() {
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(4);
+        let p = ContinuousHold {
+            min_frames: 3,
+            max_frames: 9,
+            still: 0.2,
+        };
+        let draws: Vec<([f64; 2], usize)> = (0..4000).map(|_| p.next(&mut rng)).collect();
+        let stops = draws.iter().filter(|(u, _)| *u == [0.0, 0.0]).count();
+        assert!((700..900).contains(&stops), "{stops} stops of 4000");
+        for axis in 0..2 {
+            let v: Vec<f64> = draws.iter().map(|(u, _)| u[axis]).collect();
+            assert!(v.iter().all(|x| (-1.0..=1.0).contains(x)));
+            assert!(v.iter().any(|&x| x > 0.95) && v.iter().any(|&x| x < -0.95));
+            let quarter = v.iter().filter(|&&x| x > 0.0 && x < 0.5).count();
+            assert!(
+                (700..900).contains(&quarter),
+                "axis {axis}: {quarter} in (0, 0.5)"
+            );
+        }
+        assert!(draws.iter().all(|(_, k)| (3..=9).contains(k)));
     }
 
     #[test]

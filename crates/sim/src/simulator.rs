@@ -15,7 +15,7 @@
 
 use crate::dynamics::{Dynamics, Pose};
 use crate::physics::Physics;
-use crate::policy::Policy;
+use crate::policy::{Held, Policy};
 use crate::sensor::{Sensor, SimRng};
 use crate::world::World;
 use rand::SeedableRng;
@@ -30,13 +30,24 @@ pub struct Frame {
     pub t: f64,
     /// Robot pose at `t`.
     pub pose: Pose,
-    /// Index of the command held from `t` to the next frame.
+    /// Index of the command held from `t` to the next frame;
+    /// [`CONTINUOUS`] when a command value outside the alphabet is held
+    /// (a continuous policy): see `value`.
     pub command: usize,
+    /// The command value held from `t` to the next frame (normalised: the
+    /// alphabet's entry for an index); `None` where the source records no
+    /// value (a real log's frame, whose pair's command is `command`).
+    pub value: Option<[f64; 2]>,
     /// Whether a contact occurred on the way to this frame.
     pub contact: bool,
     /// Sensor readings at `t`.
     pub readings: Vec<f32>,
 }
+
+/// The command index of a frame that holds a command value outside the
+/// alphabet (a continuous policy); equal to [`dds::tuples::NO_COMMAND`],
+/// so a discrete learner never learns from such frames.
+pub const CONTINUOUS: usize = dds::tuples::NO_COMMAND;
 
 /// Derive an independent seed for one purpose from the experiment seed.
 pub fn derive_seed(seed: u64, purpose: u64) -> u64 {
@@ -84,6 +95,7 @@ pub struct Simulator {
     index: u64,
     hold_left: usize,
     command: usize,
+    value: [f64; 2],
     contact: bool,
     contacts_total: u64,
     noise_rng: SimRng,
@@ -192,6 +204,7 @@ impl Simulator {
         );
         let mut world = s.world;
         world.set_movers(physics.outlines());
+        let value = s.alphabet.first().copied().unwrap_or([0.0, 0.0]);
         Ok(Simulator {
             world,
             physics,
@@ -206,6 +219,7 @@ impl Simulator {
             index: 0,
             hold_left: 0,
             command: 0,
+            value,
             contact: false,
             contacts_total: 0,
             noise_rng: SimRng::seed_from_u64(derive_seed(s.seed, purpose::NOISE)),
@@ -266,7 +280,7 @@ impl Simulator {
     pub fn hold(&mut self, command: usize, frames: usize) -> bool {
         let mut contact = false;
         for _ in 0..frames {
-            contact |= self.advance(command);
+            contact |= self.advance(self.alphabet[command]);
         }
         contact
     }
@@ -276,10 +290,10 @@ impl Simulator {
         (self.physics.pedestrians(), self.physics.boxes())
     }
 
-    /// Hold `command` for one frame's integration steps; whether any step
-    /// touched something.
-    fn advance(&mut self, command: usize) -> bool {
-        let twist = self.dynamics.twist(self.alphabet[command]);
+    /// Hold the command value `u` for one frame's integration steps;
+    /// whether any step touched something.
+    fn advance(&mut self, u: [f64; 2]) -> bool {
+        let twist = self.dynamics.twist(u);
         let mut contact = false;
         for _ in 0..self.steps_per_frame {
             let next = self.pose.integrate(twist, self.dt);
@@ -304,8 +318,11 @@ impl Simulator {
         self.sensor
             .observe(&self.world, &self.pose, &mut self.noise_rng, &mut readings);
         if self.hold_left == 0 {
-            let (j, k) = self.policy.next(&mut self.policy_rng);
-            self.command = j;
+            let (held, k) = self.policy.next(&mut self.policy_rng);
+            (self.command, self.value) = match held {
+                Held::Index(j) => (j, self.alphabet[j]),
+                Held::Value(u) => (CONTINUOUS, u),
+            };
             self.hold_left = k;
         }
         self.hold_left -= 1;
@@ -314,10 +331,11 @@ impl Simulator {
             t: self.index as f64 * self.frame_period(),
             pose: self.pose,
             command: self.command,
+            value: Some(self.value),
             contact: self.contact,
             readings,
         };
-        let contact = self.advance(self.command);
+        let contact = self.advance(self.value);
         self.contact = contact;
         self.contacts_total += contact as u64;
         self.index += 1;
@@ -377,6 +395,48 @@ mod tests {
             s.contacts() > 0,
             "a long random walk in clutter should touch something"
         );
+    }
+
+    #[test]
+    fn a_continuous_policy_holds_values_outside_the_alphabet() {
+        use crate::policy::ContinuousHold;
+        let mut s = Simulator::new(SimSetup {
+            policy: Policy::Continuous(ContinuousHold {
+                min_frames: 5,
+                max_frames: 20,
+                still: 0.0,
+            }),
+            ..setup(3)
+        })
+        .unwrap();
+        let frames: Vec<Frame> = (0..400).map(|_| s.next_frame()).collect();
+        assert!(frames.iter().all(|f| f.command == CONTINUOUS));
+        let values: Vec<[f64; 2]> = frames.iter().map(|f| f.value.unwrap()).collect();
+        let changes = values.windows(2).filter(|w| w[0] != w[1]).count();
+        assert!(
+            (20..=80).contains(&changes),
+            "{changes} changes in 400 frames"
+        );
+        assert!(
+            values
+                .iter()
+                .any(|u| setup(3).alphabet.iter().all(|a| a != u))
+        );
+        // the robot moves by the value held: a forward value moves it
+        let moved = frames
+            .windows(2)
+            .filter(|w| w[0].value.unwrap()[0].abs() > 0.5 && !w[1].contact)
+            .all(|w| (w[1].pose.x - w[0].pose.x).hypot(w[1].pose.y - w[0].pose.y) > 1e-3);
+        assert!(moved);
+    }
+
+    #[test]
+    fn an_alphabet_policy_records_the_alphabet_value() {
+        let mut s = Simulator::new(setup(1)).unwrap();
+        for _ in 0..100 {
+            let f = s.next_frame();
+            assert_eq!(f.value, Some(setup(1).alphabet[f.command]));
+        }
     }
 
     #[test]

@@ -69,6 +69,7 @@ fn to_frame(s: &Scan, index: u64, command: usize, arrived_bad: bool) -> Frame {
         t: s.t,
         pose,
         command,
+        value: None,
         contact: arrived_bad,
         readings: s.ranges.clone(),
     }
