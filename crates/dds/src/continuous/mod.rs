@@ -64,6 +64,7 @@
 //! assert!(model.at(&[3.9]).is_err()); // outside the data: refused
 //! ```
 
+pub mod evaluate;
 pub mod fit;
 mod learner;
 mod model;

@@ -250,3 +250,36 @@ fn quantile_axes_give_a_still_robot_its_own_bin() {
     assert_eq!(one.len(), 1);
     assert_eq!(one.bin(2.0), Some(0));
 }
+
+#[test]
+fn held_out_tuples_are_predicted_better_than_nothing_changes() {
+    let data = tuples(1200, 8, |r| vec![r.random_range(-2.0..2.0)], |u| 1.3 * u[0]);
+    let p = params(one_axis(-2.0, 2.0, 8), Images::F32);
+    let model = learn(&p, &data).finish().unwrap();
+    let held = tuples(60, 9, |r| vec![r.random_range(-2.0..2.0)], |u| 1.3 * u[0]);
+    let scores: Vec<evaluate::TupleScore> = held
+        .iter()
+        .map(|(u, y0, y1)| evaluate::score(&model, u, y0, y1, f32::INFINITY, None).unwrap())
+        .collect();
+    let s = evaluate::Summary::of(&scores);
+    assert_eq!(s.samples, 60);
+    assert!(s.gain() > 0.8, "gain {}", s.gain());
+    // another prediction that knows no cell leaves nothing to score
+    let (u, y0, y1) = &held[0];
+    let none = vec![false; N];
+    let o = evaluate::Other {
+        predicted: y0,
+        known: &none,
+    };
+    let t = evaluate::score(&model, u, y0, y1, f32::INFINITY, Some(o)).unwrap();
+    assert_eq!((t.known, t.other), (0, Some(0.0)));
+    // the predicted y0 as "other" scores as the baseline
+    let all = vec![true; N];
+    let o = evaluate::Other {
+        predicted: y0,
+        known: &all,
+    };
+    let t = evaluate::score(&model, u, y0, y1, f32::INFINITY, Some(o)).unwrap();
+    assert_eq!(t.other, Some(t.baseline));
+    assert!(evaluate::score(&model, &[2.5], y0, y1, 1.0, None).is_err());
+}
