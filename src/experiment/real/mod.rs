@@ -18,6 +18,7 @@
 mod commands;
 mod frames;
 mod pass;
+pub mod reference;
 #[cfg(test)]
 mod tests;
 
