@@ -47,7 +47,8 @@
 //! use dds::diffeo::Diffeo;
 //! use dds::synthetic::random_image;
 //!
-//! // A ring of 60 cells; command u ∈ [−3, 3] shifts it by round(u) cells.
+//! // A ring of 60 cells; command u ∈ [−3, 3] moves the content by u cells,
+//! // so its pull-back displacement is −u (y1[i] = y0[i − u]).
 //! let d = Domain::new_1d(60, true);
 //! let space = CommandSpace::new(vec![AxisBins::uniform(-3.5, 3.5, 7).unwrap()]).unwrap();
 //! let learner = LearnerParams { search_radius: [0, 4], ..LearnerParams::default() };
@@ -60,7 +61,7 @@
 //! }
 //! let model = l.finish().unwrap();
 //! let at = model.at(&[2.0]).unwrap();
-//! assert!((at.flow.displacements()[10][1] - 2.0).abs() < 0.2);
+//! assert!((at.flow.displacements()[10][1] + 2.0).abs() < 0.2);
 //! assert!(model.at(&[3.9]).is_err()); // outside the data: refused
 //! ```
 
