@@ -46,6 +46,46 @@ pub enum BoundedError {
         /// 1-based byte offset within the line.
         byte: usize,
     },
+    /// An invisible U+FEFF (a byte-order mark) after the start of the
+    /// file, e.g. where two files were concatenated.
+    #[error(
+        "line {line}, byte {byte}: an invisible U+FEFF character (a byte-order mark, bytes EF BB BF) inside the text; remove it (a byte-order mark is allowed only at the very start of a file)"
+    )]
+    ByteOrderMark {
+        /// 1-based line number.
+        line: u64,
+        /// 1-based byte offset within the line.
+        byte: usize,
+    },
+}
+
+/// The UTF-8 byte-order mark, U+FEFF.
+pub const BOM: char = '\u{feff}';
+
+/// `text` without a leading byte-order mark (U+FEFF), which some editors
+/// write at the start of a UTF-8 file.
+pub fn strip_bom(text: &str) -> &str {
+    text.strip_prefix(BOM).unwrap_or(text)
+}
+
+/// The lines of a whole text: each of `\n`, `\r\n` and a lone `\r` (old
+/// Mac files) ends a line, as [`Lines`] reads them.
+pub fn text_lines(text: &str) -> impl Iterator<Item = &str> {
+    let mut rest = Some(text).filter(|s| !s.is_empty());
+    std::iter::from_fn(move || {
+        let r = rest?;
+        match r.find(['\n', '\r']) {
+            Some(i) => {
+                let skip = if r[i..].starts_with("\r\n") { 2 } else { 1 };
+                rest = Some(&r[i + skip..]).filter(|s| !s.is_empty());
+                Some(&r[..i])
+            }
+            None => {
+                rest = None;
+                Some(r)
+            }
+        }
+    })
 }
 
 fn kind_name(t: std::fs::FileType) -> &'static str {
@@ -73,7 +113,8 @@ pub fn open_regular(path: &Path) -> Result<File, BoundedError> {
     Ok(File::open(path)?)
 }
 
-/// Read a whole regular file of at most `limit` bytes as UTF-8 text.
+/// Read a whole regular file of at most `limit` bytes as UTF-8 text (a
+/// leading byte-order mark dropped).
 pub fn read_text(path: &Path, limit: u64) -> Result<String, BoundedError> {
     let f = open_regular(path)?;
     let size = f.metadata()?.len();
@@ -87,6 +128,9 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String, BoundedError> {
             size: bytes.len() as u64,
             limit,
         });
+    }
+    if bytes.starts_with(BOM_BYTES) {
+        bytes.drain(..BOM_BYTES.len());
     }
     utf8(bytes, 1)
 }
@@ -104,12 +148,17 @@ fn utf8(bytes: Vec<u8>, first_line: u64) -> Result<String, BoundedError> {
 }
 
 /// Lines of a reader, each at most `limit` bytes, as UTF-8 text without
-/// the line ending (`\n` or `\r\n`). Errors carry the line number.
+/// the line ending (`\n`, `\r\n`, or a lone `\r` as old Mac files end
+/// their lines). A byte-order mark at the start of the first line is
+/// dropped; one anywhere else is an error naming the line. Errors carry
+/// the line number.
 pub struct Lines<R> {
     reader: R,
     limit: usize,
     line: u64,
     failed: bool,
+    /// The last line ended with `\r`: a `\n` right after it belongs to it.
+    after_cr: bool,
 }
 
 impl Lines<BufReader<File>> {
@@ -130,32 +179,67 @@ impl<R: BufRead> Lines<R> {
             limit,
             line: 0,
             failed: false,
+            after_cr: false,
         }
     }
 
-    fn read_line(&mut self) -> Result<Option<String>, BoundedError> {
+    /// The bytes of the next line without its end; `None` at the end.
+    fn read_bytes(&mut self) -> Result<Option<Vec<u8>>, BoundedError> {
         let mut buf = Vec::new();
-        let n = (&mut self.reader)
-            .take(self.limit as u64 + 1)
-            .read_until(b'\n', &mut buf)?;
-        if n == 0 {
-            return Ok(None);
-        }
-        self.line += 1;
-        if buf.last() == Some(&b'\n') {
-            buf.pop();
-            if buf.last() == Some(&b'\r') {
-                buf.pop();
+        let mut ended = false;
+        while !ended {
+            let chunk = self.reader.fill_buf()?;
+            if chunk.is_empty() {
+                break;
             }
-        } else if buf.len() > self.limit {
-            return Err(BoundedError::LineTooLong {
+            if std::mem::take(&mut self.after_cr) && chunk[0] == b'\n' {
+                self.reader.consume(1);
+                continue;
+            }
+            let used = match chunk.iter().position(|&b| b == b'\n' || b == b'\r') {
+                Some(i) => {
+                    buf.extend_from_slice(&chunk[..i]);
+                    self.after_cr = chunk[i] == b'\r';
+                    ended = true;
+                    i + 1
+                }
+                None => {
+                    buf.extend_from_slice(chunk);
+                    chunk.len()
+                }
+            };
+            self.reader.consume(used);
+            if buf.len() > self.limit {
+                self.line += 1;
+                return Err(BoundedError::LineTooLong {
+                    line: self.line,
+                    limit: self.limit,
+                });
+            }
+        }
+        Ok((ended || !buf.is_empty()).then_some(buf))
+    }
+
+    fn read_line(&mut self) -> Result<Option<String>, BoundedError> {
+        let Some(mut buf) = self.read_bytes()? else {
+            return Ok(None);
+        };
+        self.line += 1;
+        if self.line == 1 && buf.starts_with(BOM_BYTES) {
+            buf.drain(..BOM_BYTES.len());
+        }
+        let text = utf8(buf, self.line)?;
+        if let Some(i) = text.find(BOM) {
+            return Err(BoundedError::ByteOrderMark {
                 line: self.line,
-                limit: self.limit,
+                byte: i + 1,
             });
         }
-        utf8(buf, self.line).map(Some)
+        Ok(Some(text))
     }
 }
+
+const BOM_BYTES: &[u8] = "\u{feff}".as_bytes();
 
 impl<R: BufRead> Iterator for Lines<R> {
     type Item = Result<String, BoundedError>;
@@ -225,5 +309,48 @@ mod tests {
         ));
         let exact: &[u8] = b"abcd\nabcd";
         assert_eq!(Lines::new(exact, 4).filter(|l| l.is_ok()).count(), 2);
+    }
+
+    fn all(bytes: &[u8]) -> Vec<String> {
+        // a 1-byte buffer: every line end is split across reads
+        let r = BufReader::with_capacity(1, bytes);
+        Lines::new(r, 100).map(|l| l.unwrap()).collect()
+    }
+
+    #[test]
+    fn every_line_end_ends_a_line() {
+        let want = ["a", "b", "", "c", "d"];
+        for text in [
+            &b"a\nb\n\nc\nd\n"[..],
+            b"a\r\nb\r\n\r\nc\r\nd",
+            b"a\rb\r\rc\rd\r",
+            b"a\rb\r\n\nc\nd",
+        ] {
+            assert_eq!(all(text), want, "{:?}", String::from_utf8_lossy(text));
+            let whole = std::str::from_utf8(text).unwrap();
+            assert_eq!(text_lines(whole).collect::<Vec<_>>(), want, "{whole:?}");
+        }
+        assert!(all(b"").is_empty());
+        assert_eq!(text_lines("").count(), 0);
+    }
+
+    #[test]
+    fn a_leading_bom_is_dropped_and_any_other_is_named() {
+        assert_eq!(all("\u{feff}a\nb".as_bytes()), ["a", "b"]);
+        let got: Vec<_> = Lines::new("a\nxy\u{feff}1\n".as_bytes(), 100).collect();
+        assert!(
+            matches!(
+                got[1],
+                Err(BoundedError::ByteOrderMark { line: 2, byte: 3 })
+            ),
+            "{got:?}"
+        );
+        let e = got[1].as_ref().unwrap_err().to_string();
+        assert!(e.contains("U+FEFF"), "{e}");
+        assert_eq!(strip_bom("\u{feff}x"), "x");
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("b.toml");
+        std::fs::write(&p, "\u{feff}a = 1\n").unwrap();
+        assert_eq!(read_text(&p, 100).unwrap(), "a = 1\n");
     }
 }
