@@ -80,7 +80,13 @@ pub fn fit(a: FitArgs) -> Result<bool> {
     let state_out = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
     let outdir = OutDir::prepare(&dir, Kind::Fit)?;
     let frames = fit::read_frames(&a.frames, a.wrap)?;
-    let commands = fit::read_commands(&a.commands)?;
+    let (commands, header) = fit::read_commands_with_header(&a.commands)?;
+    if let Some(h) = &header {
+        eprintln!(
+            "note: {}: line 1 (\"{h}\") is not numbers: read as a header, not as frame 0's command",
+            a.commands.display()
+        );
+    }
     let params = LearnerParams {
         search_radius: radius(&a, &frames)?,
         // uint8 frames get the exact 8-bit learner in `fit::fit`
@@ -107,11 +113,14 @@ pub fn fit(a: FitArgs) -> Result<bool> {
         };
         write_state(f, &file)?;
     }
-    let described = format!(
+    let mut described = format!(
         "frames `{}`, commands `{}`",
         a.frames.display(),
         a.commands.display()
     );
+    if let Some(h) = &header {
+        described += &format!(" (its line 1, `{h}`, read as a header)");
+    }
     write_fit(
         outdir.path(),
         &fitted.alphabet,

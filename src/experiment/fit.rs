@@ -158,12 +158,31 @@ pub fn read_frames(path: &Path, wrap: Wrap) -> Result<Frames, FitError> {
 
 /// Read commands, one row per frame, with an optional header line.
 pub fn read_commands(path: &Path) -> Result<Vec<Vec<f64>>, FitError> {
+    read_commands_with_header(path).map(|(rows, _)| rows)
+}
+
+/// Read commands, one row per frame, and the first line when it was read
+/// as a header (not numbers). A byte-order mark at the start is dropped
+/// (else it would make the first row a "header" and shift every command
+/// by a frame); one elsewhere is refused, naming the line; `\n`, `\r\n`
+/// and a lone `\r` end lines.
+pub fn read_commands_with_header(path: &Path) -> Result<(Vec<Vec<f64>>, Option<String>), FitError> {
     let text = sim::bounded::read_text(path, 1 << 30).map_err(|e| file_err(path, e.to_string()))?;
     let mut rows = Vec::new();
-    for (k, line) in text.lines().enumerate() {
+    let mut header = None;
+    for (k, line) in sim::bounded::text_lines(&text).enumerate() {
         let line = line.trim();
         if line.is_empty() {
             continue;
+        }
+        if line.contains(sim::bounded::BOM) {
+            return Err(file_err(
+                path,
+                format!(
+                    "line {}: an invisible U+FEFF character (a byte-order mark); remove it",
+                    k + 1
+                ),
+            ));
         }
         let vals: Result<Vec<f64>, _> = line.split(',').map(|v| v.trim().parse::<f64>()).collect();
         match vals {
@@ -174,7 +193,10 @@ pub fn read_commands(path: &Path) -> Result<Vec<Vec<f64>>, FitError> {
                     format!("line {}: values must be finite", k + 1),
                 ));
             }
-            Err(_) if rows.is_empty() && k == 0 => continue, // header
+            Err(_) if rows.is_empty() && k == 0 => {
+                header = Some(line.chars().take(60).collect());
+                continue;
+            }
             Err(_) => {
                 return Err(file_err(
                     path,
@@ -200,7 +222,7 @@ pub fn read_commands(path: &Path) -> Result<Vec<Vec<f64>>, FitError> {
             ),
         ));
     }
-    Ok(rows.into_iter().map(|(_, v)| v).collect())
+    Ok((rows.into_iter().map(|(_, v)| v).collect(), header))
 }
 
 /// The sorted distinct commands and each row's index into them.
