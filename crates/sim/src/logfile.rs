@@ -60,6 +60,102 @@ pub struct Header {
     pub shard: Option<[u64; 2]>,
 }
 
+/// The most readings a frame of a log may have (as a sensor may have).
+pub const MAX_READINGS: usize = 100_000;
+/// The most shards a simulation is split into (as `simulate --shard`).
+pub const MAX_SHARDS: u64 = 4096;
+
+impl Header {
+    /// Check every field against its valid range: `Err` names the field,
+    /// its value and what would be valid. A log's first line is checked
+    /// so before anything uses it (a shard count of 0 divides by zero).
+    pub fn check(&self) -> Result<(), String> {
+        let bad = |field: &str, value: String, valid: &str| {
+            Err(format!("header field `{field}` = {value}: {valid}"))
+        };
+        if self.format != "diffeolab-log" || self.version != 1 {
+            return Err(format!(
+                "format \"{}\" version {}: expected \"diffeolab-log\" version 1",
+                self.format, self.version
+            ));
+        }
+        for (field, v) in [("experiment", &self.experiment), ("robot", &self.robot)] {
+            if v.trim().is_empty() {
+                return bad(field, format!("{v:?}"), "must name it (not empty)");
+            }
+        }
+        let p = self.frame_period_s;
+        if !(p.is_finite() && p > 0.0 && p <= 3600.0) {
+            return bad(
+                "frame_period_s",
+                p.to_string(),
+                "must be a positive number of seconds, at most 3600",
+            );
+        }
+        if self.alphabet.is_empty() || self.alphabet.len() > 255 {
+            return bad(
+                "alphabet",
+                format!("({} commands)", self.alphabet.len()),
+                "must hold 1 to 255 commands",
+            );
+        }
+        if let Some(u) = self
+            .alphabet
+            .iter()
+            .find(|u| !u.iter().all(|x| x.is_finite()))
+        {
+            return bad(
+                "alphabet",
+                format!("{u:?}"),
+                "commands must be finite numbers",
+            );
+        }
+        if !(1..=MAX_READINGS).contains(&self.readings) {
+            return bad(
+                "readings",
+                self.readings.to_string(),
+                &format!("must be an integer in [1, {MAX_READINGS}]"),
+            );
+        }
+        let [lo, hi] = self.range;
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
+            return bad(
+                "range",
+                format!("{:?}", self.range),
+                "must be [min, max] with 0 ≤ min < max, finite",
+            );
+        }
+        let [w, h] = self.arena;
+        if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
+            return bad(
+                "arena",
+                format!("{:?}", self.arena),
+                "must be [width, height] in metres, positive and finite",
+            );
+        }
+        let finite = |q: &[f32; 2]| q.iter().all(|x| x.is_finite());
+        if let Some(q) = self
+            .obstacles
+            .iter()
+            .flatten()
+            .flatten()
+            .find(|q| !finite(q))
+        {
+            return bad("obstacles", format!("point {q:?}"), "points must be finite");
+        }
+        if let Some([index, count]) = self.shard
+            && !(index < count && count <= MAX_SHARDS)
+        {
+            return bad(
+                "shard",
+                format!("[{index}, {count}]"),
+                &format!("must be [index, count] with 0 ≤ index < count ≤ {MAX_SHARDS}"),
+            );
+        }
+        Ok(())
+    }
+}
+
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FrameLine {
@@ -232,15 +328,7 @@ impl LogReader {
         };
         let header: Header = serde_json::from_str(&first)
             .map_err(|e| err(1, format!("not a diffeolab-log header: {e}")))?;
-        if header.format != "diffeolab-log" || header.version != 1 {
-            return Err(err(
-                1,
-                format!(
-                    "format \"{}\" version {}: expected \"diffeolab-log\" version 1",
-                    header.format, header.version
-                ),
-            ));
-        }
+        header.check().map_err(|m| err(1, m))?;
         Ok(LogReader {
             file: path.to_path_buf(),
             lines,
@@ -272,6 +360,14 @@ impl LogReader {
                 return Err(self.err(format!(
                     "end line says {} frames but the log holds {}: the log is damaged",
                     end.end.frames, self.next_k
+                )));
+            }
+            if let Some(h) = self.header.holdout_from
+                && h > self.next_k
+            {
+                return Err(self.err(format!(
+                    "the header's `holdout_from` = {h} is past the log's {} frames: the header does not belong to these frames",
+                    self.next_k
                 )));
             }
             self.done = true;
@@ -354,11 +450,14 @@ impl Iterator for LogReader {
                 }
                 Some(Ok(text)) => {
                     self.line += 1;
-                    if self.done {
-                        return Some(Err(self.err("data after the end line".into())));
-                    }
                     if text.trim().is_empty() {
+                        // blank lines (also after the end line) are not data
                         continue;
+                    }
+                    if self.done {
+                        return Some(Err(self.err(
+                            "data after the end line (only blank lines may follow it)".into(),
+                        )));
                     }
                     match self.parse(&text) {
                         Ok(Some(f)) => return Some(Ok(f)),
