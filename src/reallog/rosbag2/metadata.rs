@@ -7,10 +7,12 @@ use super::Topic;
 use crate::bounded::{open_regular, read_text};
 use std::io::Read;
 use std::path::{Path, PathBuf};
+use yaml_rust2::parser::{Event, Parser};
 use yaml_rust2::{Yaml, YamlLoader};
 
-/// The largest `metadata.yaml` read: 16 MiB.
-const MAX_METADATA_BYTES: u64 = 16 << 20;
+/// The largest `metadata.yaml` read: 1 MiB (the metadata of a bag of
+/// thousands of files and topics is a few hundred KiB).
+const MAX_METADATA_BYTES: u64 = 1 << 20;
 
 /// A bag's storage format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,6 +80,7 @@ fn directory(dir: &Path) -> Result<Layout, ReadError> {
         file: p.clone(),
         cause,
     })?;
+    refuse_aliases(&p, &text)?;
     let docs =
         YamlLoader::load_from_str(&text).map_err(|e| bad(&p, "YAML", format!("not YAML: {e}")))?;
     let info = &docs.first().unwrap_or(&Yaml::BadValue)["rosbag2_bagfile_information"];
@@ -132,6 +135,36 @@ fn directory(dir: &Path) -> Result<Layout, ReadError> {
         files,
         topics: topics(&p, info)?,
     })
+}
+
+/// Refuse YAML anchors (`&a`) and aliases (`*a`) before the document is
+/// built: rosbag2 writes none, and nested aliases expand a small file
+/// into gigabytes. The parser's events are checked one by one, in
+/// constant memory.
+fn refuse_aliases(p: &Path, text: &str) -> Result<(), ReadError> {
+    let mut parser = Parser::new_from_str(text);
+    loop {
+        let (ev, mark) = parser
+            .next_token()
+            .map_err(|e| bad(p, "YAML", format!("not YAML: {e}")))?;
+        let what = match ev {
+            Event::StreamEnd => return Ok(()),
+            Event::Alias(_) => "an alias (*name)",
+            Event::Scalar(_, _, a, _) | Event::SequenceStart(a, _) | Event::MappingStart(a, _)
+                if a != 0 =>
+            {
+                "an anchor (&name)"
+            }
+            _ => continue,
+        };
+        return Err(bad(
+            p,
+            &format!("line {}", mark.line()),
+            format!(
+                "{what}: rosbag2 metadata has no YAML anchors or aliases, and they are not expanded (nested aliases can blow a small file up to gigabytes); write the values out"
+            ),
+        ));
+    }
 }
 
 /// `topics_with_message_count`, if present.
