@@ -49,9 +49,12 @@ fn open(path: &Path) -> Result<Db, ReadError> {
         file: path.to_path_buf(),
         cause,
     })?;
+    refuse_pending_wal(path)?;
     let conn = Connection::open_with_flags(
-        path,
-        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+        immutable_uri(path),
+        OpenFlags::SQLITE_OPEN_READ_ONLY
+            | OpenFlags::SQLITE_OPEN_URI
+            | OpenFlags::SQLITE_OPEN_NO_MUTEX,
     )
     .map_err(|e| fail(path, "open", format!("not an SQLite3 database: {e}")))?;
     let topics = read_topics(path, &conn)?;
@@ -61,6 +64,47 @@ fn open(path: &Path) -> Result<Db, ReadError> {
         topics,
         last_id: i64::MIN,
     })
+}
+
+/// The `file:` URI that opens `path` read-only and immutable: SQLite
+/// writes nothing beside an input (no `-shm` or `-wal` file of a WAL-mode
+/// bag, no lock), so a bag in a read-only directory is read too. The path
+/// is made absolute; every byte but letters, digits and `/-._~` is
+/// percent-encoded (`?`, `#`, `%`, spaces, non-ASCII names).
+fn immutable_uri(path: &Path) -> String {
+    use std::os::unix::ffi::OsStrExt;
+    let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut uri = String::from("file://");
+    for &b in abs.as_os_str().as_bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+            uri.push(b as char);
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri + "?mode=ro&immutable=1"
+}
+
+/// A WAL-mode database whose `-wal` file is not empty was not closed (the
+/// recorder was killed): its last messages are in that file, which an
+/// immutable read ignores. Refused rather than read short.
+fn refuse_pending_wal(path: &Path) -> Result<(), ReadError> {
+    let mut wal = path.as_os_str().to_owned();
+    wal.push("-wal");
+    let wal = PathBuf::from(wal);
+    match std::fs::metadata(&wal) {
+        Ok(m) if m.len() > 0 => Err(fail(
+            path,
+            "open",
+            format!(
+                "{} holds {} bytes not yet in the database (the recording was not closed); they are not read, as nothing is written into an input: checkpoint it first (sqlite3 {} 'PRAGMA wal_checkpoint(TRUNCATE)', on a copy if need be)",
+                wal.display(),
+                m.len(),
+                path.display()
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 fn read_topics(path: &Path, conn: &Connection) -> Result<HashMap<i64, TopicRow>, ReadError> {
