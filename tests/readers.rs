@@ -309,6 +309,8 @@ fn source(path: &Path, format: Format, topics: Topics) -> LogSource {
         beams: None,
         no_return_at: 80.0,
         topics,
+        period_s: None,
+        error_codes_below: 0.0,
     }
 }
 

@@ -489,6 +489,10 @@ pub struct RealLogSpec {
     /// `learner.tuple_interval_s` if given: at most the training part of
     /// the log, checked when it is measured.
     pub tuple_interval_s: Option<f64>,
+    /// `log.period_s`: the scans taken as evenly spaced at it.
+    pub period_s: Option<f64>,
+    /// `log.error_codes_below_m`: readings in (0, this) are error codes.
+    pub error_codes_below_m: f64,
 }
 
 impl RealLogSpec {
@@ -502,6 +506,8 @@ impl RealLogSpec {
             beams: self.beams,
             no_return_at: self.no_return_at as f32,
             topics: self.topics.clone(),
+            period_s: self.period_s,
+            error_codes_below: self.error_codes_below_m as f32,
         }
     }
 }

@@ -246,6 +246,15 @@ pub struct LogSection {
     /// pair's command is inferred from the motion between its poses) or
     /// "twist" (the odometry's twist at the pair's first scan).
     pub odom_motion: Option<String>,
+    /// CARMEN and BreezySLAM only: seconds between scans, for a log with
+    /// no usable time (all time stamps equal, or time running backwards):
+    /// the scans are taken as evenly spaced at it, in the log's order.
+    pub period_s: Option<f64>,
+    /// Readings in (0, this) metres are the sensor's error codes, not
+    /// ranges, and count as no return (default 0.02 for BreezySLAM logs,
+    /// whose Hokuyo URG-04LX reports errors as values under 20 mm; else 0,
+    /// none).
+    pub error_codes_below_m: Option<f64>,
 }
 
 /// `[odometry]`

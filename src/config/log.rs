@@ -41,6 +41,13 @@ pub mod bounds {
     pub const DEFAULT_SETTLE_PAIRS: i64 = 1;
     /// Default `popcode.max_range` of a real log, metres.
     pub const DEFAULT_MAX_RANGE: f64 = 10.0;
+    /// `log.period_s`: (0, 3600] seconds.
+    pub const MAX_PERIOD_S: f64 = 3600.0;
+    /// `log.error_codes_below_m`: [0, 1] metres.
+    pub const MAX_ERROR_CODES_BELOW_M: f64 = 1.0;
+    /// Default `log.error_codes_below_m` of a BreezySLAM log: its Hokuyo
+    /// URG-04LX reports errors as values under 20 mm.
+    pub const URG_ERROR_CODES_BELOW_M: f64 = 0.02;
 }
 
 /// A positive finite number at most `max`, else an error naming the key.
@@ -65,7 +72,10 @@ fn positive_at_most(p: &Path, key: &str, v: f64, max: f64, unit: &str) -> Result
 /// `log.laser` and `log.pose_from` (CARMEN), `log.scan_topic`,
 /// `log.odom_topic`, `log.cmd_topic`, `log.odom_motion` (ROS 2 bags);
 /// `log.no_return_at` in (0, 1e6] m; `log.holdout_fraction` in (0, 1);
-/// `log.max_gap_factor` in [1, 1000]; `odometry.min_pairs` in [1, 1e9];
+/// `log.max_gap_factor` in [1, 1000]; `log.period_s` in (0, 3600] s
+/// (CARMEN and BreezySLAM, not with poses from `ODOM` lines);
+/// `log.error_codes_below_m` in [0, 1] m (default 0.02 for BreezySLAM,
+/// else 0); `odometry.min_pairs` in [1, 1e9];
 /// `odometry.settle_pairs` in [0, 100]; `odometry.ticks_per_turn` in
 /// (0, 1e9]; `odometry.wheel_radius` in (0, 10] m; `odometry.axle` in
 /// (0, 100] m; `odometry.deadband` in [0, 1000]; `popcode.max_range` in
@@ -167,7 +177,62 @@ pub fn check_log(
         topics,
         max_range,
         tuple_interval_s: f.learner.as_ref().and_then(|x| x.tuple_interval_s),
+        period_s: period(p, l, format, laser, pose_from)?,
+        error_codes_below_m: error_codes_below(p, l, format)?,
     })
+}
+
+/// `log.period_s`: text logs whose scans do not take their poses from
+/// `ODOM` lines by time.
+fn period(
+    p: &Path,
+    l: &LogSection,
+    format: Format,
+    laser: Option<Laser>,
+    pose_from: Option<PoseFrom>,
+) -> Result<Option<f64>, ConfigError> {
+    let Some(v) = l.period_s else {
+        return Ok(None);
+    };
+    if format == Format::Rosbag2 {
+        return Err(invalid(
+            p,
+            "log.period_s",
+            v,
+            "applies to CARMEN and BreezySLAM logs only (a bag's messages carry their stamps)",
+        ));
+    }
+    if pose_from == Some(PoseFrom::Odom) || laser == Some(Laser::RawLaser1) {
+        return Err(invalid(
+            p,
+            "log.period_s",
+            v,
+            "the scans take their poses from ODOM lines at their times, which a log without usable time does not have; use a laser message with poses (log.pose_from = \"laser\")",
+        ));
+    }
+    positive_at_most(p, "log.period_s", v, bounds::MAX_PERIOD_S, "seconds").map(Some)
+}
+
+/// `log.error_codes_below_m` (default: the URG's 20 mm for BreezySLAM).
+fn error_codes_below(p: &Path, l: &LogSection, format: Format) -> Result<f64, ConfigError> {
+    let default = if format == Format::BreezySlam {
+        bounds::URG_ERROR_CODES_BELOW_M
+    } else {
+        0.0
+    };
+    let v = l.error_codes_below_m.unwrap_or(default);
+    if !(0.0..=bounds::MAX_ERROR_CODES_BELOW_M).contains(&v) {
+        return Err(invalid(
+            p,
+            "log.error_codes_below_m",
+            v,
+            format!(
+                "must be in [0, {}] metres (readings under it are the sensor's error codes; 0: none)",
+                bounds::MAX_ERROR_CODES_BELOW_M
+            ),
+        ));
+    }
+    Ok(v)
 }
 
 /// `odometry.model` and its parameters.

@@ -6,10 +6,18 @@
 //! line (text logs) or the message (bags).
 //!
 //! # Invalid readings
-//! A reading that is not a finite number, is ≤ 0, or is at least
+//! A reading that is not a finite number, is ≤ 0, is in the sensor's
+//! error-code band `(0, error_codes_below)` (a Hokuyo URG's values under
+//! 20 mm are error codes, not ranges; counted), or is at least
 //! `no_return_at` is *invalid* and becomes `NaN`; so is a ROS reading
 //! outside the scan's `[range_min, range_max]` (REP 117: ±inf and NaN are
-//! no return). The population code gives an invalid reading no activation
+//! no return).
+//!
+//! # Time
+//! A scan whose time is before the previous scan's is dropped and
+//! counted, and so is odometry that goes back in time; a log with no
+//! usable time is recognised and its scans can be taken as evenly spaced
+//! ([`clock`]). The population code gives an invalid reading no activation
 //! at all, so a no-return beam never looks like an obstacle at maximum
 //! range.
 //!
@@ -23,6 +31,7 @@
 use crate::bounded::BoundedError;
 use std::path::PathBuf;
 
+pub mod clock;
 pub mod pairing;
 pub mod report;
 pub mod rosbag2;

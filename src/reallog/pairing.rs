@@ -42,6 +42,8 @@ pub struct Track {
     ready: VecDeque<Scan>,
     /// Scans skipped: no odometry before or after them.
     pub skipped: u64,
+    /// Odometry messages dropped: their time is before the previous one's.
+    pub odometry_back: u64,
 }
 
 fn wrap(a: f64) -> f64 {
@@ -80,18 +82,19 @@ impl Track {
             waiting: VecDeque::new(),
             ready: VecDeque::new(),
             skipped: 0,
+            odometry_back: 0,
         }
     }
 
-    /// An odometry message; its time must not be before the previous one's.
+    /// An odometry message; one whose time is before the previous one's
+    /// (a glitch, e.g. a time stamp of 0 between two others) is dropped
+    /// and counted.
     pub fn odometry(&mut self, o: Odo) -> Result<(), String> {
         if let Some(a) = &self.after
             && o.t < a.t
         {
-            return Err(format!(
-                "odometry time {} is before the previous odometry's {}; odometry time stamps must not decrease",
-                o.t, a.t
-            ));
+            self.odometry_back += 1;
+            return Ok(());
         }
         self.before = self.after.replace(o);
         while self.waiting.front().is_some_and(|s| s.t <= o.t) {
@@ -199,11 +202,11 @@ mod tests {
         assert_eq!(b.velocity.unwrap()[0], 1.5);
         assert!(k.pop().is_none());
         assert_eq!(k.skipped, 2);
-        assert!(
-            k.odometry(odo(1.0, 0.0, 0.0))
-                .unwrap_err()
-                .contains("before")
-        );
+        // odometry back in time: dropped and counted, the pairing goes on
+        k.odometry(odo(1.0, 0.0, 0.0)).unwrap();
+        assert_eq!(k.odometry_back, 1);
+        k.scan(scan(2.0)).unwrap();
+        assert_eq!(k.pop().unwrap().odometry, Odometry::Pose([2.0, 0.0, -3.0]));
     }
 
     #[test]

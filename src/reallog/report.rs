@@ -36,6 +36,22 @@ pub struct ReadReport {
     /// Where the pairs' commands come from, e.g. "inferred from odometry
     /// poses (FLASER)" or "as sent on /cmd_vel".
     pub commands_from: String,
+    /// Scans dropped for a time before the previous scan's
+    /// ([`super::clock`]).
+    pub scans_time_back: u64,
+    /// The line (text logs) or message (bags) of the first of them.
+    pub first_time_back: Option<u64>,
+    /// Odometry messages dropped for a time before the previous one's.
+    pub odometry_time_back: u64,
+    /// Steps between consecutive scans as read.
+    pub time_steps: u64,
+    /// Of them, the steps that do not go forward in time (≤ 0 s).
+    pub time_steps_not_forward: u64,
+    /// `log.period_s`, when the scans were taken as evenly spaced at it.
+    pub period_s: Option<f64>,
+    /// Readings in the sensor's error-code band (`log.error_codes_below_m`),
+    /// taken as no return.
+    pub error_codes: u64,
 }
 
 impl ReadReport {
@@ -47,6 +63,15 @@ impl ReadReport {
     /// Count one message of `kind` as skipped.
     pub fn count_skipped(&mut self, kind: &str) {
         count(&mut self.skipped, kind);
+    }
+
+    /// Whether the log has no usable time: more than half of the steps
+    /// between consecutive scans do not go forward, and no period was
+    /// given to replace the times.
+    pub fn time_unusable(&self) -> bool {
+        self.period_s.is_none()
+            && self.time_steps > 0
+            && 2 * self.time_steps_not_forward > self.time_steps
     }
 
     /// The scans' field of view in degrees (last beam's angle minus the

@@ -24,6 +24,12 @@ pub struct LogSource {
     pub no_return_at: f32,
     /// ROS 2 bags: the topics.
     pub topics: Topics,
+    /// Text logs: take the scans as evenly spaced at this period (s)
+    /// instead of their own times.
+    pub period_s: Option<f64>,
+    /// Readings in `(0, this)` metres are the sensor's error codes: no
+    /// return, counted (0: none).
+    pub error_codes_below: f32,
 }
 
 /// The scans of a log of any format.
@@ -38,16 +44,16 @@ impl LogReader {
     /// Open the log `s` names.
     pub fn open(s: &LogSource) -> Result<Self, ReadError> {
         Ok(match s.format {
-            Format::Rosbag2 => LogReader::Bag(Box::new(BagReader::open(
-                &s.path,
-                &s.topics,
-                s.beams,
-                s.no_return_at,
-            )?)),
+            Format::Rosbag2 => LogReader::Bag(Box::new(
+                BagReader::open(&s.path, &s.topics, s.beams, s.no_return_at)?
+                    .error_codes_below(s.error_codes_below),
+            )),
             f => LogReader::Text(Box::new(
                 Reader::open(&s.path, f, s.beams, s.no_return_at)?
                     .laser(s.laser)
-                    .pose_from(s.pose_from),
+                    .pose_from(s.pose_from)
+                    .period(s.period_s)
+                    .error_codes_below(s.error_codes_below),
             )),
         })
     }

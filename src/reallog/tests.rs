@@ -138,13 +138,37 @@ mod hostile {
     }
 
     #[test]
-    fn reversed_times_name_the_line_and_equal_times_pass() {
-        let text = format!("{}{}{}", flaser(2.0), flaser(2.0), flaser(1.5));
-        let e = first_error(text.as_bytes(), None);
-        assert_eq!(
-            e,
-            "t.log:3: time 1.5 is before the previous scan's 2 (line 2); a log's time stamps must not decrease"
+    fn a_scan_back_in_time_is_dropped_and_counted_and_equal_times_pass() {
+        let text = format!(
+            "{}{}{}{}",
+            flaser(2.0),
+            flaser(2.0),
+            flaser(1.5),
+            flaser(3.0)
         );
+        let mut r = Reader::new(
+            Path::new("t.log"),
+            text.as_bytes(),
+            Format::Carmen,
+            None,
+            80.0,
+        );
+        let lines: Vec<u64> = r.by_ref().map(|s| s.unwrap().line).collect();
+        assert_eq!(lines, [1, 2, 4]);
+        let rep = r.report();
+        assert_eq!((rep.scans_time_back, rep.first_time_back), (1, Some(3)));
+        assert_eq!((rep.time_steps, rep.time_steps_not_forward), (3, 2));
+        // with a period, the scans are evenly spaced and none is dropped
+        let r = Reader::new(
+            Path::new("t.log"),
+            text.as_bytes(),
+            Format::Carmen,
+            None,
+            80.0,
+        )
+        .period(Some(0.25));
+        let times: Vec<f64> = r.map(|s| s.unwrap().t).collect();
+        assert_eq!(times, [0.0, 0.25, 0.5, 0.75]);
         let e = first_error(flaser(f64::INFINITY).replace("inf", "inf").as_bytes(), None);
         assert!(e.contains("t.log:1:") && e.contains("not finite"), "{e}");
     }

@@ -1,6 +1,7 @@
 //! The text logs' reader (CARMEN, BreezySLAM): line by line, with a
 //! line-numbered error for every malformed line.
 
+use super::clock::ScanClock;
 use super::pairing::{Take, Track};
 use super::{Format, Laser, MAX_BEAMS, PoseFrom, ReadError, ReadReport, Scan};
 use crate::bounded::{Lines, MAX_LINE_BYTES, open_regular};
@@ -9,9 +10,10 @@ use std::path::{Path, PathBuf};
 
 /// Streams the scans of a text log (CARMEN or BreezySLAM).
 ///
-/// Valid time stamps are finite and never decrease from one scan to the
-/// next (equal stamps are allowed; the experiment drops such a pair). A
-/// CARMEN log must carry its scans in one laser message type: a log with
+/// Valid time stamps are finite; a scan whose time is before the previous
+/// scan's is dropped and counted ([`super::clock`]; equal stamps are
+/// allowed, the experiment drops such a pair), or with [`Reader::period`]
+/// the scans are taken as evenly spaced. A CARMEN log must carry its scans in one laser message type: a log with
 /// both `FLASER` and `ROBOTLASER1` lines (two messages per scan) is refused
 /// unless [`Reader::laser`] chooses one; `RLASER` and `RAWLASER1` lines
 /// carry the scans only when chosen. Message types not used are skipped
@@ -23,6 +25,7 @@ pub struct Reader<R: BufRead> {
     pub(super) beams: Option<usize>,
     beams_given: bool,
     no_return_at: f32,
+    error_below: f32,
     pub(super) line: u64,
     done: bool,
     laser: Option<Laser>,
@@ -31,7 +34,7 @@ pub struct Reader<R: BufRead> {
     track: Track,
     angles: Option<([f64; 2], u64)>,
     report: ReadReport,
-    prev_t: Option<(f64, u64)>,
+    clock: ScanClock,
 }
 
 impl Reader<BufReader<std::fs::File>> {
@@ -68,6 +71,7 @@ impl<R: BufRead> Reader<R> {
             beams,
             beams_given: beams.is_some(),
             no_return_at,
+            error_below: 0.0,
             line: 0,
             done: false,
             laser: None,
@@ -76,8 +80,22 @@ impl<R: BufRead> Reader<R> {
             track: Track::new(Take::Pose),
             angles: None,
             report: ReadReport::default(),
-            prev_t: None,
+            clock: ScanClock::new(None),
         }
+    }
+
+    /// Readings in `(0, below)` metres are the sensor's error codes, not
+    /// ranges: no return, counted in the report (0: none).
+    pub fn error_codes_below(mut self, below: f32) -> Self {
+        self.error_below = below;
+        self
+    }
+
+    /// Take the scans as evenly spaced at `period_s` seconds instead of
+    /// their own times (`None`: their own times).
+    pub fn period(mut self, period_s: Option<f64>) -> Self {
+        self.clock = ScanClock::new(period_s);
+        self
     }
 
     /// Read the scans of this CARMEN laser message only (`None`: the one
@@ -260,8 +278,12 @@ impl<R: BufRead> Reader<R> {
         Ok((n, ranges))
     }
 
-    pub(super) fn range(&self, v: f64, scale: f64) -> f32 {
+    pub(super) fn range(&mut self, v: f64, scale: f64) -> f32 {
         let r = (v * scale) as f32;
+        if r.is_finite() && r > 0.0 && r < self.error_below {
+            self.report.error_codes += 1;
+            return f32::NAN;
+        }
         if r.is_finite() && r > 0.0 && r < self.no_return_at {
             r
         } else {
@@ -269,30 +291,22 @@ impl<R: BufRead> Reader<R> {
         }
     }
 
-    /// Refuse a scan whose time is before the previous scan's.
-    fn in_time_order(&mut self, s: Scan) -> Result<Scan, ReadError> {
-        if let Some((t, line)) = self.prev_t
-            && s.t < t
-        {
-            return Err(ReadError::Line {
-                file: self.file.clone(),
-                line: s.line,
-                message: format!(
-                    "time {} is before the previous scan's {t} (line {line}); a log's time stamps must not decrease",
-                    s.t
-                ),
-            });
-        }
-        self.prev_t = Some((s.t, s.line));
-        Ok(s)
+    /// The scan with its time, or `None` when dropped for going back in
+    /// time.
+    fn in_time_order(&mut self, s: Scan) -> Option<Scan> {
+        self.clock.admit(s, &mut self.report)
     }
 }
 
 impl<R: BufRead> Reader<R> {
     /// The next scan with its pose ready, in time order.
-    fn ready(&mut self) -> Option<Result<Scan, ReadError>> {
-        let s = self.track.pop()?;
-        Some(self.in_time_order(s))
+    fn ready(&mut self) -> Option<Scan> {
+        while let Some(s) = self.track.pop() {
+            if let Some(s) = self.in_time_order(s) {
+                return Some(s);
+            }
+        }
+        None
     }
 
     /// The end of the log: scans waiting for an `ODOM` after them are
@@ -300,6 +314,7 @@ impl<R: BufRead> Reader<R> {
     fn finish(&mut self) {
         self.track.finish();
         self.report.scans_without_motion = self.track.skipped;
+        self.report.odometry_time_back = self.track.odometry_back;
         let kind = self.laser.or(self.laser_seen.map(|l| l.0));
         self.report.commands_from = match (self.format, kind) {
             (Format::BreezySlam, _) => "inferred from wheel ticks".into(),
@@ -320,11 +335,8 @@ impl<R: BufRead> Iterator for Reader<R> {
 
     fn next(&mut self) -> Option<Self::Item> {
         loop {
-            if let Some(r) = self.ready() {
-                if r.is_err() {
-                    self.done = true;
-                }
-                return Some(r);
+            if let Some(s) = self.ready() {
+                return Some(Ok(s));
             }
             if self.done {
                 return None;
@@ -350,10 +362,7 @@ impl<R: BufRead> Iterator for Reader<R> {
                 Format::BreezySlam => self.parse_breezy(&text),
                 Format::Rosbag2 => Err(self.err("a ROS 2 bag is not a text log".into())),
             };
-            let r = r.and_then(|s| match s {
-                Some(s) => self.in_time_order(s).map(Some),
-                None => Ok(None),
-            });
+            let r = r.map(|s| s.and_then(|s| self.in_time_order(s)));
             match r {
                 Ok(Some(s)) => return Some(Ok(s)),
                 Ok(None) => continue,

@@ -114,6 +114,51 @@ fn log_parameters(s: &mut String, exp: &Single, o: &Outcome, real: &RealLog) {
             sig(real.no_return_at as f64, 4)
         );
     }
+    log_glitches(s, real);
+}
+
+/// What the reader dropped or reinterpreted: error codes, time going back,
+/// times replaced by `log.period_s` (lines only when there is something).
+fn log_glitches(s: &mut String, real: &RealLog) {
+    let r = &real.read;
+    let below = real.source.error_codes_below;
+    if below > 0.0 {
+        let _ = writeln!(
+            s,
+            "- error codes: {} readings in (0, {} m) are the sensor's error codes, not ranges: no return (log.error_codes_below_m)",
+            r.error_codes,
+            sig(below as f64, 3)
+        );
+    }
+    if r.scans_time_back > 0 {
+        let first = r.first_time_back.map_or(String::new(), |l| {
+            let at = if real.format == crate::reallog::Format::Rosbag2 {
+                "message"
+            } else {
+                "line"
+            };
+            format!(" (the first at {at} {l})")
+        });
+        let _ = writeln!(
+            s,
+            "- {} scans dropped: time went back{first}",
+            r.scans_time_back
+        );
+    }
+    if r.odometry_time_back > 0 {
+        let _ = writeln!(
+            s,
+            "- {} odometry messages dropped: time went back",
+            r.odometry_time_back
+        );
+    }
+    if let Some(p) = r.period_s {
+        let _ = writeln!(
+            s,
+            "- time: the scans are taken as evenly spaced at log.period_s = {} s (the log's own time stamps are not used)",
+            sig(p, 6)
+        );
+    }
 }
 
 /// Odometry → commands, the dropped pairs and the commands seen.

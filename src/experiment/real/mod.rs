@@ -76,11 +76,12 @@ pub fn measure_run(run: LogRun) -> Result<Single, ConfigError> {
 }
 
 /// Measure a real log (the first pass) and build the scenario that
-/// describes it. Time stamps must not decrease and must increase at least
-/// once; `learner.tuple_interval_s`, if given, at most the training part.
+/// describes it. Scans that go back in time are dropped by the reader and
+/// counted; a log with no usable time needs `log.period_s`; `learner.tuple_interval_s`, if given, at most the training part.
 pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> {
     let p = &s.experiment;
     let pass = first_pass(s)?;
+    usable_time(s, &pass)?;
     let median = median_period(&s.path, &pass)?;
     let times = &pass.times;
     let max_gap_s = s.max_gap_factor * median;
@@ -178,6 +179,31 @@ pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> 
         stats,
     };
     Ok((scenario, real))
+}
+
+/// A log with no usable time (more than half the steps between its scans
+/// do not go forward) needs `log.period_s`.
+fn usable_time(s: &RealLogSpec, pass: &pass::Pass) -> Result<(), ConfigError> {
+    let r = &pass.read;
+    if !r.time_unusable() {
+        return Ok(());
+    }
+    let fix = if s.format == crate::reallog::Format::Rosbag2 {
+        "stamp the bag's messages (log.period_s, which takes scans as evenly spaced, applies to CARMEN and BreezySLAM logs)"
+    } else {
+        "give log.period_s, the seconds between scans, and they are taken as evenly spaced in the log's order"
+    };
+    Err(invalid(
+        &s.experiment,
+        "log.period_s",
+        "(missing)",
+        format!(
+            "{}: no usable time: {} of the {} steps between consecutive scans do not go forward in time (all time stamps equal, or time running backwards); {fix}",
+            s.path.display(),
+            r.time_steps_not_forward,
+            r.time_steps
+        ),
+    ))
 }
 
 /// The scenario that describes a measured log: a range-finder of its

@@ -133,7 +133,8 @@ pub(super) fn median_period(path: &Path, pass: &Pass) -> Result<f64, ConfigError
         .filter(|d| *d > 0.0)
         .collect();
     if dts.is_empty() {
-        // the reader refuses decreasing times, so all are equal
+        // the reader drops scans that go back in time, so the kept ones
+        // are all equal
         return Err(invalid(
             path,
             "log.path",

@@ -209,20 +209,19 @@ fn settle_min_pairs_hold_out_and_gaps_count_as_documented() {
 }
 
 #[test]
-fn equal_and_reversed_timestamps_are_clear_errors() {
+fn a_log_with_no_usable_time_asks_for_log_period_s() {
     let d = tempfile::tempdir().unwrap();
     let e = error(d.path(), BASE, &carmen(&[5.0; 12]));
     assert!(
-        e.contains("t.clf")
-            && e.contains("no increasing timestamps: all 12 scans (lines 1 to 12) have time 5"),
+        e.contains("log.period_s")
+            && e.contains("t.clf: no usable time: 11 of the 11 steps between consecutive scans do not go forward"),
         "{e}"
     );
     let mut t = times(12);
     t.reverse();
     let e = error(d.path(), BASE, &carmen(&t));
     assert!(
-        e.contains("t.clf")
-            && e.contains("line 2: time 1 is before the previous scan's 1.1 (line 1)"),
+        e.contains("log.period_s") && e.contains("11 of the 11 steps"),
         "{e}"
     );
     // a repeated stamp inside an increasing log is valid (that pair is dropped)

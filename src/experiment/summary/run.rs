@@ -106,6 +106,30 @@ pub struct LogSummary {
     /// (`null` when its lines do not carry them).
     #[serde(default)]
     pub angles_deg: Option<[f64; 2]>,
+    /// Scans dropped: their time is before the previous scan's (absent
+    /// when none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub scans_dropped_time_back: u64,
+    /// Odometry messages dropped: their time is before the previous one's
+    /// (absent when none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub odometry_dropped_time_back: u64,
+    /// `log.period_s`: the scans were taken as evenly spaced at it
+    /// (absent when the log's own times were used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period_s: Option<f64>,
+    /// `log.error_codes_below_m`: readings in (0, this) m were taken as
+    /// the sensor's error codes (absent when 0, none).
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
+    pub error_codes_below_m: f64,
+    /// Readings in that band, taken as no return (absent when the band is
+    /// 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_codes: Option<u64>,
+}
+
+fn is_zero_f64(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// A ROS 2 bag's topic and what it was used for.
@@ -468,6 +492,11 @@ impl LogSummary {
                 .angles
                 // to the f32 precision of a ROS scan's angles (90°, not 90.000003°)
                 .map(|[a, b]| [a, b].map(|x| r6((x as f32).to_degrees() as f64))),
+            scans_dropped_time_back: real.read.scans_time_back,
+            odometry_dropped_time_back: real.read.odometry_time_back,
+            period_s: real.read.period_s,
+            error_codes_below_m: r6(real.source.error_codes_below as f64),
+            error_codes: (real.source.error_codes_below > 0.0).then_some(real.read.error_codes),
         }
     }
 }

@@ -12,6 +12,7 @@
 //! learned with scan k's command. Scans before the first command are
 //! skipped and counted.
 
+use super::clock::ScanClock;
 use super::pairing::{Odo, Take, Track};
 use super::{MAX_BEAMS, Odometry, ReadError, ReadReport, Scan, TopicUse};
 use std::collections::BTreeSet;
@@ -191,8 +192,9 @@ pub struct BagReader {
     beams: Option<usize>,
     beams_given: bool,
     no_return_at: f32,
+    error_below: f32,
     angles: Option<([f32; 2], u64)>,
-    prev_t: Option<(f64, u64)>,
+    clock: ScanClock,
     index: u64,
     done: bool,
     report: ReadReport,
@@ -269,12 +271,20 @@ impl BagReader {
             beams,
             beams_given: beams.is_some(),
             no_return_at,
+            error_below: 0.0,
             angles: None,
-            prev_t: None,
+            clock: ScanClock::new(None),
             index: 0,
             done: false,
             report,
         })
+    }
+
+    /// Readings in `(0, below)` metres are the sensor's error codes, not
+    /// ranges: no return, counted in the report (0: none).
+    pub fn error_codes_below(mut self, below: f32) -> Self {
+        self.error_below = below;
+        self
     }
 
     /// What was read so far: complete once the reader returned `None`.
@@ -369,11 +379,22 @@ impl BagReader {
         } else {
             m.range_max
         };
+        let codes = m
+            .ranges
+            .iter()
+            .filter(|&&r| r > 0.0 && r < self.error_below)
+            .count();
+        self.report.error_codes += codes as u64;
         let ranges = m
             .ranges
             .iter()
             .map(|&r| {
-                let ok = r.is_finite() && r > 0.0 && r >= lo && r <= hi && r < self.no_return_at;
+                let ok = r.is_finite()
+                    && r > 0.0
+                    && r >= lo
+                    && r <= hi
+                    && r < self.no_return_at
+                    && r >= self.error_below;
                 if ok { r } else { f32::NAN }
             })
             .collect();
@@ -416,28 +437,17 @@ impl BagReader {
         }
     }
 
-    /// Refuse a scan whose time is before the previous scan's.
-    fn in_time_order(&mut self, s: Scan) -> Result<Scan, ReadError> {
-        if let Some((t, at)) = self.prev_t
-            && s.t < t
-        {
-            return Err(ReadError::Bag {
-                file: self.file.clone(),
-                at: format!("message {} on {}", s.line, self.chosen.scan.name),
-                message: format!(
-                    "time {} is before the previous scan's {t} (message {at}); scan time stamps must not decrease",
-                    s.t
-                ),
-            });
-        }
-        self.prev_t = Some((s.t, s.line));
-        Ok(s)
+    /// The scan with its time, or `None` when dropped for going back in
+    /// time ([`super::clock`]).
+    fn in_time_order(&mut self, s: Scan) -> Option<Scan> {
+        self.clock.admit(s, &mut self.report)
     }
 
     fn finish(&mut self) {
         if let Some(t) = self.track.as_mut() {
             t.finish();
             self.report.scans_without_motion += t.skipped;
+            self.report.odometry_time_back += t.odometry_back;
         }
     }
 }
@@ -448,9 +458,10 @@ impl Iterator for BagReader {
     fn next(&mut self) -> Option<Self::Item> {
         loop {
             if let Some(s) = self.track.as_mut().and_then(|t| t.pop()) {
-                let r = self.in_time_order(s);
-                self.done |= r.is_err();
-                return Some(r);
+                match self.in_time_order(s) {
+                    Some(s) => return Some(Ok(s)),
+                    None => continue,
+                }
             }
             if self.done {
                 return None;
@@ -467,7 +478,7 @@ impl Iterator for BagReader {
                     self.take(m)
                 }
             };
-            match r.and_then(|s| s.map(|s| self.in_time_order(s)).transpose()) {
+            match r.map(|s| s.and_then(|s| self.in_time_order(s))) {
                 Ok(Some(s)) => return Some(Ok(s)),
                 Ok(None) => continue,
                 Err(e) => {
