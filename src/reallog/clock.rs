@@ -38,7 +38,8 @@ impl ScanClock {
     pub fn admit(&mut self, mut s: Scan, report: &mut ReadReport) -> Option<Scan> {
         if let Some(prev) = self.raw {
             report.time_steps += 1;
-            if !(s.t > prev) {
+            // times are finite (the readers refuse others)
+            if s.t <= prev {
                 report.time_steps_not_forward += 1;
             }
         }

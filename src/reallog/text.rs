@@ -13,11 +13,12 @@ use std::path::{Path, PathBuf};
 /// Valid time stamps are finite; a scan whose time is before the previous
 /// scan's is dropped and counted ([`super::clock`]; equal stamps are
 /// allowed, the experiment drops such a pair), or with [`Reader::period`]
-/// the scans are taken as evenly spaced. A CARMEN log must carry its scans in one laser message type: a log with
-/// both `FLASER` and `ROBOTLASER1` lines (two messages per scan) is refused
-/// unless [`Reader::laser`] chooses one; `RLASER` and `RAWLASER1` lines
-/// carry the scans only when chosen. Message types not used are skipped
-/// and counted in [`Reader::report`].
+/// the scans are taken as evenly spaced. A CARMEN log must carry its scans
+/// in one laser message type: a log with both `FLASER` and `ROBOTLASER1`
+/// lines (two messages per scan) is refused unless [`Reader::laser`]
+/// chooses one; `RLASER` and `RAWLASER1` lines carry the scans only when
+/// chosen. Message types not used are skipped and counted in
+/// [`Reader::report`].
 pub struct Reader<R: BufRead> {
     file: PathBuf,
     lines: Lines<R>,
