@@ -24,6 +24,7 @@ pub mod bench_sim;
 pub mod config;
 pub mod experiment;
 pub mod model_file;
+pub(crate) mod npy;
 pub(crate) mod npz;
 pub mod nuisance;
 pub mod odometry;

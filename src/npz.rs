@@ -1,12 +1,10 @@
 //! Arrays in an `.npz` archive (NumPy's zip of `.npy` files), through
-//! `npyz` and `zip`: stored uncompressed with fixed timestamps, so the same
-//! arrays give the same bytes; read with a size check before allocating.
+//! `npyz` and `zip`: written uncompressed with fixed timestamps, so the same
+//! arrays give the same bytes; read stored or deflate-compressed
+//! (`np.savez_compressed`), with a size check before allocating.
 
 use npyz::WriterBuilder;
 use std::io::{Read, Seek, Write};
-
-/// The largest array read, in elements.
-pub(crate) const MAX_ELEMENTS: u64 = 1 << 32;
 
 pub(crate) fn zip_options() -> zip::write::SimpleFileOptions {
     zip::write::SimpleFileOptions::default()
@@ -50,8 +48,10 @@ pub(crate) fn put_str<W: Write + Seek>(
     w.finish()
 }
 
-/// One array: its shape and values.
-pub(crate) fn get<T: npyz::Deserialize, R: Read + Seek>(
+/// One array: its shape and values (in C order, whatever the order it
+/// was stored in). The lengths its header states are checked against the
+/// entry's size before anything is allocated.
+pub(crate) fn get<T: npyz::Deserialize + Clone, R: Read + Seek>(
     zip: &mut zip::ZipArchive<R>,
     name: &str,
 ) -> Result<Option<(Vec<u64>, Vec<T>)>, String> {
@@ -61,33 +61,20 @@ pub(crate) fn get<T: npyz::Deserialize, R: Read + Seek>(
         Err(e) => return Err(format!("array `{name}`: {e}")),
     };
     let stored = file.size();
-    // read the entry whole, so that the zip CRC-32 is checked at its end
+    let mut file = file.take(stored.saturating_add(1));
+    let named = |e: String| format!("array `{name}`: {e}");
+    let header = crate::npy::header(&mut file, stored).map_err(named)?;
+    let shape = header.header.shape().to_vec();
+    // read the rest whole, so that the zip CRC-32 is checked at its end
     // (npyz alone stops at the last element and never sees it)
-    let mut bytes = Vec::with_capacity(stored.min(1 << 20) as usize);
-    std::io::Read::read_to_end(&mut file.take(stored.saturating_add(1)), &mut bytes)
+    let mut bytes = Vec::with_capacity(header.available.min(1 << 20) as usize);
+    file.read_to_end(&mut bytes)
         .map_err(|e| format!("array `{name}`: damaged ({e})"))?;
-    let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| format!("array `{name}`: {e}"))?;
-    let shape = npy.shape().to_vec();
-    let count = shape.iter().try_fold(1u64, |a, &b| a.checked_mul(b));
-    let bytes = count
-        .zip(npy.dtype().num_bytes())
-        .and_then(|(c, b)| c.checked_mul(b as u64));
-    match (count, bytes) {
-        (Some(c), Some(b)) if c <= MAX_ELEMENTS && b <= stored => {}
-        (Some(c), None) if c <= MAX_ELEMENTS => {}
-        _ => {
-            return Err(format!(
-                "array `{name}`: shape {shape:?} does not fit the {stored} bytes stored (truncated or damaged)"
-            ));
-        }
-    }
-    let data = npy
-        .into_vec::<T>()
-        .map_err(|e| format!("array `{name}`: {e}"))?;
+    let data = crate::npy::data::<T>(header, &bytes[..]).map_err(named)?;
     Ok(Some((shape, data)))
 }
 
-pub(crate) fn need<T: npyz::Deserialize, R: Read + Seek>(
+pub(crate) fn need<T: npyz::Deserialize + Clone, R: Read + Seek>(
     zip: &mut zip::ZipArchive<R>,
     name: &str,
     shape: &[u64],

@@ -234,7 +234,7 @@ pub struct AnalyseArgs {
 /// Flags of `fit`.
 #[derive(Args)]
 pub struct FitArgs {
-    /// Frames: a NumPy .npy file, (T, H, W) or (T, N), float32 or uint8.
+    /// Frames: a NumPy .npy file, (T, H, W) or (T, N), float32, float64 or uint8.
     #[arg(long)]
     pub frames: PathBuf,
     /// Commands: CSV, one row per frame (T or T − 1 rows), comma-separated

@@ -1,8 +1,9 @@
 //! Learning from any data (`diffeolab fit`): frames from a NumPy `.npy`
 //! file, commands from a CSV file, no simulator and no experiment file.
 //!
-//! Frames are (T, H, W) or (T, N) float32 or uint8; a (T, N) array is a 1D
-//! domain of one row and N cells. The CSV has one row per frame (T rows,
+//! Frames are (T, H, W) or (T, N) float32, float64 (read as float32) or
+//! uint8, in C or Fortran order; a (T, N) array is a 1D domain of one row
+//! and N cells. The CSV has one row per frame (T rows,
 //! or T − 1: the last frame has no command after it), comma-separated
 //! command values of any dimension, and an optional header line; row k is
 //! the command applied between frames k and k + 1. The alphabet is the
@@ -94,12 +95,18 @@ impl std::str::FromStr for Wrap {
     }
 }
 
-/// Read frames from a `.npy` file (shape checked before the data are read).
+/// Read frames from a `.npy` file (its header's lengths and the shape
+/// checked against the file's size before the data are read; Fortran-order
+/// arrays read in C order).
 pub fn read_frames(path: &Path, wrap: Wrap) -> Result<Frames, FitError> {
     let f = sim::bounded::open_regular(path).map_err(|e| file_err(path, e.to_string()))?;
-    let npy = npyz::NpyFile::new(std::io::BufReader::new(f))
-        .map_err(|e| file_err(path, format!("not a NumPy .npy file: {e}")))?;
-    let shape = npy.shape().to_vec();
+    let len = f
+        .metadata()
+        .map_err(|e| file_err(path, e.to_string()))?
+        .len();
+    let mut r = std::io::BufReader::new(f);
+    let header = crate::npy::header(&mut r, len).map_err(|e| file_err(path, e))?;
+    let shape = header.header.shape().to_vec();
     let (t, h, w) = match shape[..] {
         [t, n] => (t, 1, n),
         [t, h, w] => (t, h, w),
@@ -118,16 +125,28 @@ pub fn read_frames(path: &Path, wrap: Wrap) -> Result<Frames, FitError> {
             ),
         ));
     }
-    let descr = npy.dtype().descr();
+    let domain = Domain::new_2d(h as usize, wrap.rows && h > 1, w as usize, wrap.cols);
+    let read = |e: String| file_err(path, e);
+    let descr = header.header.dtype().descr();
     let (values, u8) = match descr.as_str() {
-        "'<f4'" => (
-            npy.into_vec::<f32>()
-                .map_err(|e| file_err(path, e.to_string()))?,
-            false,
-        ),
+        "'<f4'" | "'>f4'" => (crate::npy::data::<f32>(header, r).map_err(read)?, false),
+        "'<f8'" | "'>f8'" => {
+            let v = crate::npy::data::<f64>(header, r).map_err(read)?;
+            check_finite(path, domain, &v)?;
+            if let Some(i) = v.iter().position(|x| x.abs() > f32::MAX as f64) {
+                return Err(value_err(
+                    path,
+                    domain,
+                    i,
+                    "does not fit a float32 (|x| ≤ 3.4e38)",
+                    v[i],
+                ));
+            }
+            (v.into_iter().map(|x| x as f32).collect(), false)
+        }
         "'|u1'" => (
-            npy.into_vec::<u8>()
-                .map_err(|e| file_err(path, e.to_string()))?
+            crate::npy::data::<u8>(header, r)
+                .map_err(read)?
                 .into_iter()
                 .map(f32::from)
                 .collect(),
@@ -136,24 +155,24 @@ pub fn read_frames(path: &Path, wrap: Wrap) -> Result<Frames, FitError> {
         other => {
             return Err(file_err(
                 path,
-                format!("dtype {other}: frames must be float32 or uint8"),
+                format!("dtype {other}: frames must be float32, float64 or uint8"),
             ));
         }
     };
-    let domain = Domain::new_2d(h as usize, wrap.rows && h > 1, w as usize, wrap.cols);
-    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-        let n = domain.len();
-        return Err(file_err(
-            path,
-            format!(
-                "frame {}, cell {}: {} is not a finite value",
-                i / n,
-                i % n,
-                values[i]
-            ),
-        ));
-    }
+    check_finite(path, domain, &values)?;
     Ok(Frames { domain, values, u8 })
+}
+
+fn check_finite<T: Copy + Into<f64>>(path: &Path, d: Domain, v: &[T]) -> Result<(), FitError> {
+    match v.iter().position(|&x| !x.into().is_finite()) {
+        Some(i) => Err(value_err(path, d, i, "is not a finite value", v[i].into())),
+        None => Ok(()),
+    }
+}
+
+fn value_err(path: &Path, d: Domain, i: usize, what: &str, x: f64) -> FitError {
+    let n = d.len();
+    file_err(path, format!("frame {}, cell {}: {x} {what}", i / n, i % n))
 }
 
 /// Read commands, one row per frame, with an optional header line.
