@@ -121,10 +121,11 @@ impl ModelFile {
     fn write_to<W: Write + Seek>(&self, zip: &mut zip::ZipWriter<W>) -> std::io::Result<()> {
         let d = self.domain();
         let n = self.maps.len() as u64;
+        let dims = self.commands.first().map_or(0, |c| c.len()) as u64;
         put(
             zip,
             "commands",
-            &[n, 2],
+            &[n, dims],
             self.commands.iter().flatten().copied(),
         )?;
         write_maps(zip, "", &self.maps, &self.certainty)?;
@@ -253,7 +254,7 @@ fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<ModelFile, 
     let (_, meta) = get::<String, R>(zip, "meta")?.ok_or("no array `meta`")?;
     let meta = serde_json::from_str(meta.first().map_or("", |s| s.as_str()))
         .map_err(|e| format!("array `meta`: not JSON: {e}"))?;
-    Ok(ModelFile {
+    let m = ModelFile {
         commands,
         maps,
         certainty,
@@ -261,7 +262,61 @@ fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<ModelFile, 
         flows,
         counts,
         meta,
-    })
+    };
+    check(&m)?;
+    Ok(m)
+}
+
+/// Every field of a model read against what a learner writes: finite,
+/// distinct commands; at least one tuple per command; finite margins ≥ 0;
+/// finite flows within the domain; `meta` an object.
+fn check(m: &ModelFile) -> Result<(), String> {
+    for (j, u) in m.commands.iter().enumerate() {
+        if let Some(x) = u.iter().find(|x| !x.is_finite()) {
+            return Err(format!(
+                "array `commands`: command {j} {u:?} has the value {x}; commands are finite numbers"
+            ));
+        }
+        if let Some(k) = m.commands[..j].iter().position(|v| v == u) {
+            return Err(format!(
+                "array `commands`: commands {k} and {j} are both {u:?}; a model has one map per distinct command"
+            ));
+        }
+    }
+    if let Some(j) = m.counts.iter().position(|&c| c == 0) {
+        return Err(format!(
+            "array `counts`: command {j} {:?} has 0 tuples; a model learns each command from at least one",
+            m.commands[j]
+        ));
+    }
+    let inverse = m.inverses.as_ref().map(|(_, c)| ("certainty_inverse", c));
+    for (name, margins) in std::iter::once(("certainty", &m.certainty)).chain(inverse) {
+        for (j, c) in margins.iter().enumerate() {
+            if let Some(i) = c.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+                return Err(format!(
+                    "array `{name}`: command {j}, cell {i}: {} is not a margin (finite, ≥ 0)",
+                    c[i]
+                ));
+            }
+        }
+    }
+    let d = m.domain();
+    let reach = d.rows.len.max(d.cols.len) as f32;
+    for (j, f) in m.flows.iter().flatten().enumerate() {
+        let bad = |p: &[f32; 2]| p.iter().any(|x| !(x.is_finite() && x.abs() <= reach));
+        if let Some(i) = f.displacements().iter().position(bad) {
+            return Err(format!(
+                "array `flow`: command {j}, cell {i}: displacement {:?} is not finite within the {}×{} domain",
+                f.displacements()[i],
+                d.rows.len,
+                d.cols.len
+            ));
+        }
+    }
+    if !m.meta.is_object() {
+        return Err(format!("array `meta`: {} is not a JSON object", m.meta));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -179,12 +179,17 @@ fn panel_axes<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The colour of `v` on [lo, hi]; grey where that has no answer (a
+/// non-finite value or scale), which the colour map itself cannot take.
 fn viridis(v: f64, lo: f64, hi: f64) -> RGBColor {
     let t = if hi > lo {
         ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
     } else {
         0.5
     };
+    if t.is_nan() {
+        return RGBColor(128, 128, 128);
+    }
     ViridisRGB::get_color_normalized(t as f32, 0.0, 1.0)
 }
 
@@ -203,6 +208,10 @@ mod tests {
         let e = scan_prediction(&p, "s", &[0.0], &[None], &[None], &[None], f32::NAN).unwrap_err();
         assert!(e.to_string().contains("scan axis"), "{e}");
         assert!(canvas(&p, 100_000, 10).is_err());
+        for (v, lo, hi) in [(f64::NAN, 0.0, 1.0), (f64::INFINITY, 0.0, f64::INFINITY)] {
+            assert_eq!(viridis(v, lo, hi), RGBColor(128, 128, 128));
+        }
+        assert_eq!(viridis(f64::INFINITY, 0.0, 1.0), viridis(1.0, 0.0, 1.0));
         assert_eq!(canvas(&p, 640, 480).unwrap(), (640, 480));
         assert!(!p.exists(), "nothing is written on an error");
     }
