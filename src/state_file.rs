@@ -246,6 +246,30 @@ impl StateFile {
         })
     }
 
+    /// A digest (FNV-1a) of the learned statistics, sums and counts: a
+    /// state and its copy have the same one whatever their metadata say;
+    /// `None` when no tuple was counted (such a state adds nothing).
+    pub fn statistics_digest(&self) -> Option<u64> {
+        let stats = std::iter::once(self.state.forward()).chain(self.state.inverse());
+        let mut h = crate::npz::FNV_START;
+        let mut any = false;
+        for st in stats {
+            any |= st.counts.iter().any(|&c| c > 0);
+            for c in &st.counts {
+                h = crate::npz::fnv1a(h, &c.to_le_bytes());
+            }
+            match &st.sums {
+                Sums::F32(v) => v
+                    .iter()
+                    .for_each(|x| h = crate::npz::fnv1a(h, &x.to_le_bytes())),
+                Sums::U8(v) => v
+                    .iter()
+                    .for_each(|x| h = crate::npz::fnv1a(h, &x.to_le_bytes())),
+            }
+        }
+        any.then_some(h)
+    }
+
     /// Read and check a state file written by [`StateFile::write`].
     pub fn read(path: &Path) -> Result<StateFile, StateFileError> {
         let invalid = |message: String| StateFileError::Invalid {
@@ -350,13 +374,58 @@ fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<StateFile, 
         ));
     }
     let (_, sample_readings) = get::<f32, R>(zip, "sample_readings")?.unwrap_or_default();
-    Ok(StateFile {
+    let f = StateFile {
         state,
         commands,
         trajectory: t.chunks(2).map(|p| [p[0], p[1]]).collect(),
         sample_readings,
         meta,
-    })
+    };
+    check(&f)?;
+    Ok(f)
+}
+
+/// The fields of a state read against each other (the learner checked
+/// its sums' shapes and values): finite, distinct commands, and no sums
+/// where nothing was counted.
+fn check(f: &StateFile) -> Result<(), String> {
+    for (j, u) in f.commands.iter().enumerate() {
+        if let Some(x) = u.iter().find(|x| !x.is_finite()) {
+            return Err(format!(
+                "array `commands`: command {j} {u:?} has the value {x}; commands are finite numbers"
+            ));
+        }
+        if let Some(k) = f.commands[..j].iter().position(|v| v == u) {
+            return Err(format!(
+                "array `commands`: commands {k} and {j} are both {u:?}; a state has one row per distinct command"
+            ));
+        }
+    }
+    let stats = [
+        ("", Some(f.state.forward())),
+        ("inverse_", f.state.inverse()),
+    ];
+    for (prefix, st) in stats {
+        let Some(st) = st else { continue };
+        let n = st.counts.len().max(1);
+        for (j, _) in st.counts.iter().enumerate().filter(|(_, c)| **c == 0) {
+            let zero = match &st.sums {
+                Sums::F32(v) => v[j * v.len() / n..(j + 1) * v.len() / n]
+                    .iter()
+                    .all(|&x| x == 0.0),
+                Sums::U8(v) => v[j * v.len() / n..(j + 1) * v.len() / n]
+                    .iter()
+                    .all(|&x| x == 0),
+            };
+            if !zero {
+                return Err(format!(
+                    "array `{prefix}counts`: command {j} {:?} has 0 tuples but non-zero `{prefix}sums`",
+                    f.commands[j]
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

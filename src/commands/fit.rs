@@ -67,17 +67,24 @@ fn method_of(settings: &Value) -> Result<(Method, f64)> {
             "--method {name}: must be paper, learned-inverse, weighted or weighted-learned-inverse"
         );
     };
+    // a non-finite value is JSON null: `fit` checks the flag itself first
     let contrast = settings["contrast"].as_f64().unwrap_or(f64::NAN);
+    Ok((method, checked_contrast(contrast)?))
+}
+
+/// `--contrast`, in (1, 1e6].
+fn checked_contrast(contrast: f64) -> Result<f64> {
     if !(contrast.is_finite() && contrast > 1.0 && contrast <= 1e6) {
-        bail!("--contrast {contrast}: must be a number in (1, 1e6]");
+        bail!("--contrast {contrast}: must be a finite number in (1, 1e6]");
     }
-    Ok((method, contrast))
+    Ok(contrast)
 }
 
 /// `diffeolab fit`.
 pub fn fit(a: FitArgs) -> Result<bool> {
     let dir = a.out.clone().unwrap_or_else(|| "results/fit".into());
     let state_out = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
+    checked_contrast(a.contrast)?;
     let outdir = OutDir::prepare(&dir, Kind::Fit)?;
     let frames = fit::read_frames(&a.frames, a.wrap)?;
     let commands = fit::read_commands(&a.commands)?;
@@ -214,6 +221,7 @@ pub fn merge_fits(files: &[(PathBuf, Value)], dir: &Path) -> Result<bool> {
         dropped_command_change: 0,
     };
     let mut sources = Vec::new();
+    let mut seen = diffeolab::experiment::shards::Seen::default();
     for (p, m) in files {
         if m["source"]["kind"] != "fit" {
             bail!(
@@ -232,6 +240,7 @@ pub fn merge_fits(files: &[(PathBuf, Value)], dir: &Path) -> Result<bool> {
             );
         }
         let f = StateFile::read(p)?;
+        seen.once(&f, p)?;
         let s = Stats::of(&f.meta, p)?;
         stats.frames += s.frames;
         stats.tuples += s.tuples;

@@ -44,18 +44,22 @@ fn merge_experiment(
     for note in shards::check_same_source(files)? {
         eprintln!("note: {note}");
     }
+    let (first, meta) = &files[0];
+    let exp = shards::experiment_of(&meta["source"], first)?;
     let mut acc = None;
+    let mut seen = shards::Seen::default();
     for (p, _) in files {
         if !quiet {
             eprintln!("adding {}", p.display());
         }
-        let part =
-            shards::part_of(StateFile::read(p)?).map_err(|e| anyhow!("{}: {e}", p.display()))?;
+        let f = StateFile::read(p)?;
+        let named = |e: String| anyhow!("{}: {e}", p.display());
+        shards::check::against(&exp, &f).map_err(named)?;
+        seen.once(&f, p)?;
+        let part = shards::part_of(f).map_err(named)?;
         shards::fold(&mut acc, part, p)?;
     }
     let part = acc.expect("at least one state");
-    let (first, meta) = &files[0];
-    let exp = shards::experiment_of(&meta["source"], first)?;
     let merged = shards::merged_experiment(&exp, &part);
     let o = pipeline::conclude_part(&merged, &part)?;
     let mut source = meta["source"].clone();

@@ -201,7 +201,7 @@ pub fn simulator(exp: &Single) -> Result<Simulator, SimError> {
 
 /// The learner's parameters of an experiment: maps and inverses, sub-cell
 /// flows when prediction uses them, 8-bit images over the code's range.
-fn learner_params(exp: &Single, encoding: &Encoding) -> LearnerParams {
+pub(crate) fn learner_params(exp: &Single, encoding: &Encoding) -> LearnerParams {
     let images = if exp.images_u8 {
         let range = match encoding {
             Encoding::PopCode(_) => [0.0, 1.0],

@@ -8,8 +8,10 @@
 //! by seed, then by content — so the result does not depend on the order
 //! they are given in or on how the work was scheduled.
 
+pub mod check;
+
 use super::pipeline::{self, Part};
-use crate::config::{Shard, Single};
+use crate::config::{MAX_SHARDS, Shard, Single};
 use crate::encoding::Encoding;
 use crate::state_file::StateFile;
 use crate::tuples::TupleStats;
@@ -233,6 +235,26 @@ pub fn check_same_source(files: &[(PathBuf, Value)]) -> Result<Vec<String>> {
         let shard: Option<Shard> = serde_json::from_value(m["source"]["shard"].clone())
             .with_context(|| format!("{}: meta.source.shard", f.display()))?;
         if let Some(s) = shard
+            && !(1..=MAX_SHARDS).contains(&s.count)
+        {
+            bail!(
+                "{}: meta.source.shard.count {}: must be in [1, {MAX_SHARDS}], as `--shards` is",
+                f.display(),
+                s.count
+            );
+        }
+        if let Some(s) = shard
+            && s.index >= s.count
+        {
+            bail!(
+                "{}: meta.source.shard.index {} of {}: must be in [0, {}]",
+                f.display(),
+                s.index,
+                s.count,
+                s.count - 1
+            );
+        }
+        if let Some(s) = shard
             && let Some(other) = seen.insert(s.index, f.clone())
         {
             bail!(
@@ -243,21 +265,44 @@ pub fn check_same_source(files: &[(PathBuf, Value)]) -> Result<Vec<String>> {
         }
     }
     let mut notes = Vec::new();
-    if let Some(n) = m0["source"]["shard"]["count"].as_u64() {
-        let missing: Vec<String> = (0..n)
-            .filter(|i| !seen.contains_key(i))
-            .map(|i| format!("{i}/{n}"))
-            .collect();
-        if !missing.is_empty() {
-            notes.push(format!(
-                "merging {} of {n} shards (missing {}): the result is learned on that part of the data",
-                seen.len(),
-                missing.join(", ")
-            ));
-        }
+    if let Some(n) = m0["source"]["shard"]["count"].as_u64()
+        && (seen.len() as u64) < n
+    {
+        notes.push(format!(
+            "merging {} of {n} shards (missing {}): the result is learned on that part of the data",
+            seen.len(),
+            missing_ranges(n, |i| seen.contains_key(&i))
+        ));
     }
     Ok(notes)
 }
+
+/// The shards of `0..n` not `present`, as ranges ("1/3", "3–9/10"), at
+/// most [`SHOWN_RANGES`] of them and how many more.
+fn missing_ranges(n: u64, present: impl Fn(u64) -> bool) -> String {
+    let mut ranges: Vec<(u64, u64)> = Vec::new();
+    for i in (0..n).filter(|&i| !present(i)) {
+        match ranges.last_mut() {
+            Some((_, end)) if *end + 1 == i => *end = i,
+            _ => ranges.push((i, i)),
+        }
+    }
+    let mut parts: Vec<String> = ranges
+        .iter()
+        .take(SHOWN_RANGES)
+        .map(|&(a, b)| match a == b {
+            true => format!("{a}/{n}"),
+            false => format!("{a}–{b}/{n}"),
+        })
+        .collect();
+    if ranges.len() > SHOWN_RANGES {
+        parts.push(format!("and {} more ranges", ranges.len() - SHOWN_RANGES));
+    }
+    parts.join(", ")
+}
+
+/// How many ranges of missing shards a note lists.
+const SHOWN_RANGES: usize = 8;
 
 fn short(v: &Value) -> String {
     let s = v.to_string();
@@ -265,6 +310,29 @@ fn short(v: &Value) -> String {
         format!("{}…", s.chars().take(60).collect::<String>())
     } else {
         s
+    }
+}
+
+/// The states added so far, by the digest of their statistics: the same
+/// data given twice (a state and its copy, whatever their names or
+/// metadata) would count twice.
+#[derive(Default)]
+pub struct Seen(std::collections::HashMap<u64, PathBuf>);
+
+impl Seen {
+    /// Note `f` (read from `file`); an error if its statistics were seen.
+    pub fn once(&mut self, f: &StateFile, file: &Path) -> Result<()> {
+        let Some(digest) = f.statistics_digest() else {
+            return Ok(());
+        };
+        if let Some(other) = self.0.insert(digest, file.to_path_buf()) {
+            bail!(
+                "{} and {}: the same learned statistics (identical sums and counts); merging them would count that data twice — give each state once",
+                other.display(),
+                file.display()
+            );
+        }
+        Ok(())
     }
 }
 

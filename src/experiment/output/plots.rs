@@ -17,11 +17,14 @@ pub(super) fn files(exp: &Single, o: &Outcome) -> Vec<(&'static str, &'static st
         ("diffeomorphisms.png", "diffeomorphisms"),
         ("uncertainty.png", "uncertainty"),
     ];
-    v.push(if is_scan(exp, o) {
-        ("scan_popcode.png", "scan")
-    } else {
-        ("observation.png", "observation")
-    });
+    // a state may hold no sample observation (a merged `fit`-less state)
+    if !o.sample_readings.is_empty() {
+        v.push(if is_scan(exp, o) {
+            ("scan_popcode.png", "scan")
+        } else {
+            ("observation.png", "observation")
+        });
+    }
     if exp.real.is_none() {
         v.push(("world.png", "world"));
     }
@@ -161,6 +164,9 @@ fn shade(exp: &Single, o: &Outcome) -> plot::Shade {
 
 /// A sample scan with its population code, or a sample observation.
 fn sample_observation(plots: &Path, exp: &Single, o: &Outcome) -> Result<(), OutputError> {
+    if o.sample_readings.is_empty() {
+        return Ok(());
+    }
     let mut img = Vec::new();
     o.encoding.encode(&o.sample_readings, &mut img);
     if let (Some(rf), Encoding::PopCode(pc)) = (exp.scenario.sensor.range_finder(), &o.encoding) {
