@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 /// Run the benchmark; `false` when `--check` is given and it fails.
 pub fn plan(a: PlanArgs) -> Result<bool> {
-    let exp = single(
+    let mut exp = single(
         load_with(&a.experiment, a.seed, None, &a.overrides.set)?,
         &a.experiment,
     )?;
@@ -34,7 +34,12 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
         .unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
     let outdir = OutDir::prepare(&dir, Kind::Plan)?;
     let learned = match &a.model {
-        Some(m) => from_model(m, &exp)?,
+        Some(m) => {
+            let (learned, interval) = from_model(m, &exp)?;
+            // the maps move the robot by what one such interval does
+            exp.interval_frames = interval;
+            learned
+        }
         None => learn(&exp, a.quiet)?,
     };
     let pb = cases_bar(total_work(&exp), a.quiet);
@@ -87,9 +92,11 @@ fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
 }
 
 /// A model file, checked against the experiment, with the tables and
-/// structure of the experiment's method.
-fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
+/// structure of the experiment's method, and the interval it was learned
+/// at.
+fn from_model(path: &Path, exp: &Single) -> Result<(Learned, usize)> {
     let (m, encoding) = super::predict::checked_model(path, exp)?;
+    let interval = super::predict::model_interval(&m, path, exp)?;
     let model = model_of(&m);
     let tables = model.tables(exp.method).ok_or_else(|| {
         anyhow!(
@@ -103,14 +110,15 @@ fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
         Some((i, _)) => i.clone(),
         None => m.maps.iter().map(Diffeo::inverse).collect(),
     };
-    Ok(Learned {
+    let learned = Learned {
         encoding,
         tau: model.tau(),
         maps: m.maps,
         inverses,
         tables,
         structure,
-    })
+    };
+    Ok((learned, interval))
 }
 
 /// plan.json, plan.md and the plots into `dir`.

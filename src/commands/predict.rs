@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// name>/predict/]: prediction.json (with the true held-out observations
 /// beside the predictions) and prediction.png.
 pub fn predict(a: &PredictArgs) -> Result<bool> {
-    let exp = single(
+    let mut exp = single(
         load_with(&a.experiment, a.seed, a.log.as_deref(), &a.overrides.set)?,
         &a.experiment,
     )?;
@@ -48,7 +48,11 @@ pub fn predict(a: &PredictArgs) -> Result<bool> {
         .unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
     let outdir = OutDir::prepare(&dir, Kind::Predict)?;
     let learned = match &a.model {
-        Some(m) => from_model(m, &exp)?,
+        Some(m) => {
+            let (learned, interval) = from_model(m, &exp)?;
+            exp.interval_frames = interval;
+            learned
+        }
         None => learn(&exp, a.quiet)?,
     };
     let span = seq.len() * exp.interval_frames + 1;
@@ -344,21 +348,53 @@ pub(super) fn checked_model(path: &Path, exp: &Single) -> Result<(ModelFile, Enc
     Ok((m, encoding))
 }
 
+/// The tuple interval a model was learned at (`meta.learner.
+/// tuple_interval_frames`, which an adapted interval changed), else the
+/// experiment's: one prediction step is one such interval. Said on
+/// stderr when it is not the experiment file's.
+pub(super) fn model_interval(m: &ModelFile, path: &Path, exp: &Single) -> Result<usize> {
+    let key = m.meta.pointer("/learner/tuple_interval_frames");
+    let Some(v) = key else {
+        return Ok(exp.interval_frames);
+    };
+    let most = exp.frames.max(1);
+    let k = v
+        .as_u64()
+        .filter(|k| (1..=most).contains(k))
+        .ok_or_else(|| {
+            anyhow!(
+                "--model {}: meta.learner.tuple_interval_frames is {v}; must be a whole number of frames in [1, {most}] (the experiment's training frames)",
+                path.display()
+            )
+        })? as usize;
+    if k != exp.interval_frames {
+        eprintln!(
+            "note: --model {} was learned at a tuple interval of {k} frames (the experiment file says {}): one step is {k} frames",
+            path.display(),
+            exp.interval_frames
+        );
+    }
+    Ok(k)
+}
+
 /// The maps, flows and encoding of a model file, checked against the
-/// experiment: same experiment name, alphabet and domain.
-fn from_model(path: &Path, exp: &Single) -> Result<Learned> {
+/// experiment: same experiment name, alphabet and domain; and the tuple
+/// interval it was learned at.
+fn from_model(path: &Path, exp: &Single) -> Result<(Learned, usize)> {
     let (m, encoding) = checked_model(path, exp)?;
+    let interval = model_interval(&m, path, exp)?;
     let subcell = exp.prediction.as_ref().is_some_and(|p| p.subcell);
     let flows = if subcell {
         m.flows.unwrap_or_default()
     } else {
         Vec::new()
     };
-    Ok(Learned {
+    let learned = Learned {
         encoding,
         maps: m.maps,
         flows,
-    })
+    };
+    Ok((learned, interval))
 }
 
 /// The `--commands` sequence as indices into `alphabet`.
