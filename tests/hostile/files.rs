@@ -341,12 +341,8 @@ fn fortran_order_and_compressed_models_analyse_like_the_stored_c_order_one() {
         let out = d.join(m.file_stem().unwrap());
         accepted(&["analyse", s(m), "--out", s(&out)]);
         for f in ["distance.csv", "anti_distance.csv"] {
-            assert_eq!(
-                std::fs::read(run.join(f)).unwrap(),
-                std::fs::read(out.join(f)).unwrap(),
-                "{}: {f}",
-                m.display()
-            );
+            let same = std::fs::read(run.join(f)).unwrap() == std::fs::read(out.join(f)).unwrap();
+            assert!(same, "{}: {f} differs", m.display());
         }
     }
 }
@@ -367,19 +363,27 @@ fn fortran_order_sums_merge_like_c_order_ones() {
     accepted(&["merge", s(&state()), "--out", s(&a), "--quiet"]);
     accepted(&["merge", s(&fortran), "--out", s(&b), "--quiet"]);
     for f in ["distance.csv", "state.npz", "model.npz"] {
-        assert_eq!(
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
-            "{f}"
-        );
+        let same = std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap();
+        assert!(same, "{f} differs");
     }
 }
 
+/// `analyse` a copy of the run's model changed by `forge`: exit 2 naming
+/// the copy and `names`.
+fn analyse_refused(forge: impl FnOnce(&mut ModelFile), names: &[&str]) {
+    let t = tempfile::tempdir().unwrap();
+    let p = forged_model(t.path(), "forged.npz", forge);
+    let out = t.path().join("a");
+    let mut all = vec!["forged.npz"];
+    all.extend(names);
+    refused(&["analyse", s(&p), "--out", s(&out)], &all);
+    assert!(!out.exists());
+}
+
 #[test]
-fn models_with_non_finite_duplicate_or_empty_parts_are_refused_by_array() {
+fn a_model_with_a_non_finite_flow_is_refused_by_predict() {
     let t = tempfile::tempdir().unwrap();
     let d = t.path();
-    let exp = fixture("small.toml");
     let nan_flow = forged_model(d, "nan_flow.npz", |m| {
         let f = &mut m.flows.as_mut().unwrap()[1];
         let mut disp = f.displacements().to_vec();
@@ -387,44 +391,45 @@ fn models_with_non_finite_duplicate_or_empty_parts_are_refused_by_array() {
         *f = dds::flow::Flow::new(f.domain(), disp);
     });
     let out = d.join("p");
-    let predict = |m: &Path| {
-        vec![
-            "predict".to_string(),
-            s(&exp).to_string(),
-            "--model".into(),
-            s(m).into(),
-            "--set".into(),
-            "duration_s=300".into(),
-            "--commands".into(),
-            "0,1 0,1".into(),
-            "--out".into(),
-            s(&out).into(),
-        ]
-    };
-    let args = predict(&nan_flow);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    refused(&args, &["nan_flow.npz", "`flow`", "command 1, cell 7"]);
-    let dup = forged_model(d, "dup.npz", |m| m.commands[1] = m.commands[0].clone());
     refused(
-        &["analyse", s(&dup), "--out", s(&out)],
-        &["dup.npz", "`commands`", "both"],
-    );
-    let inf = forged_model(d, "inf.npz", |m| m.commands[2][1] = f64::INFINITY);
-    refused(
-        &["analyse", s(&inf), "--out", s(&out)],
-        &["`commands`", "inf"],
-    );
-    let zero = forged_model(d, "zero.npz", |m| m.counts[3] = 0);
-    refused(
-        &["analyse", s(&zero), "--out", s(&out)],
-        &["`counts`", "command 3", "0 tuples"],
-    );
-    let margin = forged_model(d, "margin.npz", |m| m.certainty[0][4] = f32::NAN);
-    refused(
-        &["analyse", s(&margin), "--out", s(&out)],
-        &["`certainty`", "cell 4"],
+        &[
+            "predict",
+            s(&fixture("small.toml")),
+            "--model",
+            s(&nan_flow),
+            "--set",
+            "duration_s=300",
+            "--commands",
+            "0,1 0,1",
+            "--out",
+            s(&out),
+        ],
+        &["nan_flow.npz", "`flow`", "command 1, cell 7"],
     );
     assert!(!out.exists());
+}
+
+#[test]
+fn a_model_with_a_command_twice_is_refused() {
+    analyse_refused(
+        |m| m.commands[1] = m.commands[0].clone(),
+        &["`commands`", "commands 0 and 1 are both"],
+    );
+}
+
+#[test]
+fn a_model_with_a_non_finite_command_is_refused() {
+    analyse_refused(|m| m.commands[2][1] = f64::INFINITY, &["`commands`", "inf"]);
+}
+
+#[test]
+fn a_model_with_a_command_of_no_tuples_is_refused() {
+    analyse_refused(|m| m.counts[3] = 0, &["`counts`", "command 3", "0 tuples"]);
+}
+
+#[test]
+fn a_model_with_a_non_finite_margin_is_refused() {
+    analyse_refused(|m| m.certainty[0][4] = f32::NAN, &["`certainty`", "cell 4"]);
 }
 
 #[test]
@@ -458,7 +463,7 @@ fn predict_with_a_model_steps_by_the_models_own_interval() {
     let p: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("prediction.json")).unwrap())
             .unwrap();
-    assert_eq!(p["step_frames"].as_u64(), Some(k / 2), "{p}");
+    assert_eq!(p["step_frames"].as_u64(), Some(k / 2));
     let bad = forged_model(d, "bad.npz", |m| {
         m.meta["learner"]["tuple_interval_frames"] = 0.into()
     });
@@ -479,43 +484,98 @@ fn predict_with_a_model_steps_by_the_models_own_interval() {
     );
 }
 
-#[test]
-fn states_whose_meta_disagrees_with_their_arrays_or_experiment_are_refused() {
+/// Merge a copy of the run's state changed by `forge`: exit 2 naming the
+/// copy and `names`, nothing written.
+fn merge_refused(forge: impl FnOnce(&mut StateFile), names: &[&str]) {
     let t = tempfile::tempdir().unwrap();
-    let d = t.path();
-    let out = d.join("m");
-    let merge = |p: &Path, names: &[&str]| {
-        refused(&["merge", s(p), "--out", s(&out), "--quiet"], names);
-    };
-    let raw = forged_state(d, "raw.npz", |f| {
-        f.meta["encoding"] = serde_json::json!({"kind": "raw"})
-    });
-    merge(&raw, &["raw.npz", "meta.encoding.kind", "popcode"]);
-    let shard = forged_state(d, "shard.npz", |f| {
-        f.meta["source"]["shard"] = serde_json::json!({"index": 5, "count": 3})
-    });
-    merge(&shard, &["shard.npz", "shard.index 5 of 3"]);
-    let many = forged_state(d, "many.npz", |f| {
-        f.meta["source"]["shard"] = serde_json::json!({"index": 0, "count": 10_000_000})
-    });
-    merge(&many, &["many.npz", "shard.count 10000000", "4096"]);
-    let doubled = forged_state(d, "doubled.npz", |f| {
-        f.commands.iter_mut().flatten().for_each(|x| *x *= 2.0)
-    });
-    merge(&doubled, &["doubled.npz", "`commands`", "alphabet"]);
-    let cells = forged_state(d, "cells.npz", |f| {
-        let text = f.meta["source"]["experiment_text"].as_str().unwrap();
-        assert!(text.contains("cells = 48"));
-        f.meta["source"]["experiment_text"] = text.replace("cells = 48", "cells = 64").into();
-    });
-    merge(&cells, &["cells.npz", "domain", "45×64"]);
-    let zero = forged_state(d, "zero.npz", |f| with_counts(f, |c| c[2] = 0));
-    merge(&zero, &["zero.npz", "`counts`", "command 2"]);
-    let fewer = forged_state(d, "fewer.npz", |f| with_counts(f, |c| c[2] -= 1));
-    merge(&fewer, &["fewer.npz", "meta.tuples.tuples"]);
-    let sample = forged_state(d, "sample.npz", |f| f.sample_readings.truncate(3));
-    merge(&sample, &["sample.npz", "`sample_readings`", "3 values"]);
+    let p = forged_state(t.path(), "forged.npz", forge);
+    let out = t.path().join("m");
+    let mut all = vec!["forged.npz"];
+    all.extend(names);
+    refused(&["merge", s(&p), "--out", s(&out), "--quiet"], &all);
     assert!(!out.exists());
+}
+
+#[test]
+fn a_state_of_a_raw_encoding_for_a_population_code_is_refused() {
+    merge_refused(
+        |f| f.meta["encoding"] = serde_json::json!({"kind": "raw"}),
+        &["meta.encoding.kind", "popcode"],
+    );
+}
+
+#[test]
+fn a_shard_index_beyond_its_count_is_refused() {
+    merge_refused(
+        |f| f.meta["source"]["shard"] = serde_json::json!({"index": 5, "count": 3}),
+        &["shard.index 5 of 3"],
+    );
+}
+
+#[test]
+fn a_shard_count_beyond_the_clis_is_refused_and_missing_shards_are_summarised() {
+    merge_refused(
+        |f| f.meta["source"]["shard"] = serde_json::json!({"index": 0, "count": 10_000_000}),
+        &["shard.count 10000000", "4096"],
+    );
+    let t = tempfile::tempdir().unwrap();
+    let p = forged_state(t.path(), "part.npz", |f| {
+        f.meta["source"]["shard"] = serde_json::json!({"index": 1, "count": 4000})
+    });
+    let err = accepted(&["merge", s(&p), "--out", s(&t.path().join("m")), "--quiet"]);
+    let note = err
+        .lines()
+        .find(|l| l.starts_with("note: merging"))
+        .unwrap();
+    assert!(note.contains("missing 0/4000, 2–3999/4000)"), "{note}");
+    assert!(note.len() < 200, "{note}");
+}
+
+#[test]
+fn a_state_of_other_commands_is_refused() {
+    merge_refused(
+        |f| f.commands.iter_mut().flatten().for_each(|x| *x *= 2.0),
+        &["`commands`", "alphabet"],
+    );
+}
+
+#[test]
+fn a_state_on_another_domain_than_its_experiment_text_is_refused() {
+    merge_refused(
+        |f| {
+            let text = f.meta["source"]["experiment_text"].as_str().unwrap();
+            assert!(text.contains("cells = 48"));
+            f.meta["source"]["experiment_text"] = text.replace("cells = 48", "cells = 64").into();
+        },
+        &["domain", "45×48", "45×64"],
+    );
+}
+
+#[test]
+fn a_state_with_sums_but_no_count_is_refused() {
+    merge_refused(
+        |f| {
+            with_counts(f, |c| c[2] = 0);
+            f.meta["tuples"]["tuples"] = f.state.forward().counts.iter().sum::<u64>().into();
+        },
+        &["`counts`", "command 2", "non-zero `sums`"],
+    );
+}
+
+#[test]
+fn a_state_whose_tuple_count_disagrees_with_its_counts_is_refused() {
+    merge_refused(
+        |f| with_counts(f, |c| c[2] -= 1),
+        &["meta.tuples.tuples", "adds up to"],
+    );
+}
+
+#[test]
+fn a_state_whose_sample_is_not_one_observation_is_refused() {
+    merge_refused(
+        |f| f.sample_readings.truncate(3),
+        &["`sample_readings`", "3 values", "90 readings"],
+    );
 }
 
 #[test]
