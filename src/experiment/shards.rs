@@ -290,9 +290,12 @@ fn missing_ranges(n: u64, present: impl Fn(u64) -> bool) -> String {
     let mut parts: Vec<String> = ranges
         .iter()
         .take(SHOWN_RANGES)
-        .map(|&(a, b)| match a == b {
-            true => format!("{a}/{n}"),
-            false => format!("{a}–{b}/{n}"),
+        .map(|&(a, b)| {
+            if a == b {
+                format!("{a}/{n}")
+            } else {
+                format!("{a}–{b}/{n}")
+            }
         })
         .collect();
     if ranges.len() > SHOWN_RANGES {

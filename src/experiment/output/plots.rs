@@ -17,7 +17,7 @@ pub(super) fn files(exp: &Single, o: &Outcome) -> Vec<(&'static str, &'static st
         ("diffeomorphisms.png", "diffeomorphisms"),
         ("uncertainty.png", "uncertainty"),
     ];
-    // a state may hold no sample observation (a merged `fit`-less state)
+    // a learner state may hold no sample observation (`sample_readings`)
     if !o.sample_readings.is_empty() {
         v.push(if is_scan(exp, o) {
             ("scan_popcode.png", "scan")
