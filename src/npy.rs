@@ -30,14 +30,15 @@ pub(crate) struct Header {
 pub(crate) fn header(r: &mut impl Read, len: u64) -> Result<Header, String> {
     let mut pre = [0u8; 12];
     let short = |e: std::io::Error| format!("truncated or unreadable .npy prefix ({e})");
+    let head = len.min(8) as usize;
+    r.read_exact(&mut pre[..head]).map_err(short)?;
+    if head < 6 || &pre[..6] != b"\x93NUMPY" {
+        return Err("not a NumPy .npy file (no \\x93NUMPY magic at its start)".into());
+    }
     if len < 10 {
         return Err(format!(
             "truncated: {len} bytes, a NumPy .npy file starts with at least 10"
         ));
-    }
-    r.read_exact(&mut pre[..8]).map_err(short)?;
-    if &pre[..6] != b"\x93NUMPY" {
-        return Err("not a NumPy .npy array (no \\x93NUMPY magic at its start)".into());
     }
     let (prefix, header_len) = match pre[6] {
         1 => {
