@@ -122,11 +122,12 @@ fn learner(exp: &Single, f: &StateFile) -> Result<(), String> {
             format!("{:?}", want.images),
         );
     }
-    if (p.learn_inverses, p.flows) != (want.learn_inverses, want.flows) {
+    // (`flows` follows whether the run predicts: shards never do)
+    if p.learn_inverses != want.learn_inverses {
         return differ(
-            "learn_inverses, flows",
-            format!("{}, {}", p.learn_inverses, p.flows),
-            format!("{}, {}", want.learn_inverses, want.flows),
+            "learn_inverses",
+            p.learn_inverses.to_string(),
+            want.learn_inverses.to_string(),
         );
     }
     if p.aggregation != want.aggregation {
