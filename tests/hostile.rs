@@ -11,6 +11,8 @@
 //! adds the shipped scenarios, more values and more log corruptions.
 
 mod common;
+#[path = "hostile/files.rs"]
+mod files;
 #[path = "hostile/logs.rs"]
 mod logs;
 use common::{bin, fixture};
