@@ -112,9 +112,12 @@ impl ModelFile {
             cause,
         };
         let f = std::fs::File::create(path).map_err(io)?;
-        let mut zip = zip::ZipWriter::new(std::io::BufWriter::new(f));
+        let mut zip = zip::ZipWriter::new(crate::npz::Abandon::new(std::io::BufWriter::new(f)));
         self.write_to(&mut zip).map_err(io)?;
-        let mut inner = zip.finish().map_err(|e| io(std::io::Error::other(e)))?;
+        let mut inner = zip
+            .finish()
+            .map_err(|e| io(std::io::Error::other(e)))?
+            .into_inner();
         inner.flush().map_err(io)
     }
 

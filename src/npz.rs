@@ -8,6 +8,77 @@ use std::io::{Read, Seek, Write};
 /// The largest array read, in elements.
 pub(crate) const MAX_ELEMENTS: u64 = 1 << 32;
 
+/// The writer under a zip archive: it passes its first error on, then
+/// takes every later write and seek as a sink would. An archive abandoned
+/// on an error (a full disk) is finalised by `zip`'s drop, which would
+/// otherwise fail again and print `ZipWriter::drop: …` to stderr, glued
+/// before the command's own error.
+pub(crate) struct Abandon<W> {
+    inner: W,
+    failed: bool,
+    pos: u64,
+    end: u64,
+}
+
+impl<W> Abandon<W> {
+    pub(crate) fn new(inner: W) -> Self {
+        Abandon {
+            inner,
+            failed: false,
+            pos: 0,
+            end: 0,
+        }
+    }
+
+    pub(crate) fn into_inner(self) -> W {
+        self.inner
+    }
+
+    fn moved(&mut self, pos: u64) -> u64 {
+        self.pos = pos;
+        self.end = self.end.max(pos);
+        pos
+    }
+}
+
+impl<W: Write> Write for Abandon<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.failed {
+            self.moved(self.pos + buf.len() as u64);
+            return Ok(buf.len());
+        }
+        let n = self.inner.write(buf).inspect_err(|_| self.failed = true)?;
+        self.moved(self.pos + n as u64);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.failed {
+            return Ok(());
+        }
+        self.inner.flush().inspect_err(|_| self.failed = true)
+    }
+}
+
+impl<W: Seek> Seek for Abandon<W> {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        use std::io::SeekFrom;
+        if !self.failed {
+            let p = self.inner.seek(to).inspect_err(|_| self.failed = true)?;
+            if let SeekFrom::End(d) = to {
+                self.end = p.saturating_add_signed(-d);
+            }
+            return Ok(self.moved(p));
+        }
+        let p = match to {
+            SeekFrom::Start(p) => p,
+            SeekFrom::Current(d) => self.pos.saturating_add_signed(d),
+            SeekFrom::End(d) => self.end.saturating_add_signed(d),
+        };
+        Ok(self.moved(p))
+    }
+}
+
 pub(crate) fn zip_options() -> zip::write::SimpleFileOptions {
     zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Stored)

@@ -183,7 +183,7 @@ impl StateFile {
     }
 
     fn write_to<W: Write + Seek>(&self, w: &mut W) -> std::io::Result<()> {
-        let mut zip = zip::ZipWriter::new(w);
+        let mut zip = zip::ZipWriter::new(crate::npz::Abandon::new(w));
         let s = &self.state;
         let shape = sums_shape(s);
         put_statistics(&mut zip, "", &shape, s.forward())?;

@@ -11,6 +11,8 @@
 //! adds the shipped scenarios, more values and more log corruptions.
 
 mod common;
+#[path = "hostile/outputs.rs"]
+mod outputs;
 use common::{bin, fixture};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -216,7 +216,7 @@ pub fn analyse(
     contrast: Option<f64>,
 ) -> Result<bool> {
     let dir = out.unwrap_or_else(|| model.with_file_name("analyse"));
-    let outdir = OutDir::prepare(&dir, Kind::Analyse)?;
+    let outdir = OutDir::prepare_apart(&dir, Kind::Analyse, &[("the model", model)])?;
     let m = ModelFile::read(model)?;
     let (method, contrast) = method_and_contrast(&m, method, contrast)?;
     let source = format!("model `{}`", model.display());

@@ -41,7 +41,8 @@ pub fn curve(a: CurveArgs) -> Result<bool> {
     let dir = a
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(format!("curve-{name}")));
-    let outdir = OutDir::prepare(&dir, Kind::Curve)?;
+    let outdir =
+        OutDir::prepare_apart(&dir, Kind::Curve, &[("the experiment file", &a.experiment)])?;
     let pb = bar(curve::total_frames(&jobs), a.quiet, &name);
     let t = Instant::now();
     let records = curve::run_all(&jobs, &|k| pb.inc(k));

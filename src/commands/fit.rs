@@ -77,8 +77,19 @@ fn method_of(settings: &Value) -> Result<(Method, f64)> {
 /// `diffeolab fit`.
 pub fn fit(a: FitArgs) -> Result<bool> {
     let dir = a.out.clone().unwrap_or_else(|| "results/fit".into());
-    let state_out = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
-    let outdir = OutDir::prepare(&dir, Kind::Fit)?;
+    let inputs = [
+        ("--frames", a.frames.as_path()),
+        ("--commands", a.commands.as_path()),
+    ];
+    let state_out = (a.state.as_deref())
+        .map(|s| {
+            OutFile::prepare_state_apart(
+                s,
+                &[&inputs[..], &[("--out", dir.as_path())][..]].concat(),
+            )
+        })
+        .transpose()?;
+    let outdir = OutDir::prepare_apart(&dir, Kind::Fit, &inputs)?;
     let frames = fit::read_frames(&a.frames, a.wrap)?;
     let commands = fit::read_commands(&a.commands)?;
     let params = LearnerParams {

@@ -54,8 +54,19 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
         exp = exp.shard_part(Shard { index, count });
     }
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
-    let state = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
-    let outdir = OutDir::prepare(&dir, Kind::Run)?;
+    let inputs = [
+        ("the experiment file", experiment.as_path()),
+        ("--log", log.as_path()),
+    ];
+    let state = (a.state.as_deref())
+        .map(|s| {
+            OutFile::prepare_state_apart(
+                s,
+                &[&inputs[..], &[("--out", dir.as_path())][..]].concat(),
+            )
+        })
+        .transpose()?;
+    let outdir = OutDir::prepare_apart(&dir, Kind::Run, &inputs)?;
     let tmp = outdir.path().to_path_buf();
     let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
     let calibrated = pipeline::shard_encoding(&exp)?;

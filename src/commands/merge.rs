@@ -14,7 +14,12 @@ use std::path::PathBuf;
 
 /// `diffeolab merge`.
 pub fn merge(a: MergeArgs) -> Result<bool> {
-    let outdir = OutDir::prepare(&a.out, Kind::Run)?;
+    let inputs: Vec<(&str, &std::path::Path)> = a
+        .states
+        .iter()
+        .map(|p| ("the state", p.as_path()))
+        .collect();
+    let outdir = OutDir::prepare_apart(&a.out, Kind::Merge, &inputs)?;
     let mut files = Vec::new();
     for p in &a.states {
         let meta = StateFile::read_meta(p)?;

@@ -117,6 +117,22 @@ pub fn finish_single(
     Ok(sum)
 }
 
+/// What an experiment reads, with how the user named it: its file and the
+/// real logs of its runs (an output must lie apart from them).
+pub fn inputs_of<'a>(file: &'a Path, exp: &'a Experiment) -> Vec<(&'static str, &'a Path)> {
+    let runs: Vec<&Single> = match exp {
+        Experiment::Single(s) => vec![&**s],
+        Experiment::Combined { runs, .. } => runs.iter().collect(),
+    };
+    let mut v = vec![("the experiment file", file)];
+    v.extend(
+        runs.into_iter()
+            .filter_map(|r| r.real.as_ref())
+            .map(|r| ("the log", r.path.as_path())),
+    );
+    v
+}
+
 /// Write a learner state to its checked place (beside it, then renamed).
 pub fn write_state(
     f: &diffeolab::experiment::outdir::OutFile,

@@ -32,7 +32,9 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
-    let outdir = OutDir::prepare(&dir, Kind::Plan)?;
+    let mut inputs = vec![("the experiment file", a.experiment.as_path())];
+    inputs.extend(a.model.as_deref().map(|m| ("--model", m)));
+    let outdir = OutDir::prepare_apart(&dir, Kind::Plan, &inputs)?;
     let learned = match &a.model {
         Some(m) => from_model(m, &exp)?,
         None => learn(&exp, a.quiet)?,

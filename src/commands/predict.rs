@@ -46,7 +46,11 @@ pub fn predict(a: &PredictArgs) -> Result<bool> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(&exp.name).join("predict"));
-    let outdir = OutDir::prepare(&dir, Kind::Predict)?;
+    let mut inputs = vec![("the experiment file", a.experiment.as_path())];
+    inputs.extend(exp.real.as_ref().map(|r| ("the log", r.path.as_path())));
+    inputs.extend(a.log.as_deref().map(|l| ("--log", l)));
+    inputs.extend(a.model.as_deref().map(|m| ("--model", m)));
+    let outdir = OutDir::prepare_apart(&dir, Kind::Predict, &inputs)?;
     let learned = match &a.model {
         Some(m) => from_model(m, &exp)?,
         None => learn(&exp, a.quiet)?,

@@ -2,7 +2,7 @@
 //! or each part of a combined one.
 
 use super::args::RunArgs;
-use super::{bar, finish_single, load_with, write_state};
+use super::{bar, finish_single, inputs_of, load_with, write_state};
 use anyhow::{Context, Result, bail};
 use diffeolab::experiment::check::{Experiment, Single};
 use diffeolab::experiment::outdir::OutFile;
@@ -44,8 +44,17 @@ pub fn run(a: RunArgs) -> Result<bool> {
         );
     }
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
-    let state = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
-    let outdir = OutDir::prepare(&dir, Kind::Run)?;
+    let mut inputs = inputs_of(experiment, &exp);
+    inputs.extend(log.map(|l| ("--log", l)));
+    let state = (a.state.as_deref())
+        .map(|s| {
+            OutFile::prepare_state_apart(
+                s,
+                &[&inputs[..], &[("--out", dir.as_path())][..]].concat(),
+            )
+        })
+        .transpose()?;
+    let outdir = OutDir::prepare_apart(&dir, Kind::Run, &inputs)?;
     let tmp = outdir.path().to_path_buf();
     let how = How {
         shards: a.shards,

@@ -22,7 +22,7 @@ pub fn sweep(a: SweepArgs) -> Result<bool> {
     let dir = a
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&sw.name));
-    let outdir = OutDir::prepare(&dir, Kind::Sweep)?;
+    let outdir = OutDir::prepare_apart(&dir, Kind::Sweep, &[("the sweep file", path)])?;
     let pb = bar(sweep::total_frames(&sw), a.quiet, &sw.name);
     let t = Instant::now();
     let o = sweep::run_some(&sw, a.shard, &|k| pb.inc(k))?;
@@ -46,7 +46,8 @@ pub fn sweep(a: SweepArgs) -> Result<bool> {
 
 /// Merge the shard directories `dirs` into `out`.
 fn merge(dirs: &[PathBuf], out: &Path, check: bool) -> Result<bool> {
-    let outdir = OutDir::prepare(out, Kind::Sweep)?;
+    let inputs: Vec<(&str, &Path)> = dirs.iter().map(|d| ("--merge", d.as_path())).collect();
+    let outdir = OutDir::prepare_apart(out, Kind::Sweep, &inputs)?;
     let (sw, o) = sweep::shard::merge(dirs)?;
     report(&sw, &o, out, outdir, Instant::now(), check)
 }

@@ -102,6 +102,7 @@ fn combined(
     let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     ctx.chain.push(canonical(path));
     let mut parts = Vec::new();
+    let mut names: Vec<(String, &String)> = Vec::new();
     for r in runs {
         let run = dir.join(r);
         let c = canonical(&run);
@@ -137,6 +138,19 @@ fn combined(
                 "a combined experiment cannot include another",
             ));
         }
+        // Each run is written to its own directory, named after it.
+        if let Some((_, first)) = names.iter().find(|(n, _)| *n == part.name) {
+            return Err(invalid(
+                path,
+                "runs",
+                format!("\"{r}\""),
+                format!(
+                    "names its experiment `{}`, as \"{first}\" does; each run is written to a directory of its name, so give the runs different names",
+                    part.name
+                ),
+            ));
+        }
+        names.push((part.name.clone(), r));
         parts.push(part.runs.pop().expect("one run"));
     }
     ctx.chain.pop();
