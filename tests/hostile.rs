@@ -15,6 +15,8 @@ mod common;
 mod files;
 #[path = "hostile/logs.rs"]
 mod logs;
+#[path = "hostile/outputs.rs"]
+mod outputs;
 use common::{bin, fixture};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -83,9 +83,20 @@ fn checked_contrast(contrast: f64) -> Result<f64> {
 /// `diffeolab fit`.
 pub fn fit(a: FitArgs) -> Result<bool> {
     let dir = a.out.clone().unwrap_or_else(|| "results/fit".into());
-    let state_out = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
+    let inputs = [
+        ("--frames", a.frames.as_path()),
+        ("--commands", a.commands.as_path()),
+    ];
+    let state_out = (a.state.as_deref())
+        .map(|s| {
+            OutFile::prepare_state_apart(
+                s,
+                &[&inputs[..], &[("--out", dir.as_path())][..]].concat(),
+            )
+        })
+        .transpose()?;
     checked_contrast(a.contrast)?;
-    let outdir = OutDir::prepare(&dir, Kind::Fit)?;
+    let outdir = OutDir::prepare_apart(&dir, Kind::Fit, &inputs)?;
     let frames = fit::read_frames(&a.frames, a.wrap)?;
     let (commands, header) = fit::read_commands_with_header(&a.commands)?;
     if let Some(h) = &header {
