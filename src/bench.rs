@@ -84,61 +84,23 @@ impl std::fmt::Display for LearnBenchResult {
     }
 }
 
-/// Memory assumed when `/proc/meminfo` cannot be read: 8 GiB.
-pub const FALLBACK_RAM_BYTES: u64 = 8 << 30;
+pub use crate::memory::format_gb;
 
-/// The most memory a learner may take, bytes: `DIFFEOLAB_MEMORY_LIMIT`
-/// (bytes, or a number with a `K`, `M`, `G` or `T` suffix, powers of 1024)
-/// if set, else 3/4 of the machine's RAM (`MemTotal` of `/proc/meminfo`,
-/// [`FALLBACK_RAM_BYTES`] if it cannot be read). A set but malformed
-/// variable is an error, never ignored.
-pub fn memory_limit_bytes() -> Result<u64, String> {
-    if let Some(v) = std::env::var_os("DIFFEOLAB_MEMORY_LIMIT") {
-        let text = v.to_string_lossy();
-        return parse_memory(&text).ok_or_else(|| {
-            format!(
-                "DIFFEOLAB_MEMORY_LIMIT = \"{text}\": give a number of bytes, optionally with a K, M, G or T suffix (e.g. 16G)"
-            )
-        });
-    }
-    let total = std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|m| {
-            m.lines()
-                .find_map(|l| l.strip_prefix("MemTotal:"))
-                .and_then(|v| v.trim().strip_suffix("kB"))
-                .and_then(|v| v.trim().parse::<u64>().ok())
-        })
-        .map_or(FALLBACK_RAM_BYTES, |kb| kb.saturating_mul(1024));
-    Ok(total / 4 * 3)
-}
-
-fn parse_memory(s: &str) -> Option<u64> {
-    let s = s.trim();
-    let (num, mult) = match s.char_indices().last()? {
-        (i, 'K' | 'k') => (&s[..i], 1u64 << 10),
-        (i, 'M' | 'm') => (&s[..i], 1 << 20),
-        (i, 'G' | 'g') => (&s[..i], 1 << 30),
-        (i, 'T' | 't') => (&s[..i], 1 << 40),
-        _ => (s, 1),
-    };
-    let v: f64 = num.trim().parse().ok()?;
-    (v.is_finite() && v > 0.0 && v * (mult as f64) < 1.8e19).then(|| (v * mult as f64) as u64)
-}
-
-/// Bytes as decimal gigabytes, one decimal ("61.5 GB").
-pub fn format_gb(bytes: u64) -> String {
-    format!("{:.1} GB", bytes as f64 / 1e9)
-}
+/// Most frames per repetition of `bench learn`.
+pub const MAX_LEARN_FRAMES: usize = 1_000_000;
+/// Most repetitions of a benchmark.
+pub const MAX_REPEAT: usize = 100;
+/// Most cell × window-cell pairs one repetition of `bench learn` feeds
+/// (frames × height × width × window²): about two minutes on one core.
+pub const MAX_LEARN_PAIRS: f64 = 1e12;
 
 /// Why a benchmark cannot run.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
     /// The learner would not fit in memory.
     #[error(
-        "--height {height} --width {width} --window {window}: the {images} learner would need {}; the limit is {} (DIFFEOLAB_MEMORY_LIMIT or 3/4 of RAM); use a smaller domain or window",
-        format_gb(*needed),
-        format_gb(*limit)
+        "--height {height} --width {width} --window {window}: the {images} learner would need {}; the limit is {limit}; use a smaller --height, --width or --window",
+        format_gb(*needed)
     )]
     Memory {
         /// Domain rows.
@@ -151,8 +113,8 @@ pub enum BenchError {
         images: &'static str,
         /// Bytes needed.
         needed: u64,
-        /// Bytes allowed.
-        limit: u64,
+        /// Bytes allowed, and why.
+        limit: crate::memory::Limit,
     },
     /// `DIFFEOLAB_MEMORY_LIMIT` is malformed.
     #[error("{0}")]
@@ -171,40 +133,16 @@ pub enum BenchError {
 
 /// Run the learner benchmark on the current rayon pool.
 pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
-    if b.window % 2 == 0 || b.window == 0 {
-        return Err(BenchError::Invalid {
-            flag: "window",
-            value: b.window,
-            message: "the window side must be odd (2r + 1)".into(),
-        });
-    }
-    for (flag, v) in [("height", b.height), ("width", b.width)] {
-        if v < b.window {
-            return Err(BenchError::Invalid {
-                flag,
-                value: v,
-                message: format!("must be at least the window side ({})", b.window),
-            });
-        }
-    }
-    if b.repeat == 0 {
-        return Err(BenchError::Invalid {
-            flag: "repeat",
-            value: 0,
-            message: "need at least one repetition".into(),
-        });
-    }
-    if b.frames == 0 {
-        return Err(BenchError::Invalid {
-            flag: "frames",
-            value: 0,
-            message: "need at least one frame".into(),
-        });
-    }
+    check_sizes(b)?;
     let d = Domain::new_2d(b.height, true, b.width, true);
     let r = b.window / 2;
     let w = SearchWindow { rows: r, cols: r };
-    check_memory(b, &d, &w, memory_limit_bytes().map_err(BenchError::Limit)?)?;
+    check_memory(
+        b,
+        &d,
+        &w,
+        crate::memory::limit().map_err(BenchError::Limit)?,
+    )?;
     let shift = ((r as i32) / 2 + 1).min(r as i32);
     let truth = Diffeo::translation(d, shift, -(shift - 1).max(0));
     let threads = rayon::current_num_threads();
@@ -260,13 +198,55 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     ))
 }
 
+/// Refuse an even window, sizes below one and work beyond the maxima
+/// ([`MAX_LEARN_FRAMES`], [`MAX_REPEAT`], [`MAX_LEARN_PAIRS`]).
+fn check_sizes(b: &LearnBench) -> Result<(), BenchError> {
+    let invalid = |flag, value, message: String| BenchError::Invalid {
+        flag,
+        value,
+        message,
+    };
+    if b.window % 2 == 0 || b.window == 0 {
+        return Err(invalid(
+            "window",
+            b.window,
+            "the window side must be odd (2r + 1)".into(),
+        ));
+    }
+    for (flag, v) in [("height", b.height), ("width", b.width)] {
+        if v < b.window {
+            let m = format!("must be at least the window side ({})", b.window);
+            return Err(invalid(flag, v, m));
+        }
+    }
+    for (flag, v, max) in [
+        ("repeat", b.repeat, MAX_REPEAT),
+        ("frames", b.frames, MAX_LEARN_FRAMES),
+    ] {
+        if v == 0 || v > max {
+            return Err(invalid(flag, v, format!("give 1 to {max}")));
+        }
+    }
+    let pairs = b.frames as f64 * b.height as f64 * b.width as f64 * (b.window as f64).powi(2);
+    if pairs > MAX_LEARN_PAIRS {
+        return Err(invalid(
+            "frames",
+            b.frames,
+            format!(
+                "--frames × --height × --width × --window² = {pairs:.3e} cell × window-cell pairs per repetition; at most {MAX_LEARN_PAIRS:e}: fewer frames or a smaller domain"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Refuse a setup whose learner and synthetic pairs would take more than
-/// `limit` bytes, before allocating anything.
+/// `limit` allows, before allocating anything.
 fn check_memory(
     b: &LearnBench,
     d: &Domain,
     w: &SearchWindow,
-    limit: u64,
+    limit: crate::memory::Limit,
 ) -> Result<(), BenchError> {
     let (learner, value_bytes) = if b.u8 {
         (crate::estimator_u8::memory_bytes(d, w, 1), 1)
@@ -277,7 +257,7 @@ fn check_memory(
         .saturating_mul(2 * value_bytes)
         .saturating_mul(d.len() as u64);
     let needed = learner.saturating_add(pairs);
-    if needed > limit {
+    if needed > limit.bytes {
         return Err(BenchError::Memory {
             height: b.height,
             width: b.width,
@@ -329,12 +309,19 @@ mod tests {
         };
         let d = Domain::new_2d(4000, true, 4000, true);
         let w = SearchWindow { rows: 15, cols: 15 };
-        let e = check_memory(&b, &d, &w, 16 << 30).unwrap_err().to_string();
+        let limit = crate::memory::Limit {
+            bytes: 16 << 30,
+            source: crate::memory::Source::Env,
+        };
+        let e = check_memory(&b, &d, &w, limit).unwrap_err().to_string();
         assert!(e.contains("--height 4000 --width 4000 --window 31"), "{e}");
         assert!(e.contains("f32 learner would need 71.0 GB"), "{e}");
-        assert!(e.contains("the limit is 17.2 GB"), "{e}");
+        assert!(
+            e.contains("the limit is 17.2 GB (DIFFEOLAB_MEMORY_LIMIT)"),
+            "{e}"
+        );
         let b8 = LearnBench { u8: true, ..b };
-        let e = check_memory(&b8, &d, &w, 16 << 30).unwrap_err().to_string();
+        let e = check_memory(&b8, &d, &w, limit).unwrap_err().to_string();
         assert!(e.contains("u8 learner would need"), "{e}");
         let small = LearnBench {
             height: 32,
@@ -344,7 +331,7 @@ mod tests {
         };
         let d = Domain::new_2d(32, true, 32, true);
         let w = SearchWindow { rows: 2, cols: 2 };
-        assert!(check_memory(&small, &d, &w, 16 << 30).is_ok());
+        assert!(check_memory(&small, &d, &w, limit).is_ok());
     }
 
     #[test]
@@ -371,12 +358,33 @@ mod tests {
     }
 
     #[test]
-    fn memory_limits_parse() {
-        assert_eq!(parse_memory("16G"), Some(16 << 30));
-        assert_eq!(parse_memory("1000"), Some(1000));
-        assert_eq!(parse_memory("1.5k"), Some(1536));
-        assert_eq!(parse_memory("lots"), None);
-        assert_eq!(parse_memory("-1G"), None);
-        assert_eq!(parse_memory("inf"), None);
+    fn sizes_beyond_the_maxima_are_refused() {
+        let b = LearnBench {
+            height: 100,
+            width: 100,
+            window: 15,
+            frames: 200,
+            repeat: 3,
+            u8: false,
+        };
+        assert!(check_sizes(&b).is_ok());
+        let too_many = LearnBench {
+            frames: MAX_LEARN_FRAMES + 1,
+            ..b.clone()
+        };
+        let e = check_sizes(&too_many).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!("--frames {}: give 1 to 1000000", MAX_LEARN_FRAMES + 1)
+        );
+        let big = LearnBench {
+            height: 2000,
+            width: 2000,
+            window: 31,
+            frames: 1000,
+            ..b
+        };
+        let e = check_sizes(&big).unwrap_err().to_string();
+        assert!(e.contains("at most 1e12"), "{e}");
     }
 }

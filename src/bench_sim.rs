@@ -71,15 +71,72 @@ impl std::fmt::Display for SimBenchResult {
     }
 }
 
+/// Most rays of the benchmark's range-finder (as a scenario's sensor).
+pub const MAX_RAYS: usize = 100_000;
+/// Most scans and frames per repetition.
+pub const MAX_FRAMES: usize = 1_000_000;
+/// Most pedestrians (as a scenario's `world.movers`).
+pub const MAX_MOVERS: usize = 200;
+/// Most ray casts per repetition (rays × frames): a few minutes.
+pub const MAX_CASTS: f64 = 1e9;
+
 /// Why the simulator benchmark cannot run.
 #[derive(Debug, thiserror::Error)]
 pub enum SimBenchError {
     /// A count is zero.
     #[error("--{0} 0: give at least 1")]
     Zero(&'static str),
+    /// A size beyond its maximum.
+    #[error("--{flag} {value}: {message}")]
+    TooLarge {
+        /// Flag name.
+        flag: &'static str,
+        /// Value given.
+        value: usize,
+        /// The maximum and why.
+        message: String,
+    },
     /// The bench world has no free start.
     #[error("{0}")]
     Sim(#[from] crate::sim::SimError),
+}
+
+/// Refuse zero counts and sizes beyond the maxima ([`MAX_RAYS`],
+/// [`MAX_FRAMES`], [`MAX_MOVERS`], [`crate::bench::MAX_REPEAT`],
+/// [`MAX_CASTS`]), before anything is built.
+fn check_sizes(b: &SimBench) -> Result<(), SimBenchError> {
+    for (flag, v) in [("rays", b.rays), ("frames", b.frames), ("repeat", b.repeat)] {
+        if v == 0 {
+            return Err(SimBenchError::Zero(flag));
+        }
+    }
+    let too_large = |flag, value, message| SimBenchError::TooLarge {
+        flag,
+        value,
+        message,
+    };
+    for (flag, v, max) in [
+        ("rays", b.rays, MAX_RAYS),
+        ("frames", b.frames, MAX_FRAMES),
+        ("movers", b.movers, MAX_MOVERS),
+        ("repeat", b.repeat, crate::bench::MAX_REPEAT),
+    ] {
+        if v > max {
+            return Err(too_large(flag, v, format!("at most {max}")));
+        }
+    }
+    let casts = b.rays as f64 * b.frames as f64;
+    if casts > MAX_CASTS {
+        return Err(too_large(
+            "frames",
+            b.frames,
+            format!(
+                "--rays {} × --frames {} = {casts:.3e} ray casts per repetition; at most {MAX_CASTS:e}: fewer frames or rays",
+                b.rays, b.frames
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn bench_world(movers: usize) -> World {
@@ -118,11 +175,7 @@ fn best(repeat: usize, mut f: impl FnMut() -> f64) -> f64 {
 
 /// Run the simulator benchmark on the current rayon pool.
 pub fn sim(b: &SimBench) -> Result<SimBenchResult, SimBenchError> {
-    for (flag, v) in [("rays", b.rays), ("frames", b.frames), ("repeat", b.repeat)] {
-        if v == 0 {
-            return Err(SimBenchError::Zero(flag));
-        }
-    }
+    check_sizes(b)?;
     let threads = rayon::current_num_threads();
     let world = bench_world(0);
     let rf = RangeFinder::full_circle(b.rays);
@@ -191,4 +244,41 @@ pub fn sim(b: &SimBench) -> Result<SimBenchResult, SimBenchError> {
         sim_movers_frames_per_s: frames(b.movers)?,
         camera_2d_frames_per_s,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_beyond_the_maxima_are_refused_before_building() {
+        let b = SimBench {
+            rays: 360,
+            frames: 4000,
+            movers: 10,
+            repeat: 3,
+        };
+        assert!(check_sizes(&b).is_ok());
+        let e = |b: SimBench| check_sizes(&b).unwrap_err().to_string();
+        let rays = SimBench {
+            rays: 100_000_000,
+            ..b.clone()
+        };
+        assert_eq!(e(rays), "--rays 100000000: at most 100000");
+        let frames = SimBench {
+            frames: 1_000_000_000_000,
+            ..b.clone()
+        };
+        assert_eq!(e(frames), "--frames 1000000000000: at most 1000000");
+        let casts = SimBench {
+            rays: 100_000,
+            frames: 100_000,
+            ..b.clone()
+        };
+        assert!(e(casts).contains("1.000e10 ray casts per repetition; at most 1e9"));
+        assert_eq!(
+            e(SimBench { repeat: 0, ..b }),
+            "--repeat 0: give at least 1"
+        );
+    }
 }

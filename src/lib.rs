@@ -23,6 +23,7 @@ pub mod bench;
 pub mod bench_sim;
 pub mod config;
 pub mod experiment;
+pub mod memory;
 pub mod model_file;
 pub(crate) mod npz;
 pub mod nuisance;

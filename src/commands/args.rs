@@ -161,10 +161,14 @@ pub enum BenchCommand {
         /// Search window side in cells (odd: 2r + 1).
         #[arg(long, default_value_t = 15)]
         window: usize,
-        /// Frames to feed per repetition.
+        /// Frames to feed per repetition, at most 1 000 000 (and frames ×
+        /// height × width × window² at most 1e12). The learner must fit the
+        /// memory limit (DIFFEOLAB_MEMORY_LIMIT or 3/4 of RAM, `ulimit -v`,
+        /// the cgroup's memory.max).
         #[arg(long, default_value_t = 200)]
         frames: usize,
-        /// Repetitions; frames_per_s is the best, frames_per_s_median the median.
+        /// Repetitions, at most 100; frames_per_s is the best,
+        /// frames_per_s_median the median.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
         /// Worker threads [default: all cores].
@@ -182,16 +186,17 @@ pub enum BenchCommand {
     /// sim_movers_frames_per_s=, camera_2d_frames_per_s= and their ratios
     /// to static_scans_per_s.
     Sim {
-        /// Rays of the range-finder.
+        /// Rays of the range-finder, at most 100 000.
         #[arg(long, default_value_t = 360)]
         rays: usize,
-        /// Scans (and frames, over all simulators) per repetition.
+        /// Scans (and frames, over all simulators) per repetition, at most
+        /// 1 000 000 (and rays × frames at most 1e9).
         #[arg(long, default_value_t = 4000)]
         frames: usize,
-        /// Pedestrians in the moving world.
+        /// Pedestrians in the moving world, at most 200.
         #[arg(long, default_value_t = 10)]
         movers: usize,
-        /// Repetitions; the best is reported.
+        /// Repetitions, at most 100; the best is reported.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
         /// Worker threads [default: all cores].

@@ -20,6 +20,7 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
     let (experiment, set, log) = (&a.experiment, &a.overrides.set, &a.log);
     let (out, quiet, check) = (a.results.out, a.results.quiet, a.results.check);
     refuse_real_log_experiment(experiment)?;
+    refuse_scenario_overrides(set, log)?;
     let reader = LogReader::open(log)?;
     let h = reader.header().clone();
     let mut exp = single(load(experiment, None, set)?, experiment)?;
@@ -113,6 +114,23 @@ fn refuse_real_log_experiment(path: &Path) -> Result<()> {
     }
     Ok(())
 }
+/// A log's data were simulated with the scenario `simulate` was given: a
+/// `--set scenario.…` would describe other data than the log holds (the
+/// report would state a noise or a speed the data do not have).
+fn refuse_scenario_overrides(set: &[String], log: &Path) -> Result<()> {
+    use diffeolab::config::overrides::{Override, Target};
+    let overrides = Override::parse_all(set)?;
+    if let Some(o) = overrides.iter().find(|o| o.target == Target::Scenario) {
+        bail!(
+            "--set {}: {} was simulated with the scenario it records; a scenario override would describe other data than the log holds — simulate again with `--set {}` and learn that log",
+            o.flag,
+            log.display(),
+            o.flag
+        );
+    }
+    Ok(())
+}
+
 /// The log must come from this experiment: name, robot, sensor, rate,
 /// alphabet and (at the log's seed) world.
 fn check_log_matches(log: &Path, h: &Header, exp: &Single, experiment: &Path) -> Result<()> {

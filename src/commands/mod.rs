@@ -64,6 +64,7 @@ pub fn load_with(
     log: Option<&Path>,
     set: &[String],
 ) -> Result<Experiment> {
+    diffeolab::config::kind::expect_experiment(path)?;
     let loaded = check::load_experiment_set(path, log, set)?;
     let mut e = diffeolab::experiment::real::measure(loaded)?;
     if let Some(s) = seed {

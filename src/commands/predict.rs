@@ -331,6 +331,14 @@ pub(super) fn checked_model(path: &Path, exp: &Single) -> Result<(ModelFile, Enc
         ),
         (e, _) => e.clone(),
     };
+    if let (Encoding::PopCode(own), Encoding::PopCode(exp_pc)) = (&encoding, &exp.encoding)
+        && let Some(d) = popcode_difference(own, exp_pc)
+    {
+        bail!(
+            "--model {}: it was learned with a population code of {d}; predict with the settings it was learned with (drop the --set that changes [popcode])",
+            path.display()
+        );
+    }
     if encoding.domain() != m.domain() {
         bail!(
             "--model {}: its domain is {}×{}, the experiment's {}×{}",
@@ -342,6 +350,44 @@ pub(super) fn checked_model(path: &Path, exp: &Single) -> Result<(ModelFile, Enc
         );
     }
     Ok((m, encoding))
+}
+
+/// How the population code a model was learned with differs from the
+/// experiment's ("48 cells where the experiment has 32"), if it does. The
+/// centres' knots are the model's own (calibrated on its data): only
+/// their kind must agree.
+fn popcode_difference(model: &PopCode, exp: &PopCode) -> Option<String> {
+    let near = |a: f32, b: f32| (a - b).abs() <= 1e-6 * a.abs().max(b.abs());
+    let kind = |c: &diffeolab::popcode::Centres| match c {
+        diffeolab::popcode::Centres::Uniform => "uniform",
+        diffeolab::popcode::Centres::Quantiles(_) => "quantiles",
+    };
+    let what = [
+        (
+            "readings",
+            model.readings.to_string(),
+            exp.readings.to_string(),
+        ),
+        ("rows", model.rows.to_string(), exp.rows.to_string()),
+        ("cells", model.cells.to_string(), exp.cells.to_string()),
+        (
+            "centres",
+            kind(&model.centres).into(),
+            kind(&exp.centres).into(),
+        ),
+    ];
+    if let Some((name, m, e)) = what.iter().find(|(_, m, e)| m != e) {
+        return Some(format!("{m} {name} where the experiment has {e}"));
+    }
+    let floats = [
+        ("lower end (m)", model.lo, exp.lo),
+        ("upper end (m)", model.hi, exp.hi),
+        ("kernel σ (m)", model.sigma, exp.sigma),
+    ];
+    floats
+        .iter()
+        .find(|(_, m, e)| !near(*m, *e))
+        .map(|(name, m, e)| format!("{name} {m} where the experiment has {e}"))
 }
 
 /// The maps, flows and encoding of a model file, checked against the

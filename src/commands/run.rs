@@ -43,6 +43,9 @@ pub fn run(a: RunArgs) -> Result<bool> {
             experiment.display()
         );
     }
+    if let Some(n) = a.shards {
+        check_shards(&exp, n)?;
+    }
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
     let state = a.state.as_deref().map(OutFile::prepare_state).transpose()?;
     let outdir = OutDir::prepare(&dir, Kind::Run)?;
@@ -63,6 +66,20 @@ pub fn run(a: RunArgs) -> Result<bool> {
     outdir.commit()?;
     eprintln!("results in {}", dir.display());
     Ok(ok || !check)
+}
+
+/// `--shards N` fits every simulated run of `exp`, checked before
+/// anything is simulated.
+fn check_shards(exp: &Experiment, n: u64) -> Result<()> {
+    let runs = match exp {
+        Experiment::Single(s) => std::slice::from_ref(&**s),
+        Experiment::Combined { runs, .. } => runs.as_slice(),
+    };
+    for s in runs.iter().filter(|s| s.real.is_none()) {
+        s.check_shards(n)
+            .map_err(|m| anyhow::anyhow!("--shards {n}: {m}"))?;
+    }
+    Ok(())
 }
 
 /// Each run in its own directory under `dir`; the combined summary.json

@@ -18,6 +18,7 @@ pub fn sweep(a: SweepArgs) -> Result<bool> {
         return merge(&a.merge, &out, a.check);
     }
     let path = a.sweep.as_deref().expect("clap requires a sweep file");
+    diffeolab::config::kind::expect_sweep(path)?;
     let sw = sweep::load_sweep_set(path, a.seed, &a.overrides.set)?;
     let dir = a
         .out

@@ -409,6 +409,26 @@ impl Single {
         s
     }
 
+    /// Refuse a split into `count` shards that leaves a shard without a
+    /// single tuple (fewer than `interval_frames + 1` frames), before
+    /// anything is simulated; the message names both sides.
+    pub fn check_shards(&self, count: u64) -> Result<(), String> {
+        let need = self.interval_frames as u64 + 1;
+        let fewest = self.frames / count.max(1);
+        if fewest >= need {
+            return Ok(());
+        }
+        Err(format!(
+            "{}: {} training frames ({} s at {} Hz) in {count} shards leave {fewest} frames in a shard; each needs at least {need} (one tuple: the tuple interval is {} frames), so give at most {} shards or lengthen duration_s",
+            self.name,
+            self.frames,
+            self.duration_s,
+            self.scenario.rate_hz,
+            self.interval_frames,
+            self.frames / need
+        ))
+    }
+
     /// The population code, for a range-finder experiment.
     pub fn popcode(&self) -> Option<&PopCode> {
         match &self.encoding {

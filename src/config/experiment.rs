@@ -255,6 +255,7 @@ pub fn check_single(
     real: Option<RealLog>,
 ) -> Result<Single, ConfigError> {
     let simulated = real.is_none();
+    keys_of_kind(p, f, simulated)?;
     let (seed, duration_s, frames) = run_length(p, f, &scenario, real.as_ref())?;
     let (min_hold, max_hold) = policy(p, f, duration_s, simulated)?;
     let to_frames = |s: f64| ((s * scenario.rate_hz).round() as usize).max(1);
@@ -269,7 +270,13 @@ pub fn check_single(
     let window = window(p, &l, &domain)?;
     let alphabet = alphabet(p, &l, real.as_ref())?;
     let (contrast, method) = structure(p, f)?;
-    let prediction = prediction(p, f, &scenario, simulated, interval_s, frames, &alphabet)?;
+    let run = RunLength {
+        duration_s,
+        frames,
+        interval_s,
+        simulated,
+    };
+    let prediction = prediction(p, f, &scenario, run, &alphabet)?;
     let images_u8 = images(p, &l)?;
     if simulated {
         total_steps(p, &scenario, duration_s, frames, prediction.as_ref())?;
@@ -279,6 +286,9 @@ pub fn check_single(
         n_commands: alphabet.len(),
         images_u8,
         interval_frames,
+        frames,
+        calibration_frames: calibration_frames.unwrap_or(0),
+        readings: scenario.sensor.readings(),
     };
     check_size(p, &l, &domain, &learner, prediction.as_ref())?;
     let expected = expected(p, f, &alphabet, simulated)?;
@@ -457,16 +467,29 @@ fn structure(p: &Path, f: &ExperimentFile) -> Result<(f64, Method), ConfigError>
     Ok((contrast, method))
 }
 
+/// The run's length as `[prediction]` needs it.
+#[derive(Clone, Copy)]
+struct RunLength {
+    duration_s: f64,
+    frames: u64,
+    interval_s: f64,
+    simulated: bool,
+}
+
 /// `[prediction]`: held-out frames, horizons, the known-cell bound.
 fn prediction(
     p: &Path,
     f: &ExperimentFile,
     scenario: &Scenario,
-    simulated: bool,
-    interval_s: f64,
-    frames: u64,
+    run: RunLength,
     alphabet: &[[f64; 2]],
 ) -> Result<Option<Prediction>, ConfigError> {
+    let RunLength {
+        duration_s,
+        frames,
+        interval_s,
+        simulated,
+    } = run;
     let pr = f.prediction.clone().unwrap_or_default();
     if !pr.enabled.unwrap_or(default::PREDICTION_ENABLED) {
         return Ok(None);
@@ -478,6 +501,7 @@ fn prediction(
         MAX_DURATION_S,
         "s",
     )?;
+    holdout_within_run(p, pr.holdout_s, duration_s, simulated)?;
     let mut horizons = Vec::new();
     let given = pr.horizons.clone().unwrap_or(default::HORIZONS.to_vec());
     for (k, &h) in given.iter().enumerate() {
@@ -530,6 +554,68 @@ fn prediction(
         subcell: pr.subcell.unwrap_or(default::SUBCELL),
         null_identity: pr.null_identity.unwrap_or(default::NULL_IDENTITY),
     }))
+}
+
+/// Refuse a key that has no effect for this kind of experiment (given in
+/// the file or by `--set`): it would be listed as applied yet change
+/// nothing.
+fn keys_of_kind(p: &Path, f: &ExperimentFile, simulated: bool) -> Result<(), ConfigError> {
+    let pc = f.popcode.as_ref();
+    let pr = f.prediction.as_ref();
+    let no_effect: &[(&str, Option<String>, &str)] = if simulated {
+        &[
+            (
+                "popcode.max_range",
+                pc.and_then(|x| x.max_range).map(num),
+                "has no effect on a simulated experiment: its code spans the range-finder's sensor.min_range to sensor.max_range (set scenario.sensor.max_range); popcode.max_range applies to real logs",
+            ),
+            (
+                "odometry",
+                f.odometry.as_ref().map(|_| "(given)".to_string()),
+                "has no effect on a simulated experiment: its commands are the alphabet's (learner.commands); [odometry] applies to real logs",
+            ),
+        ]
+    } else {
+        &[
+            (
+                "prediction.holdout_s",
+                pr.and_then(|x| x.holdout_s).map(num),
+                "has no effect on a real log: its held-out part is log.holdout_fraction of the log",
+            ),
+            (
+                "policy",
+                f.policy.as_ref().map(|_| "(given)".to_string()),
+                "has no effect on a real log: its commands are what the robot did (from [odometry]); [policy] applies to simulated experiments",
+            ),
+        ]
+    };
+    match no_effect.iter().find(|(_, v, _)| v.is_some()) {
+        Some((key, Some(value), why)) => Err(invalid(p, key, value, *why)),
+        _ => Ok(()),
+    }
+}
+
+/// A given `prediction.holdout_s` of a simulation is shorter than its
+/// training run (`duration_s`).
+fn holdout_within_run(
+    p: &Path,
+    given: Option<f64>,
+    duration_s: f64,
+    simulated: bool,
+) -> Result<(), ConfigError> {
+    let Some(h) = given else { return Ok(()) };
+    if simulated && h >= duration_s {
+        return Err(invalid(
+            p,
+            "prediction.holdout_s",
+            num(h),
+            format!(
+                "must be shorter than the training run, duration_s = {} s (the held-out part is simulated after it)",
+                num(duration_s)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A simulation's integration steps, training and held-out, at most

@@ -25,6 +25,7 @@ pub struct ScenarioFile {
 #[serde(deny_unknown_fields)]
 pub struct WorldSection {
     /// Arena width and height, metres. Each in [1, 1000].
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub arena: Option<[f64; 2]>,
     /// Number of obstacles, in [0, 1000]. A world must place at least 90 %
     /// of them (rounded up; [`crate::world::MIN_PLACED_FRACTION`]) or the
@@ -32,6 +33,7 @@ pub struct WorldSection {
     pub obstacles: Option<i64>,
     /// Obstacle size range, metres: `[min, max]` with
     /// 0 < min ≤ max ≤ the smaller arena side.
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub obstacle_size: Option<[f64; 2]>,
     /// Minimum free space between obstacles, metres, in [0, half the
     /// smaller arena side].
@@ -82,6 +84,7 @@ pub struct RobotSection {
     /// (x in [radius, width − radius], y likewise), |heading_deg| ≤ 360,
     /// and the pose must be in free space in the generated world (checked
     /// when the run starts).
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub start: Option<[f64; 3]>,
 }
 
@@ -93,6 +96,7 @@ pub struct SensorSection {
     pub kind: String,
     /// Camera-2d: image `[width, height]`, pixels, each in [2, 1000],
     /// width × height ≤ 100 000; default [64, 48].
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub image: Option<[i64; 2]>,
     /// Camera-2d: height of the optical centre above the floor, metres, in
     /// (0, 2.4] (below the 2.5 m walls); default 0.5.
@@ -101,6 +105,7 @@ pub struct SensorSection {
     pub pixels: Option<i64>,
     /// Field sampler: sensel grid `[rows, cols]`, each in [2, 10 000],
     /// rows × cols ≤ 100 000.
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub grid: Option<[i64; 2]>,
     /// Field sampler: distance between sensels, metres: positive, and the
     /// grid spans at most 1000 m (spacing ≤ 1000 / (max(rows, cols) − 1)).
@@ -142,6 +147,7 @@ pub struct SensorSection {
     pub angular_jitter_deg: Option<f64>,
     /// Mounting pose `[x, y, heading_deg]`: finite, |x|, |y| ≤ 1000 m,
     /// |heading_deg| ≤ 360.
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub mount: Option<[f64; 3]>,
     /// Blocked angular intervals.
     pub occlusions: Option<Vec<OcclusionEntry>>,
@@ -255,6 +261,7 @@ pub struct OdometrySection {
     /// "unicycle" (v, ω from poses) or "differential-drive" (wheel ticks).
     pub model: String,
     /// Deadbands of the two components; default: from the data.
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub deadband: Option<[f64; 2]>,
     /// Differential drive: ticks per wheel turn.
     pub ticks_per_turn: Option<f64>,
@@ -360,6 +367,7 @@ pub struct LearnerSection {
     /// (domain × window × commands) must fit in memory: at most
     /// `DIFFEOLAB_MEMORY_LIMIT` (bytes, or with a K/M/G/T suffix) or 3/4
     /// of RAM, checked before anything is allocated.
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub search_radius_cells: Option<[i64; 2]>,
     /// Search radius as a fraction of each domain side (the paper's M), in
     /// (0, 1); the same memory bound applies.
@@ -380,12 +388,14 @@ pub struct LearnerSection {
     pub aggregation: Option<String>,
     /// The pooling radius in cells `[rows, columns]`, each in [0, 16]
     /// (default [3, 3]).
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub aggregation_radius_cells: Option<[i64; 2]>,
     /// A cell moves only if its best cost beats staying put by this
     /// fraction (0, the default, is the paper's plain argmin), in [0, 1).
     pub still_preference: Option<f64>,
     /// Command alphabet: list of `[a, b]`; default: the 9 canonical
     /// commands. Values in [-1, 1], distinct, at least 2.
+    #[serde(default, deserialize_with = "super::exact::opt")]
     pub commands: Option<Vec<[f64; 2]>>,
     /// "f32" (default) or "u8": images quantised to 8 bits and learned by
     /// the exact 8-bit learner (faster; see `estimator_u8`).
@@ -407,13 +417,13 @@ pub struct StructureSection {
 #[serde(deny_unknown_fields)]
 pub struct ExpectedSection {
     /// Null commands.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::exact::req")]
     pub null_commands: Vec<[f64; 2]>,
     /// Redundant groups.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::exact::req")]
     pub redundant_groups: Vec<Vec<[f64; 2]>>,
     /// Reversible pairs.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::exact::req")]
     pub reversible_pairs: Vec<[[f64; 2]; 2]>,
 }
 
@@ -463,8 +473,9 @@ pub struct CommandsSection {
     pub permute: Option<String>,
     /// One axis map per axis: "identity", "exp", "quadratic", "cube".
     pub per_axis: Option<Vec<String>>,
-    /// A 2×2 matrix `M`, `u' = M u`.
-    pub linear: Option<[[f64; 2]; 2]>,
+    /// A 2×2 matrix `M`, `u' = M u` (commands are 2-D: any other size
+    /// is refused).
+    pub linear: Option<Vec<Vec<f64>>>,
 }
 
 /// `observations = { map = ..., ... }`.

@@ -85,23 +85,24 @@ pub(crate) fn check_learner_memory(
     n_commands: usize,
     images_u8: bool,
     buffered_images: u64,
-    limit: u64,
+    frame_bytes: u64,
+    limit: crate::memory::Limit,
 ) -> Result<(), ConfigError> {
-    let needed = learner_memory_bytes(domain, window, n_commands, images_u8, buffered_images);
-    if needed > limit {
+    let needed = learner_memory_bytes(domain, window, n_commands, images_u8, buffered_images)
+        .saturating_add(frame_bytes);
+    if needed > limit.bytes {
         return Err(invalid(
             file,
             key,
             format!("[{}, {}]", window.rows, window.cols),
             format!(
-                "the {} learner of {n_commands} commands (and its inverse) on the {}×{} domain with a {}×{} window would need {}; the limit is {} (DIFFEOLAB_MEMORY_LIMIT or 3/4 of RAM); use a smaller window, fewer popcode rows or cells, or a smaller sensor",
+                "the {} learner of {n_commands} commands (and its inverse) on the {}×{} domain with a {}×{} window, and the frames it keeps, would need {}; the limit is {limit}; use a smaller window, fewer popcode rows or cells, or a smaller sensor",
                 if images_u8 { "u8" } else { "f32" },
                 domain.rows.len,
                 domain.cols.len,
                 2 * window.rows + 1,
                 2 * window.cols + 1,
-                crate::bench::format_gb(needed),
-                crate::bench::format_gb(limit)
+                crate::memory::format_gb(needed),
             ),
         ));
     }
@@ -425,6 +426,22 @@ pub(crate) struct LearnerSize<'a> {
     pub images_u8: bool,
     /// Frames between a tuple's observations.
     pub interval_frames: usize,
+    /// Training frames (each keeps its position in the trajectory).
+    pub frames: u64,
+    /// Frames buffered whole to calibrate quantile centres.
+    pub calibration_frames: u64,
+    /// Readings per frame.
+    pub readings: usize,
+}
+
+/// Bytes of the frames a run keeps besides the learner: the trajectory
+/// (two f32 a frame, twice that while its vector grows) and the frames
+/// buffered whole for calibration (readings and the frame's own fields).
+fn frame_bytes(s: &LearnerSize) -> u64 {
+    let frame = (4 * s.readings + std::mem::size_of::<crate::sim::Frame>()) as u64;
+    s.frames
+        .saturating_mul(16)
+        .saturating_add(s.calibration_frames.saturating_mul(frame))
 }
 
 /// The learner, its inverse and the buffered images fit the memory limit.
@@ -444,8 +461,7 @@ pub(crate) fn check_size(
                 + 1
                 + 2 * (s.n_commands * pr.horizons.len()) as u64
         });
-    let limit = crate::bench::memory_limit_bytes()
-        .map_err(|m| invalid(p, "learner", "(the learner)", m))?;
+    let limit = crate::memory::limit().map_err(|m| invalid(p, "learner", "(the learner)", m))?;
     check_learner_memory(
         p,
         window_key(l),
@@ -454,6 +470,7 @@ pub(crate) fn check_size(
         s.n_commands,
         s.images_u8,
         buffered_images,
+        frame_bytes(s),
         limit,
     )
 }

@@ -15,8 +15,10 @@
 pub mod checked;
 pub mod defaults;
 pub mod error;
+pub(crate) mod exact;
 pub mod experiment;
 pub mod file;
+pub mod kind;
 pub mod learner;
 pub mod log;
 pub mod overrides;

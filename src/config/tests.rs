@@ -174,8 +174,12 @@ fn oversized_learner_is_refused() {
     let w = SearchWindow { rows: 7, cols: 7 };
     let p = Path::new("e.toml");
     let key = "learner.search_radius_cells";
-    assert!(check_learner_memory(p, key, &d, &w, 9, false, 11, 1 << 30).is_ok());
-    let e = check_learner_memory(p, key, &d, &w, 9, false, 11, 1 << 20)
+    let limit = |bytes| crate::memory::Limit {
+        bytes,
+        source: crate::memory::Source::AddressSpace(4 << 30),
+    };
+    assert!(check_learner_memory(p, key, &d, &w, 9, false, 11, 0, limit(1 << 30)).is_ok());
+    let e = check_learner_memory(p, key, &d, &w, 9, false, 11, 0, limit(1 << 20))
         .unwrap_err()
         .to_string();
     assert!(
@@ -183,7 +187,8 @@ fn oversized_learner_is_refused() {
         "{e}"
     );
     assert!(
-        e.contains("would need") && e.contains("the limit is 0.0 GB"),
+        e.contains("would need")
+            && e.contains("the limit is 0.0 GB (the address-space limit `ulimit -v` of 4.3 GB"),
         "{e}"
     );
 }

@@ -71,6 +71,25 @@ struct FrameLine {
     y: Vec<Option<f32>>,
 }
 
+impl FrameLine {
+    fn of(f: &Frame) -> FrameLine {
+        FrameLine {
+            k: f.index,
+            t: f.t,
+            pose: [f.pose.x, f.pose.y, f.pose.theta],
+            u: f.command,
+            contact: f.contact,
+            y: f.readings.iter().map(|&v| Some(v)).collect(),
+        }
+    }
+}
+
+/// The bytes `f` takes in a log, its newline included: times the frames of
+/// a run, about the log's size (to check before writing one).
+pub fn frame_bytes(f: &Frame) -> u64 {
+    serde_json::to_vec(&FrameLine::of(f)).map_or(0, |v| v.len() as u64 + 1)
+}
+
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct EndLine {
@@ -162,14 +181,7 @@ impl LogWriter {
 
     /// Append a frame.
     pub fn write(&mut self, f: &Frame) -> Result<(), LogError> {
-        let line = FrameLine {
-            k: f.index,
-            t: f.t,
-            pose: [f.pose.x, f.pose.y, f.pose.theta],
-            u: f.command,
-            contact: f.contact,
-            y: f.readings.iter().map(|&v| Some(v)).collect(),
-        };
+        let line = FrameLine::of(f);
         let io = |source| LogError::Io {
             file: self.tmp.clone(),
             source,

@@ -227,6 +227,35 @@ fn check_variant(
     }
 }
 
+/// A `linear` command map as a 2×2 matrix: commands are 2-D, so any
+/// other size is refused (naming both dimensions), not cut to fit.
+fn linear_2x2(
+    p: &Path,
+    key: &str,
+    variant: &str,
+    m: &[Vec<f64>],
+) -> Result<[[f64; 2]; 2], ConfigError> {
+    let cols: Vec<usize> = m.iter().map(Vec::len).collect();
+    if m.len() != 2 || cols.iter().any(|&c| c != 2) {
+        let shape = match cols
+            .iter()
+            .all(|&c| c == cols.first().copied().unwrap_or(0))
+        {
+            true => format!("{}×{}", m.len(), cols.first().copied().unwrap_or(0)),
+            false => format!("{} rows of {cols:?} entries", m.len()),
+        };
+        return Err(invalid(
+            p,
+            &format!("{key}.linear"),
+            format!("{m:?}"),
+            format!(
+                "variant \"{variant}\": a {shape} map for 2-D commands ([a, b]); give a 2×2 matrix, one row and one column per command component"
+            ),
+        ));
+    }
+    Ok([[m[0][0], m[0][1]], [m[1][0], m[1][1]]])
+}
+
 /// A variant's `commands = { ... }`.
 fn commands_nuisance(
     p: &Path,
@@ -283,7 +312,7 @@ fn commands_nuisance(
             CommandMap::PerAxis(m)
         }
         _ => {
-            let m = c.linear.expect("given");
+            let m = linear_2x2(p, &k, &v.name, c.linear.as_ref().expect("given"))?;
             for (r, row) in m.iter().enumerate() {
                 for (c, x) in row.iter().enumerate() {
                     coefficient(p, &format!("{k}.linear[{r}][{c}]"), &v.name, *x)?;
