@@ -11,6 +11,7 @@
 //! adds the shipped scenarios, more values and more log corruptions.
 
 mod common;
+#[path = "hostile/limits.rs"]
 mod limits;
 use common::{bin, fixture};
 use std::path::{Path, PathBuf};

@@ -54,12 +54,13 @@ fn log_plan(path: &Path, frames: u64, frame_bytes: u64) -> Result<LogPlan> {
     Ok(LogPlan { bytes })
 }
 
-/// Bytes as "377 MB" or "1.2 GB" (decimal units).
+/// Bytes as "377 MB", "1.2 GB" or "10.8 TB" (decimal units).
 fn format_bytes(b: u64) -> String {
     match b {
         0..1_000_000 => format!("{:.0} kB", b as f64 / 1e3),
         1_000_000..1_000_000_000 => format!("{:.0} MB", b as f64 / 1e6),
-        _ => format!("{:.1} GB", b as f64 / 1e9),
+        1_000_000_000..1_000_000_000_000 => format!("{:.1} GB", b as f64 / 1e9),
+        _ => format!("{:.1} TB", b as f64 / 1e12),
     }
 }
 

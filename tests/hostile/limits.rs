@@ -134,7 +134,7 @@ fn holdout_is_checked_against_the_run() {
         ],
         &[
             "--set prediction.holdout_s=1e6",
-            "prediction.holdout_s = 1e6",
+            "prediction.holdout_s = 1000000",
             "duration_s = 60 s",
         ],
     );
@@ -368,18 +368,11 @@ fn learn_refuses_scenario_overrides_of_a_recorded_log() {
 }
 
 #[test]
-fn a_long_simulation_states_its_log_size_and_refuses_a_full_disk() {
+fn a_log_larger_than_the_free_disk_is_refused_before_writing() {
     let d = tempfile::tempdir().unwrap();
     let s = small();
-    // 1e6 s at 10 Hz: 10 million frames of 90 readings, a log of tens of
-    // GB: refused when the file system has less free, else stated first.
-    let free = rustix::fs::statvfs(d.path())
-        .map(|st| st.f_bavail * st.f_frsize)
-        .unwrap();
-    if free > 20_000_000_000 {
-        eprintln!("{free} bytes free: the full-disk case is not exercised");
-        return;
-    }
+    // 10 million frames of 100 000 rays: about 10 TB, more than any disk
+    // the tests run on; refused at once, nothing written.
     refused(
         d.path(),
         &[
@@ -392,12 +385,50 @@ fn a_long_simulation_states_its_log_size_and_refuses_a_full_disk() {
             "duration_s=1e6",
             "--set",
             "prediction.enabled=false",
+            "--set",
+            "scenario.sensor.rays=100000",
+            "--set",
+            "popcode.rows=50",
         ],
         &[
-            "l.jsonl",
-            "the log of 10000000 frames would take about",
+            "l.jsonl: the log of 10000000 frames would take about",
+            "bytes a frame",
             "free",
         ],
     );
     assert!(!d.path().join("l.jsonl").exists());
+}
+
+#[test]
+fn a_long_simulation_states_its_log_size_first() {
+    use std::io::BufRead;
+    let d = tempfile::tempdir().unwrap();
+    let s = small();
+    // 1e4 s: 102 400 frames, about 110 MB; the first line says so before
+    // the simulation starts (the case stops there).
+    let mut child = bin()
+        .args([
+            "simulate",
+            &s,
+            "--out",
+            "l.jsonl",
+            "--set",
+            "duration_s=1e4",
+        ])
+        .current_dir(d.path())
+        .stdin(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let first = std::io::BufReader::new(stderr).lines().next();
+    let _ = child.kill();
+    let _ = child.wait();
+    let first = first.unwrap().unwrap();
+    assert!(
+        first.starts_with(
+            "simulating 102400 frames (10000 s of data): the log l.jsonl will take about"
+        ) && first.ends_with(" MB"),
+        "{first}"
+    );
 }
