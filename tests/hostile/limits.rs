@@ -13,12 +13,17 @@ const AS_KB: u64 = 4 << 20;
 /// The longest a refusal may take.
 const QUICK: Duration = Duration::from_secs(30);
 
+/// The longest any case may run before it is stopped (a hang fails).
+const STOP: Duration = Duration::from_secs(60);
+
 /// Run the binary with `args` in `dir` under `ulimit -v` (no
-/// DIFFEOLAB_MEMORY_LIMIT): exit status, stderr and the time taken.
+/// DIFFEOLAB_MEMORY_LIMIT), stopped after [`STOP`]: exit status (-1 when
+/// killed), stderr and the time taken.
 fn limited(dir: &Path, args: &[&str]) -> (i32, String, Duration) {
+    use std::io::Read;
     let program = bin().get_program().to_owned();
     let t = Instant::now();
-    let out = Command::new("sh")
+    let mut child = Command::new("sh")
         .arg("-c")
         .arg(format!("ulimit -v {AS_KB}; exec \"$0\" \"$@\""))
         .arg(program)
@@ -26,10 +31,28 @@ fn limited(dir: &Path, args: &[&str]) -> (i32, String, Duration) {
         .current_dir(dir)
         .env_remove("DIFFEOLAB_MEMORY_LIMIT")
         .stdin(Stdio::null())
-        .output()
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
         .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    (out.status.code().unwrap_or(-1), err, t.elapsed())
+    let mut pipe = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut err = String::new();
+        let _ = pipe.read_to_string(&mut err);
+        err
+    });
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s.code().unwrap_or(-1);
+        }
+        if t.elapsed() > STOP {
+            let _ = child.kill();
+            let _ = child.wait();
+            break -1;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    (status, reader.join().unwrap(), t.elapsed())
 }
 
 /// `limited`, asserting a quick exit 2 whose message has every `want`.
