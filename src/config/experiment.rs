@@ -583,6 +583,14 @@ fn keys_of_kind(p: &Path, f: &ExperimentFile, simulated: bool) -> Result<(), Con
                 "has no effect on a real log: its held-out part is log.holdout_fraction of the log",
             ),
             (
+                "learner.skip_contacts",
+                f.learner
+                    .as_ref()
+                    .and_then(|l| l.skip_contacts)
+                    .map(|b| b.to_string()),
+                "has no effect on a real log: it records no contacts (a gap in the log already drops its tuples)",
+            ),
+            (
                 "policy",
                 f.policy.as_ref().map(|_| "(given)".to_string()),
                 "has no effect on a real log: its commands are what the robot did (from [odometry]); [policy] applies to simulated experiments",

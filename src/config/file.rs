@@ -290,6 +290,8 @@ pub struct PredictionSection {
     /// Held-out seconds simulated after the training data, in (0, 1e6],
     /// long enough to hold every command for the longest horizon plus one
     /// interval; training and held-out frames together are at most 1e8.
+    /// Given, shorter than `duration_s`; refused for a real log (its
+    /// held-out part is `log.holdout_fraction`).
     pub holdout_s: Option<f64>,
     /// Horizons, in tuple intervals: increasing, each in [1, 1000].
     pub horizons: Option<Vec<i64>>,
@@ -335,7 +337,8 @@ pub struct PopCodeSection {
     pub cells: Option<i64>,
     /// Kernel σ as a fraction of the range, in (0, 10].
     pub sigma_fraction: Option<f64>,
-    /// Real logs: the upper end of the code's range, metres.
+    /// Real logs: the upper end of the code's range, metres (refused for a
+    /// simulation, whose code spans its sensor's range).
     pub max_range: Option<f64>,
     /// "uniform" (the paper: cells uniform in metres) or "quantiles"
     /// (cells uniform over the readings' distribution, calibrated on data).
@@ -364,9 +367,11 @@ pub struct LearnerSection {
     pub adapt_interval: Option<bool>,
     /// Search radius in cells `[rows, columns]` (window side 2r+1), each in
     /// [0, 10 000] and fitting the domain. The learner and its inverse
-    /// (domain × window × commands) must fit in memory: at most
-    /// `DIFFEOLAB_MEMORY_LIMIT` (bytes, or with a K/M/G/T suffix) or 3/4
-    /// of RAM, checked before anything is allocated.
+    /// (domain × window × commands) and the frames kept must fit in
+    /// memory: at most `DIFFEOLAB_MEMORY_LIMIT` (bytes, or with a K/M/G/T
+    /// suffix; else 3/4 of RAM), what `ulimit -v` leaves and 3/4 of the
+    /// cgroup's `memory.max` ([`crate::memory`]), checked before anything
+    /// is allocated.
     #[serde(default, deserialize_with = "super::exact::opt")]
     pub search_radius_cells: Option<[i64; 2]>,
     /// Search radius as a fraction of each domain side (the paper's M), in
@@ -375,7 +380,8 @@ pub struct LearnerSection {
     /// Oracle, for comparison: drop tuples with a contact inside, as the
     /// simulator's contact flag says (information the learner does not
     /// have otherwise; default false). Without it blocked motion is
-    /// handled from the observations (`still_gate`).
+    /// handled from the observations (`still_gate`). Refused for a real
+    /// log, which records no contacts.
     pub skip_contacts: Option<bool>,
     /// Drop a tuple whose mean |y_{k+L} − y_k| is below this fraction of
     /// the median of its command's tuples so far (a robot that did not

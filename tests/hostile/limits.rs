@@ -455,3 +455,26 @@ fn a_long_simulation_states_its_log_size_first() {
         "{first}"
     );
 }
+
+#[test]
+fn keys_without_effect_on_a_real_log_are_refused() {
+    let Some(log) = crate::common::data("breezyslam_exp1.dat") else {
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let exp = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/real-breezyslam.toml");
+    let (exp, log) = (exp.display().to_string(), log.display().to_string());
+    for (flag, key) in [
+        ("prediction.holdout_s=60", "prediction.holdout_s"),
+        ("learner.skip_contacts=true", "learner.skip_contacts"),
+        ("policy.min_hold_s=2", "policy"),
+    ] {
+        refused(
+            d.path(),
+            &[
+                "run", &exp, "--log", &log, "--quiet", "--out", "o", "--set", flag,
+            ],
+            &[&format!("--set {flag}"), key, "has no effect on a real log"],
+        );
+    }
+}
