@@ -198,8 +198,8 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
     ))
 }
 
-/// Refuse an even window, sizes below one and work beyond the maxima
-/// ([`MAX_LEARN_FRAMES`], [`MAX_REPEAT`], [`MAX_LEARN_PAIRS`]).
+/// Refuse an even window and sizes below one or beyond the maxima
+/// ([`MAX_LEARN_FRAMES`], [`MAX_REPEAT`]).
 fn check_sizes(b: &LearnBench) -> Result<(), BenchError> {
     let invalid = |flag, value, message: String| BenchError::Invalid {
         flag,
@@ -227,15 +227,21 @@ fn check_sizes(b: &LearnBench) -> Result<(), BenchError> {
             return Err(invalid(flag, v, format!("give 1 to {max}")));
         }
     }
+    Ok(())
+}
+
+/// Refuse more work per repetition than [`MAX_LEARN_PAIRS`] (checked after
+/// the memory, which is the first thing a huge domain exceeds).
+fn check_work(b: &LearnBench) -> Result<(), BenchError> {
     let pairs = b.frames as f64 * b.height as f64 * b.width as f64 * (b.window as f64).powi(2);
     if pairs > MAX_LEARN_PAIRS {
-        return Err(invalid(
-            "frames",
-            b.frames,
-            format!(
+        return Err(BenchError::Invalid {
+            flag: "frames",
+            value: b.frames,
+            message: format!(
                 "--frames × --height × --width × --window² = {pairs:.3e} cell × window-cell pairs per repetition; at most {MAX_LEARN_PAIRS:e}: fewer frames or a smaller domain"
             ),
-        ));
+        });
     }
     Ok(())
 }
@@ -384,7 +390,8 @@ mod tests {
             frames: 1000,
             ..b
         };
-        let e = check_sizes(&big).unwrap_err().to_string();
+        assert!(check_sizes(&big).is_ok());
+        let e = check_work(&big).unwrap_err().to_string();
         assert!(e.contains("at most 1e12"), "{e}");
     }
 }

@@ -133,13 +133,14 @@ pub fn of(overrides: &[Override], target: Target) -> Vec<&Override> {
 }
 
 /// An error of `file` caused by an override names the flag: the last of
-/// `overrides` whose key covers the error's key.
+/// `overrides` whose key covers the error's key, or lies inside the table
+/// the error is about (`policy.min_hold_s` for an error about `policy`).
 pub fn attribute(e: ConfigError, file: &Path, overrides: &[&Override]) -> ConfigError {
     let flag = match &e {
         ConfigError::Invalid { file: f, key, .. } if f == file => overrides
             .iter()
             .rev()
-            .find(|o| o.covers(key))
+            .find(|o| o.covers(key) || o.key().starts_with(&format!("{key}.")))
             .map(|o| o.flag.clone()),
         _ => None,
     };
