@@ -13,6 +13,8 @@
 mod common;
 #[path = "hostile/files.rs"]
 mod files;
+#[path = "hostile/limits.rs"]
+mod limits;
 #[path = "hostile/logs.rs"]
 mod logs;
 #[path = "hostile/outputs.rs"]
