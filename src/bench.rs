@@ -143,6 +143,7 @@ pub fn learn(b: &LearnBench) -> Result<LearnBenchResult, BenchError> {
         &w,
         crate::memory::limit().map_err(BenchError::Limit)?,
     )?;
+    check_work(b)?;
     let shift = ((r as i32) / 2 + 1).min(r as i32);
     let truth = Diffeo::translation(d, shift, -(shift - 1).max(0));
     let threads = rayon::current_num_threads();

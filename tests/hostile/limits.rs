@@ -133,6 +133,15 @@ fn bench_sizes_are_capped() {
             &["bench", "learn", "--repeat", "1000000"][..],
             "--repeat 1000000: give 1 to 100",
         ),
+        (
+            // within every single cap and the memory, but 9.6e12 pairs of
+            // work per repetition
+            &[
+                "bench", "learn", "--frames", "1000000", "--height", "100", "--width", "100",
+                "--window", "31",
+            ][..],
+            "cell × window-cell pairs per repetition; at most 1e12",
+        ),
     ] {
         refused(d.path(), args, &[want]);
     }
