@@ -248,9 +248,10 @@ fn real_log_experiments_predict_better_than_no_change() {
     }
 }
 
-/// A dropped pair (gap, unsettled or rare command) is never learned, also
-/// with `skip_contacts = false`: each command learns from its training
-/// pairs only (it once learned every dropped pair as the first command).
+/// A dropped pair (gap, unsettled or rare command) is never learned, with
+/// `skip_contacts` at its default (false; a real log refuses the key, as it
+/// records no contacts): each command learns from its training pairs only
+/// (it once learned every dropped pair as the first command).
 #[test]
 fn dropped_pairs_are_not_learned_without_skip_contacts() {
     if data("mit-csail.clf").is_none() {
@@ -263,7 +264,7 @@ fn dropped_pairs_are_not_learned_without_skip_contacts() {
         .arg(&exp)
         // the still gate would drop a few stationary moving pairs too
         .args(["--set", "learner.still_gate=0"])
-        .args(["--set", "learner.skip_contacts=false", "--quiet", "--out"])
+        .args(["--quiet", "--out"])
         .arg(out.path().join("r"))
         .output()
         .unwrap();
