@@ -6,6 +6,7 @@ use super::checked::*;
 use super::defaults as default;
 use super::error::{ConfigError, invalid, num};
 use super::file::*;
+use super::held_out::{RunLength, prediction};
 use super::learner::*;
 use super::overrides::{self, Override, Target};
 use super::read::{parse_toml, parse_toml_with, read_config_text};
@@ -481,95 +482,6 @@ fn structure(p: &Path, f: &ExperimentFile) -> Result<(f64, Method), ConfigError>
     Ok((contrast, method))
 }
 
-/// The run's length as `[prediction]` needs it.
-#[derive(Clone, Copy)]
-struct RunLength {
-    duration_s: f64,
-    frames: u64,
-    interval_s: f64,
-    simulated: bool,
-}
-
-/// `[prediction]`: held-out frames, horizons, the known-cell bound.
-fn prediction(
-    p: &Path,
-    f: &ExperimentFile,
-    scenario: &Scenario,
-    run: RunLength,
-    alphabet: &[[f64; 2]],
-) -> Result<Option<Prediction>, ConfigError> {
-    let RunLength {
-        duration_s,
-        frames,
-        interval_s,
-        simulated,
-    } = run;
-    let pr = f.prediction.clone().unwrap_or_default();
-    if !pr.enabled.unwrap_or(default::PREDICTION_ENABLED) {
-        return Ok(None);
-    }
-    let holdout_s = pos_max(
-        p,
-        "prediction.holdout_s",
-        pr.holdout_s.unwrap_or(default::HOLDOUT_S),
-        MAX_DURATION_S,
-        "s",
-    )?;
-    holdout_within_run(p, pr.holdout_s, duration_s, simulated)?;
-    let mut horizons = Vec::new();
-    let given = pr.horizons.clone().unwrap_or(default::HORIZONS.to_vec());
-    for (k, &h) in given.iter().enumerate() {
-        horizons.push(count(p, &format!("prediction.horizons[{k}]"), h, 1, 1000)?);
-    }
-    if horizons.is_empty() || horizons.windows(2).any(|w| w[0] >= w[1]) {
-        return Err(invalid(
-            p,
-            "prediction.horizons",
-            format!("{horizons:?}"),
-            "give increasing horizons ≥ 1, e.g. [1, 2, 4, 8]",
-        ));
-    }
-    let kb = pos_max(
-        p,
-        "prediction.known_per_step",
-        pr.known_per_step.unwrap_or(default::KNOWN_PER_STEP),
-        1000.0,
-        "(signal units)",
-    )?;
-    let hold_s = (horizons[horizons.len() - 1] + 1) as f64 * interval_s;
-    if simulated && holdout_s < hold_s * alphabet.len() as f64 {
-        return Err(invalid(
-            p,
-            "prediction.holdout_s",
-            holdout_s,
-            format!(
-                "too short: holding each of the {} commands for {hold_s} s (the longest horizon plus one interval) needs at least {} s",
-                alphabet.len(),
-                hold_s * alphabet.len() as f64
-            ),
-        ));
-    }
-    // Training and held-out frames together stay within MAX_FRAMES.
-    let holdout_frames = if simulated {
-        frames_of(
-            p,
-            "prediction.holdout_s",
-            holdout_s,
-            scenario.rate_hz,
-            MAX_FRAMES - frames as f64,
-        )?
-    } else {
-        0
-    };
-    Ok(Some(Prediction {
-        holdout_frames,
-        horizons,
-        known_per_step: kb as f32,
-        subcell: pr.subcell.unwrap_or(default::SUBCELL),
-        null_identity: pr.null_identity.unwrap_or(default::NULL_IDENTITY),
-    }))
-}
-
 /// Refuse a key that has no effect for this kind of experiment (given in
 /// the file or by `--set`): it would be listed as applied yet change
 /// nothing.
@@ -615,29 +527,6 @@ fn keys_of_kind(p: &Path, f: &ExperimentFile, simulated: bool) -> Result<(), Con
         Some((key, Some(value), why)) => Err(invalid(p, key, value, *why)),
         _ => Ok(()),
     }
-}
-
-/// A given `prediction.holdout_s` of a simulation is shorter than its
-/// training run (`duration_s`).
-fn holdout_within_run(
-    p: &Path,
-    given: Option<f64>,
-    duration_s: f64,
-    simulated: bool,
-) -> Result<(), ConfigError> {
-    let Some(h) = given else { return Ok(()) };
-    if simulated && h >= duration_s {
-        return Err(invalid(
-            p,
-            "prediction.holdout_s",
-            num(h),
-            format!(
-                "must be shorter than the training run, duration_s = {} s (the held-out part is simulated after it)",
-                num(duration_s)
-            ),
-        ));
-    }
-    Ok(())
 }
 
 /// A simulation's integration steps, training and held-out, at most

@@ -18,6 +18,7 @@ pub mod error;
 pub(crate) mod exact;
 pub mod experiment;
 pub mod file;
+mod held_out;
 pub mod kind;
 pub mod learner;
 pub mod log;
