@@ -7,7 +7,6 @@ use super::write_state;
 use anyhow::{Context, Result, anyhow, bail};
 use dds::learn::LearnerParams;
 use diffeolab::experiment::fit::{self, Frames};
-use diffeolab::experiment::outdir::OutFile;
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::model_file::ModelFile;
 use diffeolab::state_file::StateFile;
@@ -87,16 +86,9 @@ pub fn fit(a: FitArgs) -> Result<bool> {
         ("--frames", a.frames.as_path()),
         ("--commands", a.commands.as_path()),
     ];
-    let state_out = (a.state.as_deref())
-        .map(|s| {
-            OutFile::prepare_state_apart(
-                s,
-                &[&inputs[..], &[("--out", dir.as_path())][..]].concat(),
-            )
-        })
-        .transpose()?;
     checked_contrast(a.contrast)?;
-    let outdir = OutDir::prepare_apart(&dir, Kind::Fit, &inputs)?;
+    let (outdir, state_out) =
+        OutDir::prepare_with_state(&dir, Kind::Fit, a.state.as_deref(), &inputs)?;
     let frames = fit::read_frames(&a.frames, a.wrap)?;
     let (commands, header) = fit::read_commands_with_header(&a.commands)?;
     if let Some(h) = &header {

@@ -5,7 +5,7 @@ use super::{bar, finish_single, load, single, write_state};
 use anyhow::{Context, Result, bail};
 use diffeolab::config::Shard;
 use diffeolab::experiment::check::Single;
-use diffeolab::experiment::outdir::{Kind, OutDir, OutFile};
+use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::WorldView;
 use diffeolab::experiment::pipeline;
 use diffeolab::experiment::shards;
@@ -59,15 +59,7 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
         ("the experiment file", experiment.as_path()),
         ("--log", log.as_path()),
     ];
-    let state = (a.state.as_deref())
-        .map(|s| {
-            OutFile::prepare_state_apart(
-                s,
-                &[&inputs[..], &[("--out", dir.as_path())][..]].concat(),
-            )
-        })
-        .transpose()?;
-    let outdir = OutDir::prepare_apart(&dir, Kind::Run, &inputs)?;
+    let (outdir, state) = OutDir::prepare_with_state(&dir, Kind::Run, a.state.as_deref(), &inputs)?;
     let tmp = outdir.path().to_path_buf();
     let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
     let calibrated = pipeline::shard_encoding(&exp)?;

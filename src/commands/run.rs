@@ -49,15 +49,7 @@ pub fn run(a: RunArgs) -> Result<bool> {
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(exp.name()));
     let mut inputs = inputs_of(experiment, &exp);
     inputs.extend(log.map(|l| ("--log", l)));
-    let state = (a.state.as_deref())
-        .map(|s| {
-            OutFile::prepare_state_apart(
-                s,
-                &[&inputs[..], &[("--out", dir.as_path())][..]].concat(),
-            )
-        })
-        .transpose()?;
-    let outdir = OutDir::prepare_apart(&dir, Kind::Run, &inputs)?;
+    let (outdir, state) = OutDir::prepare_with_state(&dir, Kind::Run, a.state.as_deref(), &inputs)?;
     let tmp = outdir.path().to_path_buf();
     let how = How {
         shards: a.shards,

@@ -213,6 +213,22 @@ impl OutDir {
         Self::prepare_apart(given, kind, &[])
     }
 
+    /// The output directory of a command with `inputs` and, when asked,
+    /// its `--state` file: the state is refused when it overlaps an input
+    /// or the directory, the directory when it overlaps an input.
+    pub fn prepare_with_state(
+        given: &Path,
+        kind: Kind,
+        state: Option<&Path>,
+        inputs: &[(&str, &Path)],
+    ) -> Result<(OutDir, Option<OutFile>), OutError> {
+        let others = [inputs, &[("--out", given)]].concat();
+        let state = state
+            .map(|s| OutFile::prepare_state_apart(s, &others))
+            .transpose()?;
+        Ok((Self::prepare_apart(given, kind, inputs)?, state))
+    }
+
     /// As [`OutDir::prepare`], refusing an output that is, contains or lies
     /// inside one of `inputs` (each with the flag that gave it).
     pub fn prepare_apart(
