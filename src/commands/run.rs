@@ -57,6 +57,7 @@ pub fn run(a: RunArgs) -> Result<bool> {
         quiet,
     };
     let ok = match exp {
+        Experiment::Single(s) if s.continuous.is_some() => run_continuous(&s, &tmp, how)?,
         Experiment::Single(s) => run_single(&s, &tmp, how)?.matches_expected,
         Experiment::Combined {
             name,
@@ -96,6 +97,14 @@ fn run_combined(
         "# {name}\n\n{description}\n\n| experiment | seed | matches expected | null | reversible pairs found |\n|---|---:|---|---|---:|\n"
     );
     let mut all = Vec::new();
+    if let Some(s) = runs.iter().find(|s| s.continuous.is_some()) {
+        bail!(
+            "{}: part {} has learner.commands = \"continuous\"; a combined experiment holds discrete runs only: run {} alone",
+            name,
+            s.name,
+            s.path.display()
+        );
+    }
     for s in runs {
         let sub = dir.join(&s.name);
         std::fs::create_dir_all(&sub).with_context(|| sub.display().to_string())?;
@@ -203,4 +212,40 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
         source
     };
     finish_single(&exp, &o, Some(&view), &source, dir)
+}
+
+/// A continuous-command run (`learner.commands = "continuous"`) into
+/// `dir`: summary.json, report.md, model.npz, fields.npz. True when the
+/// null and reversible directions are the expected ones.
+fn run_continuous(exp: &Single, dir: &Path, how: How) -> Result<bool> {
+    use diffeolab::experiment::continuous::{self, output as cout};
+    if how.shards.is_some() || how.state.is_some() {
+        bail!(
+            "{}: --shards and --state are not available for learner.commands = \"continuous\" yet (the library's states merge: dds::continuous::ContinuousState::add); run it whole",
+            exp.path.display()
+        );
+    }
+    let pb = bar(pipeline::total_frames(exp), how.quiet, &exp.name);
+    let (o, source) = match &exp.real {
+        Some(real) => {
+            let frames = real::frames(real)?;
+            let o = continuous::learn(exp, frames, real.holdout_from, |k| pb.set_position(k))?;
+            (o, format!("real log `{}`", real.path.display()))
+        }
+        None => {
+            let frames = pipeline::simulated_frames(exp)?.map(Ok::<_, std::convert::Infallible>);
+            let o = continuous::learn(exp, frames, exp.frames, |k| pb.set_position(k))?;
+            (o, "simulation".to_string())
+        }
+    };
+    pb.finish_and_clear();
+    let sum = cout::summary(exp, &o, &source);
+    let sp = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&sum)? + "\n";
+    std::fs::write(&sp, text).with_context(|| sp.display().to_string())?;
+    output::write_text(&dir.join("report.md"), &cout::report(exp, &o, &sum))?;
+    cout::model_file(exp, &o).write(&dir.join("model.npz"))?;
+    let fp = dir.join("fields.npz");
+    cout::write_fields(&fp, &o).with_context(|| fp.display().to_string())?;
+    Ok(o.matches_expected)
 }

@@ -315,6 +315,8 @@ pub struct Single {
     pub overrides: Vec<String>,
     /// The part of the simulation this run is, when split into shards.
     pub shard: Option<Shard>,
+    /// Continuous commands (`learner.commands = "continuous"`), else None.
+    pub continuous: Option<super::continuous::Continuous>,
 }
 
 /// Shard `index` of `count` (`0 ≤ index < count`): one part of a
@@ -564,6 +566,13 @@ pub struct RealLog {
     /// `None` when the pair is dropped (gap, rare or unsettled command).
     /// One byte per scan: the only per-scan state kept between the passes.
     pub pair_commands: Vec<Option<u8>>,
+    /// Per pair (k, k + 1), the measured velocity between the scans (the
+    /// odometry model's two values: `(v, ω)` or wheel speeds), `None` for a
+    /// gap (too far apart in time, or no odometry): the values continuous
+    /// commands learn from, every pair kept, no settling.
+    pub pair_values: Vec<Option<[f64; 2]>>,
+    /// How the odometry became the pairs' values.
+    pub model: crate::odometry::CommandModel,
 }
 
 /// What the first pass measured.

@@ -309,8 +309,10 @@ pub fn check_single(
     let expected = expected(p, f, &alphabet, simulated)?;
     let still_preference = still_preference(p, &l)?;
     let (still_gate, aggregation) = (still_gate(p, &l)?, aggregation(p, &l)?);
-    let balanced_policy = policy_kind(p, f)?;
+    let continuous = super::continuous::continuous(p, f)?;
+    let balanced_policy = policy_kind(p, f, continuous.as_ref())?;
     Ok(Single {
+        continuous,
         name: f.name.clone(),
         description: f.description.clone().unwrap_or_default(),
         path: p.to_path_buf(),
@@ -435,16 +437,21 @@ fn policy(
 }
 
 /// `policy.kind`: whether the policy is balanced.
-fn policy_kind(p: &Path, f: &ExperimentFile) -> Result<bool, ConfigError> {
+fn policy_kind(
+    p: &Path,
+    f: &ExperimentFile,
+    continuous: Option<&super::continuous::Continuous>,
+) -> Result<bool, ConfigError> {
     let kind = f.policy.as_ref().and_then(|x| x.kind.clone());
     match kind.as_deref().unwrap_or(default::POLICY_KIND) {
         "balanced" => Ok(true),
         "random" => Ok(false),
+        "continuous" if continuous.is_some() => Ok(false),
         other => Err(invalid(
             p,
             "policy.kind",
             format!("\"{other}\""),
-            "must be \"random\" (each command uniformly) or \"balanced\" (the command held least so far)",
+            "must be \"random\" (each command uniformly), \"balanced\" (the command held least so far) or, with learner.commands = \"continuous\", \"continuous\" (values over the robot's limits)",
         )),
     }
 }

@@ -324,9 +324,14 @@ pub struct PolicySection {
     pub min_hold_s: Option<f64>,
     /// Longest hold, seconds, in [min_hold_s, duration_s] (default 6).
     pub max_hold_s: Option<f64>,
-    /// Which command next: "random" (uniformly) or "balanced" (the one
-    /// held least so far) (default "balanced").
+    /// Which command next: "random" (uniformly), "balanced" (the one
+    /// held least so far) or "continuous" (a value drawn uniformly over the
+    /// robot's limits [-1, 1]², with `learner.commands = "continuous"`)
+    /// (default "balanced").
     pub kind: Option<String>,
+    /// `kind = "continuous"`: the fraction of holds that are a stop
+    /// (u = 0, as real robots stop), in [0, 1] (default 0.1).
+    pub still_fraction: Option<f64>,
 }
 
 /// `[popcode]`
@@ -409,12 +414,50 @@ pub struct LearnerSection {
     /// fraction (0, the default, is the paper's plain argmin), in [0, 1).
     pub still_preference: Option<f64>,
     /// Command alphabet: list of `[a, b]`; default: the 9 canonical
-    /// commands. Values in [-1, 1], distinct, at least 2.
+    /// commands. Values in [-1, 1], distinct, at least 2. Or
+    /// `"discrete"` (that default alphabet, one map per command) or
+    /// `"continuous"`: a model whose map depends on the command value
+    /// (`dds::continuous`), learned from the values held (a simulation's
+    /// policy, a real log's measured velocities).
+    #[serde(default, deserialize_with = "commands_key")]
+    pub commands: Option<CommandsKey>,
+    /// Continuous commands: bins per command axis `[n0, n1]`, each in
+    /// [1, 64] (default [5, 5]); uniform over [-1, 1] in a simulation, at
+    /// the quantiles of the training pairs' velocities for a real log.
     #[serde(default, deserialize_with = "super::exact::opt")]
-    pub commands: Option<Vec<[f64; 2]>>,
+    pub command_bins: Option<[i64; 2]>,
     /// "f32" (default) or "u8": images quantised to 8 bits and learned by
     /// the exact 8-bit learner (faster; see `estimator_u8`).
     pub images: Option<String>,
+}
+
+/// `learner.commands`: an alphabet, or which kind of commands.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CommandsKey {
+    /// `"discrete"`: the default alphabet, one map per command.
+    Discrete,
+    /// `"continuous"`: a map for every command value.
+    Continuous,
+    /// An alphabet of `[a, b]` values.
+    Alphabet(Vec<[f64; 2]>),
+}
+
+fn commands_key<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<CommandsKey>, D::Error> {
+    use serde::de::Error;
+    let v = toml::Value::deserialize(d)?;
+    match v.as_str() {
+        Some("discrete") => Ok(Some(CommandsKey::Discrete)),
+        Some("continuous") => Ok(Some(CommandsKey::Continuous)),
+        Some(other) => Err(D::Error::custom(format!(
+            "\"{other}\": must be \"discrete\", \"continuous\" or a list of [a, b] commands"
+        ))),
+        None => {
+            <Vec<[f64; 2]> as super::exact::Shaped>::check(&v).map_err(D::Error::custom)?;
+            Vec::<[f64; 2]>::deserialize(v)
+                .map(|c| Some(CommandsKey::Alphabet(c)))
+                .map_err(D::Error::custom)
+        }
+    }
 }
 
 /// `[structure]`
@@ -440,6 +483,14 @@ pub struct ExpectedSection {
     /// Reversible pairs.
     #[serde(default, deserialize_with = "super::exact::req")]
     pub reversible_pairs: Vec<[[f64; 2]; 2]>,
+    /// Continuous commands: the null directions, as sign patterns of the
+    /// command axes (entries -1, 0, 1), e.g. `[[0, 0]]`.
+    #[serde(default, deserialize_with = "super::exact::opt")]
+    pub null: Option<Vec<[i64; 2]>>,
+    /// Continuous commands: the reversible pairs of directions, e.g.
+    /// `[[[1, 0], [-1, 0]]]`.
+    #[serde(default, deserialize_with = "super::exact::opt")]
+    pub reversible: Option<Vec<[[i64; 2]; 2]>>,
 }
 
 /// A sweep file (`experiments/invariance-*.toml`): a base experiment rerun

@@ -304,7 +304,12 @@ pub(crate) fn alphabet(
     l: &LearnerSection,
     real: Option<&RealLog>,
 ) -> Result<Vec<[f64; 2]>, ConfigError> {
-    let c = match (real, &l.commands) {
+    use super::file::CommandsKey;
+    let given = match &l.commands {
+        Some(CommandsKey::Alphabet(c)) => Some(c),
+        _ => None,
+    };
+    let c = match (real, given) {
         (Some(_), Some(_)) => {
             return Err(invalid(
                 p,

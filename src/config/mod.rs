@@ -13,6 +13,7 @@
 //! `overrides` turn text into tables; this module holds the entry points.
 
 pub mod checked;
+pub mod continuous;
 pub mod defaults;
 pub mod error;
 pub(crate) mod exact;

@@ -2,6 +2,7 @@
 //! writes results. The core (simulator, learner) knows nothing of this.
 
 pub mod analyse;
+pub mod continuous;
 pub mod curve;
 pub mod curve_output;
 pub mod detection;

@@ -6,7 +6,7 @@ use crate::config::{Prediction, Single};
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
 use crate::flow::Flow;
-use crate::policy::{Balanced, Cycle, Policy, RandomHold};
+use crate::policy::{Balanced, ContinuousHold, Cycle, Policy, RandomHold};
 use crate::predict::{Evaluator, PredictionStat};
 use crate::sim::{Frame, SimError, SimSetup, Simulator, derive_seed, purpose};
 use crate::structure::{self, Method, Structure, Tables};
@@ -138,6 +138,13 @@ pub fn simulation_seed(exp: &Single) -> u64 {
 /// The exploration policy of an experiment's training frames.
 pub fn exploration(exp: &Single) -> Policy {
     let (min_frames, max_frames) = exp.hold_frames;
+    if let Some(c) = exp.continuous.as_ref().filter(|c| c.policy) {
+        return Policy::Continuous(ContinuousHold {
+            min_frames,
+            max_frames,
+            still: c.still_fraction,
+        });
+    }
     if exp.balanced_policy {
         Policy::Balanced(Balanced::new(exp.alphabet.len(), min_frames, max_frames))
     } else {
@@ -631,7 +638,9 @@ pub fn simulated_frames(exp: &Single) -> Result<impl Iterator<Item = Frame>, Sim
         queue: vec![],
     });
     Ok((0..total_frames(exp)).map(move |k| {
+        // a continuous policy goes on drawing values in the held-out part
         if k == train
+            && !exp.continuous.as_ref().is_some_and(|c| c.policy)
             && let Some(c) = &cycle
         {
             sim.set_policy(Policy::Cycle(c.clone()));

@@ -39,7 +39,8 @@ pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadE
                         .copied()
                         .flatten()
                         .map(|j| j as usize);
-                    let frame = to_frame(&a, index, cmd.unwrap_or(NO_COMMAND), arrived_bad);
+                    let value = r.pair_values.get(index as usize).copied().flatten();
+                    let frame = to_frame(&a, index, cmd.unwrap_or(NO_COMMAND), value, arrived_bad);
                     index += 1;
                     prev = Some((s, cmd.is_none()));
                     return Some(Ok(frame));
@@ -48,14 +49,20 @@ pub fn frames(real: &RealLog) -> Result<impl Iterator<Item = Result<Frame, ReadE
                     finished = true;
                     return prev
                         .take()
-                        .map(|(a, bad)| Ok(to_frame(&a, index, NO_COMMAND, bad)));
+                        .map(|(a, bad)| Ok(to_frame(&a, index, NO_COMMAND, None, bad)));
                 }
             }
         }
     }))
 }
 
-fn to_frame(s: &Scan, index: u64, command: usize, arrived_bad: bool) -> Frame {
+fn to_frame(
+    s: &Scan,
+    index: u64,
+    command: usize,
+    value: Option<[f64; 2]>,
+    arrived_bad: bool,
+) -> Frame {
     let pose = match s.odometry {
         crate::reallog::Odometry::Pose([x, y, theta]) => Pose { x, y, theta },
         crate::reallog::Odometry::Ticks(_) | crate::reallog::Odometry::None => Pose {
@@ -69,7 +76,7 @@ fn to_frame(s: &Scan, index: u64, command: usize, arrived_bad: bool) -> Frame {
         t: s.t,
         pose,
         command,
-        value: None,
+        value,
         contact: arrived_bad,
         readings: s.ranges.clone(),
     }

@@ -158,6 +158,12 @@ pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> 
                 .map(|x| x as u8)
         })
         .collect();
+    let pair_values = (0..pass.vels.len())
+        .map(|k| {
+            let dt = times[k + 1] - times[k];
+            pass.vels[k].filter(|_| dt > 0.0 && dt <= max_gap_s)
+        })
+        .collect();
     let fov_deg = field_of_view(s, &pass.read)?;
     let scenario = log_scenario(s, fov_deg, pass.beams, median);
     let source = crate::reallog::LogSource {
@@ -169,6 +175,8 @@ pub fn prepare_log(s: &RealLogSpec) -> Result<(Scenario, RealLog), ConfigError> 
         read: pass.read.clone(),
         fov_deg,
         pair_commands,
+        pair_values,
+        model: s.model,
         path: s.path.clone(),
         format: s.format,
         no_return_at: s.no_return_at as f32,

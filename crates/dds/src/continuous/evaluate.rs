@@ -9,7 +9,7 @@
 //! that the other knows too: every error of one tuple is a mean over the
 //! same cells, so the ratios compare like with like.
 
-use super::model::{ContinuousModel, RangeError};
+use super::model::{AtCommand, ContinuousModel, RangeError};
 use crate::flow::Flow;
 use crate::predict::is_known;
 
@@ -48,7 +48,20 @@ pub fn score(
     other: Option<Other<'_>>,
 ) -> Result<TupleScore, RangeError> {
     let at = model.at(u)?;
-    let d = model.domain();
+    Ok(score_at(&at, u, y0, y1, known_per_step, other))
+}
+
+/// As [`score`], with the model already evaluated at `u` (to score one
+/// tuple against several others without fitting again).
+pub fn score_at(
+    at: &AtCommand,
+    u: &[f64],
+    y0: &[f32],
+    y1: &[f32],
+    known_per_step: f32,
+    other: Option<Other<'_>>,
+) -> TupleScore {
+    let d = at.flow.domain();
     let predicted = Flow::sample(d, y0, &at.flow.positions(1));
     let gamma = at.map.gamma();
     let mut s = TupleScore {
@@ -71,7 +84,7 @@ pub fn score(
             *acc += (o.predicted[i] - y1[i]).abs() as f64;
         }
     }
-    Ok(s)
+    s
 }
 
 /// Mean errors per scored cell over a set of tuples.

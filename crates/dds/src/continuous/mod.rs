@@ -73,6 +73,7 @@ pub mod space;
 pub mod structure;
 #[cfg(test)]
 mod tests;
+pub mod tuples;
 
 pub use learner::{
     CheckedContinuous, ContinuousError, ContinuousLearner, ContinuousParams, ContinuousState,

@@ -115,6 +115,23 @@ impl ContinuousModel {
             .collect()
     }
 
+    /// The fit's bandwidths at `u`: per axis, the bandwidth factor times
+    /// the width of the bin `u` falls in (an adaptive kernel: narrow bins,
+    /// where the data are dense or where the experiment cut the space —
+    /// the still command's deadband — weigh their own bins most). With
+    /// uniform bins this is [`Self::bandwidths`].
+    pub fn bandwidths_at(&self, u: &[f64]) -> Vec<f64> {
+        self.space()
+            .axes()
+            .iter()
+            .zip(u)
+            .map(|(a, &x)| {
+                let w = a.width_at(x).unwrap_or_else(|| a.mean_width());
+                self.checked.bandwidth() * w.max(1e-9 * a.mean_width())
+            })
+            .collect()
+    }
+
     /// Whether the data cover `u`: inside the space, in a kept bin.
     pub fn covers(&self, u: &[f64]) -> Result<(), RangeError> {
         let b = self.space().bin(u)?;
@@ -144,7 +161,7 @@ impl ContinuousModel {
                 certainty: &self.model.certainty[k],
             })
             .collect();
-        local_fit(&bins, u, &self.bandwidths())
+        local_fit(&bins, u, &self.bandwidths_at(u))
     }
 
     /// φ_u, Γ_u, the certainty and the flow at `u`; an error when the data

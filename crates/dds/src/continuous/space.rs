@@ -195,6 +195,23 @@ impl AxisBins {
         Some(k.saturating_sub(1).min(self.len() - 1))
     }
 
+    /// The width of the bin of `x` (`None` outside the range).
+    pub fn width_at(&self, x: f64) -> Option<f64> {
+        let k = self.bin(x)?;
+        Some(self.edges[k + 1] - self.edges[k])
+    }
+
+    /// These edges with `extra` ones inside the range added (e.g. a sign
+    /// deadband, so that the still command gets bins of its own).
+    pub fn with_edges(&self, extra: &[f64]) -> Result<Self, SpaceError> {
+        let [lo, hi] = self.range();
+        let mut e = self.edges.clone();
+        e.extend(extra.iter().copied().filter(|&x| x > lo && x < hi));
+        e.sort_by(f64::total_cmp);
+        e.dedup();
+        Self::new(e)
+    }
+
     /// The mean width of the bins.
     pub fn mean_width(&self) -> f64 {
         let [lo, hi] = self.range();
