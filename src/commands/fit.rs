@@ -8,7 +8,6 @@ use anyhow::{Context, Result, anyhow, bail};
 use dds::learn::LearnerParams;
 use diffeolab::experiment::fit::{self, Frames};
 use diffeolab::experiment::outdir::{Kind, OutDir};
-use diffeolab::model_file::ModelFile;
 use diffeolab::state_file::StateFile;
 use diffeolab::structure::Method;
 use serde_json::Value;
@@ -32,14 +31,7 @@ fn radius(a: &FitArgs, frames: &Frames) -> Result<[usize; 2]> {
             }
             [v[0], v[1]]
         }
-        None => [
-            if d.rows.len > 1 {
-                7.min((d.rows.len - 1) / 2)
-            } else {
-                0
-            },
-            7.min((d.cols.len.max(1) - 1) / 2),
-        ],
+        None => dds::fit::default_radius(d),
     };
     Ok(r)
 }
@@ -47,15 +39,17 @@ fn radius(a: &FitArgs, frames: &Frames) -> Result<[usize; 2]> {
 /// What must agree between fit states to merge them, and what writes the
 /// outputs: the settings of one `fit`.
 fn settings(a: &FitArgs, radius: [usize; 2], u8: bool) -> Value {
-    json!({
-        "search_radius_cells": radius,
-        "tuple_interval_frames": a.interval,
-        "images": if u8 { "u8" } else { "f32" },
-        "wrap": format!("{:?}", a.wrap),
-        "min_tuples": a.min_tuples,
-        "method": a.method,
-        "contrast": a.contrast,
-    })
+    dds_io::fit_file::FitSettings {
+        search_radius: radius,
+        interval: a.interval,
+        u8,
+        wrap: a.wrap,
+        min_tuples: a.min_tuples,
+        method: a.method.clone(),
+        contrast: a.contrast,
+        aggregation: dds::learn::Aggregation::None,
+    }
+    .json()
 }
 
 /// The method and contrast of `settings`, checked.
@@ -187,28 +181,7 @@ fn write_fit(
     stats: &Stats,
 ) -> Result<()> {
     let d = model.domain;
-    let meta = json!({
-        "format": "diffeolab-model",
-        "source": source,
-        "encoding": {"kind": "raw", "domain": d},
-        "learner": {
-            "search_radius_cells": settings["search_radius_cells"],
-            "tuple_interval_frames": settings["tuple_interval_frames"],
-            "images": settings["images"],
-        },
-        "structure": {"method": settings["method"], "contrast": settings["contrast"]},
-        "tau": model.tau(),
-        "layout": diffeolab::model_file::LAYOUT,
-    });
-    let m = ModelFile {
-        commands: alphabet.to_vec(),
-        maps: model.maps.clone(),
-        certainty: model.certainty.clone(),
-        inverses: model.inverses.clone().zip(model.inverse_certainty.clone()),
-        flows: model.flows.clone(),
-        counts: model.counts.clone(),
-        meta,
-    };
+    let m = dds_io::fit_file::fit_model_file(alphabet, model, settings, source);
     m.write(&dir.join("model.npz"))?;
     let (method, contrast) = method_of(settings)?;
     let extra = json!({

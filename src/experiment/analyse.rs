@@ -7,22 +7,7 @@ use dds::structure::{self, Method, Structure};
 
 /// The learner's model of a model file (Γ scale from its metadata).
 pub fn model_of(m: &ModelFile) -> Model {
-    let tau = m.meta.get("tau").and_then(|t| t.as_f64()).unwrap_or(1.0);
-    let (inverses, inverse_certainty) = match &m.inverses {
-        Some((i, c)) => (Some(i.clone()), Some(c.clone())),
-        None => (None, None),
-    };
-    Model {
-        domain: m.domain(),
-        maps: m.maps.clone(),
-        certainty: m.certainty.clone(),
-        inverses,
-        inverse_certainty,
-        flows: m.flows.clone(),
-        still_cost: vec![tau; m.maps.len()],
-        counts: m.counts.clone(),
-        learner_bytes: 0,
-    }
+    m.model()
 }
 
 /// Tables and structure by every method the model supports (the

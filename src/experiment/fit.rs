@@ -11,9 +11,7 @@
 //! when the command is the same on rows k … k + K − 1 (K = `--interval`).
 
 use dds::domain::Domain;
-use dds::encoding::Encoding;
-use dds::learn::{Images, LearnerParams, Model};
-use dds::tuples::{TupleLearner, TupleStats};
+use dds::learn::LearnerParams;
 use std::path::{Path, PathBuf};
 
 /// The largest frames file read: 8 GiB of values.
@@ -72,28 +70,7 @@ impl Frames {
     }
 }
 
-/// Which axes wrap (`--wrap rows|cols|both|none`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Wrap {
-    /// Rows wrap.
-    pub rows: bool,
-    /// Columns wrap.
-    pub cols: bool,
-}
-
-impl std::str::FromStr for Wrap {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let (rows, cols) = match s {
-            "rows" => (true, false),
-            "cols" => (false, true),
-            "both" => (true, true),
-            "none" => (false, false),
-            _ => return Err(format!("\"{s}\": must be rows, cols, both or none")),
-        };
-        Ok(Wrap { rows, cols })
-    }
-}
+pub use dds::fit::Wrap;
 
 /// Read frames from a `.npy` file (its header's lengths and the shape
 /// checked against the file's size before the data are read; Fortran-order
@@ -125,7 +102,7 @@ pub fn read_frames(path: &Path, wrap: Wrap) -> Result<Frames, FitError> {
             ),
         ));
     }
-    let domain = Domain::new_2d(h as usize, wrap.rows && h > 1, w as usize, wrap.cols);
+    let domain = dds::fit::frame_domain(h as usize, w as usize, wrap);
     let read = |e: String| file_err(path, e);
     let descr = header.header.dtype().descr();
     let (values, u8) = match descr.as_str() {
@@ -244,97 +221,24 @@ pub fn read_commands_with_header(path: &Path) -> Result<(Vec<Vec<f64>>, Option<S
     Ok((rows.into_iter().map(|(_, v)| v).collect(), header))
 }
 
-/// The sorted distinct commands and each row's index into them.
-pub fn alphabet(commands: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<usize>) {
-    let mut a: Vec<Vec<f64>> = commands.to_vec();
-    a.sort_by(|x, y| x.partial_cmp(y).expect("finite values"));
-    a.dedup();
-    let index = commands
-        .iter()
-        .map(|c| {
-            a.binary_search_by(|x| x.partial_cmp(c).expect("finite"))
-                .expect("in the alphabet")
-        })
-        .collect();
-    (a, index)
-}
+pub use dds::fit::{Fitted, alphabet};
 
-/// What fitting learned.
-#[derive(Debug)]
-pub struct Fitted {
-    /// The distinct commands, sorted.
-    pub alphabet: Vec<Vec<f64>>,
-    /// The model.
-    pub model: Model,
-    /// Tuple counts and drops.
-    pub stats: TupleStats,
-    /// The learner's statistics, when asked for.
-    pub state: Option<dds::learn::LearnerState>,
-}
-
-/// Learn one map per distinct command.
+/// Learn one map per distinct command ([`dds::fit::fit`]).
 pub fn fit(
     frames: &Frames,
     commands: &[Vec<f64>],
     interval: usize,
-    mut params: LearnerParams,
+    params: LearnerParams,
     min_tuples: u64,
     keep_state: bool,
 ) -> Result<Fitted, FitError> {
-    let t = frames.len();
-    if commands.len() != t && commands.len() + 1 != t {
-        return Err(FitError::Data(format!(
-            "{} command rows for {t} frames: give one row per frame (or one fewer)",
-            commands.len()
-        )));
-    }
-    if interval == 0 || interval >= t {
-        return Err(FitError::Data(format!(
-            "--interval {interval}: must be in [1, {}] (frames − 1)",
-            t - 1
-        )));
-    }
-    let (alphabet, index) = alphabet(commands);
-    if frames.u8 && params.images == Images::F32 {
-        params.images = Images::U8 {
-            range: [0.0, 255.0],
-        };
-    }
-    let mut learner = params
-        .check(frames.domain, alphabet.len())
-        .map_err(|e| FitError::Data(format!("learner: {e}")))?
-        .learner();
-    let mut tuples = TupleLearner::new(Encoding::Raw(frames.domain), interval, false);
-    for k in 0..t {
-        // the last frame has no command after it: never the start of a tuple
-        let u = index.get(k).copied().unwrap_or(usize::MAX);
-        tuples.push(frames.frame(k), u, false, |j, y0, y1| {
-            learner.update(j, y0, y1)
-        });
-    }
-    let counts = learner.counts();
-    let few: Vec<String> = counts
-        .iter()
-        .enumerate()
-        .filter(|&(_, &c)| c < min_tuples)
-        .map(|(j, c)| format!("{:?}: {c}", alphabet[j]))
-        .collect();
-    if !few.is_empty() {
-        return Err(FitError::Data(format!(
-            "too few tuples (at least {min_tuples} per command) for {}; record longer holds of each command or shorten --interval",
-            few.join(", ")
-        )));
-    }
-    let state = keep_state.then(|| learner.state());
-    let model = learner
-        .finish()
-        .map_err(|e| FitError::Data(e.to_string()))?;
-    Ok(Fitted {
-        alphabet,
-        model,
-        stats: tuples.stats().clone(),
-        state,
-    })
+    let frames = dds::fit::FrameSlice {
+        domain: frames.domain,
+        values: &frames.values,
+        u8: frames.u8,
+    };
+    dds::fit::fit(frames, commands, interval, params, min_tuples, keep_state)
+        .map_err(|e| FitError::Data(e.0))
 }
 
 #[cfg(test)]

@@ -29,6 +29,7 @@ pub mod continuous;
 pub mod diffeo;
 pub mod domain;
 pub mod encoding;
+pub mod fit;
 pub mod flow;
 pub mod learn;
 pub mod plan;
