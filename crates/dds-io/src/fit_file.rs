@@ -83,5 +83,6 @@ pub fn fit_model_file(
         flows: model.flows.clone(),
         counts: model.counts.clone(),
         meta,
+        geometry: Vec::new(),
     }
 }

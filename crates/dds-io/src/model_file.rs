@@ -16,12 +16,19 @@
 //! | `domain_shape` | (2,) int64 | `[H, W]` |
 //! | `domain_wraps` | (2,) uint8 | whether rows, columns wrap (1) or are bounded (0) |
 //! | `format_version` | (1,) int64 | [`FORMAT_VERSION`] |
+//! | `row_angle_rad` | (H,) float64 | range-finder population codes: each row's mean beam direction in the sensor frame, radians, counter-clockwise from straight ahead (±π behind, positive left), when the sensor is known |
+//! | `col_range_m` | (W,) float64 | range-finder population codes: the range at each column's centre, metres (through the quantile knots of a calibrated code) |
+//! | `pixel_direction_rad` | (H, W, 2) float64 | cameras: each pixel's (azimuth, elevation) in the sensor frame, radians (azimuth positive left, elevation positive up; a 1D camera has H = 1 and elevation 0) |
 //! | `meta` | (1,) unicode | JSON: experiment, seed, encoding, learner parameters, Γ scale, the layout above |
+//!
+//! The geometry arrays are written by `run` and `learn` (which know the
+//! sensor) and absent from `fit`'s models and from files written before
+//! them; readers take them when present ([`ModelFile::geometry`]).
 //!
 //! The archive is stored uncompressed with fixed timestamps, so the same
 //! model gives the same bytes.
 
-use crate::npz::{get, need, put, put_str};
+use crate::npz::{Array, Values, get, need, put_array};
 use dds::diffeo::Diffeo;
 use dds::domain::Domain;
 use dds::flow::Flow;
@@ -51,6 +58,10 @@ pub struct ModelFile {
     pub counts: Vec<u64>,
     /// Free-form metadata (JSON object).
     pub meta: serde_json::Value,
+    /// The encoding's axes, when known ([`ROW_ANGLE`], [`COL_RANGE`],
+    /// [`PIXEL_DIRECTION`]; float64): absent from older files and from
+    /// `fit`'s, which has no sensor.
+    pub geometry: Vec<Array>,
 }
 
 /// Why a model file could not be written or read.
@@ -78,26 +89,53 @@ fn shape_of(d: Domain, n: usize) -> [u64; 3] {
     [n as u64, d.rows.len as u64, d.cols.len as u64]
 }
 
-fn write_maps<W: Write + Seek>(
-    zip: &mut zip::ZipWriter<W>,
-    suffix: &str,
-    maps: &[Diffeo],
-    certainty: &[Vec<f32>],
-) -> std::io::Result<()> {
+fn map_arrays(suffix: &str, maps: &[Diffeo], certainty: &[Vec<f32>]) -> [Array; 3] {
     let d = maps[0].domain();
     let [n, h, w] = shape_of(d, maps.len());
     let cols = d.cols.len as u32;
-    let phi = maps.iter().flat_map(|m| {
-        m.map()
-            .iter()
-            .flat_map(move |&s| [(s / cols) as i32, (s % cols) as i32])
-    });
-    put(zip, &format!("phi{suffix}"), &[n, h, w, 2], phi)?;
-    let gamma = maps.iter().flat_map(|m| m.gamma().iter().copied());
-    put(zip, &format!("gamma{suffix}"), &[n, h, w], gamma)?;
-    let c = certainty.iter().flat_map(|c| c.iter().copied());
-    put(zip, &format!("certainty{suffix}"), &[n, h, w], c)
+    let phi = maps
+        .iter()
+        .flat_map(|m| {
+            m.map()
+                .iter()
+                .flat_map(move |&s| [(s / cols) as i32, (s % cols) as i32])
+        })
+        .collect();
+    let gamma = maps
+        .iter()
+        .flat_map(|m| m.gamma().iter().copied())
+        .collect();
+    let c = certainty.iter().flat_map(|c| c.iter().copied()).collect();
+    [
+        Array::new(format!("phi{suffix}"), &[n, h, w, 2], Values::I32(phi)),
+        Array::new(format!("gamma{suffix}"), &[n, h, w], Values::F32(gamma)),
+        Array::new(format!("certainty{suffix}"), &[n, h, w], Values::F32(c)),
+    ]
 }
+
+/// The geometry arrays a reader knows, with their shapes on an `H × W`
+/// domain: the encoding's axes (see the module doc).
+pub fn geometry_shape(name: &str, d: Domain) -> Option<Vec<u64>> {
+    let (h, w) = (d.rows.len as u64, d.cols.len as u64);
+    match name {
+        ROW_ANGLE => Some(vec![h]),
+        COL_RANGE => Some(vec![w]),
+        PIXEL_DIRECTION => Some(vec![h, w, 2]),
+        _ => None,
+    }
+}
+
+/// `row_angle_rad`: (H,) float64, the mean direction of each row's readings
+/// in the sensor frame (radians, counter-clockwise from straight ahead:
+/// ±π is behind, positive is to the left) of a range-finder's population code.
+pub const ROW_ANGLE: &str = "row_angle_rad";
+/// `col_range_m`: (W,) float64, the range (metres) at each column's centre
+/// of a range-finder's population code.
+pub const COL_RANGE: &str = "col_range_m";
+/// `pixel_direction_rad`: (H, W, 2) float64, each camera pixel's
+/// direction in the sensor frame: (azimuth, counter-clockwise from the
+/// optical axis: positive to the left; elevation, positive up), radians.
+pub const PIXEL_DIRECTION: &str = "pixel_direction_rad";
 
 impl ModelFile {
     /// The domain of the maps.
@@ -143,42 +181,43 @@ impl ModelFile {
     }
 
     fn write_to<W: Write + Seek>(&self, zip: &mut zip::ZipWriter<W>) -> std::io::Result<()> {
+        for a in self.arrays() {
+            put_array(zip, &a)?;
+        }
+        Ok(())
+    }
+
+    /// Every array of the file, in the order written: what `write` stores.
+    /// A new array is one more entry here (and its reading in `read`).
+    pub fn arrays(&self) -> Vec<Array> {
         let d = self.domain();
         let n = self.maps.len() as u64;
         let dims = self.commands.first().map_or(0, |c| c.len()) as u64;
-        put(
-            zip,
-            "commands",
-            &[n, dims],
-            self.commands.iter().flatten().copied(),
-        )?;
-        write_maps(zip, "", &self.maps, &self.certainty)?;
+        let commands = self.commands.iter().flatten().copied().collect();
+        let mut out = vec![Array::new("commands", &[n, dims], Values::F64(commands))];
+        out.extend(map_arrays("", &self.maps, &self.certainty));
         if let Some((inv, c)) = &self.inverses {
-            write_maps(zip, "_inverse", inv, c)?;
+            out.extend(map_arrays("_inverse", inv, c));
         }
         if let Some(flows) = &self.flows {
             let [n, h, w] = shape_of(d, flows.len());
             let disp = flows
                 .iter()
-                .flat_map(|f| f.displacements().iter().flatten().copied());
-            put(zip, "flow", &[n, h, w, 2], disp)?;
+                .flat_map(|f| f.displacements().iter().flatten().copied())
+                .collect();
+            out.push(Array::new("flow", &[n, h, w, 2], Values::F32(disp)));
         }
-        put(zip, "counts", &[n], self.counts.iter().copied())?;
-        put(
-            zip,
-            "domain_shape",
-            &[2],
-            [d.rows.len as i64, d.cols.len as i64],
-        )?;
-        put(
-            zip,
-            "domain_wraps",
-            &[2],
-            [d.rows.wraps as u8, d.cols.wraps as u8],
-        )?;
-        put(zip, "format_version", &[1], [FORMAT_VERSION])?;
+        out.push(Array::new("counts", &[n], Values::U64(self.counts.clone())));
+        let shape = vec![d.rows.len as i64, d.cols.len as i64];
+        out.push(Array::new("domain_shape", &[2], Values::I64(shape)));
+        let wraps = vec![d.rows.wraps as u8, d.cols.wraps as u8];
+        out.push(Array::new("domain_wraps", &[2], Values::U8(wraps)));
+        let version = vec![FORMAT_VERSION];
+        out.push(Array::new("format_version", &[1], Values::I64(version)));
+        out.extend(self.geometry.iter().cloned());
         let meta = serde_json::to_string(&self.meta).expect("JSON values serialise");
-        put_str(zip, "meta", &meta)
+        out.push(Array::new("meta", &[1], Values::Str(meta)));
+        out
     }
 
     /// Read and check a model file written by [`ModelFile::write`].
@@ -275,6 +314,7 @@ fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<ModelFile, 
         }
     };
     let counts: Vec<u64> = need(zip, "counts", &[n64])?;
+    let geometry = read_geometry(zip, d)?;
     let (_, meta) = get::<String, R>(zip, "meta")?.ok_or("no array `meta`")?;
     let meta = serde_json::from_str(meta.first().map_or("", |s| s.as_str()))
         .map_err(|e| format!("array `meta`: not JSON: {e}"))?;
@@ -286,9 +326,35 @@ fn read_from<R: Read + Seek>(zip: &mut zip::ZipArchive<R>) -> Result<ModelFile, 
         flows,
         counts,
         meta,
+        geometry,
     };
     check(&m)?;
     Ok(m)
+}
+
+/// The geometry arrays present, each of its shape with finite values.
+fn read_geometry<R: Read + Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    d: Domain,
+) -> Result<Vec<Array>, String> {
+    let mut out = Vec::new();
+    for name in [ROW_ANGLE, COL_RANGE, PIXEL_DIRECTION] {
+        let Some((s, v)) = get::<f64, R>(zip, name)? else {
+            continue;
+        };
+        let want = geometry_shape(name, d).expect("a known name");
+        if s != want {
+            return Err(format!("array `{name}` has shape {s:?}, expected {want:?}"));
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Err(format!(
+                "array `{name}`: element {i} is {}, not finite",
+                v[i]
+            ));
+        }
+        out.push(Array::new(name, &s, Values::F64(v)));
+    }
+    Ok(out)
 }
 
 /// Every field of a model read against what a learner writes: finite,
@@ -359,6 +425,18 @@ mod tests {
             inverses: Some((inv, cert)),
             counts: vec![7, 9],
             meta: serde_json::json!({"experiment": "t", "seed": 3}),
+            geometry: vec![
+                Array::new(
+                    ROW_ANGLE,
+                    &[d.rows.len as u64],
+                    Values::F64(vec![0.5; d.rows.len]),
+                ),
+                Array::new(
+                    COL_RANGE,
+                    &[d.cols.len as u64],
+                    Values::F64(vec![2.0; d.cols.len]),
+                ),
+            ],
         }
     }
 
@@ -389,7 +467,34 @@ mod tests {
             assert_eq!(r.certainty, m.certainty);
             assert_eq!(r.counts, m.counts);
             assert_eq!(r.meta, m.meta);
+            assert_eq!(r.geometry, m.geometry);
         }
+    }
+
+    #[test]
+    fn geometry_is_optional_and_checked_against_the_domain() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("m.npz");
+        let d = Domain::new_2d(5, true, 7, false);
+        let mut m = sample(d);
+        m.geometry.clear();
+        m.write(&p).unwrap();
+        assert!(ModelFile::read(&p).unwrap().geometry.is_empty());
+        m.geometry = vec![Array::new(COL_RANGE, &[5], Values::F64(vec![1.0; 5]))];
+        m.write(&p).unwrap();
+        let e = ModelFile::read(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("array `col_range_m` has shape [5], expected [7]"),
+            "{e}"
+        );
+        m.geometry = vec![Array::new(
+            PIXEL_DIRECTION,
+            &[5, 7, 2],
+            Values::F64(vec![f64::NAN; 70]),
+        )];
+        m.write(&p).unwrap();
+        let e = ModelFile::read(&p).unwrap_err().to_string();
+        assert!(e.contains("`pixel_direction_rad`: element 0 is NaN"), "{e}");
     }
 
     #[test]

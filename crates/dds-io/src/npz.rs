@@ -125,6 +125,62 @@ pub fn put_str<W: Write + Seek>(
     w.finish()
 }
 
+/// The values of a named array, in C order, in one of the dtypes the
+/// files hold.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Values {
+    /// float64
+    F64(Vec<f64>),
+    /// float32
+    F32(Vec<f32>),
+    /// int32
+    I32(Vec<i32>),
+    /// int64
+    I64(Vec<i64>),
+    /// uint64
+    U64(Vec<u64>),
+    /// uint8
+    U8(Vec<u8>),
+    /// one unicode string, a (1,) array
+    Str(String),
+}
+
+/// A named array of an archive: what a writer lists, in the order written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Array {
+    /// The name (`np.load(path)[name]`).
+    pub name: String,
+    /// The shape.
+    pub shape: Vec<u64>,
+    /// The values (as many as the shape says).
+    pub values: Values,
+}
+
+impl Array {
+    /// An array named `name` of `shape`.
+    pub fn new(name: impl Into<String>, shape: &[u64], values: Values) -> Self {
+        Array {
+            name: name.into(),
+            shape: shape.to_vec(),
+            values,
+        }
+    }
+}
+
+/// Write `a` as an `.npy` entry.
+pub fn put_array<W: Write + Seek>(zip: &mut zip::ZipWriter<W>, a: &Array) -> std::io::Result<()> {
+    let (name, shape) = (a.name.as_str(), a.shape.as_slice());
+    match &a.values {
+        Values::F64(v) => put(zip, name, shape, v.iter().copied()),
+        Values::F32(v) => put(zip, name, shape, v.iter().copied()),
+        Values::I32(v) => put(zip, name, shape, v.iter().copied()),
+        Values::I64(v) => put(zip, name, shape, v.iter().copied()),
+        Values::U64(v) => put(zip, name, shape, v.iter().copied()),
+        Values::U8(v) => put(zip, name, shape, v.iter().copied()),
+        Values::Str(s) => put_str(zip, name, s),
+    }
+}
+
 /// One array: its shape and values (in C order, whatever the order it
 /// was stored in). The lengths its header states are checked against the
 /// entry's size before anything is allocated.

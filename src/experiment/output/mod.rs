@@ -4,6 +4,7 @@
 //! leaves a directory that looks whole. Everything but the timings section
 //! of `report.md` is byte-for-byte reproducible from the seed.
 
+mod geometry;
 mod params;
 mod plots;
 mod report;
@@ -206,5 +207,6 @@ pub fn model_file(exp: &Single, o: &Outcome) -> ModelFile {
         flows: (!o.flows.is_empty()).then(|| o.flows.clone()),
         counts: o.counts.clone(),
         meta,
+        geometry: geometry::geometry(&exp.scenario.sensor, &o.encoding),
     }
 }

@@ -30,8 +30,14 @@ impl Camera {
     /// Direction of pixel `i` in the sensor frame, radians (pixel 0 on the
     /// right).
     pub fn pixel_angle(&self, i: usize) -> f32 {
-        -self.fov / 2.0 + (i as f32 + 0.5) * self.fov / self.pixels as f32
+        pixel_angle(self.fov, self.pixels, i)
     }
+}
+
+/// Direction of pixel `i` of `pixels` over a field of view `fov`, in the
+/// sensor frame, radians (positive to the left; pixel 0 on the right).
+pub fn pixel_angle(fov: f32, pixels: usize, i: usize) -> f32 {
+    -fov / 2.0 + (i as f32 + 0.5) * fov / pixels as f32
 }
 
 impl Sensor for Camera {

@@ -55,6 +55,28 @@ pub struct Camera2dParams {
     pub mount: [f32; 3],
 }
 
+impl Camera2dParams {
+    /// Focal length, pixels.
+    pub fn focal(&self) -> f32 {
+        self.width as f32 / 2.0 / (self.fov / 2.0).tan()
+    }
+
+    /// Angle of column `c` from the optical axis, radians (positive to the
+    /// left; column 0 is the leftmost).
+    pub fn column_angle(&self, c: usize) -> f32 {
+        ((self.width as f32 / 2.0 - c as f32 - 0.5) / self.focal()).atan()
+    }
+
+    /// Elevation of pixel (`row`, `col`)'s ray above the horizontal,
+    /// radians (positive up; row 0 is the top): the ray through the pixel
+    /// of the pinhole model `observe` follows.
+    pub fn elevation(&self, row: usize, col: usize) -> f32 {
+        let v = self.height as f32 / 2.0 - row as f32 - 0.5;
+        let x = self.width as f32 / 2.0 - col as f32 - 0.5;
+        v.atan2(self.focal().hypot(x))
+    }
+}
+
 /// A 2D camera in one world (surface heights and textures are fixed when
 /// it is built).
 #[derive(Clone, Debug)]
@@ -121,13 +143,13 @@ impl Camera2d {
 
     /// Focal length, pixels.
     pub fn focal(&self) -> f32 {
-        self.params.width as f32 / 2.0 / (self.params.fov / 2.0).tan()
+        self.params.focal()
     }
 
     /// Angle of column `c` from the optical axis, radians (positive to the
     /// left; column 0 is the leftmost).
     pub fn column_angle(&self, c: usize) -> f32 {
-        ((self.params.width as f32 / 2.0 - c as f32 - 0.5) / self.focal()).atan()
+        self.params.column_angle(c)
     }
 
     fn floor_luminance(&self, p: [f32; 2], d: f32) -> f32 {

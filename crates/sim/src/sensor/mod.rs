@@ -9,7 +9,7 @@ mod field_sampler;
 mod range_finder;
 mod texture;
 
-pub use camera::Camera;
+pub use camera::{Camera, pixel_angle as camera_pixel_angle};
 pub use camera2d::{Camera2d, Camera2dParams};
 pub use field_sampler::FieldSampler;
 pub use range_finder::{NoReturn, Occlusion, RangeFinder};
