@@ -20,6 +20,7 @@ pub use dds::{
 };
 
 pub mod bench;
+pub mod bench_run;
 pub mod bench_sim;
 pub mod config;
 pub mod experiment;

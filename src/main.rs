@@ -146,6 +146,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
             };
             commands::bench::learn(&setup, threads)
         }
+        Command::Bench(BenchCommand::Run(a)) => commands::bench::run(a),
         Command::Bench(BenchCommand::Sim {
             rays,
             frames,

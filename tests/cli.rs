@@ -116,8 +116,8 @@ fn simulate_then_learn_equals_run_and_seeds_are_reproducible() {
         .unwrap();
     assert!(st.status.success());
     let ran = out.path().join("ran");
-    let a = std::fs::read(out.path().join("learned/summary.json")).unwrap();
-    let b = std::fs::read(ran.join("summary.json")).unwrap();
+    let a = common::result_bytes(&out.path().join("learned/summary.json"));
+    let b = common::result_bytes(&ran.join("summary.json"));
     assert_eq!(
         a, b,
         "learning from the log must equal learning from the simulator"
@@ -131,7 +131,7 @@ fn simulate_then_learn_equals_run_and_seeds_are_reproducible() {
         .unwrap();
     assert!(st.status.success());
     let one = out.path().join("one");
-    assert_eq!(std::fs::read(one.join("summary.json")).unwrap(), b);
+    assert_eq!(common::result_bytes(&one.join("summary.json")), b);
     for f in ["distance.csv", "anti_distance.csv"] {
         assert_eq!(
             std::fs::read(one.join(f)).unwrap(),
@@ -593,7 +593,16 @@ fn a_combined_run_summarises_each_run_as_its_own_summary() {
     ]);
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     let c: CombinedSummary = serde_json::from_str(&text).unwrap();
-    assert_eq!(c.to_json(), text, "the type writes exactly the file");
+    assert!(
+        text.starts_with("{\n  \"timings\": {\"reproducible\":false,"),
+        "{text}"
+    );
+    let text = diffeolab::experiment::stages::without_timings(&text);
+    assert_eq!(
+        c.to_json(),
+        text,
+        "the type writes exactly the file, but for its timings"
+    );
     assert_eq!(c.experiment, "both");
     // (camera-small is a prediction fixture; its structure is not graded here)
     assert_eq!(

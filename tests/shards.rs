@@ -15,7 +15,7 @@ const SAME: [&str; 4] = [
 ];
 
 fn same(a: &Path, b: &Path) {
-    let (x, y) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    let (x, y) = (common::result_bytes(a), common::result_bytes(b));
     assert!(x == y, "{} and {} differ", a.display(), b.display());
 }
 

@@ -179,6 +179,11 @@ pub enum BenchCommand {
         #[arg(long)]
         u8: bool,
     },
+    /// An experiment end to end (as `run`, into a scratch directory unless
+    /// --out is given): prints, per run, the wall time of each stage with
+    /// its share, and the end-to-end time against the time the learner's
+    /// kernels alone would take for its tuples at their peak.
+    Run(RunArgs),
     /// Simulator throughput on the default cluttered lab with a 360°
     /// range-finder: scans alone, whole frames in the static world and with
     /// moving pedestrians, and 64 × 48 camera-2d images. Prints one line

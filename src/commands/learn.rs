@@ -9,6 +9,7 @@ use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::WorldView;
 use diffeolab::experiment::pipeline;
 use diffeolab::experiment::shards;
+use diffeolab::experiment::stages::{self, Stage};
 use diffeolab::logfile::{Header, LogReader};
 use std::path::{Path, PathBuf};
 
@@ -21,7 +22,8 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
     let (out, quiet, check) = (a.results.out, a.results.quiet, a.results.check);
     refuse_real_log_experiment(experiment)?;
     refuse_scenario_overrides(set, log)?;
-    let reader = LogReader::open(log)?;
+    let start = stages::snapshot();
+    let reader = stages::time(Stage::Log, || LogReader::open(log))?;
     let h = reader.header().clone();
     let mut exp = single(load(experiment, None, set)?, experiment)?;
     check_log_matches(log, &h, &exp, experiment)?;
@@ -64,7 +66,8 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
     let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
     let calibrated = pipeline::shard_encoding(&exp)?;
     let keep = state.is_some();
-    let kept = pipeline::learn_keeping(&exp, reader, h.holdout_from, calibrated, keep, |k| {
+    let frames = stages::timed(Stage::Log, reader.into_iter());
+    let kept = pipeline::learn_keeping(&exp, frames, h.holdout_from, calibrated, keep, |k| {
         pb.set_position(k)
     })?;
     pb.finish_and_clear();
@@ -94,6 +97,7 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
         Some(&view),
         &format!("log `{}`", log.display()),
         &tmp,
+        &start,
     )?;
     outdir.commit()?;
     eprintln!("results in {}", dir.display());

@@ -8,6 +8,7 @@ use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::WorldView;
 use diffeolab::experiment::pipeline;
 use diffeolab::experiment::shards::{self, MergeKey};
+use diffeolab::experiment::stages;
 use diffeolab::state_file::StateFile;
 use serde_json::Value;
 use std::path::PathBuf;
@@ -46,6 +47,7 @@ fn merge_experiment(
     dir: &std::path::Path,
     quiet: bool,
 ) -> Result<bool> {
+    let start = stages::snapshot();
     for note in shards::check_same_source(files)? {
         eprintln!("note: {note}");
     }
@@ -77,5 +79,5 @@ fn merge_experiment(
         obstacles: &obstacles,
     };
     let source = format!("{} learner states, merged", files.len());
-    Ok(finish_single(&merged, &o, Some(&view), &source, dir)?.matches_expected)
+    Ok(finish_single(&merged, &o, Some(&view), &source, dir, &start)?.matches_expected)
 }

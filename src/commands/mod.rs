@@ -20,13 +20,13 @@ pub mod sweep;
 use anyhow::{Result, bail};
 use dds::learn::kernel::KernelPath;
 use diffeolab::experiment::check::{self, Experiment, Single};
-use diffeolab::experiment::output::{self, Timings, WorldView};
+use diffeolab::experiment::output::{self, WorldView};
 use diffeolab::experiment::pipeline::Outcome;
+use diffeolab::experiment::stages::{self, Stage};
 use diffeolab::experiment::summary::Summary;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::Path;
-use std::time::Instant;
 
 /// `DIFFEOLAB_KERNEL`, if set, must name a path this CPU has (checked
 /// before any subcommand starts; otherwise the learners would fall back
@@ -85,22 +85,22 @@ pub fn single(e: Experiment, path: &Path) -> Result<Single> {
 }
 
 /// Write every result of one run `o` into `dir` (report.md, summary.json,
-/// tables, plots) and say whether it found the expected structure.
+/// tables, plots), with the wall time per stage since `start`, and say
+/// whether it found the expected structure.
 pub fn finish_single(
     exp: &Single,
     o: &Outcome,
     view: Option<&WorldView>,
     source: &str,
     dir: &Path,
+    start: &stages::Snapshot,
 ) -> Result<Summary> {
-    let t = Instant::now();
     let sum = output::write_single(dir, exp, o, view)?;
-    output::model_file(exp, o).write(&dir.join("model.npz"))?;
-    let timings = Timings {
-        learn_s: o.learn_seconds,
-        structure_s: o.structure_seconds,
-        output_s: t.elapsed().as_secs_f64(),
-    };
+    stages::time(Stage::Files, || {
+        output::model_file(exp, o).write(&dir.join("model.npz"))
+    })?;
+    let timings = stages::since(start);
+    output::write_summary(dir, &sum, Some(&timings))?;
     output::write_text(
         &dir.join("report.md"),
         &output::report(exp, o, source, &timings),

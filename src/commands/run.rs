@@ -10,6 +10,7 @@ use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::{self, WorldView};
 use diffeolab::experiment::pipeline::Outcome;
 use diffeolab::experiment::shards;
+use diffeolab::experiment::stages::{self, Stage};
 use diffeolab::experiment::summary::{CombinedSummary, Summary};
 use diffeolab::experiment::{pipeline, real, scale, sweep};
 use std::path::{Path, PathBuf};
@@ -95,6 +96,7 @@ fn run_combined(
     let mut md = format!(
         "# {name}\n\n{description}\n\n| experiment | seed | matches expected | null | reversible pairs found |\n|---|---:|---|---|---:|\n"
     );
+    let start = stages::snapshot();
     let mut all = Vec::new();
     for s in runs {
         let sub = dir.join(&s.name);
@@ -120,7 +122,8 @@ fn run_combined(
         runs: all,
     };
     let sp = dir.join("summary.json");
-    std::fs::write(&sp, sum.to_json()).with_context(|| sp.display().to_string())?;
+    let text = stages::since(&start).insert_into(&sum.to_json());
+    std::fs::write(&sp, text).with_context(|| sp.display().to_string())?;
     output::write_text(&dir.join("report.md"), &md)?;
     Ok(sum)
 }
@@ -164,6 +167,7 @@ fn attempt(
 /// `dir`, at a tuple interval adapted to the motion
 /// ([`scale::adapt`]; `learner.adapt_interval`).
 fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
+    let start = stages::snapshot();
     let pb = bar(pipeline::total_frames(exp), how.quiet, &exp.name);
     if let Some(real) = &exp.real {
         if how.shards.is_some() || how.state.is_some() {
@@ -172,13 +176,13 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
         let mut fixed = exp.clone();
         fixed.adapt_interval &= how.shards.is_none() && how.state.is_none();
         let (exp, (), o) = scale::adapt(&fixed, |exp| -> Result<((), _)> {
-            let frames = real::frames(real)?;
+            let frames = stages::timed(Stage::Log, real::frames(real)?);
             let o = pipeline::learn(exp, frames, Some(real.holdout_from), |k| pb.set_position(k))?;
             Ok(((), o))
         })?;
         pb.finish_and_clear();
         let source = format!("real log `{}`", real.path.display());
-        return finish_single(&exp, &o, None, &source, dir);
+        return finish_single(&exp, &o, None, &source, dir, &start);
     }
     // A state (--state, --shards) must merge with states learned elsewhere
     // at the configured interval: no adaptation then (it is reported).
@@ -202,5 +206,5 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
     } else {
         source
     };
-    finish_single(&exp, &o, Some(&view), &source, dir)
+    finish_single(&exp, &o, Some(&view), &source, dir, &start)
 }

@@ -14,6 +14,7 @@ pub mod plan;
 pub mod real;
 pub mod scale;
 pub mod shards;
+pub mod stages;
 pub mod summary;
 pub mod sweep;
 pub mod sweep_output;

@@ -2,6 +2,7 @@
 //! population code → tuples → DDS learner → tables → structure.
 
 pub use super::parts::{Part, conclude_part, learn_part, shard_encoding};
+use super::stages::{self, Stage};
 use crate::config::{Prediction, Single};
 use crate::diffeo::Diffeo;
 use crate::encoding::Encoding;
@@ -302,10 +303,12 @@ where
             break;
         }
         t.frames_seen += 1;
+        let encoding = stages::enter(Stage::Encoding);
         t.tuples
             .push(&f.readings, f.command, f.contact, |u, y0, y1| {
-                learner.update(u, y0, y1)
+                stages::time(Stage::Learning, || learner.update(u, y0, y1))
             });
+        drop(encoding);
         t.trajectory.push([f.pose.x as f32, f.pose.y as f32]);
         t.contacts += f.contact as u64;
         if t.frames_seen == mid || t.sample.is_empty() {
@@ -448,12 +451,12 @@ pub(crate) fn finish(
     learner: Box<dyn Learner>,
     frames: u64,
 ) -> Result<Model, RunError> {
-    learner
-        .finish()
-        .map_err(|LearnError::NoTuples { command }| RunError::NoTuples {
+    stages::time(Stage::Finishing, || learner.finish()).map_err(
+        |LearnError::NoTuples { command }| RunError::NoTuples {
             command: format!("{:#}", crate::command::Command(exp.alphabet[command])),
             frames,
-        })
+        },
+    )
 }
 
 /// Learn from a stream of frames. `progress` is called with the number of
@@ -567,7 +570,7 @@ pub(crate) fn conclude(
     predict: impl FnOnce(&[Diffeo], &[Flow]) -> Result<Option<PredictionOutcome>, RunError>,
 ) -> Result<Outcome, RunError> {
     let t1 = Instant::now();
-    let analyses = analyse(exp, &model);
+    let analyses = stages::time(Stage::Structure, || analyse(exp, &model));
     let structure_seconds = t1.elapsed().as_secs_f64();
     let chosen = analyses
         .iter()
@@ -576,12 +579,14 @@ pub(crate) fn conclude(
         .clone();
     let tau = model.tau();
     let radius = [exp.window.rows, exp.window.cols];
-    let window_edge = dds::learn::scale::edge_fractions(&model.maps, &model.certainty, radius);
+    let window_edge = stages::time(Stage::Adaptation, || {
+        dds::learn::scale::edge_fractions(&model.maps, &model.certainty, radius)
+    });
     let maps = model.maps;
     let nulls = &chosen.structure.null_commands;
     let predicting = prediction_maps(exp, &maps, nulls);
     let flows = prediction_flows(model.flows, &predicting, nulls);
-    let prediction = predict(&predicting, &flows)?;
+    let prediction = stages::time(Stage::Prediction, || predict(&predicting, &flows))?;
     Ok(Outcome {
         matches_expected: chosen.matches_expected,
         structure: chosen.structure,
@@ -636,7 +641,7 @@ pub fn simulated_frames(exp: &Single) -> Result<impl Iterator<Item = Frame>, Sim
         {
             sim.set_policy(Policy::Cycle(c.clone()));
         }
-        sim.next_frame()
+        stages::time(Stage::Simulation, || sim.next_frame())
     }))
 }
 

@@ -13,6 +13,7 @@
 use crate::command::Command;
 use crate::config::Single;
 use crate::experiment::pipeline::{self, Outcome, RunError};
+use crate::experiment::stages::{self, Stage};
 use dds::learn::scale::{self, EDGE_MAJORITY};
 
 /// Learn with `attempt` at `exp`'s interval, then at halved intervals
@@ -27,6 +28,7 @@ pub fn adapt<T, E>(
     let mut exp = exp.clone();
     let mut tries = Vec::new();
     loop {
+        let start = stages::snapshot();
         let (extra, mut o) = attempt(&exp)?;
         tries.push(exp.interval_frames);
         let leaving = scale::leaving(&o.window_edge);
@@ -34,6 +36,8 @@ pub fn adapt<T, E>(
             o.interval_tries = tries;
             return Ok((exp, extra, o));
         }
+        // a discarded attempt: all its time was spent adapting the interval
+        stages::recharge_since(&start, Stage::Adaptation);
         exp.interval_frames = (exp.interval_frames / 2).max(1);
     }
 }

@@ -93,3 +93,15 @@ pub fn names_in(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// A result file's bytes as two runs must agree on them: all of them, but
+/// for `summary.json` without its `"timings"` line (wall times, the one
+/// part that is not reproducible).
+pub fn result_bytes(p: &Path) -> Vec<u8> {
+    let bytes = std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    if p.file_name().is_some_and(|n| n == "summary.json") {
+        let text = String::from_utf8(bytes).expect("summary.json is UTF-8");
+        return diffeolab::experiment::stages::without_timings(&text).into_bytes();
+    }
+    bytes
+}

@@ -403,7 +403,7 @@ fn simulation_logs_with_bom_cr_and_trailing_blank_lines_are_read() {
     let lines = simulated(d.path());
     let plain = lines.join("\n") + "\n";
     expect(&learn(d.path(), plain.as_bytes(), "plain"), 0, "plain");
-    let want = std::fs::read(d.path().join("plain/summary.json")).unwrap();
+    let want = crate::common::result_bytes(&d.path().join("plain/summary.json"));
     let variants = [
         ("bom", format!("\u{feff}{plain}")),
         ("cr", plain.replace('\n', "\r")),
@@ -411,7 +411,7 @@ fn simulation_logs_with_bom_cr_and_trailing_blank_lines_are_read() {
     ];
     for (name, text) in variants {
         expect(&learn(d.path(), text.as_bytes(), name), 0, name);
-        let got = std::fs::read(d.path().join(name).join("summary.json")).unwrap();
+        let got = crate::common::result_bytes(&d.path().join(name).join("summary.json"));
         // the summary names the log file, which is the same path
         assert!(got == want, "{name}: another summary");
     }

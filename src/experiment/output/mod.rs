@@ -14,6 +14,7 @@ pub use plots::{decode_known, row_angles};
 pub use report::report;
 
 use super::pipeline::Outcome;
+use super::stages::{self, Stage};
 use super::summary::Summary;
 use crate::command::Command;
 use crate::config::Single;
@@ -122,16 +123,6 @@ pub(super) fn fmt_structure(s: &Structure, a: &[[f64; 2]]) -> [String; 3] {
     structure_items(s, a, label, ", ").map(|v| list_or_none(&v, ", "))
 }
 
-/// Timings of a run (not reproducible; only in report.md).
-pub struct Timings {
-    /// Simulation and learning (interleaved), seconds.
-    pub learn_s: f64,
-    /// Tables and structure, seconds.
-    pub structure_s: f64,
-    /// Writing results and plots, seconds.
-    pub output_s: f64,
-}
-
 /// What to draw the world from.
 pub struct WorldView<'a> {
     /// Arena size.
@@ -140,7 +131,9 @@ pub struct WorldView<'a> {
     pub obstacles: &'a [Vec<Vec<[f32; 2]>>],
 }
 
-/// Write every result file of one run into `dir` (which must exist).
+/// Write the tables and plots of one run into `dir` (which must exist) and
+/// return its summary ([`write_summary`] writes it, with the timings known
+/// only at the end).
 pub fn write_single(
     dir: &Path,
     exp: &Single,
@@ -148,20 +141,33 @@ pub fn write_single(
     world: Option<&WorldView>,
 ) -> Result<Summary, OutputError> {
     let labels: Vec<String> = exp.alphabet.iter().map(label).collect();
-    write_matrix_csv(&dir.join("distance.csv"), &labels, &o.tables.distance)?;
-    write_matrix_csv(
-        &dir.join("anti_distance.csv"),
-        &labels,
-        &o.tables.anti_distance,
-    )?;
-    let sum = summary(exp, o);
-    let sp = dir.join("summary.json");
-    std::fs::write(&sp, sum.to_json()).map_err(io(&sp))?;
-
+    stages::time(Stage::Files, || {
+        write_matrix_csv(&dir.join("distance.csv"), &labels, &o.tables.distance)?;
+        write_matrix_csv(
+            &dir.join("anti_distance.csv"),
+            &labels,
+            &o.tables.anti_distance,
+        )
+    })?;
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).map_err(io(&plots))?;
-    plots::write_plots(&plots, exp, o, &labels, world)?;
-    Ok(sum)
+    stages::time(Stage::Plots, || {
+        plots::write_plots(&plots, exp, o, &labels, world)
+    })?;
+    Ok(summary(exp, o))
+}
+
+/// Write `summary.json` of one run into `dir`, with `timings` when given
+/// (its one line that is not reproducible: [`stages::Timings::insert_into`]).
+pub fn write_summary(
+    dir: &Path,
+    sum: &Summary,
+    timings: Option<&stages::Timings>,
+) -> Result<(), OutputError> {
+    let json = sum.to_json();
+    let text = timings.map_or_else(|| json.clone(), |t| t.insert_into(&json));
+    let sp = dir.join("summary.json");
+    std::fs::write(&sp, text).map_err(io(&sp))
 }
 /// Write a report file.
 pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {

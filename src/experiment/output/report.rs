@@ -1,9 +1,10 @@
 //! `report.md` of one run, section by section. Every section but the
 //! timings is reproducible byte for byte from the seed.
 
-use super::{Timings, fmt_structure, label, list_or_none, params, plots};
+use super::{fmt_structure, label, list_or_none, params, plots};
 use crate::config::Single;
 use crate::experiment::pipeline::Outcome;
+use crate::experiment::stages::Timings;
 use crate::structure::Method;
 use std::fmt::Write as _;
 
@@ -286,16 +287,9 @@ fn plots_and_timings(s: &mut String, exp: &Single, o: &Outcome, t: &Timings) {
             let _ = writeln!(s, "![{caption}](plots/{f})\n");
         }
     }
-    let _ = writeln!(
+    let _ = write!(
         s,
-        "## Timings (this machine; not reproducible)\n\n- {}: {:.2} s\n- tables + structure: {:.3} s\n- results + plots: {:.2} s",
-        if exp.real.is_some() {
-            "reading the log + learning"
-        } else {
-            "simulation + learning"
-        },
-        t.learn_s,
-        t.structure_s,
-        t.output_s
+        "## Timings (this machine; not reproducible)\n\nWall time per stage (summary.json `timings`; the report and summary.json themselves are written after it).\n\n{}",
+        t.table()
     );
 }
