@@ -160,6 +160,99 @@ pub(crate) fn aggregated(
     )
 }
 
+/// The neighbours of every cell along `axis` with the weights `w`: per
+/// cell, (weight, neighbour) in weight order, the neighbours off a bounded
+/// axis left out.
+fn neighbours(axis: Axis, w: &[f64]) -> Vec<Vec<(f64, usize)>> {
+    let r = (w.len() / 2) as i32;
+    (0..axis.len)
+        .map(|x| {
+            w.iter()
+                .enumerate()
+                .filter_map(|(k, &wk)| {
+                    super::estimator::step_axis(axis, x, k as i32 - r).map(|y| (wk, y))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// [`pass`] on one offset's plane (`n_offsets` = 1), one thread, with the
+/// neighbours looked up once per row or column: each output is summed over
+/// the same neighbours in the same order, so it is bitwise [`pass`]'s.
+fn plane_pass(
+    input: &[(f64, f64)],
+    domain: Domain,
+    along_rows: bool,
+    w: &[f64],
+) -> Vec<(f64, f64)> {
+    let cols = domain.cols.len;
+    let mut out = vec![(0.0, 0.0); input.len()];
+    if along_rows {
+        for (row, nb) in neighbours(domain.rows, w).iter().enumerate() {
+            let dst = &mut out[row * cols..(row + 1) * cols];
+            for &(wk, y) in nb {
+                let src = &input[y * cols..(y + 1) * cols];
+                for (v, s) in dst.iter_mut().zip(src) {
+                    v.0 += wk * s.0;
+                    v.1 += wk * s.1;
+                }
+            }
+        }
+    } else {
+        let nbs = neighbours(domain.cols, w);
+        for (dst, src) in out.chunks_exact_mut(cols).zip(input.chunks_exact(cols)) {
+            for (v, nb) in dst.iter_mut().zip(&nbs) {
+                for &(wk, y) in nb {
+                    v.0 += wk * src[y].0;
+                    v.1 += wk * src[y].1;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// As [`aggregated`], computed one offset's plane at a time (in cache,
+/// without the per-entry options), with the same arithmetic in the same
+/// order for every entry, so the result is bitwise the same: at
+/// `[o · cells + i]`, the aggregated cost as f32, or `f32::INFINITY` where
+/// [`aggregated`] has `None`. `cost(o, r, c)` is the summed cost of offset
+/// `o` at cell (r, c), `None` where its source is outside the domain.
+pub(crate) fn aggregated_planes(
+    agg: &Aggregation,
+    domain: Domain,
+    n_offsets: usize,
+    cost: impl Fn(usize, usize, usize) -> Option<f64> + Sync,
+) -> Option<Vec<f32>> {
+    if !agg.is_active() {
+        return None;
+    }
+    let (wr, wc) = (agg.weights(0)?, agg.weights(1)?);
+    let n = domain.len();
+    let ones = vec![(1.0, 1.0); n];
+    let full = plane_pass(&plane_pass(&ones, domain, true, &wr), domain, false, &wc);
+    let mut out = vec![f32::INFINITY; n * n_offsets];
+    out.par_chunks_mut(n).enumerate().for_each(|(o, plane)| {
+        let mut base = vec![(0.0, 0.0); n];
+        for (i, v) in base.iter_mut().enumerate() {
+            let (r, c) = domain.coords(i);
+            if let Some(x) = cost(o, r, c) {
+                *v = (x, 1.0);
+            }
+        }
+        let both = plane_pass(&plane_pass(&base, domain, true, &wr), domain, false, &wc);
+        for (i, v) in plane.iter_mut().enumerate() {
+            let ((s, w), (own, has)) = (both[i], base[i]);
+            if has > 0.0 {
+                let total = full[i].1;
+                *v = ((s + (total - w) * own) / total) as f32;
+            }
+        }
+    });
+    Some(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,6 +273,40 @@ mod tests {
         // the neighbour without a cost counts with the cell's own: (2 + 6 + 6) / 3
         assert_eq!(out[2], Some(14.0 / 3.0));
         assert_eq!(out[3], None, "a cell without the cost keeps none");
+    }
+
+    #[test]
+    fn planes_equal_the_per_cell_aggregation_bitwise() {
+        // wrapping rows, bounded columns (the population code's domain);
+        // offsets whose source leaves the columns have no cost
+        let d = Domain::new_2d(9, true, 7, false);
+        let no = 5;
+        let cost = |o: usize, r: usize, c: usize| {
+            let src = c as i64 + o as i64 - 2;
+            (0..7).contains(&src).then(|| {
+                let x = ((r * 31 + c * 17 + o * 7) % 23) as f64;
+                x * 0.37 + (r as f64).sqrt()
+            })
+        };
+        for a in [
+            Aggregation::Box { radius: [3, 2] },
+            Aggregation::Gaussian { radius: [2, 3] },
+            Aggregation::Box { radius: [0, 1] },
+        ] {
+            let cells = aggregated(&a, d, no, |i, o| {
+                let (r, c) = d.coords(i);
+                cost(o, r, c)
+            })
+            .unwrap();
+            let planes = aggregated_planes(&a, d, no, cost).unwrap();
+            for i in 0..d.len() {
+                for o in 0..no {
+                    let want = cells[i * no + o].map_or(f32::INFINITY, |v| v as f32);
+                    let got = planes[o * d.len() + i];
+                    assert_eq!(got.to_bits(), want.to_bits(), "{a:?} cell {i} offset {o}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -478,12 +478,15 @@ impl DdsEstimator {
         let o0 = self.window.index(0, 0);
         let no = self.geom.n_offsets();
         let raw = |o: usize, i: usize| s.acc[self.acc_index(o, i)];
-        let pooled = super::aggregate::aggregated(&self.aggregation, d, no, |i, o| {
-            self.source(o, i).map(|_| raw(o, i) as f64)
+        let g = &self.geom;
+        let pooled = super::aggregate::aggregated_planes(&self.aggregation, d, no, |o, r, c| {
+            let (dr, dc) = g.offset(o);
+            d.offset(r, c, dr, dc)?;
+            Some(s.acc[r * g.row_stride() + o * g.cols_p + c] as f64)
         });
         // the cost the argmin compares: pooled over neighbours, or the cell's own
         let cost = |o: usize, i: usize| match &pooled {
-            Some(p) => p[i * no + o].map_or(f32::INFINITY, |v| v as f32),
+            Some(p) => p[o * n + i],
             None => raw(o, i),
         };
         let results: Vec<(u32, f32, f32)> = (0..n)
