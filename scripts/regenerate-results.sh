@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate the reference outputs in results/ from the shipped experiments.
-# Everything but the "Timings" section of each report.md is reproducible
-# byte for byte from the seeds in the experiment files.
+# Everything but the "Timings" section of each report.md and the "timings"
+# line of each summary.json is reproducible byte for byte from the seeds in
+# the experiment files.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet

@@ -135,7 +135,8 @@ run_example() {
     "$DIFFEOLAB" run "$EXPERIMENT" --shards "$N" --out "$WORK/run-shards" --state "$WORK/run-shards.npz" --quiet
     step "comparing (cmp)"
     for f in model.npz distance.csv anti_distance.csv summary.json; do
-        cmp "$WORK/merged/$f" "$WORK/run-shards/$f"
+        # summary.json's "timings" line is wall time, not reproducible
+        cmp <(grep -v '"timings"' "$WORK/merged/$f") <(grep -v '"timings"' "$WORK/run-shards/$f")
         echo "identical: $f"
     done
     cmp "$WORK/merged/state.npz" "$WORK/run-shards.npz"

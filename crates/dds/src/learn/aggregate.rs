@@ -284,8 +284,9 @@ mod tests {
         let cost = |o: usize, r: usize, c: usize| {
             let src = c as i64 + o as i64 - 2;
             (0..7).contains(&src).then(|| {
+                // magnitudes apart, so that another summation order rounds otherwise
                 let x = ((r * 31 + c * 17 + o * 7) % 23) as f64;
-                x * 0.37 + (r as f64).sqrt()
+                x * 0.37 * 10f64.powi(3 * ((r + 2 * c) % 5) as i32) + (r as f64).sqrt()
             })
         };
         for a in [
