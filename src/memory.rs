@@ -66,9 +66,18 @@ impl fmt::Display for Limit {
     }
 }
 
-/// Bytes as decimal gigabytes, one decimal ("61.5 GB").
+/// Bytes as decimal gigabytes, one decimal ("61.5 GB"); below 0.1 GB in
+/// megabytes ("1.0 MB"), below 0.1 MB in bytes, so a small amount never
+/// shows as "0.0 GB".
 pub fn format_gb(bytes: u64) -> String {
-    format!("{:.1} GB", bytes as f64 / 1e9)
+    let b = bytes as f64;
+    if b >= 1e8 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e5 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{bytes} bytes")
+    }
 }
 
 /// The limit now: the smallest of the sources (see the module doc). A
@@ -172,6 +181,15 @@ fn parse_memory(s: &str) -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn amounts_show_in_a_unit_that_is_not_zero() {
+        assert_eq!(format_gb(61_500_000_000), "61.5 GB");
+        assert_eq!(format_gb(100_000_000), "0.1 GB");
+        assert_eq!(format_gb(99_999_999), "100.0 MB");
+        assert_eq!(format_gb(1 << 20), "1.0 MB");
+        assert_eq!(format_gb(4096), "4096 bytes");
+    }
 
     #[test]
     fn memory_limits_parse() {

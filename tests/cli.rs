@@ -39,7 +39,8 @@ fn run_writes_results_and_finds_the_structure() {
     ] {
         assert!(dir.join(f).is_file(), "missing {f}");
     }
-    assert!(!out.path().join("small.partial").exists());
+    // the partial `.small.partial-PID` was renamed and the lock `.small.lock` removed
+    assert_eq!(common::names_in(out.path()), ["small"]);
     let s = summary(&dir);
     assert_eq!(s.experiment, "small");
     assert_eq!(s.seed, 3);

@@ -1,9 +1,12 @@
 //! Hostile input: configs, logs and flags mutated from the shipped test
-//! fixtures. Every case must end with exit 0 or 3 (a valid input and its
-//! result) or exit 2 with a one-line message naming the key or the line —
-//! never a panic, an abort, a hang or a lost file. Each case runs with a
-//! time limit and an address-space limit, with sentinel files inside and
-//! beside its `--out`.
+//! fixtures. Every case has the exit codes it may end with: a bad flag or
+//! a damaged log exit 2; a config with a NaN or infinite value exit 2; any
+//! other config value exit 0 (a valid input and its result: `run` without
+//! `--check` never exits 3) or 2. An exit 2 has a one-line message naming
+//! the whole key (or the line of the file), or for a flag what would be
+//! valid — never a panic, an abort, a hang or a lost file. Each case runs
+//! with a time limit and an address-space limit, with sentinel files
+//! inside and beside its `--out`.
 //!
 //! `cargo test --test hostile` runs the CI corpus (every numeric key of the
 //! small fixtures × 7 values, truncated and corrupted logs, bad flags);
@@ -37,11 +40,16 @@ fn full() -> bool {
 /// What the message of an exit 2 must name.
 #[derive(Clone)]
 enum Names {
-    /// A config key (its last dotted component suffices).
+    /// A config key: whole (`learner.search_radius_cells[0]` names
+    /// `learner.search_radius_cells`), the section that is wrong as a
+    /// whole (`popcode = …`), or the file's line and column with the key's
+    /// last part (a value of the wrong type, which TOML reports by
+    /// position) — never a part of the key anywhere in the text.
     Key(String),
     /// A line number of a log.
     Line,
-    /// Anything (flags: the flag's name).
+    /// A text on the error line (flags: what would be valid, not the
+    /// echoed argument).
     Text(String),
 }
 
@@ -50,7 +58,14 @@ struct Case {
     dir: PathBuf,
     args: Vec<String>,
     names: Names,
+    /// The exit codes it may end with.
+    expect: &'static [i32],
 }
+
+/// Bad input, refused.
+const REFUSED: &[i32] = &[2];
+/// A config value that may be valid (exit 0) or refused.
+const VALID_OR_REFUSED: &[i32] = &[0, 2];
 
 /// Run one case; `Err` says what went wrong.
 fn run(case: &Case) -> Result<(), String> {
@@ -100,19 +115,24 @@ fn run(case: &Case) -> Result<(), String> {
         return Err(format!("panic: {err}"));
     }
     match status.code() {
-        Some(0) | Some(3) => Ok(()),
+        Some(c) if !case.expect.contains(&c) => Err(format!(
+            "exit {c}, expected one of {:?}: {err}",
+            case.expect
+        )),
         Some(2) => check_message(&err, &case.names),
-        c => Err(format!("exit {c:?}: {err}")),
+        Some(_) => Ok(()),
+        None => Err(format!("killed by a signal: {err}")),
     }
 }
 
 fn check_message(err: &str, names: &Names) -> Result<(), String> {
     if let Names::Text(t) = names {
         // Flags: clap prints usage after its message.
-        return if err.contains(t.as_str()) {
+        let line = err.lines().find(|l| l.starts_with("error: ")).unwrap_or("");
+        return if line.contains(t.as_str()) {
             Ok(())
         } else {
-            Err(format!("message does not name {t}: {err}"))
+            Err(format!("the error line does not say {t:?}: {err}"))
         };
     }
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
@@ -123,8 +143,17 @@ fn check_message(err: &str, names: &Names) -> Result<(), String> {
         return Err(format!("more than one line of error: {err}"));
     }
     let ok = match names {
-        // The key, or the section it is in (a whole section can be wrong).
-        Names::Key(k) => k.split('.').any(|part| line.contains(part)),
+        Names::Key(k) => {
+            let leaf = k.rsplit('.').next().unwrap_or(k);
+            // the key, or the section it is in as the thing that is wrong
+            // (`popcode = (given)` where no population code applies)
+            let section = k
+                .match_indices('.')
+                .any(|(i, _)| line.contains(&format!(": {} = ", &k[..i])));
+            line.contains(k.as_str())
+                || section
+                || (line.contains(&format!("{leaf} = ")) && line.contains(", column "))
+        }
         Names::Line => line.contains("line ") || has_file_line(line),
         Names::Text(_) => unreachable!(),
     };
@@ -328,6 +357,10 @@ fn config_cases(root: &Path, exp_file: &Path, scen_file: &Path, tag: &str) -> Ve
                 ],
                 dir,
                 names: Names::Key(key.clone()),
+                expect: match v {
+                    toml::Value::Float(f) if !f.is_finite() => REFUSED,
+                    _ => VALID_OR_REFUSED,
+                },
             });
         }
     }
@@ -484,6 +517,7 @@ fn truncated_and_corrupted_logs_are_rejected_by_line() {
             ],
             dir,
             names: Names::Line,
+            expect: REFUSED,
         });
     }
     // Not a regular file.
@@ -500,7 +534,8 @@ fn truncated_and_corrupted_logs_are_rejected_by_line() {
             "--quiet".into(),
         ],
         dir,
-        names: Names::Text("/dev/zero".into()),
+        names: Names::Text("/dev/zero: cannot read: not a regular file".into()),
+        expect: REFUSED,
     });
     run_all(cases);
 }
@@ -511,12 +546,28 @@ fn bad_flags_are_rejected_by_name() {
     let small = fixture("small.toml").to_str().unwrap().to_string();
     let sweep = fixture("small-sweep.toml").to_str().unwrap().to_string();
     let long = vec!["0,1"; 20_000].join(" ");
+    // each with what its error line must say beyond the echoed argument
     let flag_cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["predict", &small, "--commands", "1 0"], "--commands"),
-        (vec!["predict", &small, "--commands", &long], "at most"),
-        (vec!["predict", &small, "--commands", "9,9"], "--commands"),
-        (vec!["predict", &small, "--commands", "nan,0"], "--commands"),
-        (vec!["predict", &small, "--commands", ""], "--commands"),
+        (
+            vec!["predict", &small, "--commands", "1 0"],
+            "is not a command \"a,b\" of two numbers",
+        ),
+        (
+            vec!["predict", &small, "--commands", &long],
+            "20000 commands; at most 200",
+        ),
+        (
+            vec!["predict", &small, "--commands", "9,9"],
+            "is not in the command alphabet",
+        ),
+        (
+            vec!["predict", &small, "--commands", "nan,0"],
+            "is not a command \"a,b\" of two numbers",
+        ),
+        (
+            vec!["predict", &small, "--commands", ""],
+            "give at least one command",
+        ),
         (
             vec![
                 "predict",
@@ -526,16 +577,22 @@ fn bad_flags_are_rejected_by_name() {
                 "--frame",
                 "18446744073709551615",
             ],
-            "--frame",
+            "held-out frames",
         ),
-        (vec!["run", &small, "--seed", "-1"], "--seed"),
-        (vec!["run", &small, "--seed", "1e3"], "--seed"),
+        (vec!["run", &small, "--seed", "-1"], "invalid digit"),
+        (vec!["run", &small, "--seed", "1e3"], "invalid digit"),
         (
             vec!["run", &small, "--set", "duration_s"],
-            "--set duration_s",
+            "expected KEY=VALUE",
         ),
-        (vec!["run", &small, "--set", "colour=3"], "--set colour=3"),
-        (vec!["sweep", &sweep, "--set", "=3"], "--set =3"),
+        (
+            vec!["run", &small, "--set", "colour=3"],
+            "unknown field `colour`, expected one of",
+        ),
+        (
+            vec!["sweep", &sweep, "--set", "=3"],
+            "the key is empty; expected KEY=VALUE",
+        ),
         (
             vec![
                 "predict",
@@ -545,21 +602,30 @@ fn bad_flags_are_rejected_by_name() {
                 "--set",
                 "duration_s=-1",
             ],
-            "--set duration_s=-1",
+            "duration_s = -1: must be a positive number of seconds",
         ),
-        (vec!["run", "/dev/zero"], "/dev/zero"),
-        (vec!["run", "/nonexistent.toml"], "/nonexistent.toml"),
-        (vec!["run", &sweep], "sweep"),
-        (vec!["sweep", &small], "small.toml"),
+        (vec!["run", "/dev/zero"], "not a regular file"),
+        (vec!["run", "/nonexistent.toml"], "cannot read"),
+        (vec!["run", &sweep], "is a sweep file"),
+        (vec!["sweep", &small], "`sweep` takes a sweep file"),
         (
             vec![
                 "bench", "learn", "--height", "4000", "--width", "4000", "--window", "31",
             ],
-            "GB",
+            "would need 71.8 GB; the limit is",
         ),
-        (vec!["bench", "learn", "--height", "0"], "height"),
-        (vec!["bench", "learn", "--window", "4"], "window"),
-        (vec!["bench", "learn", "--threads", "0"], "--threads"),
+        (
+            vec!["bench", "learn", "--height", "0"],
+            "must be at least the window side",
+        ),
+        (
+            vec!["bench", "learn", "--window", "4"],
+            "the window side must be odd",
+        ),
+        (
+            vec!["bench", "learn", "--threads", "0"],
+            "give at least 1 thread",
+        ),
     ];
     let mut cases = Vec::new();
     for (i, (args, names)) in flag_cases.into_iter().enumerate() {
@@ -574,6 +640,7 @@ fn bad_flags_are_rejected_by_name() {
             args: a,
             dir,
             names: Names::Text(names.into()),
+            expect: REFUSED,
         });
     }
     run_all(cases);

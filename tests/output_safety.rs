@@ -46,7 +46,8 @@ fn current_directory_its_ancestors_and_user_directories_are_refused_before_work(
         (".", "is the current directory"),
         ("./", "is the current directory"),
         ("..", "contains the current directory"),
-        ("/", "root"),
+        // `--out /` is refused by its path alone: a unit test of
+        // experiment::outdir, never given to the real binary
         (work.to_str().unwrap(), "is the current directory"),
         ("sentinel.txt", "is a file"),
     ] {
@@ -136,40 +137,50 @@ fn a_foreign_file_in_an_old_output_is_never_touched() {
 #[test]
 fn a_second_writer_fails_at_once_and_the_first_result_is_whole() {
     let (d, work) = sandbox();
-    let a = bin()
-        .current_dir(&work)
-        .args(["run", &small(), "--quiet", "--out", "res", "--seed", "1"])
-        .spawn()
-        .unwrap();
-    // Wait until the first holds the lock, then start the second.
+    // A finished first result, then a writer that holds its lock (this test,
+    // with the record a live diffeolab writer leaves), then a second writer.
+    let first = run_in(
+        &work,
+        &["run", &small(), "--quiet", "--out", "res", "--seed", "1"],
+    );
+    assert!(first.status.success(), "{}", stderr(&first));
     let lock = work.join(".res.lock");
-    let t = std::time::Instant::now();
-    while !lock.exists() && t.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    assert!(!lock.exists(), "the lock is removed when the writer ends");
+    let held = std::fs::File::create(&lock).unwrap();
+    std::fs::write(
+        &lock,
+        format!(
+            "{{\"diffeolab_lock\": 1, \"pid\": {}, \"partial\": \".res.partial-{}\"}}\n",
+            std::process::id(),
+            std::process::id()
+        ),
+    )
+    .unwrap();
+    held.lock().unwrap();
     let o = run_in(
         &work,
         &["run", &small(), "--quiet", "--out", "res", "--seed", "2"],
     );
-    let first = a.wait_with_output().unwrap();
-    assert!(first.status.success());
-    if lock.exists() || o.status.success() {
-        // The first had finished already; then the second ran alone.
-        assert!(o.status.success(), "{}", stderr(&o));
-    } else {
-        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-        assert!(
-            stderr(&o).contains("another diffeolab process"),
-            "{}",
-            stderr(&o)
-        );
-        assert_eq!(common::summary(&work.join("res")).seed, 1);
-        assert!(
-            std::fs::read_to_string(work.join("res/report.md"))
-                .unwrap()
-                .contains("Seed 1")
-        );
-    }
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("another diffeolab process"), "{e}");
+    assert!(e.contains(".res.lock"), "{e}");
+    assert_eq!(common::summary(&work.join("res")).seed, 1);
+    assert!(
+        std::fs::read_to_string(work.join("res/report.md"))
+            .unwrap()
+            .contains("Seed 1")
+    );
+    // Released (this process is alive, so its record is not cleaned as a
+    // dead writer's): the next writer runs.
+    held.unlock().unwrap();
+    drop(held);
+    let o = run_in(
+        &work,
+        &["run", &small(), "--quiet", "--out", "res", "--seed", "2"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(common::summary(&work.join("res")).seed, 2);
     sentinels_survive(d.path());
 }
 

@@ -2,6 +2,8 @@
 //! structure (issue: invariance sweeps, Section VI). Failures proptest finds
 //! are kept in `tests/properties.proptest-regressions` and committed.
 
+#[allow(dead_code)]
+mod common;
 use diffeolab::diffeo::Diffeo;
 use diffeolab::domain::Domain;
 use diffeolab::estimator::{DdsEstimator, SearchWindow};
@@ -11,7 +13,7 @@ use diffeolab::sim::Frame;
 use diffeolab::structure::{self, Structure, Weights};
 use diffeolab::synthetic;
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
+use proptest::test_runner::RngSeed;
 use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use std::path::Path;
@@ -20,8 +22,8 @@ use std::sync::OnceLock;
 /// The proptest configuration: `cases` cases from a pinned seed, so every
 /// run tries the same cases and a failure reproduces with plain `cargo test`
 /// (`PROPTEST_RNG_SEED=N` explores other seeds); a failing case is also
-/// saved to `tests/properties.proptest-regressions`, to be committed, and
-/// replayed first on later runs.
+/// saved to `tests/properties.proptest-regressions` (not under CI), to be
+/// committed, and replayed first on later runs.
 fn config(cases: u32) -> ProptestConfig {
     let base = ProptestConfig::default();
     ProptestConfig {
@@ -30,9 +32,7 @@ fn config(cases: u32) -> ProptestConfig {
             RngSeed::Random => RngSeed::Fixed(PINNED_SEED),
             fixed => fixed,
         },
-        failure_persistence: Some(Box::new(FileFailurePersistence::SourceParallel(
-            "proptest-regressions",
-        ))),
+        failure_persistence: common::proptest_persistence(),
         ..base
     }
 }
@@ -272,6 +272,16 @@ proptest! {
             })
             .collect();
         let base = structure::detect(&structure::tables(&maps), contrast);
+        // alphabet[3 (a + 1) + (b + 1)] = (a, b): (0, 0) does nothing and
+        // (a, b) undoes (-a, -b); no two commands do the same
+        prop_assert_eq!(
+            base.clone().canonical(),
+            Structure {
+                null_commands: vec![4],
+                redundant_groups: vec![],
+                reversible_pairs: vec![(0, 8), (1, 7), (2, 6), (3, 5)],
+            }
+        );
         let p = diffeolab::nuisance::random_permutation(alphabet.len(), seed);
         let r = Relabeling::new(&CommandMap::Permute(p), &alphabet).unwrap();
         let mut relabelled = maps.clone();

@@ -24,16 +24,18 @@ fn head(p: &Path, n: usize) -> Vec<String> {
 
 #[test]
 fn whole_logs_read_without_error() {
-    for (name, fmt, beams) in [
-        ("mit-csail.clf", Format::Carmen, 361),
-        ("breezyslam_exp1.dat", Format::BreezySlam, 683),
+    // the scan counts of ../shared/data/README.md: one per FLASER line,
+    // one per line
+    for (name, fmt, beams, n) in [
+        ("mit-csail.clf", Format::Carmen, 361, 1988),
+        ("breezyslam_exp1.dat", Format::BreezySlam, 683, 756),
     ] {
         let Some(p) = data(name) else { continue };
         let scans: Vec<_> = Reader::open(&p, fmt, None, 80.0)
             .unwrap()
             .map(|s| s.unwrap())
             .collect();
-        assert!(scans.len() > 700, "{name}: {} scans", scans.len());
+        assert_eq!(scans.len(), n, "{name}");
         assert!(scans.iter().all(|s| s.ranges.len() == beams), "{name}");
         let invalid = scans
             .iter()
@@ -121,6 +123,7 @@ proptest! {
             proptest::test_runner::RngSeed::Random => proptest::test_runner::RngSeed::Fixed(20120514),
             fixed => fixed,
         },
+        failure_persistence: common::proptest_persistence(),
         .. ProptestConfig::default()
     })]
 
@@ -616,6 +619,22 @@ fn commands_as_sent_are_the_scans_velocities() {
     assert!(e.contains("topics: log.cmd_topic = \"/camera\" has type sensor_msgs/msg/Image, not geometry_msgs/msg/Twist or geometry_msgs/msg/TwistStamped; the bag's topics: /scan"), "{e}");
 }
 
+/// Whether `e` names a message by number ("message 17", "after message 3").
+fn names_a_message(e: &str) -> bool {
+    e.match_indices("message ")
+        .any(|(i, m)| e[i + m.len()..].starts_with(|c: char| c.is_ascii_digit()))
+}
+
+/// The scans of the shipped MCAP file, read once.
+fn mcap_scans(file: &Path) -> usize {
+    static N: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *N.get_or_init(|| {
+        read_all(&source(file, Format::Rosbag2, Topics::default()))
+            .0
+            .len()
+    })
+}
+
 fn first_error(s: &LogSource) -> Option<String> {
     match LogReader::open(s) {
         Err(e) => Some(e.to_string()),
@@ -633,6 +652,7 @@ proptest! {
             proptest::test_runner::RngSeed::Random => proptest::test_runner::RngSeed::Fixed(20120514),
             fixed => fixed,
         },
+        failure_persistence: common::proptest_persistence(),
         .. ProptestConfig::default()
     })]
 
@@ -650,12 +670,16 @@ proptest! {
             b[i] = b[i].wrapping_add(byte.max(1));
         }
         std::fs::write(&f, &b).unwrap();
-        let e = first_error(&source(&f, Format::Rosbag2, Topics::default()));
-        if truncate {
-            let e = e.expect("a truncated file is an error");
-            prop_assert!(e.contains("x.mcap"), "{e}");
-        } else if let Some(e) = e {
-            prop_assert!(e.contains("x.mcap"), "{e}");
+        let s = source(&f, Format::Rosbag2, Topics::default());
+        match first_error(&s) {
+            // the file and the place in it
+            Some(e) => prop_assert!(e.contains("x.mcap: ") && names_a_message(&e), "{e}"),
+            None => {
+                prop_assert!(!truncate, "a truncated file is an error");
+                // a changed byte that still reads (a value, an index the
+                // reader does not use) loses no scan
+                prop_assert_eq!(read_all(&s).0.len(), mcap_scans(&dir.join("mit-csail-rosbag2.mcap")));
+            }
         }
     }
 
@@ -678,8 +702,17 @@ proptest! {
             m[i] ^= junk.max(1);
         }
         bag::write_sqlite(d.path(), &[("/scan", "sensor_msgs/msg/LaserScan"), ("/odom", "nav_msgs/msg/Odometry")], &msgs);
-        if let Some(e) = first_error(&source(d.path(), Format::Rosbag2, Topics::default())) {
-            prop_assert!(e.contains("bag_0.db3") || e.contains(&format!("message {}", which + 1)), "{e}");
+        let s = source(d.path(), Format::Rosbag2, Topics::default());
+        match first_error(&s) {
+            Some(e) => prop_assert!(
+                e.contains("bag_0.db3") && e.contains(&format!("message {} ", which + 1)),
+                "{e}"
+            ),
+            // a cut message always lacks a field; a changed byte may be a value
+            None => {
+                prop_assert!(cut % 2 != 0, "a cut message is an error");
+                prop_assert_eq!(read_all(&s).0.len(), 3);
+            }
         }
     }
 }

@@ -98,6 +98,9 @@ fn contract(experiment: &str, set: &[&str], seed: u64, n: u64) {
         }
         same(&whole, &out.join("state.npz"));
     }
+    // the merged statistics are the shards' added here, cell by cell, not
+    // by `shards::fold` (which `run --shards` and `merge` share)
+    added_by_hand(&states, &whole);
     // each shard starts elsewhere (its own start, policy and noise streams)
     let first_frame = |i: u64| {
         let text = std::fs::read_to_string(d.join(format!("s{i}.jsonl"))).unwrap();
@@ -109,6 +112,62 @@ fn contract(experiment: &str, set: &[&str], seed: u64, n: u64) {
         std::fs::read(&states[0]).unwrap(),
         std::fs::read(&whole).unwrap()
     );
+}
+
+/// The sums and counts of `whole` equal those of `shards` added in shard
+/// order (exactly for the 8-bit learner's integers; for f32 within the
+/// rounding of a different order of additions).
+fn added_by_hand(shards: &[std::path::PathBuf], whole: &Path) {
+    use dds::learn::Sums;
+    use diffeolab::state_file::StateFile;
+    let read = |p: &Path| StateFile::read(p).unwrap().state;
+    let w = read(whole);
+    let parts: Vec<_> = shards.iter().map(|p| read(p)).collect();
+    let stats = |s: &dds::learn::LearnerState| {
+        let mut v = vec![s.forward().clone()];
+        v.extend(s.inverse().cloned());
+        v
+    };
+    for (k, total) in stats(&w).iter().enumerate() {
+        let part: Vec<_> = parts.iter().map(|p| stats(p)[k].clone()).collect();
+        let counts: Vec<u64> = (0..total.counts.len())
+            .map(|j| part.iter().map(|p| p.counts[j]).sum())
+            .collect();
+        assert_eq!(total.counts, counts, "statistics {k}: counts");
+        assert!(
+            part.iter().all(|p| p.counts != total.counts),
+            "a shard is not the whole"
+        );
+        match &total.sums {
+            Sums::U8(t) => {
+                for (i, &v) in t.iter().enumerate() {
+                    let sum: u64 = part
+                        .iter()
+                        .map(|p| match &p.sums {
+                            Sums::U8(s) => s[i],
+                            Sums::F32(_) => panic!("mixed learners"),
+                        })
+                        .sum();
+                    assert_eq!(v, sum, "statistics {k}: sum {i}");
+                }
+            }
+            Sums::F32(t) => {
+                for (i, &v) in t.iter().enumerate() {
+                    let sum: f64 = part
+                        .iter()
+                        .map(|p| match &p.sums {
+                            Sums::F32(s) => s[i] as f64,
+                            Sums::U8(_) => panic!("mixed learners"),
+                        })
+                        .sum();
+                    assert!(
+                        (v as f64 - sum).abs() <= 1e-5 * sum.abs().max(1.0),
+                        "statistics {k}: sum {i}: {v} vs {sum}"
+                    );
+                }
+            }
+        }
+    }
 }
 
 const SHORT: &str = "duration_s=300";

@@ -29,7 +29,8 @@ fn sweep_writes_the_table_and_keeps_the_structure() {
     for f in ["sweep.md", "sweep.csv", "sweep.json", "sweep.png"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    assert!(!out.path().join("s.partial").exists());
+    // the partial `.s.partial-PID` was renamed and the lock `.s.lock` removed
+    assert_eq!(common::names_in(out.path()), ["s"]);
     let j = sweep_summary(&dir);
     assert!(j.base.matches_expected);
     assert_eq!(j.variants.len(), 7);

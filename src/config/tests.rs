@@ -188,7 +188,7 @@ fn oversized_learner_is_refused() {
     );
     assert!(
         e.contains("would need")
-            && e.contains("the limit is 0.0 GB (the address-space limit `ulimit -v` of 4.3 GB"),
+            && e.contains("the limit is 1.0 MB (the address-space limit `ulimit -v` of 4.3 GB"),
         "{e}"
     );
 }

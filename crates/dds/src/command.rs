@@ -101,7 +101,11 @@ mod tests {
     #[cfg(feature = "serde")]
     #[test]
     fn serialises_as_its_two_values() {
-        fn is_ser<T: serde::Serialize + for<'a> serde::Deserialize<'a>>() {}
-        is_ser::<Command>();
+        let u = Command([0.5, -1.0]);
+        let text = serde_json::to_string(&u).unwrap();
+        assert_eq!(text, "[0.5,-1.0]");
+        assert_eq!(serde_json::from_str::<Command>(&text).unwrap(), u);
+        assert!(serde_json::from_str::<Command>("[0.5]").is_err());
+        assert!(serde_json::from_str::<Command>("{\"0\": 0.5}").is_err());
     }
 }

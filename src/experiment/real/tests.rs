@@ -230,10 +230,9 @@ fn a_log_with_no_usable_time_asks_for_log_period_s() {
     let p = d.path().join("t.toml");
     std::fs::write(&p, BASE).unwrap();
     std::fs::write(d.path().join("t.clf"), carmen(&t)).unwrap();
-    assert!(!matches!(
-        load_experiment(&p),
-        Err(ConfigError::Parse { .. })
-    ));
+    if let Err(e) = load_experiment(&p) {
+        panic!("a repeated stamp is a dropped pair, not an error: {e}");
+    }
 }
 
 #[test]

@@ -171,24 +171,15 @@ fn fast_update_equals_plain_algorithm_bitwise() {
         }
         let plain = plain_estimate(d, w, &tuples);
         let bits = |g: &[f32]| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        let kernels: Vec<KernelPath> = KernelPath::ALL
-            .into_iter()
-            .filter(|k| k.is_available())
-            .collect();
+        let kernels = crate::learn::kernel::tested_paths(&format!(
+            "f32 kernels compared with the plain algorithm ({}x{})",
+            d.rows.len, d.cols.len
+        ));
         assert!(
             kernels.len() > 1
                 || !cfg!(target_arch = "x86_64")
                 || !std::is_x86_feature_detected!("avx2")
         );
-        eprintln!(
-            "f32 kernels compared with the plain algorithm ({}x{}): {:?}",
-            d.rows.len,
-            d.cols.len,
-            kernels.iter().map(|k| k.name()).collect::<Vec<_>>()
-        );
-        for k in KernelPath::ALL.into_iter().filter(|k| !k.is_available()) {
-            eprintln!("  {}: not on this CPU, not tested", k.name());
-        }
         for k in kernels {
             let mut est = DdsEstimator::with_batch(d, w, 1, 8).unwrap();
             est.geom.kernel = k;
@@ -442,11 +433,12 @@ fn still_preference_threshold_is_one_minus_p_times_staying() {
 }
 
 #[test]
-fn kernel_name_and_peak_are_real() {
-    assert!(
-        KernelPath::from_name(kernel_path()).is_some(),
+fn kernel_name_is_the_path_chosen() {
+    // the peak rate is a speed: `diffeolab bench learn` measures it
+    assert_eq!(
+        Some(KernelPath::from_env().unwrap_or_else(|_| KernelPath::best())),
+        KernelPath::from_name(kernel_path()),
         "{}",
         kernel_path()
     );
-    assert!(kernel_peak_pairs_per_s() > 1e3);
 }

@@ -542,12 +542,13 @@ mod tests {
         e.update(0, &[0, 255, 0], &[255, 255, 0]);
         e.update(0, &[10, 10, 10], &[10, 61, 10]);
         assert!((e.still_cost(0).unwrap() - 0.2).abs() < 1e-12);
-        assert!(kernel_peak_pairs_per_s() > 0.0);
     }
 
     #[test]
     fn sums_equal_the_plain_algorithm_on_every_path() {
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+        // says which paths run; under CI, fails if an expected one is missing
+        crate::learn::kernel::tested_paths("u8 kernels compared with the plain sums");
         for (d, w, n) in [
             (
                 Domain::new_2d(9, true, 13, false),
