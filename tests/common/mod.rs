@@ -6,8 +6,22 @@ pub mod bag;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// The binary, started in a scratch directory (one per test process): a
+/// command a test runs without `--out` writes its default output there,
+/// never into the checkout. Tests that need another directory set
+/// `current_dir` themselves.
 pub fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_diffeolab"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_diffeolab"));
+    c.current_dir(scratch());
+    c
+}
+
+/// The scratch directory of [`bin`], removed with the temporary files of
+/// the system (kept for the life of the test process).
+pub fn scratch() -> &'static Path {
+    static D: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
+    D.get_or_init(|| tempfile::tempdir().expect("a scratch directory"))
+        .path()
 }
 
 pub fn fixture(name: &str) -> PathBuf {
@@ -92,4 +106,51 @@ pub fn names_in(dir: &Path) -> Vec<String> {
         .collect();
     v.sort();
     v
+}
+
+/// Where proptest keeps the failures it finds: `NAME.proptest-regressions`
+/// beside the test file, replayed first on later runs. With `CI` set the
+/// file is only read: a CI run never writes into the checkout.
+pub fn proptest_persistence() -> Option<Box<dyn proptest::test_runner::FailurePersistence>> {
+    let file =
+        proptest::test_runner::FileFailurePersistence::SourceParallel("proptest-regressions");
+    if std::env::var_os("CI").is_some() {
+        Some(Box::new(ReadOnly(file)))
+    } else {
+        Some(Box::new(file))
+    }
+}
+
+/// A failure persistence that replays the saved failures and saves none.
+#[derive(Debug, Clone, PartialEq)]
+struct ReadOnly(proptest::test_runner::FileFailurePersistence);
+
+impl proptest::test_runner::FailurePersistence for ReadOnly {
+    fn load_persisted_failures2(
+        &self,
+        source_file: Option<&'static str>,
+    ) -> Vec<proptest::test_runner::PersistedSeed> {
+        self.0.load_persisted_failures2(source_file)
+    }
+
+    fn save_persisted_failure2(
+        &mut self,
+        _: Option<&'static str>,
+        seed: proptest::test_runner::PersistedSeed,
+        value: &dyn std::fmt::Debug,
+    ) {
+        eprintln!("CI: not saving the failing case (seed {seed}): {value:?}");
+    }
+
+    fn box_clone(&self) -> Box<dyn proptest::test_runner::FailurePersistence> {
+        Box::new(self.clone())
+    }
+
+    fn eq(&self, other: &dyn proptest::test_runner::FailurePersistence) -> bool {
+        other.as_any().downcast_ref::<Self>() == Some(self)
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
 }

@@ -528,3 +528,7 @@ fn is_diffeolab_log(path: &Path) -> bool {
     serde_json::from_str::<serde_json::Value>(&first)
         .is_ok_and(|v| v.get("format").and_then(|f| f.as_str()) == Some("diffeolab-log"))
 }
+
+#[cfg(test)]
+#[path = "tests.rs"]
+mod tests;

@@ -113,9 +113,76 @@ impl KernelPath {
     }
 }
 
+/// The paths the kernel tests compare on this machine, said on stderr. With
+/// `CI` set, every path in `DIFFEOLAB_EXPECT_KERNELS` (comma-separated;
+/// default `scalar,avx2` on x86_64, `scalar` elsewhere) must be here: a CI
+/// machine that lacks one fails instead of testing less in silence.
+#[cfg(test)]
+pub(crate) fn tested_paths(what: &str) -> Vec<KernelPath> {
+    let ran: Vec<KernelPath> = KernelPath::ALL
+        .into_iter()
+        .filter(|k| k.is_available())
+        .collect();
+    let names = |v: &[KernelPath]| v.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ");
+    let lacks: Vec<KernelPath> = KernelPath::ALL
+        .into_iter()
+        .filter(|k| !k.is_available())
+        .collect();
+    eprintln!(
+        "{what}: tested on {}; not on this CPU: {}",
+        names(&ran),
+        if lacks.is_empty() {
+            "none".into()
+        } else {
+            names(&lacks)
+        }
+    );
+    if std::env::var_os("CI").is_some() {
+        let default = if cfg!(target_arch = "x86_64") {
+            "scalar,avx2"
+        } else {
+            "scalar"
+        };
+        let want = std::env::var("DIFFEOLAB_EXPECT_KERNELS").unwrap_or_else(|_| default.into());
+        missing_expected(&want, &ran).map_or(Ok(()), Err).unwrap();
+    }
+    ran
+}
+
+/// The first path named in `want` (comma-separated) that is not in `ran`.
+#[cfg(test)]
+fn missing_expected(want: &str, ran: &[KernelPath]) -> Option<String> {
+    want.split(',')
+        .map(str::trim)
+        .filter(|n| !n.is_empty())
+        .find_map(|n| match KernelPath::from_name(n) {
+            None => Some(format!(
+                "DIFFEOLAB_EXPECT_KERNELS names {n:?}, not a kernel path"
+            )),
+            Some(k) if !ran.contains(&k) => Some(format!(
+                "CI expects the {n} kernel path, which this CPU lacks: it would not be tested \
+                 (set DIFFEOLAB_EXPECT_KERNELS to the paths this CI machine has)"
+            )),
+            Some(_) => None,
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_missing_expected_path_is_named() {
+        let ran = [KernelPath::Scalar, KernelPath::Avx2];
+        assert_eq!(missing_expected("scalar, avx2", &ran), None);
+        assert_eq!(missing_expected("", &ran), None);
+        assert!(
+            missing_expected("scalar,avx512", &ran)
+                .unwrap()
+                .contains("avx512 kernel path")
+        );
+        assert!(missing_expected("sse", &ran).unwrap().contains("\"sse\""));
+    }
 
     #[test]
     fn only_exact_names_of_available_paths_are_taken() {
