@@ -287,3 +287,85 @@ fn fit_states_of_two_recordings_merge_in_any_order_to_one_model() {
         "{e}"
     );
 }
+
+/// The layouts README (Model files) and `src/state_file.rs` document,
+/// read with plain NumPy from the files `run` writes: every array's name,
+/// shape and dtype, and the meta JSON.
+#[test]
+fn model_and_state_layouts_read_from_numpy_as_documented() {
+    if !common::have_numpy("the model.npz and state layouts from NumPy") {
+        return;
+    }
+    let d = tempfile::tempdir().unwrap();
+    let run = d.path().join("run");
+    let state = d.path().join("state.npz");
+    ok([
+        "run",
+        fixture("small.toml").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+        "--state",
+        state.to_str().unwrap(),
+    ]);
+    const CHECK: &str = r#"
+import json, sys
+import numpy as np
+m = np.load(sys.argv[1])
+s = np.load(sys.argv[2])
+def want(z, name, shape, dtype):
+    a = z[name]
+    assert a.shape == shape, (name, a.shape, shape)
+    assert a.dtype == np.dtype(dtype), (name, a.dtype, dtype)
+    return a
+n, dims = m["commands"].shape
+H, W = (int(x) for x in m["domain_shape"])
+want(m, "commands", (n, dims), "float64")
+want(m, "domain_shape", (2,), "int64")
+want(m, "domain_wraps", (2,), "uint8")
+phi = want(m, "phi", (n, H, W, 2), "int32")
+assert (phi >= 0).all() and (phi[..., 0] < H).all() and (phi[..., 1] < W).all()
+for k in ["gamma", "certainty", "gamma_inverse", "certainty_inverse"]:
+    want(m, k, (n, H, W), "float32")
+want(m, "phi_inverse", (n, H, W, 2), "int32")
+want(m, "flow", (n, H, W, 2), "float32")
+counts = want(m, "counts", (n,), "uint64")
+assert (counts > 0).all()
+assert list(want(m, "format_version", (1,), "int64")) == [1]
+assert m["meta"].shape == (1,) and m["meta"].dtype.kind == "U"
+meta = json.loads(str(m["meta"][0]))
+assert meta["experiment"] == "small", meta
+# the state: sums (n, H, W, 2R+1, 2C+1) float32 for the f32 learner
+sums = s["sums"]
+assert sums.dtype == np.float32 and sums.ndim == 5, (sums.dtype, sums.shape)
+assert sums.shape[:3] == (n, H, W) and sums.shape[3] % 2 == 1 and sums.shape[4] % 2 == 1, sums.shape
+want(s, "counts", (n,), "uint64")
+assert (s["counts"] == counts).all()
+want(s, "inverse_sums", sums.shape, "float32")
+want(s, "inverse_counts", (n,), "uint64")
+assert (s["commands"] == m["commands"]).all() and s["commands"].dtype == np.float64
+assert (s["domain_shape"] == m["domain_shape"]).all() and s["domain_wraps"].dtype == np.uint8
+t = s["trajectory"]
+assert t.dtype == np.float32 and t.ndim == 2 and t.shape[1] == 2 and t.shape[0] > 0, t.shape
+assert s["sample_readings"].dtype == np.float32 and s["sample_readings"].ndim == 1
+assert list(want(s, "format_version", (1,), "int64")) == [1]
+smeta = json.loads(str(s["meta"][0]))
+assert smeta["format"] == "diffeolab-state", smeta
+# the README's example
+mean_cost = sums / s["counts"][:, None, None, None, None]
+assert np.isfinite(mean_cost).all() and (mean_cost >= 0).all()
+print("layouts ok", n, H, W, sums.shape)
+"#;
+    let st = Command::new("python3")
+        .args(["-c", CHECK])
+        .arg(run.join("model.npz"))
+        .arg(&state)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        st.status.success() && out.contains("layouts ok"),
+        "{out}\n{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+}

@@ -645,3 +645,7 @@ pub fn run(exp: &Single, progress: impl FnMut(u64)) -> Result<Outcome, RunError>
     let frames = simulated_frames(exp)?.map(Ok::<Frame, std::convert::Infallible>);
     learn(exp, frames, holdout_from(exp), progress)
 }
+
+#[cfg(test)]
+#[path = "pipeline_tests.rs"]
+mod tests;

@@ -230,10 +230,19 @@ fn parallel_chains_equal_the_sequential_ones_bitwise() {
     let flows: Vec<&crate::flow::Flow> =
         (0..12).map(|k| if k % 3 == 0 { &g } else { &f }).collect();
     let maps = vec![&id; flows.len()];
-    assert_eq!(
-        predict_with_flows(&y, &maps, &flows),
-        chained_sequentially(&y, &maps, &flows)
-    );
+    let sequential = chained_sequentially(&y, &maps, &flows);
+    // explicit pools, never "the default pool": 1 thread and 3
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        assert_eq!(
+            pool.install(|| predict_with_flows(&y, &maps, &flows)),
+            sequential,
+            "{threads} threads"
+        );
+    }
 }
 
 #[test]
@@ -253,4 +262,58 @@ fn evaluator_scores_a_perfect_model() {
         assert!(s.baseline_error > 0.1);
         assert_eq!(s.certain_fraction, 1.0);
     }
+}
+
+/// Sub-cell evaluation (`Evaluator::with_flows`, what `prediction.subcell`
+/// turns on): a motion of half a cell a step, which no integer map
+/// predicts, is predicted from the flow exactly; the integer map's error
+/// is kept beside, and without flows it is the error.
+#[test]
+fn subcell_flows_predict_half_a_cell_that_integer_maps_cannot() {
+    let d = Domain::new_1d(40, true);
+    // truth: y'[i] = (y[i − 1] + y[i]) / 2, the image half a cell on
+    let step = |y: &[f32]| -> Vec<f32> {
+        (0..y.len())
+            .map(|i| 0.5 * (y[(i + y.len() - 1) % y.len()] + y[i]))
+            .collect()
+    };
+    let frames: Vec<Vec<f32>> =
+        std::iter::successors(Some(crate::synthetic::random_image(d, 8)), |y| {
+            Some(step(y))
+        })
+        .take(6)
+        .collect();
+    let map = Diffeo::translation(d, 0, 1);
+    let flow = crate::flow::Flow::new(d, vec![[0.0, -0.5]; d.len()]);
+    let evaluate = |with_flow: bool| {
+        let mut ev = Evaluator::new(std::slice::from_ref(&map), &[1], 1, 0.5);
+        if with_flow {
+            ev = ev.with_flows(std::slice::from_ref(&flow));
+        }
+        for y in &frames {
+            ev.push(y.clone(), vec![], 0, false);
+        }
+        let r = ev.results();
+        assert_eq!(r.len(), 1);
+        r[0].clone()
+    };
+    // the integer map (one cell on) misses by |y[i − 1] − y[i]| / 2
+    let mut miss = 0.0;
+    for y in &frames[..5] {
+        for i in 0..d.len() {
+            miss += (0.5 * (y[(i + d.len() - 1) % d.len()] - y[i])).abs() as f64;
+        }
+    }
+    miss /= 5.0 * d.len() as f64;
+    let sub = evaluate(true);
+    assert_eq!(sub.samples, 5);
+    assert!(sub.error < 1e-6, "{sub:?}");
+    assert!(
+        (sub.error_integer_maps - miss).abs() < 1e-6,
+        "{sub:?} vs {miss}"
+    );
+    assert!(miss > 0.05, "{miss}");
+    let int = evaluate(false);
+    assert!((int.error - miss).abs() < 1e-6, "{int:?}");
+    assert_eq!(int.error, int.error_integer_maps);
 }

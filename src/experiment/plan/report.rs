@@ -293,3 +293,7 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
     );
     s
 }
+
+#[cfg(test)]
+#[path = "report_tests.rs"]
+mod tests;

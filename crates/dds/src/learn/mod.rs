@@ -521,15 +521,26 @@ mod tests {
             assert_eq!(l.counts(), [25, 25]);
             let m = l.finish().unwrap();
             let inv = m.inverses.as_ref().unwrap();
+            // noiseless random images: every cell whose source is in the
+            // domain is found exactly; backward too, except where y1 kept
+            // y0's own value (nothing moved in), so staying fits as well
+            let wrong = |a: &Diffeo, b: &Diffeo, t: &Diffeo| {
+                (0..d.len())
+                    .filter(|&i| b.gamma()[i].is_finite() && t.gamma()[i].is_finite())
+                    .filter(|&i| a.map()[i] != b.map()[i])
+                    .collect::<Vec<_>>()
+            };
+            let back = [shift(d, -1, 2), shift(d, 0, 0)];
             for j in 0..2 {
-                let known = |a: &Diffeo, b: &Diffeo| {
-                    (0..d.len()).filter(|&i| a.map()[i] == b.map()[i]).count() as f64
-                        / d.len() as f64
-                };
-                assert!(known(&m.maps[j], &truth[j]) > 0.8, "{images:?} map {j}");
-                let back = truth[j].then(&inv[j]);
-                assert!(
-                    known(&back, &shift(d, 0, 0)) > 0.7,
+                let t = &truth[j];
+                assert_eq!(
+                    wrong(&m.maps[j], t, t),
+                    Vec::<usize>::new(),
+                    "{images:?} map {j}"
+                );
+                assert_eq!(
+                    wrong(&inv[j], &back[j], t),
+                    Vec::<usize>::new(),
                     "{images:?} inverse {j}"
                 );
             }
@@ -569,3 +580,7 @@ mod tests {
         assert!(matches!(bad.check(d, 1), Err(ParamError::Range(_))));
     }
 }
+
+#[cfg(test)]
+#[path = "aggregation_tests.rs"]
+mod aggregation_tests;
