@@ -705,7 +705,7 @@ proptest! {
         let s = source(d.path(), Format::Rosbag2, Topics::default());
         match first_error(&s) {
             Some(e) => prop_assert!(
-                e.contains("bag_0.db3") && e.contains(&format!("message {} ", which + 1)),
+                e.contains(&d.path().display().to_string()) && e.contains(&format!("message {} on /", which + 1)),
                 "{e}"
             ),
             // a cut message always lacks a field; a changed byte may be a value

@@ -39,6 +39,9 @@ fn every_shipped_experiment_learns_with_a_box_of_radius_3() {
             "{}: ships the default aggregation",
             p.display()
         );
+        if t.contains_key("variant") {
+            continue; // a sweep: its base experiment is checked as itself
+        }
         if t.contains_key("log") {
             continue; // a real log: measuring needs the data
         }

@@ -228,7 +228,12 @@ fn a_log_with_no_usable_time_asks_for_log_period_s() {
     let mut t = times(30);
     t[5] = t[4];
     let p = d.path().join("t.toml");
-    std::fs::write(&p, BASE).unwrap();
+    // a window that fits the log's 3 × 64 domain: the experiment is whole
+    std::fs::write(
+        &p,
+        format!("{BASE}[learner]\nsearch_radius_cells = [1, 4]\n"),
+    )
+    .unwrap();
     std::fs::write(d.path().join("t.clf"), carmen(&t)).unwrap();
     if let Err(e) = load_experiment(&p) {
         panic!("a repeated stamp is a dropped pair, not an error: {e}");
