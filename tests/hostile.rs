@@ -534,7 +534,7 @@ fn truncated_and_corrupted_logs_are_rejected_by_line() {
             "--quiet".into(),
         ],
         dir,
-        names: Names::Text("/dev/zero: cannot read: not a regular file".into()),
+        names: Names::Text("/dev/zero: not a regular file".into()),
         expect: REFUSED,
     });
     run_all(cases);
