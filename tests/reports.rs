@@ -329,6 +329,48 @@ fn motion_past_the_window_is_reported_or_adapted() {
     assert!(s.matches_expected, "adapted, the structure is found");
 }
 
+/// Noise is not motion (issue 31): under heavy sensor noise every map,
+/// the still command's included, has much of its certainty on the window's
+/// edge. Read against the still command's share, no motion leaves the
+/// window, the interval is not halved, and no hint advises
+/// `learner.adapt_interval = true`, which is already in force.
+#[test]
+fn noise_on_the_window_edge_is_not_motion() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("noisy");
+    ok([
+        "run",
+        fixture("small.toml").to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "scenario.sensor.noise_std=1.0",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let s = summary(&dir);
+    let w = s.search_window.expect("search_window");
+    let still = w
+        .edge_fraction
+        .iter()
+        .find(|e| e.command.values() == [0.0, 0.0])
+        .expect("the still command's edge fraction");
+    assert!(
+        still.value > 0.5,
+        "noise puts the still map on the edge: {w:?}"
+    );
+    assert!(
+        w.adapt_interval && w.tuple_interval_frames_tried == [10],
+        "{w:?}"
+    );
+    assert!(w.leaving.is_empty() && w.advice.is_none(), "{w:?}");
+    let d = s.detection.expect("detection");
+    assert!(!d.mismatches.is_empty(), "σ = 1 breaks the structure");
+    for m in &d.mismatches {
+        let h = m.hint.clone().unwrap_or_default();
+        assert!(!h.contains("adapt_interval = true"), "{h}");
+    }
+}
+
 #[test]
 fn the_number_checks_catch_what_they_should() {
     assert_eq!(

@@ -7,9 +7,9 @@
 use crate::command::Command;
 use crate::config::{SensorSpec, Single};
 use crate::experiment::pipeline::Outcome;
+use crate::experiment::scale;
 use crate::experiment::summary::{DetectionSummary, Mismatch};
 use crate::structure::{Detection, Structure, Tables, break_between, explain};
-use dds::learn::scale::EDGE_MAJORITY;
 
 /// Fewer tuples than this for a command is "little data" in hints.
 const FEW_TUPLES: u64 = 100;
@@ -27,6 +27,11 @@ pub struct Context<'a> {
     /// Per command, the share of its map's certainty on the window's edge
     /// (`dds::learn::scale`).
     pub window_edge: &'a [f64],
+    /// Whether `learner.adapt_interval` is in force (a hint never advises
+    /// a setting already in force).
+    pub adapt_interval: bool,
+    /// The tuple interval learned at, frames (1 cannot be shortened).
+    pub interval_frames: usize,
 }
 
 /// The `detection` summary of run `o` of `exp`.
@@ -37,6 +42,8 @@ pub fn summary(exp: &Single, o: &Outcome) -> DetectionSummary {
         noise_std: noise_std(exp),
         window: [exp.window.rows, exp.window.cols],
         window_edge: &o.window_edge,
+        adapt_interval: exp.adapt_interval,
+        interval_frames: exp.interval_frames,
     };
     let d = explain(&o.tables, exp.contrast);
     let m = mismatches(&o.tables, &d, &exp.expected, &ctx);
@@ -310,28 +317,55 @@ fn missed_pair(t: &Tables, d: &Detection, j: usize, k: usize, a: &[[f64; 2]]) ->
 }
 
 fn pair_hint(t: &Tables, j: usize, k: usize, ctx: &Context) -> Option<String> {
+    let a = ctx.alphabet;
+    let out = scale::leaving(a, ctx.window_edge);
+    let reference = scale::reference(a, ctx.window_edge);
     let leaving: Vec<String> = [j, k]
         .iter()
-        .filter(|&&x| ctx.window_edge.get(x).is_some_and(|&e| e > EDGE_MAJORITY))
+        .filter(|x| out.contains(x))
         .map(|&x| {
             format!(
-                "{} ({:.0} % of its map's certainty on the edge)",
-                name(ctx.alphabet, x),
-                100.0 * ctx.window_edge[x]
+                "{} ({:.0} % of its map's certainty on the edge{})",
+                name(a, x),
+                100.0 * ctx.window_edge[x],
+                reference.map_or(String::new(), |r| format!(
+                    ", the still command's {:.0} %",
+                    100.0 * r
+                ))
             )
         })
         .collect();
+    let shorter = (ctx.interval_frames > 1).then_some("a shorter `learner.tuple_interval_s`");
+    let larger = "a larger `learner.search_radius_cells`";
     if !leaving.is_empty() {
+        let adapt = (!ctx.adapt_interval).then_some("`learner.adapt_interval = true`");
+        let fixes: Vec<&str> = [adapt, shorter, Some(larger)]
+            .into_iter()
+            .flatten()
+            .collect();
         return Some(format!(
-            "window: the motion leaves the search window for {}; `learner.adapt_interval = true`, a shorter `learner.tuple_interval_s` or a larger `learner.search_radius_cells` would help",
-            leaving.join(", ")
+            "window: the motion leaves the search window for {}; {} would help",
+            leaving.join(", "),
+            or_list(&fixes)
         ));
     }
     let radius = ctx.window[0].max(ctx.window[1]) as f64;
-    let motion = t.identity_raw[j].max(t.identity_raw[k]);
+    // The still command's identity distance is what noise alone moves a map.
+    let floor = a
+        .iter()
+        .position(|c| c[0] == 0.0 && c[1] == 0.0)
+        .map_or(0.0, |z| t.identity_raw[z]);
+    let motion = t.identity_raw[j].max(t.identity_raw[k]) - floor;
     if motion > 0.6 * radius {
+        let fixes: Vec<&str> = [Some(larger), shorter].into_iter().flatten().collect();
         return Some(format!(
-            "window: the motion over one tuple ({motion:.1} cells) is close to the search radius ({radius} cells); a larger `learner.search_radius_cells` or a shorter `tuple_interval_s` would help"
+            "window: the motion over one tuple ({motion:.1} cells{}) is close to the search radius ({radius} cells); {} would help",
+            if floor > 0.0 {
+                format!(" beyond the still command's {floor:.1}")
+            } else {
+                String::new()
+            },
+            or_list(&fixes)
         ));
     }
     if let Some(h) = few_tuples(&[j, k], ctx) {
@@ -340,4 +374,13 @@ fn pair_hint(t: &Tables, j: usize, k: usize, ctx: &Context) -> Option<String> {
     ctx.noise_std.map(|s| {
         format!("noise: sensor noise (σ = {s}) blurs the maps; more data or less noise would help")
     })
+}
+
+/// "a", "a or b", "a, b or c".
+fn or_list(xs: &[&str]) -> String {
+    match xs {
+        [] => String::new(),
+        [x] => x.to_string(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
 }

@@ -14,7 +14,12 @@ use serde::{Deserialize, Serialize};
 pub struct WindowSummary {
     /// Per command, the share of its map's certainty on the window's edge.
     pub edge_fraction: Vec<CommandValue>,
-    /// The commands whose motion leaves the window (edge fraction > 1/2).
+    /// The no-motion reference: the still command's edge fraction (what
+    /// noise alone puts on the edge), `null` without a still command.
+    #[serde(default)]
+    pub no_motion_reference: Option<f64>,
+    /// The commands whose motion leaves the window: more than 1/2 of the
+    /// edge share above `no_motion_reference` ([`dds::learn::scale`]).
     pub leaving: Vec<Cmd>,
     /// Whether `learner.adapt_interval` was on.
     pub adapt_interval: bool,
@@ -31,6 +36,7 @@ impl WindowSummary {
     pub fn new(exp: &Single, o: &Outcome) -> Self {
         WindowSummary {
             edge_fraction: per_command(&exp.alphabet, &o.window_edge),
+            no_motion_reference: scale::reference(&exp.alphabet, &o.window_edge),
             leaving: scale::leaving_commands(exp, o)
                 .iter()
                 .map(Cmd::from)

@@ -25,6 +25,19 @@
 //! displacements it causes and few on the edge; one that moves in parts of
 //! the image beyond the radius (a rotation plus a translation, say) can put
 //! a minority there and still be learned.
+//!
+//! # Noise is not motion: the no-motion reference
+//! Sensor noise also puts certainty on the edge: where noise dominates the
+//! costs, the argmin of an informative-looking cell wanders over the window,
+//! and the window's rim holds most of its candidates. Noise does that for
+//! every command alike, the still one included, whose true displacement is
+//! zero. So the fraction is read against a no-motion reference `r` (the
+//! edge fraction of a map whose command does not move the robot, when the
+//! caller has one; 0 otherwise), as the share of the edge the reference
+//! leaves unexplained:
+//! `x_j = max(0, e_j − r) / (1 − r)`,
+//! and motion leaves the window when `x_j > 1/2`. With `r = 0` this is the
+//! plain rule; a command as much on the edge as the still one has `x = 0`.
 
 use crate::diffeo::Diffeo;
 
@@ -69,10 +82,27 @@ pub fn edge_fractions(maps: &[Diffeo], certainty: &[Vec<f32>], radius: [usize; 2
 }
 
 /// The commands (indices) whose motion leaves the window: edge fraction
-/// above [`EDGE_MAJORITY`].
+/// above [`EDGE_MAJORITY`] (no reference; see [`leaving_beyond`]).
 pub fn leaving(fractions: &[f64]) -> Vec<usize> {
+    leaving_beyond(fractions, 0.0)
+}
+
+/// The share of the edge that the no-motion reference `reference` leaves
+/// unexplained, `max(0, e − r) / (1 − r)`, in `[0, 1]` (see the module
+/// docs); 0 when the reference is the whole edge.
+pub fn excess(fraction: f64, reference: f64) -> f64 {
+    let r = reference.clamp(0.0, 1.0);
+    if r >= 1.0 {
+        return 0.0;
+    }
+    ((fraction - r).max(0.0) / (1.0 - r)).clamp(0.0, 1.0)
+}
+
+/// The commands (indices) whose motion leaves the window read against the
+/// no-motion reference `reference`: [`excess`] above [`EDGE_MAJORITY`].
+pub fn leaving_beyond(fractions: &[f64], reference: f64) -> Vec<usize> {
     (0..fractions.len())
-        .filter(|&j| fractions[j] > EDGE_MAJORITY)
+        .filter(|&j| excess(fractions[j], reference) > EDGE_MAJORITY)
         .collect()
 }
 
@@ -92,6 +122,21 @@ mod tests {
         let inside = Diffeo::translation(d, 2, 1);
         assert_eq!(edge_fraction(&inside, &w, [3, 3]), 0.0);
         assert_eq!(leaving(&[1.0, 0.0, 0.6, 0.5]), vec![0, 2]);
+    }
+
+    #[test]
+    fn noise_on_the_edge_of_every_map_is_not_motion() {
+        // Sensor noise: every command, the still one included, about 60 %
+        // on the edge (issue 31: σ = 1 on the unicycle).
+        let noisy = [0.65, 0.63, 0.60, 0.64, 0.65, 0.61];
+        assert_eq!(leaving(&noisy), vec![0, 1, 2, 3, 4, 5]);
+        assert!(leaving_beyond(&noisy, 0.65).is_empty());
+        // Motion past the window still shows above the same reference.
+        assert_eq!(leaving_beyond(&[0.65, 0.99, 0.7], 0.65), vec![1]);
+        assert_eq!(excess(0.5, 0.0), 0.5);
+        assert!((excess(0.8, 0.6) - 0.5).abs() < 1e-12);
+        assert_eq!(excess(0.3, 0.6), 0.0);
+        assert_eq!(excess(1.0, 1.0), 0.0);
     }
 
     #[test]
