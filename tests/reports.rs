@@ -371,6 +371,47 @@ fn noise_on_the_window_edge_is_not_motion() {
     }
 }
 
+/// The paper beside our numbers (issue 31): an experiment with `[paper]`
+/// writes `summary.json` → `paper` (the paper's structure, what differs,
+/// the settings chosen) and the report's "Against the paper" section.
+#[test]
+fn the_paper_stands_beside_the_result() {
+    let out = tempfile::tempdir().unwrap();
+    for f in ["small.toml", "small-scenario.toml"] {
+        std::fs::copy(fixture(f), out.path().join(f)).unwrap();
+    }
+    let exp = out.path().join("small.toml");
+    let mut text = std::fs::read_to_string(&exp).unwrap();
+    text.push_str(
+        "\n[paper]\ntable = \"IV\"\nreversible_pairs = [[[1, 0], [-1, 0]], [[1, 1], [-1, -1]]]\nfound = \"two pairs\"\nchosen = \"the usual settings\"\n",
+    );
+    std::fs::write(&exp, text).unwrap();
+    let dir = out.path().join("out");
+    ok([
+        "run",
+        exp.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let s = summary(&dir);
+    let p = s.paper.expect("summary.json paper");
+    assert_eq!(p.table, "IV");
+    assert_eq!(p.structure.reversible_pairs.len(), 2);
+    assert_eq!(p.chosen_settings, "the usual settings");
+    // Ours has the null command and (when found) four pairs; the paper two.
+    assert!(!p.matches_ours);
+    assert!(
+        p.differences
+            .iter()
+            .any(|d| d.starts_with("null (0, 0): found here")),
+        "{p:?}"
+    );
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("## Against the paper") && md.contains("The paper (Table IV)"));
+    assert!(md.contains("the usual settings") && md.contains(&p.differences[0]));
+}
+
 #[test]
 fn the_number_checks_catch_what_they_should() {
     assert_eq!(

@@ -305,6 +305,11 @@ pub struct Single {
     pub method: Method,
     /// Expected structure (indices into the alphabet).
     pub expected: Structure,
+    /// On a real log: the commands of `[expected]` left out of the grading
+    /// because the log has too few training pairs of them (`odometry.min_pairs`).
+    pub expected_dropped: Vec<[f64; 2]>,
+    /// What the paper found for this robot (`[paper]`), if the file says.
+    pub paper: Option<super::paper::Paper>,
     /// Held-out prediction, if enabled.
     pub prediction: Option<Prediction>,
     /// The planning benchmark (`[planning]`, defaults when absent).

@@ -82,6 +82,7 @@ fn combined(
         ("learner", f.learner.is_some()),
         ("structure", f.structure.is_some()),
         ("expected", f.expected.is_some()),
+        ("paper", f.paper.is_some()),
     ];
     if let Some((k, _)) = extra.iter().find(|(_, g)| *g) {
         return Err(invalid(
@@ -212,7 +213,11 @@ fn single_run(path: &Path, f: &ExperimentFile, ctx: &Ctx) -> Result<Run, ConfigE
             "give the scenario file, relative to this file",
         )
     })?;
-    let scenario = super::scenario::load_scenario_with(&dir.join(scenario_rel), &for_scenario)?;
+    let scenario_path = dir.join(scenario_rel);
+    let scenario = super::scenario::load_scenario_with(&scenario_path, &for_scenario)?;
+    if let Some(w) = super::scenario::preset_warning(&scenario_path, &for_scenario) {
+        eprintln!("warning: {w}");
+    }
     let mut s =
         check_single(path, f, scenario, None).map_err(|e| overrides::attribute(e, path, &own))?;
     s.overrides = overrides::flags(ctx.overrides);
@@ -306,13 +311,18 @@ pub fn check_single(
         readings: scenario.sensor.readings(),
     };
     check_size(p, &l, &domain, &learner, prediction.as_ref())?;
-    let expected = expected(p, f, &alphabet, simulated)?;
+    let mut expected_dropped = Vec::new();
+    let expected = expected(p, f, &alphabet, simulated, &mut expected_dropped)?;
+    let paper = super::paper::paper(p, f.paper.as_ref(), &alphabet)?;
     let still_preference = still_preference(p, &l)?;
     let (still_gate, aggregation) = (still_gate(p, &l)?, aggregation(p, &l)?);
     let balanced_policy = policy_kind(p, f)?;
     Ok(Single {
         name: f.name.clone(),
-        description: f.description.clone().unwrap_or_default(),
+        description: {
+            let d = f.description.clone().unwrap_or_default();
+            real.as_ref().map_or(d.clone(), |r| fill_from_log(&d, r))
+        },
         path: p.to_path_buf(),
         seed,
         duration_s,
@@ -341,6 +351,8 @@ pub fn check_single(
         },
         real,
         expected,
+        expected_dropped,
+        paper,
         planning: super::planning::planning(p, f.planning.as_ref())?,
         scenario,
         overrides: Vec::new(),
@@ -564,15 +576,62 @@ fn expected(
     f: &ExperimentFile,
     alphabet: &[[f64; 2]],
     simulated: bool,
+    dropped: &mut Vec<[f64; 2]>,
 ) -> Result<Structure, ConfigError> {
     let mut e = f.expected.clone().unwrap_or_default();
     if !simulated {
         let seen = |u: &[f64; 2]| alphabet.contains(u);
+        dropped.extend(expected_commands(&e).into_iter().filter(|u| !seen(u)));
         e.null_commands.retain(seen);
         e.redundant_groups.iter_mut().for_each(|g| g.retain(seen));
         e.redundant_groups.retain(|g| g.len() >= 2);
         e.reversible_pairs.retain(|[a, b]| seen(a) && seen(b));
     }
+    structure_of(p, "expected", &e, alphabet)
+}
+
+/// Every command `e` names, once each, in the order first named.
+fn expected_commands(e: &ExpectedSection) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    let all = e
+        .null_commands
+        .iter()
+        .chain(e.redundant_groups.iter().flatten())
+        .chain(e.reversible_pairs.iter().flatten());
+    for u in all {
+        if !out.contains(u) {
+            out.push(*u);
+        }
+    }
+    out
+}
+
+/// A real log's description with `{log_file}`, `{beams}` and `{fov_deg}`
+/// filled in from the log itself (a generic template's title and
+/// description then say which log ran).
+pub fn fill_from_log(text: &str, real: &RealLog) -> String {
+    let file = real
+        .path
+        .file_name()
+        .map_or(real.path.display().to_string(), |n| {
+            n.to_string_lossy().to_string()
+        });
+    text.replace("{log_file}", &file)
+        .replace("{beams}", &real.stats.beams.to_string())
+        .replace(
+            "{fov_deg}",
+            &format!("{}", (real.fov_deg * 100.0).round() / 100.0),
+        )
+}
+
+/// The structure `e` (commands by value) as indices into `alphabet`, each
+/// command checked to be in it (`section`: the key prefix for errors).
+pub(super) fn structure_of(
+    p: &Path,
+    section: &str,
+    e: &ExpectedSection,
+    alphabet: &[[f64; 2]],
+) -> Result<Structure, ConfigError> {
     let index = |key: String, u: &[f64; 2]| {
         alphabet
             .iter()
@@ -583,17 +642,17 @@ fn expected(
     for (k, u) in e.null_commands.iter().enumerate() {
         expected
             .null_commands
-            .push(index(format!("expected.null_commands[{k}]"), u)?);
+            .push(index(format!("{section}.null_commands[{k}]"), u)?);
     }
     for (k, g) in e.redundant_groups.iter().enumerate() {
         let mut v = Vec::new();
         for (m, u) in g.iter().enumerate() {
-            v.push(index(format!("expected.redundant_groups[{k}][{m}]"), u)?);
+            v.push(index(format!("{section}.redundant_groups[{k}][{m}]"), u)?);
         }
         if v.len() < 2 {
             return Err(invalid(
                 p,
-                &format!("expected.redundant_groups[{k}]"),
+                &format!("{section}.redundant_groups[{k}]"),
                 v.len(),
                 "a group has at least 2 commands",
             ));
@@ -601,8 +660,8 @@ fn expected(
         expected.redundant_groups.push(v);
     }
     for (k, [a, b]) in e.reversible_pairs.iter().enumerate() {
-        let x = index(format!("expected.reversible_pairs[{k}][0]"), a)?;
-        let y = index(format!("expected.reversible_pairs[{k}][1]"), b)?;
+        let x = index(format!("{section}.reversible_pairs[{k}][0]"), a)?;
+        let y = index(format!("{section}.reversible_pairs[{k}][1]"), b)?;
         expected.reversible_pairs.push((x, y));
     }
     Ok(expected.canonical())

@@ -196,6 +196,9 @@ pub struct ExperimentFile {
     pub structure: Option<StructureSection>,
     /// Expected structure, for grading only.
     pub expected: Option<ExpectedSection>,
+    /// What the paper (Censi 2012, Tables II-IV) found for this robot, and
+    /// the settings chosen so that the expected structure comes out.
+    pub paper: Option<super::paper::PaperSection>,
     /// Held-out prediction.
     pub prediction: Option<PredictionSection>,
     /// The planning and servoing benchmark (`diffeolab plan`).

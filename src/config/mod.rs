@@ -23,6 +23,7 @@ pub mod kind;
 pub mod learner;
 pub mod log;
 pub mod overrides;
+pub mod paper;
 pub mod planning;
 pub mod read;
 pub mod rules;

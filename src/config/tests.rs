@@ -577,3 +577,77 @@ fn a_log_experiment_loads_without_reading_its_log() {
         .to_string();
     assert!(e.contains("has no scenario file"), "{e}");
 }
+
+#[test]
+fn paper_tables_are_checked_at_the_edge() {
+    let ok = "[paper]\ntable = \"II\"\nreversible_pairs = [[[1, 0], [-1, 0]]]\nfound = \"f\"\nchosen = \"c\"\n";
+    let text = format!("name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\n{ok}");
+    let l = load_experiment_str(&text, Path::new("experiments/test.toml")).unwrap();
+    let Run::Simulated(s) = &l.runs[0] else {
+        panic!("simulated")
+    };
+    let p = s.paper.clone().expect("[paper] kept");
+    assert_eq!(
+        (p.table.as_str(), p.structure.reversible_pairs.len()),
+        ("II", 1)
+    );
+    let e = experiment_err(&ok.replace("\"II\"", "\"V\""));
+    assert!(
+        e.contains("paper.table") && e.contains("\"V\"") && e.contains("\"IV\""),
+        "{e}"
+    );
+    let e = experiment_err(&ok.replace("[-1, 0]]]", "[-3, 0]]]"));
+    assert!(
+        e.contains("paper.reversible_pairs[0][1]") && e.contains("alphabet"),
+        "{e}"
+    );
+    let e = experiment_err(&ok.replace("chosen = \"c\"", "chosen = \" \""));
+    assert!(e.contains("paper.chosen"), "{e}");
+    let e = experiment_err(&ok.replace("found = \"f\"", "fund = \"f\""));
+    assert!(e.contains("fund"), "{e}");
+}
+
+/// Every Section V robot carries the paper's structure and says what was
+/// chosen (issue 31).
+#[test]
+fn the_section_v_experiments_carry_the_paper() {
+    for (file, table) in [
+        ("experiments/unicycle.toml", "II"),
+        ("experiments/car-like.toml", "III"),
+        ("experiments/differential-drive.toml", "IV"),
+    ] {
+        let l = load_experiment(Path::new(file)).unwrap();
+        let Run::Simulated(s) = &l.runs[0] else {
+            panic!("{file}: simulated")
+        };
+        let p = s
+            .paper
+            .clone()
+            .unwrap_or_else(|| panic!("{file}: no [paper]"));
+        assert_eq!(p.table, table, "{file}");
+        assert!(!p.structure.reversible_pairs.is_empty(), "{file}");
+    }
+}
+
+/// `--set scenario.sensor.preset=…` names the scenario's own keys that
+/// keep their values over the preset's (issue 31).
+#[test]
+fn a_preset_set_on_the_command_line_names_the_keys_that_shadow_it() {
+    let text = std::fs::read_to_string("scenarios/unicycle-360.toml").unwrap();
+    let o = |f: &str| Override::parse(f).unwrap();
+    let preset = o("scenario.sensor.preset=cheap-360");
+    let keys = scenario::preset_shadowed(&text, &[&preset]);
+    assert!(
+        keys.contains(&"sensor.max_range = 8.0".to_string()),
+        "{keys:?}"
+    );
+    // a key also given with --set is the user's choice: not named
+    let max = o("scenario.sensor.max_range=12");
+    let keys = scenario::preset_shadowed(&text, &[&preset, &max]);
+    assert!(
+        keys.iter().all(|k| !k.starts_with("sensor.max_range")),
+        "{keys:?}"
+    );
+    // no preset override: nothing to warn about
+    assert!(scenario::preset_shadowed(&text, &[&max]).is_empty());
+}

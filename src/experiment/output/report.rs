@@ -15,6 +15,7 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     structure_table(&mut s, exp, o);
     methods_table(&mut s, exp, o);
     super::why::section(&mut s, &crate::experiment::detection::summary(exp, o));
+    paper_section(&mut s, exp, o);
     window_section(&mut s, exp, o);
     command_tables(&mut s, exp, o, &labels);
     identity_table(&mut s, exp, o, &labels);
@@ -24,6 +25,53 @@ pub fn report(exp: &Single, o: &Outcome, source: &str, t: &Timings) -> String {
     params::parameters(&mut s, exp, o);
     plots_and_timings(&mut s, exp, o, t);
     s
+}
+
+/// "Against the paper": our structure beside the paper's (`[paper]`), what
+/// differs, what the paper says, and the settings chosen here; written from
+/// the same [`PaperSummary`] as `summary.json` → `paper`.
+///
+/// [`PaperSummary`]: crate::experiment::summary::PaperSummary
+fn paper_section(s: &mut String, exp: &Single, o: &Outcome) {
+    let Some(p) = &exp.paper else { return };
+    let a = &exp.alphabet;
+    let sum = crate::experiment::summary::PaperSummary::new(p, &o.structure, a);
+    let [on, og, op] = fmt_structure(&o.structure, a);
+    let [pn, pg, pp] = fmt_structure(&p.structure, a);
+    let _ = writeln!(
+        s,
+        "## Against the paper
+
+| | This run | The paper (Table {}) |
+|---|---|---|
+| Null commands | {on} | {pn} |
+| Redundant groups | {og} | {pg} |
+| Reversible pairs | {op} | {pp} |
+",
+        p.table
+    );
+    if sum.differences.is_empty() {
+        let _ = writeln!(
+            s,
+            "This run finds the paper's structure.
+"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "What differs:
+"
+        );
+        for d in &sum.differences {
+            let _ = writeln!(s, "- {d}");
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(
+        s,
+        "**The paper.** {}\n\n**Settings chosen so that the expected structure comes out.** {}\n",
+        p.found, p.chosen
+    );
 }
 
 /// "Search window": shown when the interval was adapted or the motion
@@ -110,6 +158,45 @@ fn structure_table(s: &mut String, exp: &Single, o: &Outcome) {
         exp.method.name(),
         exp.contrast
     );
+    if let Some(d) = dropped_expected(exp) {
+        let _ = writeln!(s, "{d}\n");
+    }
+}
+
+/// On a real log: the expected commands left out of the grading for too
+/// few training pairs, each with its count, and the keys that would keep it.
+pub fn dropped_expected(exp: &Single) -> Option<String> {
+    let real = exp.real.as_ref()?;
+    if exp.expected_dropped.is_empty() {
+        return None;
+    }
+    let st = &real.stats;
+    let pairs = |u: &[f64; 2]| {
+        st.pairs_per_command
+            .iter()
+            .find(|(c, _, _)| c == u)
+            .map_or(0, |(_, n, _)| *n)
+    };
+    let each: Vec<String> = exp
+        .expected_dropped
+        .iter()
+        .map(|u| format!("{} ({} training pairs)", label(u), pairs(u)))
+        .collect();
+    let most = exp.expected_dropped.iter().map(pairs).max().unwrap_or(0);
+    let keep = if most > 0 {
+        format!(
+            "`odometry.min_pairs = {most}` (now {}) would keep them, and",
+            st.min_pairs
+        )
+    } else {
+        "No `odometry.min_pairs` keeps a command with no training pair at all; but".to_string()
+    };
+    Some(format!(
+        "**Expected commands dropped for too few pairs.** The log has fewer than `odometry.min_pairs` = {} training pairs of {}, so they are not learned and every expected null, group and pair naming them is left out of the \"expected\" column (not graded). {keep} a smaller `odometry.settle_pairs` (now {}) keeps more of the pairs next to command changes.",
+        st.min_pairs,
+        each.join(", "),
+        st.settle_pairs
+    ))
 }
 
 /// The structure every method finds on the same learned maps.

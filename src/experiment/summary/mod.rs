@@ -13,6 +13,7 @@
 
 mod detection;
 mod in_order;
+mod paper;
 mod prediction;
 mod run;
 mod sweep;
@@ -23,6 +24,7 @@ pub use detection::{
     DetectionSummary, IdentityDistance, Mismatch, NullBreak, RedundancyEntry, ReverserEntry,
     ReverserValue,
 };
+pub use paper::PaperSummary;
 pub use prediction::{PredictionFile, PredictionStep, Ranges, Shapes};
 pub use run::{
     CombinedSummary, CommandTuples, CommutationSummary, DomainSummary, LogPairs, LogSummary,

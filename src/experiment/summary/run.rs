@@ -280,6 +280,10 @@ pub struct Summary {
     /// tried (absent in summaries written before it existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub search_window: Option<super::WindowSummary>,
+    /// The paper's structure for this robot beside ours (`[paper]`; absent
+    /// without one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper: Option<super::PaperSummary>,
 }
 
 /// The commutation table `C(j,k) = D(φ_j then φ_k, φ_k then φ_j)`,
@@ -358,6 +362,10 @@ impl Summary {
             detection: Some(crate::experiment::detection::summary(exp, o)),
             commutation: Some(CommutationSummary::new(exp, o)),
             search_window: Some(super::WindowSummary::new(exp, o)),
+            paper: exp
+                .paper
+                .as_ref()
+                .map(|p| super::PaperSummary::new(p, &o.structure, a)),
         }
     }
 
