@@ -490,7 +490,7 @@ fn predict_writes_a_sequence_with_uncertainty() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("p");
     let exp = fixture("camera-small.toml");
-    ok([
+    let err = ok([
         "predict",
         exp.to_str().unwrap(),
         "--quiet",
@@ -500,6 +500,19 @@ fn predict_writes_a_sequence_with_uncertainty() {
         dir.to_str().unwrap(),
     ]);
     let p: PredictionFile = read(&dir.join("prediction.json"));
+    // The held-out data holds (0, 1) on, not (0, -1) after it: warned.
+    let strayed = p
+        .steps
+        .iter()
+        .find(|s| s.truth_frame.is_some() && !s.truth_follows_sequence);
+    let strayed = strayed.expect("the last step's truth does not follow the sequence");
+    assert!(
+        err.contains(&format!(
+            "warning: from step {} on, the held-out data did not hold",
+            strayed.step
+        )) && err.contains("truth_follows_sequence"),
+        "{err}"
+    );
     assert_eq!(p.steps.len(), 4);
     assert_eq!(p.predicted.len(), 4);
     assert_eq!(p.steps[3].command.values(), [0.0, -1.0]);

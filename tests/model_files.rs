@@ -274,6 +274,14 @@ fn fit_states_of_two_recordings_merge_in_any_order_to_one_model() {
     assert_eq!(counts(&s), both, "the counts of both recordings add up");
     assert_eq!(s["frames"], 180);
     assert_eq!(s["null_commands"], serde_json::json!([[0, 0]]));
+    // the fit report says why (issue 31)
+    let md = std::fs::read_to_string(Path::new(&d("fit1")).join("report.md")).unwrap();
+    assert!(
+        md.contains("## Why this structure")
+            && md.contains("at least the contrast: those are null")
+            && md.contains("**Reversible pairs.**"),
+        "{md}"
+    );
     // another search radius: refused, naming the settings
     let c = fit(3, &["--interval", "2"]);
     let st = bin()
@@ -285,5 +293,51 @@ fn fit_states_of_two_recordings_merge_in_any_order_to_one_model() {
     assert!(
         e.contains("other settings") && e.contains("tuple_interval_frames"),
         "{e}"
+    );
+}
+
+/// A state records its inputs' paths normalised (issue 31): the same fit
+/// named by absolute or by relative paths writes the same state, so a
+/// merge does not depend on how its shards were named.
+#[test]
+fn states_record_the_same_path_however_the_inputs_are_named() {
+    let t = tempfile::tempdir().unwrap();
+    let (frames, cmds) = shifted_frames(t.path(), 1, 90);
+    let state = |name: &str, frames: &str, cmds: &str| {
+        let st = bin()
+            .current_dir(t.path())
+            .args([
+                "fit",
+                "--frames",
+                frames,
+                "--commands",
+                cmds,
+                "--wrap",
+                "both",
+            ])
+            .args(["--search-radius", "2,3", "--out", name, "--state"])
+            .arg(format!("{name}.npz"))
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        std::fs::read(t.path().join(format!("{name}.npz"))).unwrap()
+    };
+    let abs = state("abs", &frames, &cmds);
+    let file = |p: &str| {
+        Path::new(p)
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    let rel = state("rel", &format!("./{}", file(&frames)), &file(&cmds));
+    assert!(
+        abs == rel,
+        "the states differ by how their inputs were named"
     );
 }

@@ -66,6 +66,13 @@ fn sweep_writes_the_table_and_keeps_the_structure() {
     assert!(csv.starts_with("variant,kind,nuisance,structure_found,structure_expected,preserved"));
     let md = std::fs::read_to_string(dir.join("sweep.md")).unwrap();
     assert!(md.contains("| sensels | control |") && md.contains("Reading the table"));
+    // the base's code is said, and what it implies (issue 31)
+    assert!(
+        md.contains("Population code: `popcode_centres = \"quantiles\"`")
+            && md.contains("the first 600 training frames")
+            && md.contains("Section V code"),
+        "{md}"
+    );
 }
 
 #[test]

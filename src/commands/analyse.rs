@@ -128,7 +128,8 @@ pub fn write_analysis(
     )?;
     std::fs::write(
         dir.join("report.md"),
-        report(source, method, contrast, &chosen.structure, a, &m.counts),
+        report(source, method, contrast, &chosen.structure, a, &m.counts)
+            + &super::analyse_why::section(&chosen.tables, contrast, a, label),
     )?;
     Ok(sum)
 }

@@ -106,7 +106,8 @@ pub fn fit(a: FitArgs) -> Result<bool> {
     method_of(&settings)?;
     let keep = state_out.is_some();
     let fitted = fit::fit(&frames, &commands, a.interval, params, a.min_tuples, keep)?;
-    let source = json!({"frames": a.frames.display().to_string(), "commands": a.commands.display().to_string()});
+    let recorded = diffeolab::experiment::shards::recorded_path;
+    let source = json!({"frames": recorded(&a.frames), "commands": recorded(&a.commands)});
     let stats = Stats {
         frames: frames.len() as u64,
         tuples: fitted.stats.tuples,

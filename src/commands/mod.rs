@@ -4,6 +4,7 @@
 //! experiment and finishing one run.
 
 pub mod analyse;
+mod analyse_why;
 pub mod args;
 pub mod bench;
 pub mod curve;

@@ -62,6 +62,9 @@ pub fn predict(a: &PredictArgs) -> Result<bool> {
     let span = seq.len() * exp.interval_frames + 1;
     let window = held_out(&exp, exp.frames + frame, span)?;
     let file = prediction_file(&exp, &pcfg, &learned, &seq, (exp.frames + frame, &window));
+    if let Some(w) = sequence_warning(&file) {
+        eprintln!("warning: {w}");
+    }
     let tmp = outdir.path();
     let jp = tmp.join("prediction.json");
     std::fs::write(&jp, file.to_json()).with_context(|| jp.display().to_string())?;
@@ -69,6 +72,20 @@ pub fn predict(a: &PredictArgs) -> Result<bool> {
     outdir.commit()?;
     eprintln!("prediction of {} steps in {}", seq.len(), dir.display());
     Ok(true)
+}
+
+/// A warning when the held-out data did not hold the sequence: from that
+/// step on `truth` is what the data did instead, and the errors do not
+/// measure the sequence's prediction (`truth_follows_sequence` false).
+fn sequence_warning(f: &PredictionFile) -> Option<String> {
+    let s = f
+        .steps
+        .iter()
+        .find(|s| s.truth_frame.is_some() && !s.truth_follows_sequence)?;
+    Some(format!(
+        "from step {} on, the held-out data did not hold the commands of the sequence (`truth_follows_sequence` is false in prediction.json): the truth and the errors there show what the data did instead, not where the sequence leads; choose a --frame where the data holds them (see `prediction.json` → `steps`)",
+        s.step
+    ))
 }
 
 /// Learn the experiment: simulate it, or read its real log.

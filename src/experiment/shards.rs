@@ -19,6 +19,19 @@ use anyhow::{Context, Result, anyhow, bail};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
+/// A path as a state records it: absolute and canonical (symbolic links
+/// and `..` resolved) when the file exists, else joined to the working
+/// directory; so states named `a.toml`, `./a.toml` or `/abs/a.toml` record
+/// the same path, and a merge of them does not depend on how each shard
+/// was named or on the merge order.
+pub fn recorded_path(p: &Path) -> String {
+    std::fs::canonicalize(p)
+        .or_else(|_| std::env::current_dir().map(|d| d.join(p)))
+        .unwrap_or_else(|_| p.to_path_buf())
+        .display()
+        .to_string()
+}
+
 /// The `source` of a state: the experiment, as texts.
 pub fn source_meta(exp: &Single) -> Result<Value> {
     if exp.real.is_some() {
@@ -34,9 +47,9 @@ pub fn source_meta(exp: &Single) -> Result<Value> {
     Ok(json!({
         "kind": "experiment",
         "experiment": exp.name,
-        "experiment_file": exp.path.display().to_string(),
+        "experiment_file": recorded_path(&exp.path),
         "experiment_text": read(&exp.path)?,
-        "scenario_file": exp.scenario.path.display().to_string(),
+        "scenario_file": recorded_path(&exp.scenario.path),
         "scenario_text": read(&exp.scenario.path)?,
         "overrides": exp.overrides,
         "seed": exp.seed,

@@ -129,6 +129,9 @@ fn report_base(m: &mut String, s: &Sweep, o: &SweepOutcome) {
         one_line(&o.base.structure, &b.alphabet),
         one_line(&b.expected, &b.alphabet),
     );
+    if let Some(c) = centres_note(b) {
+        let _ = writeln!(m, "{c}\n");
+    }
     if !o.base.matches_expected {
         let _ = writeln!(
             m,
@@ -136,6 +139,18 @@ fn report_base(m: &mut String, s: &Sweep, o: &SweepOutcome) {
             difference(&o.base.structure, &b.expected, &b.alphabet)
         );
     }
+}
+
+/// What the base's population code is and what it implies for the
+/// observation nuisances (`None` without a population code).
+pub fn centres_note(b: &crate::config::Single) -> Option<String> {
+    b.popcode()?;
+    Some(match b.calibration_frames {
+        Some(n) => format!(
+            "Population code: `popcode_centres = \"quantiles\"` (the cells sit at the quantiles of the readings of the first {n} training frames, not uniformly in metres). A monotone change of the readings ρ' = g(ρ) moves the cells with it, so the observation variants test the learner with a code that follows the readings; with the Section V code (`popcode_centres = \"uniform\"`, cells uniform in the readings' units) the same change also changes where the code resolves ranges, and the result can differ (the `invariance-unicycle-uniform-code` sweep runs the variants with it)."
+        ),
+        None => "Population code: `popcode_centres = \"uniform\"` (the Section V code: cells uniform in the readings' units). A monotone change of the readings ρ' = g(ρ) (nearness 1/ρ, a logarithm) also changes where the code resolves ranges, so an observation variant can lose structure through the code alone; `popcode_centres = \"quantiles\"` puts the cells at the readings' quantiles instead.".to_string(),
+    })
 }
 
 /// One row per variant.
