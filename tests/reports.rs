@@ -6,7 +6,7 @@
 //! a fresh small run and on every shipped report in `results/`.
 
 mod common;
-use common::{fixture, ok, summary};
+use common::{data, fixture, ok, summary};
 use diffeolab::experiment::summary::Summary;
 use std::path::{Path, PathBuf};
 
@@ -410,6 +410,51 @@ fn the_paper_stands_beside_the_result() {
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("## Against the paper") && md.contains("The paper (Table IV)"));
     assert!(md.contains("the usual settings") && md.contains(&p.differences[0]));
+}
+
+/// The generic templates (issue 31): the report's description comes from
+/// the log itself (file name, beams, field of view), and an expected
+/// command dropped for too few pairs is said, with the keys that keep it.
+#[test]
+fn the_carmen_template_describes_the_log_it_ran() {
+    let Some(log) = data("carmen-intel.log") else {
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    let template = |name: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("experiments")
+            .join(name)
+    };
+    ok([
+        "run".as_ref(),
+        template("real-carmen.toml").as_os_str(),
+        "--log".as_ref(),
+        log.as_os_str(),
+        "--quiet".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert_eq!(summary(&out).experiment, "real-carmen");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.starts_with("# real-carmen\n\nReal CARMEN log carmen-intel.log: 180 beams over 180°"),
+        "{}",
+        &md[..200.min(md.len())]
+    );
+    assert!(
+        !md.contains("MIT") && !md.contains("361"),
+        "nothing of the MIT log"
+    );
+    assert!(
+        md.contains("**Expected commands dropped for too few pairs.**")
+            && md.contains("`odometry.min_pairs`")
+            && md.contains("`odometry.settle_pairs`"),
+        "{md}"
+    );
+    // The bag template loads as well.
+    diffeolab::experiment::check::load_experiment(&template("real-rosbag2.toml")).unwrap();
 }
 
 #[test]

@@ -215,7 +215,7 @@ fn single_run(path: &Path, f: &ExperimentFile, ctx: &Ctx) -> Result<Run, ConfigE
     })?;
     let scenario_path = dir.join(scenario_rel);
     let scenario = super::scenario::load_scenario_with(&scenario_path, &for_scenario)?;
-    if let Some(w) = super::scenario::preset_warning(&scenario_path, &for_scenario) {
+    if let Some(w) = super::preset::preset_warning(&scenario_path, &for_scenario) {
         eprintln!("warning: {w}");
     }
     let mut s =

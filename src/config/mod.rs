@@ -25,6 +25,7 @@ pub mod log;
 pub mod overrides;
 pub mod paper;
 pub mod planning;
+pub mod preset;
 pub mod read;
 pub mod rules;
 pub mod scenario;

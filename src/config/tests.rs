@@ -636,18 +636,18 @@ fn a_preset_set_on_the_command_line_names_the_keys_that_shadow_it() {
     let text = std::fs::read_to_string("scenarios/unicycle-360.toml").unwrap();
     let o = |f: &str| Override::parse(f).unwrap();
     let preset = o("scenario.sensor.preset=cheap-360");
-    let keys = scenario::preset_shadowed(&text, &[&preset]);
+    let keys = preset::preset_shadowed(&text, &[&preset]);
     assert!(
         keys.contains(&"sensor.max_range = 8.0".to_string()),
         "{keys:?}"
     );
     // a key also given with --set is the user's choice: not named
     let max = o("scenario.sensor.max_range=12");
-    let keys = scenario::preset_shadowed(&text, &[&preset, &max]);
+    let keys = preset::preset_shadowed(&text, &[&preset, &max]);
     assert!(
         keys.iter().all(|k| !k.starts_with("sensor.max_range")),
         "{keys:?}"
     );
     // no preset override: nothing to warn about
-    assert!(scenario::preset_shadowed(&text, &[&max]).is_empty());
+    assert!(preset::preset_shadowed(&text, &[&max]).is_empty());
 }
