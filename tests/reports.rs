@@ -6,7 +6,7 @@
 //! a fresh small run and on every shipped report in `results/`.
 
 mod common;
-use common::{fixture, ok, summary};
+use common::{data, fixture, ok, summary};
 use diffeolab::experiment::summary::Summary;
 use std::path::{Path, PathBuf};
 
@@ -327,6 +327,134 @@ fn motion_past_the_window_is_reported_or_adapted() {
     );
     assert!(w.leaving.is_empty(), "{w:?}");
     assert!(s.matches_expected, "adapted, the structure is found");
+}
+
+/// Noise is not motion (issue 31): under heavy sensor noise every map,
+/// the still command's included, has much of its certainty on the window's
+/// edge. Read against the still command's share, no motion leaves the
+/// window, the interval is not halved, and no hint advises
+/// `learner.adapt_interval = true`, which is already in force.
+#[test]
+fn noise_on_the_window_edge_is_not_motion() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("noisy");
+    ok([
+        "run",
+        fixture("small.toml").to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "scenario.sensor.noise_std=1.0",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let s = summary(&dir);
+    let w = s.search_window.expect("search_window");
+    let still = w
+        .edge_fraction
+        .iter()
+        .find(|e| e.command.values() == [0.0, 0.0])
+        .expect("the still command's edge fraction");
+    assert!(
+        still.value > 0.5,
+        "noise puts the still map on the edge: {w:?}"
+    );
+    assert!(
+        w.adapt_interval && w.tuple_interval_frames_tried == [10],
+        "{w:?}"
+    );
+    assert!(w.leaving.is_empty() && w.advice.is_none(), "{w:?}");
+    let d = s.detection.expect("detection");
+    assert!(!d.mismatches.is_empty(), "σ = 1 breaks the structure");
+    for m in &d.mismatches {
+        let h = m.hint.clone().unwrap_or_default();
+        assert!(!h.contains("adapt_interval = true"), "{h}");
+    }
+}
+
+/// The paper beside our numbers (issue 31): an experiment with `[paper]`
+/// writes `summary.json` → `paper` (the paper's structure, what differs,
+/// the settings chosen) and the report's "Against the paper" section.
+#[test]
+fn the_paper_stands_beside_the_result() {
+    let out = tempfile::tempdir().unwrap();
+    for f in ["small.toml", "small-scenario.toml"] {
+        std::fs::copy(fixture(f), out.path().join(f)).unwrap();
+    }
+    let exp = out.path().join("small.toml");
+    let mut text = std::fs::read_to_string(&exp).unwrap();
+    text.push_str(
+        "\n[paper]\ntable = \"IV\"\nreversible_pairs = [[[1, 0], [-1, 0]], [[1, 1], [-1, -1]]]\nfound = \"two pairs\"\nchosen = \"the usual settings\"\n",
+    );
+    std::fs::write(&exp, text).unwrap();
+    let dir = out.path().join("out");
+    ok([
+        "run",
+        exp.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let s = summary(&dir);
+    let p = s.paper.expect("summary.json paper");
+    assert_eq!(p.table, "IV");
+    assert_eq!(p.structure.reversible_pairs.len(), 2);
+    assert_eq!(p.chosen_settings, "the usual settings");
+    // Ours has the null command and (when found) four pairs; the paper two.
+    assert!(!p.matches_ours);
+    assert!(
+        p.differences
+            .iter()
+            .any(|d| d.starts_with("null (0, 0): found here")),
+        "{p:?}"
+    );
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("## Against the paper") && md.contains("The paper (Table IV)"));
+    assert!(md.contains("the usual settings") && md.contains(&p.differences[0]));
+}
+
+/// The generic templates (issue 31): the report's description comes from
+/// the log itself (file name, beams, field of view), and an expected
+/// command dropped for too few pairs is said, with the keys that keep it.
+#[test]
+fn the_carmen_template_describes_the_log_it_ran() {
+    let Some(log) = data("carmen-intel.log") else {
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("o");
+    let template = |name: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("experiments")
+            .join(name)
+    };
+    ok([
+        "run".as_ref(),
+        template("real-carmen.toml").as_os_str(),
+        "--log".as_ref(),
+        log.as_os_str(),
+        "--quiet".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert_eq!(summary(&out).experiment, "real-carmen");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.starts_with("# real-carmen\n\nReal CARMEN log carmen-intel.log: 180 beams over 180°"),
+        "{}",
+        &md[..200.min(md.len())]
+    );
+    assert!(
+        !md.contains("MIT") && !md.contains("361"),
+        "nothing of the MIT log"
+    );
+    assert!(
+        md.contains("**Expected commands dropped for too few pairs.**")
+            && md.contains("`odometry.min_pairs`")
+            && md.contains("`odometry.settle_pairs`"),
+        "{md}"
+    );
+    // The bag template loads as well.
+    diffeolab::experiment::check::load_experiment(&template("real-rosbag2.toml")).unwrap();
 }
 
 #[test]
