@@ -97,7 +97,7 @@ pub fn canon_of(exp: &Single, l: &Learned) -> (Canon, Commutation) {
     (Canon::new(l.maps.len(), &l.structure, &c.pairs), c)
 }
 
-fn problem<'a>(l: &'a Learned, case: &Case) -> Problem<'a> {
+fn problem<'a>(l: &'a Learned, canon: &Canon, case: &Case) -> Problem<'a> {
     let mut p = Problem {
         maps: &l.maps,
         inverses: &l.inverses,
@@ -106,7 +106,7 @@ fn problem<'a>(l: &'a Learned, case: &Case) -> Problem<'a> {
         eps: 0.0,
         tau: l.tau,
     };
-    p.eps = 1.01 * p.to_goal(&p.predict(&case.truth));
+    p.eps = p.tolerance(&case.truth, canon);
     p
 }
 
@@ -177,7 +177,7 @@ fn plan_length(
     let searched: Vec<Vec<(Search, f64)>> = cases
         .par_iter()
         .map(|case| {
-            let p = problem(l, case);
+            let p = problem(l, canon, case);
             exp.planning
                 .planners
                 .iter()
@@ -249,13 +249,14 @@ fn worked(
     exp: &Single,
     sim: &mut Simulator,
     l: &Learned,
+    canon: &Canon,
     cases: &[Case],
     graded: &[Vec<Graded>],
 ) -> Option<Worked> {
     for (case, per) in cases.iter().zip(graded) {
         for (g, &pl) in per.iter().zip(&exp.planning.planners) {
             if let (Some(plan), true) = (&g.search.plan, g.true_success) {
-                let p = problem(l, case);
+                let p = problem(l, canon, case);
                 let predictions = (1..=plan.len()).map(|k| p.predict(&plan[..k])).collect();
                 let (_, poses) = execute(sim, case.start, plan, exp.interval_frames);
                 let (_, true_poses) = execute(sim, case.start, &case.truth, exp.interval_frames);
@@ -295,7 +296,7 @@ pub fn benchmark(
             rows.push(PlannerRow::of(pl, len, &col));
         }
         if work.is_none() && len >= 3.min(*cfg.lengths.last().expect("non-empty")) {
-            work = worked(exp, &mut sim, l, &cases, &graded);
+            work = worked(exp, &mut sim, l, &canon, &cases, &graded);
         }
         done += cases.len() as u64;
         progress(done);

@@ -203,7 +203,7 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
     let f = &b.file;
     let mut s = format!(
         "# Planning and servoing: {}\n\nSeed {}. Half a command step: {:.3} m, {:.3} rad. \
-         A plan *succeeds* when its prediction is within ε = 1.01 × d(φ_true·y0, y1) of y1; \
+         A plan *succeeds* when its prediction is within ε = 1.01 × d(φ_canon·y0, y1) of y1 (the error of the true plan's canonical form: null commands dropped, …); \
          it *truly* succeeds when, executed in the simulator, it ends within half a step of the goal pose.\n\n",
         f.experiment, f.seed, f.half_step[0], f.half_step[1]
     );

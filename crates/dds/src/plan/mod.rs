@@ -84,6 +84,41 @@ impl Problem<'_> {
         distance(im, &self.goal, self.tau)
     }
 
+    /// The tolerance of a benchmark case whose goal was reached by
+    /// executing `truth`: `1.01 ×` the error under the model of the
+    /// canonical form of `truth` ([`Canon::form`]).
+    ///
+    /// The learned structure says the two are the same plan, and the
+    /// canonical form is how the model itself writes it: without the null
+    /// commands, whose learned maps are the identity only up to noise and
+    /// add their Γ (which changes the distance's weights). With the raw
+    /// true plan's error, a plan holding a null command put its canonical
+    /// form, all that the structured planners search, just outside ε. The
+    /// canonical form is a sequence of every planner's search space (at
+    /// most as long as `truth`), so each has a plan that passes.
+    ///
+    /// ```
+    /// use dds::{diffeo::Diffeo, domain::Domain};
+    /// use dds::plan::{Canon, Image, Problem};
+    /// use dds::structure::Structure;
+    /// let d = Domain::new_1d(4, true);
+    /// // a null command whose learned map moved one cell by noise
+    /// let noisy = Diffeo::from_parts(d, vec![1, 1, 2, 3], vec![0.0; 4]);
+    /// let maps = [noisy];
+    /// let y = vec![0.0, 1.0, 2.0, 3.0];
+    /// let p = Problem {
+    ///     maps: &maps, inverses: &maps, start: Image::certain(y.clone()),
+    ///     goal: Image::certain(y), eps: 0.0, tau: 1.0,
+    /// };
+    /// let s = Structure { null_commands: vec![0], redundant_groups: vec![], reversible_pairs: vec![] };
+    /// let eps = p.tolerance(&[0], &Canon::new(1, &s, &[]));
+    /// // the canonical form of [0] is the empty plan: it must pass
+    /// assert!(p.to_goal(&p.start) <= eps);
+    /// ```
+    pub fn tolerance(&self, truth: &[usize], canon: &Canon) -> f64 {
+        1.01 * self.to_goal(&self.predict(&canon.form(truth)))
+    }
+
     /// Whether `plan`'s prediction passes the goal test.
     pub fn reaches(&self, plan: &[usize]) -> bool {
         self.to_goal(&self.predict(plan)) <= self.eps
