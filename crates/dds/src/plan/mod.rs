@@ -102,18 +102,21 @@ impl Problem<'_> {
     /// use dds::plan::{Canon, Image, Problem};
     /// use dds::structure::Structure;
     /// let d = Domain::new_1d(4, true);
-    /// // a null command whose learned map moved one cell by noise
-    /// let noisy = Diffeo::from_parts(d, vec![1, 1, 2, 3], vec![0.0; 4]);
-    /// let maps = [noisy];
-    /// let y = vec![0.0, 1.0, 2.0, 3.0];
+    /// // a null command: the identity, uncertain at cell 3
+    /// let null = Diffeo::from_parts(d, vec![0, 1, 2, 3], vec![0.0, 0.0, 0.0, 9.0]);
+    /// let maps = [null];
+    /// // the robot stood still; the sensor's noise moved cell 3
+    /// let (y0, y1) = (vec![0.0, 1.0, 2.0, 3.0], vec![0.0, 1.0, 2.0, 3.4]);
     /// let p = Problem {
-    ///     maps: &maps, inverses: &maps, start: Image::certain(y.clone()),
-    ///     goal: Image::certain(y), eps: 0.0, tau: 1.0,
+    ///     maps: &maps, inverses: &maps, start: Image::certain(y0),
+    ///     goal: Image::certain(y1), eps: 0.0, tau: 1.0,
     /// };
     /// let s = Structure { null_commands: vec![0], redundant_groups: vec![], reversible_pairs: vec![] };
     /// let eps = p.tolerance(&[0], &Canon::new(1, &s, &[]));
-    /// // the canonical form of [0] is the empty plan: it must pass
+    /// // the canonical form of [0] is the empty plan: it passes (with the
+    /// // raw plan's error, 1.01 × 0.013, it would not: d = 0.1)
     /// assert!(p.to_goal(&p.start) <= eps);
+    /// assert!(p.to_goal(&p.start) > 1.01 * p.to_goal(&p.predict(&[0])));
     /// ```
     pub fn tolerance(&self, truth: &[usize], canon: &Canon) -> f64 {
         1.01 * self.to_goal(&self.predict(&canon.form(truth)))
