@@ -31,4 +31,5 @@ pub mod nuisance;
 pub mod odometry;
 pub mod plot;
 pub mod reallog;
+pub mod sha256;
 pub mod state_file;

@@ -326,7 +326,50 @@ pub struct PlanArgs {
     #[arg(long)]
     pub check: bool,
     #[command(flatten)]
+    pub goal: GoalArgs,
+    #[command(flatten)]
     pub overrides: Overrides,
+}
+
+/// The start and goal of `plan` to a goal the user gives (instead of the
+/// benchmark): two observations, or two poses in the experiment's world.
+#[derive(Args, Clone, Default)]
+pub struct GoalArgs {
+    /// Start observation: a .npy of the model's domain shape (rows, cols),
+    /// float32 or float64 (uint8 for 8-bit models); with --goal.
+    #[arg(long, value_name = "FILE.npy", requires = "goal")]
+    pub start: Option<PathBuf>,
+    /// Goal observation (as --start).
+    #[arg(long, value_name = "FILE.npy", requires = "start")]
+    pub goal: Option<PathBuf>,
+    /// Start pose `x,y,θ` (m, m, rad) in the simulated world, observed
+    /// there; with --goal-pose.
+    #[arg(long, value_name = "X,Y,THETA", requires = "goal_pose", allow_hyphen_values = true,
+          conflicts_with_all = ["start", "goal"])]
+    pub start_pose: Option<String>,
+    /// Goal pose (as --start-pose).
+    #[arg(
+        long,
+        value_name = "X,Y,THETA",
+        requires = "start_pose",
+        allow_hyphen_values = true
+    )]
+    pub goal_pose: Option<String>,
+    /// Planner of the plan to a goal: bfs, bidirectional, structure,
+    /// greedy or structure-bfs.
+    #[arg(long, default_value = "structure", value_name = "P")]
+    pub planner: String,
+    /// Longest plan to a goal, in commands (1 to 8).
+    #[arg(long, default_value_t = 4, value_name = "L")]
+    pub max_length: usize,
+}
+
+impl GoalArgs {
+    /// Whether a start and a goal were given (plan to them, not the
+    /// benchmark).
+    pub fn given(&self) -> bool {
+        self.start.is_some() || self.start_pose.is_some()
+    }
 }
 
 /// Flags of `curve`.

@@ -11,6 +11,7 @@ pub mod fit;
 pub mod learn;
 pub mod merge;
 pub mod plan;
+mod plan_goal;
 mod plan_plots;
 pub mod predict;
 pub mod run;

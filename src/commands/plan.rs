@@ -28,24 +28,44 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
             a.experiment.display()
         );
     }
-    let dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("results").join(&exp.name));
+    let goal = a.goal.given();
+    let dir = a.out.clone().unwrap_or_else(|| {
+        let name = if goal {
+            format!("{}-goal", exp.name)
+        } else {
+            exp.name.clone()
+        };
+        PathBuf::from("results").join(name)
+    });
     let mut inputs = vec![("the experiment file", a.experiment.as_path())];
     inputs.extend(a.model.as_deref().map(|m| ("--model", m)));
+    inputs.extend(a.goal.start.as_deref().map(|m| ("--start", m)));
+    inputs.extend(a.goal.goal.as_deref().map(|m| ("--goal", m)));
     let outdir = OutDir::prepare_apart(&dir, Kind::Plan, &inputs)?;
-    let learned = match &a.model {
+    let (learned, u8_model) = match &a.model {
         Some(m) => {
-            let (learned, interval) = from_model(m, &exp)?;
+            let (learned, interval, u8_model) = from_model(m, &exp)?;
             // the maps move the robot by what one such interval does
             exp.interval_frames = interval;
-            learned
+            (learned, u8_model)
         }
-        None => learn(&exp, a.quiet)?,
+        None => (learn(&exp, a.quiet)?, false),
     };
+    if goal {
+        let model = match &a.model {
+            Some(m) => {
+                let r = model_record(m)?;
+                format!("{} (SHA-256 {})", r.path, r.sha256)
+            }
+            None => "learned by this run".to_string(),
+        };
+        return super::plan_goal::run(&a.goal, &exp, &learned, u8_model, outdir, &model);
+    }
     let pb = cases_bar(total_work(&exp), a.quiet);
-    let b = benchmark(&exp, &learned, |k| pb.set_position(k)).map_err(|e| anyhow!(e))?;
+    let mut b = benchmark(&exp, &learned, |k| pb.set_position(k)).map_err(|e| anyhow!(e))?;
+    if let Some(m) = &a.model {
+        b.file.model = Some(model_record(m)?);
+    }
     pb.finish_and_clear();
     let tmp = outdir.path();
     write(tmp, &exp, &b)?;
@@ -62,6 +82,15 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
         eprintln!("  fails: {f}");
     }
     Ok(!a.check || fails.is_empty())
+}
+
+/// The model file's path and the SHA-256 of its bytes.
+fn model_record(path: &Path) -> Result<report::ModelRecord> {
+    let bytes = std::fs::read(path).with_context(|| format!("--model {}", path.display()))?;
+    Ok(report::ModelRecord {
+        path: path.display().to_string(),
+        sha256: diffeolab::sha256::hex(&bytes),
+    })
 }
 
 fn cases_bar(total: u64, quiet: bool) -> ProgressBar {
@@ -95,9 +124,10 @@ fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
 
 /// A model file, checked against the experiment, with the tables and
 /// structure of the experiment's method, and the interval it was learned
-/// at.
-fn from_model(path: &Path, exp: &Single) -> Result<(Learned, usize)> {
+/// at, and whether it was learned from 8-bit images.
+fn from_model(path: &Path, exp: &Single) -> Result<(Learned, usize, bool)> {
     let (m, encoding) = super::predict::checked_model(path, exp)?;
+    let u8_model = m.meta.pointer("/learner/images").and_then(|v| v.as_str()) == Some("u8");
     let interval = super::predict::model_interval(&m, path, exp)?;
     let model = model_of(&m);
     let tables = model.tables(exp.method).ok_or_else(|| {
@@ -120,7 +150,7 @@ fn from_model(path: &Path, exp: &Single) -> Result<(Learned, usize)> {
         tables,
         structure,
     };
-    Ok((learned, interval))
+    Ok((learned, interval, u8_model))
 }
 
 /// plan.json, plan.md and the plots into `dir`.

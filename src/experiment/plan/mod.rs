@@ -8,6 +8,8 @@
 //! machine (and a search's result, if its time limit is hit).
 
 pub mod cases;
+pub mod goal;
+pub mod goal_input;
 pub mod report;
 pub mod servo;
 
@@ -22,7 +24,7 @@ use dds::plan::{Canon, Image, Planner, Problem, Search, distance};
 use dds::structure::{Commutation, Structure, Tables, commutation};
 use rand::SeedableRng;
 use rayon::prelude::*;
-use report::{PlanFile, PlannerRow, ServoRow};
+use report::{CasePlan, CaseRecord, PlanFile, PlannerRow, ServoRow};
 use std::time::Instant;
 
 /// What the benchmark needs of a learned model.
@@ -243,6 +245,33 @@ fn servo_length(
     }
 }
 
+/// What plan.json records of each case of one length.
+fn records_of(exp: &Single, len: usize, cases: &[Case], graded: &[Vec<Graded>]) -> Vec<CaseRecord> {
+    let values = |plan: &[usize]| -> Vec<Vec<f64>> {
+        plan.iter().map(|&c| exp.alphabet[c].to_vec()).collect()
+    };
+    let pose = |p: &Pose| [p.x, p.y, p.theta];
+    cases
+        .iter()
+        .zip(graded)
+        .map(|(c, per)| CaseRecord {
+            length: len,
+            start_pose: pose(&c.start),
+            goal_pose: pose(&c.goal_pose),
+            true_plan: values(&c.truth),
+            plans: per
+                .iter()
+                .zip(&exp.planning.planners)
+                .map(|(g, pl)| CasePlan {
+                    planner: pl.name().to_string(),
+                    commands: g.search.plan.as_deref().map(values),
+                    true_success: g.true_success,
+                })
+                .collect(),
+        })
+        .collect()
+}
+
 /// The worked case: the first case of the length nearest 3 that a planner
 /// solved, with the first planner (in order) that solved it.
 fn worked(
@@ -288,6 +317,7 @@ pub fn benchmark(
     let mut rows: Vec<PlannerRow> = Vec::new();
     let mut done = 0u64;
     let mut work = None;
+    let mut records = Vec::new();
     for &len in &cfg.lengths {
         let cases = draw_all(exp, &mut sim, &l.encoding, 1, len, cfg.cases)?;
         let graded = plan_length(exp, &mut sim, l, &canon, &cases);
@@ -295,6 +325,7 @@ pub fn benchmark(
             let col: Vec<&Graded> = graded.iter().map(|g| &g[k]).collect();
             rows.push(PlannerRow::of(pl, len, &col));
         }
+        records.extend(records_of(exp, len, &cases, &graded));
         if work.is_none() && len >= 3.min(*cfg.lengths.last().expect("non-empty")) {
             work = worked(exp, &mut sim, l, &canon, &cases, &graded);
         }
@@ -317,6 +348,8 @@ pub fn benchmark(
             commuting_pairs: comm.pairs.clone(),
             planners: rows,
             servo: servo_rows,
+            model: None,
+            cases: records,
         },
         commutation: comm,
         worked: work,

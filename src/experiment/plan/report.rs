@@ -91,6 +91,50 @@ pub struct ServoRow {
     pub budget: usize,
 }
 
+/// One planner's plan of one case.
+#[derive(Clone, Debug, Serialize)]
+pub struct CasePlan {
+    /// Planner name.
+    pub planner: String,
+    /// The plan found (command values, first command first), or none.
+    pub commands: Option<Vec<Vec<f64>>>,
+    /// Whether, executed, it ends within half a step of the goal pose.
+    pub true_success: bool,
+}
+
+/// One planning case: where it starts and ends, and every plan.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseRecord {
+    /// True plan length L.
+    pub length: usize,
+    /// Start pose (x, y, θ).
+    pub start_pose: [f64; 3],
+    /// Goal pose: the pose after the true plan.
+    pub goal_pose: [f64; 3],
+    /// The true plan (command values).
+    pub true_plan: Vec<Vec<f64>>,
+    /// Each planner's plan, in the order of `[planning] planners`.
+    pub plans: Vec<CasePlan>,
+}
+
+/// The model file a benchmark used.
+#[derive(Clone, Debug, Serialize)]
+pub struct ModelRecord {
+    /// Its path, as given to `--model`.
+    pub path: String,
+    /// The SHA-256 of its bytes (what `sha256sum` prints).
+    pub sha256: String,
+}
+
+/// One clause of the acceptance rule, with its numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clause {
+    /// What is required and what was measured.
+    pub text: String,
+    /// Whether it holds.
+    pub passes: bool,
+}
+
 /// What plan.json holds.
 #[derive(Clone, Debug, Serialize)]
 pub struct PlanFile {
@@ -106,6 +150,11 @@ pub struct PlanFile {
     pub planners: Vec<PlannerRow>,
     /// Servo rows.
     pub servo: Vec<ServoRow>,
+    /// The model file used (`--model`); none when this run learned it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelRecord>,
+    /// Every planning case, per length.
+    pub cases: Vec<CaseRecord>,
 }
 
 impl PlanFile {
@@ -142,26 +191,39 @@ impl PlanFile {
 
     /// The acceptance rule of `--check`: the failed clauses (empty = pass).
     pub fn failures(&self) -> Vec<String> {
+        self.clauses()
+            .into_iter()
+            .filter(|c| !c.passes)
+            .map(|c| c.text)
+            .collect()
+    }
+
+    /// Every clause of the acceptance rule, with its numbers.
+    pub fn clauses(&self) -> Vec<Clause> {
         let mut f = Vec::new();
+        let mut clause = |passes: bool, text: String| f.push(Clause { text, passes });
         match (
             self.node_ratio(4),
             self.row("bfs", 4),
             self.row("structure", 4),
         ) {
             (Some(r), Some(b), Some(s)) => {
-                if r < 10.0 {
-                    f.push(format!(
-                        "structure expands {r:.2}× fewer nodes than bfs at L = 4 (needs ≥ 10×)"
-                    ));
-                }
-                if s.success_rate < b.success_rate {
-                    f.push(format!(
-                        "structure succeeds less than bfs at L = 4 ({} < {})",
+                clause(
+                    r >= 10.0,
+                    format!(
+                        "structure expands {r:.2}× fewer nodes than bfs at L = 4 ({:.1} against {:.1}; needs ≥ 10×)",
+                        s.mean_nodes, b.mean_nodes
+                    ),
+                );
+                clause(
+                    s.success_rate >= b.success_rate,
+                    format!(
+                        "structure succeeds at least as often as bfs at L = 4 ({} against {})",
                         s.success_rate, b.success_rate
-                    ));
-                }
+                    ),
+                );
             }
-            _ => f.push("no bfs and structure rows at L = 4".into()),
+            _ => clause(false, "no bfs and structure rows at L = 4".into()),
         }
         for len in self.lengths().into_iter().filter(|&l| l <= 3) {
             let best = self
@@ -170,25 +232,28 @@ impl PlanFile {
                 .filter(|r| r.length == len)
                 .map(|r| r.true_success_rate)
                 .fold(0.0, f64::max);
-            if best < 0.9 {
-                f.push(format!(
-                    "best true success at L = {len} is {best} (needs ≥ 0.9)"
-                ));
-            }
+            clause(
+                best >= 0.9,
+                format!("best true success at L = {len} is {best} (needs ≥ 0.9)"),
+            );
         }
         for s in &self.servo {
-            if s.length <= 2 && s.success_rate < 0.8 {
-                f.push(format!(
-                    "servo success at L = {} is {} (needs ≥ 0.8)",
-                    s.length, s.success_rate
-                ));
+            if s.length <= 2 {
+                clause(
+                    s.success_rate >= 0.8,
+                    format!(
+                        "servo success at L = {} is {} (needs ≥ 0.8)",
+                        s.length, s.success_rate
+                    ),
+                );
             }
-            if s.success_rate <= s.random_success_rate {
-                f.push(format!(
-                    "servo success at L = {} ({}) is not above the random policy ({})",
+            clause(
+                s.success_rate > s.random_success_rate,
+                format!(
+                    "servo success at L = {} ({}) is above the random policy's ({})",
                     s.length, s.success_rate, s.random_success_rate
-                ));
-            }
+                ),
+            );
         }
         f
     }
@@ -278,15 +343,29 @@ pub fn markdown(b: &super::Benchmark, labels: &[String]) -> String {
             pairs.join(", ")
         }
     );
-    let fails = f.failures();
+    let clauses = f.clauses();
     s += "\n## Acceptance\n\n";
-    if fails.is_empty() {
-        s += "All clauses pass.\n";
-    } else {
-        for x in fails {
-            s += &format!("- FAILS: {x}\n");
-        }
+    s += &format!(
+        "Model: {}.\n\n",
+        f.model
+            .as_ref()
+            .map_or("learned by this run".into(), |m| format!(
+                "`{}` (SHA-256 {})",
+                m.path, m.sha256
+            ))
+    );
+    for c in &clauses {
+        s += &format!(
+            "- {}: {}\n",
+            if c.passes { "passes" } else { "FAILS" },
+            c.text
+        );
     }
+    s += if clauses.iter().all(|c| c.passes) {
+        "\nAll clauses pass.\n"
+    } else {
+        "\nSome clauses fail.\n"
+    };
     s += &format!(
         "\n## Timings\n\nBenchmark: {:.1} s (planning, execution and servoing, after learning).\n",
         b.seconds

@@ -15,6 +15,8 @@
 //! ([`Canon`]: the learned structure prunes both trees); `structure-bfs`,
 //! breadth-first over canonical sequences (the pruning alone, for
 //! comparison); and greedy best-first.
+//! [`nearest`] sweeps the canonical sequences for the plan nearest a goal
+//! (the tolerance of a goal without a known true plan).
 //! All stop at the [`Limits`]; why they stopped is a [`Stop`]. A node is
 //! one predicted image evaluated; every planner counts them the same way.
 
@@ -23,9 +25,11 @@ mod bidirectional;
 mod canonical;
 mod distance;
 mod greedy;
+mod nearest;
 
 pub use canonical::Canon;
 pub use distance::{distance, gain};
+pub use nearest::{Nearest, nearest};
 
 use crate::diffeo::Diffeo;
 use std::time::Instant;

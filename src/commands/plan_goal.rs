@@ -1,0 +1,170 @@
+//! `diffeolab plan --start/--goal` (observation files) or
+//! `--start-pose/--goal-pose` (poses in the simulated world): one plan to a
+//! goal the user gives, written as plan.json → `goal_plan`, plan.md and
+//! plots/goal_plan.png.
+
+use super::args::GoalArgs;
+use anyhow::{Context, Result, anyhow};
+use dds::plan::Planner;
+use diffeolab::config::Single;
+use diffeolab::experiment::outdir::OutDir;
+use diffeolab::experiment::output::label;
+use diffeolab::experiment::pipeline;
+use diffeolab::experiment::plan::Learned;
+use diffeolab::experiment::plan::goal::{
+    Endpoints, GoalOutcome, GoalSettings, markdown, observe_poses, plan_to_goal,
+};
+use diffeolab::experiment::plan::goal_input::{check_pose, parse_pose, read_observation};
+use diffeolab::plot::{self, PredictionRow};
+use std::path::Path;
+
+/// The checked planner and length limit.
+fn settings(g: &GoalArgs, exp: &Single) -> Result<GoalSettings> {
+    let planner = Planner::from_name(&g.planner).ok_or_else(|| {
+        let names: Vec<&str> = Planner::ALL.iter().map(|p| p.name()).collect();
+        anyhow!(
+            "--planner \"{}\": not a planner; give one of {}",
+            g.planner,
+            names.join(", ")
+        )
+    })?;
+    if !(1..=8).contains(&g.max_length) {
+        anyhow::bail!(
+            "--max-length {}: give a plan length from 1 to 8 commands",
+            g.max_length
+        );
+    }
+    Ok(GoalSettings {
+        planner,
+        max_length: g.max_length,
+        limits: exp.planning.limits,
+    })
+}
+
+/// Plan to the goal of `g` and write the results into the prepared
+/// `outdir`; `model` names the model file used (or that it was learned).
+pub fn run(
+    g: &GoalArgs,
+    exp: &Single,
+    learned: &Learned,
+    u8_model: bool,
+    outdir: OutDir,
+    model: &str,
+) -> Result<bool> {
+    let s = settings(g, exp)?;
+    let domain = learned.encoding.domain();
+    let (ends, mut sim, source) = match (&g.start, &g.goal, &g.start_pose, &g.goal_pose) {
+        (Some(a), Some(b), _, _) => {
+            let start = read_observation("--start", a, domain, u8_model).map_err(|e| anyhow!(e))?;
+            let goal = read_observation("--goal", b, domain, u8_model).map_err(|e| anyhow!(e))?;
+            let source = format!("observations {} and {}", a.display(), b.display());
+            let ends = Endpoints {
+                start,
+                goal,
+                poses: None,
+            };
+            (ends, None, source)
+        }
+        (_, _, Some(a), Some(b)) => {
+            let (pa, pb) = (
+                parse_pose("--start-pose", a).map_err(|e| anyhow!(e))?,
+                parse_pose("--goal-pose", b).map_err(|e| anyhow!(e))?,
+            );
+            let mut sim = pipeline::simulator(exp)?;
+            check_pose("--start-pose", &pa, &sim).map_err(|e| anyhow!(e))?;
+            check_pose("--goal-pose", &pb, &sim).map_err(|e| anyhow!(e))?;
+            let ends = observe_poses(&mut sim, learned, pa, pb);
+            let source = format!("observed at the poses {a} and {b} of the simulated world");
+            (ends, Some(sim), source)
+        }
+        _ => anyhow::bail!("give --start and --goal, or --start-pose and --goal-pose"),
+    };
+    let out = plan_to_goal(exp, learned, &ends, s, sim.as_mut());
+    let tmp = outdir.path();
+    let json = serde_json::json!({
+        "experiment": exp.name,
+        "model": model,
+        "goal_plan": out.plan,
+    });
+    let put = |name: &str, text: String| {
+        let p = tmp.join(name);
+        std::fs::write(&p, text).with_context(|| p.display().to_string())
+    };
+    put(
+        "plan.json",
+        serde_json::to_string_pretty(&json).expect("plain data") + "\n",
+    )?;
+    put("plan.md", markdown(exp, &out.plan, &source, model))?;
+    let plots = tmp.join("plots");
+    std::fs::create_dir_all(&plots).with_context(|| plots.display().to_string())?;
+    plot_goal(&plots.join("goal_plan.png"), exp, &ends, &out)?;
+    outdir.commit()?;
+    let p = &out.plan;
+    eprintln!(
+        "{}: {} ({} nodes, stop: {}){}",
+        exp.name,
+        if p.found {
+            format!("plan of {} commands found", p.commands.len())
+        } else {
+            "no plan found".into()
+        },
+        p.nodes,
+        p.stop,
+        match p.true_success {
+            Some(true) => "; executed, it reaches the goal pose",
+            Some(false) => "; executed, it does NOT reach the goal pose",
+            None => "",
+        }
+    );
+    Ok(true)
+}
+
+/// Start, the prediction after each command, and the goal.
+fn plot_goal(path: &Path, exp: &Single, ends: &Endpoints, out: &GoalOutcome) -> Result<()> {
+    let plan = &out.plan.command_indices;
+    let mut steps: Vec<(usize, Vec<f32>, Vec<f32>)> = out
+        .predictions
+        .iter()
+        .enumerate()
+        .map(|(k, im)| (k + 1, im.y.clone(), im.gamma.clone()))
+        .collect();
+    if steps.is_empty() {
+        steps.push((0, ends.start.clone(), vec![0.0; ends.start.len()]));
+    }
+    let n = steps.len();
+    let row = PredictionRow {
+        label: if plan.is_empty() {
+            "(no command)".into()
+        } else {
+            plan.iter()
+                .map(|&c| label(&exp.alphabet[c]))
+                .collect::<Vec<_>>()
+                .join(" ")
+        },
+        start: ends.start.clone(),
+        steps,
+        truth: (0..n)
+            .map(|k| (k + 1 == n).then(|| ends.goal.clone()))
+            .collect(),
+    };
+    let kps = exp
+        .prediction
+        .as_ref()
+        .map_or(diffeolab::config::defaults::KNOWN_PER_STEP as f32, |p| {
+            p.known_per_step
+        });
+    plot::prediction_grid(
+        path,
+        &format!(
+            "{}: plan to a goal by {} ({})",
+            exp.name,
+            out.plan.planner,
+            if out.plan.found { "found" } else { "none found" }
+        ),
+        &[row],
+        exp.encoding.domain(),
+        kps,
+        &["the start, the prediction after each command of the plan (gray: uncertain), and the goal (last panel, \"true\")".to_string()],
+    )?;
+    Ok(())
+}
