@@ -8,6 +8,8 @@
 //! machine (and a search's result, if its time limit is hit).
 
 pub mod cases;
+pub mod goal;
+pub mod goal_input;
 pub mod report;
 pub mod servo;
 
@@ -22,7 +24,7 @@ use dds::plan::{Canon, Image, Planner, Problem, Search, distance};
 use dds::structure::{Commutation, Structure, Tables, commutation};
 use rand::SeedableRng;
 use rayon::prelude::*;
-use report::{PlanFile, PlannerRow, ServoRow};
+use report::{CasePlan, CaseRecord, PlanFile, PlannerRow, ServoRow};
 use std::time::Instant;
 
 /// What the benchmark needs of a learned model.
@@ -97,7 +99,7 @@ pub fn canon_of(exp: &Single, l: &Learned) -> (Canon, Commutation) {
     (Canon::new(l.maps.len(), &l.structure, &c.pairs), c)
 }
 
-fn problem<'a>(l: &'a Learned, case: &Case) -> Problem<'a> {
+fn problem<'a>(l: &'a Learned, canon: &Canon, case: &Case) -> Problem<'a> {
     let mut p = Problem {
         maps: &l.maps,
         inverses: &l.inverses,
@@ -106,7 +108,7 @@ fn problem<'a>(l: &'a Learned, case: &Case) -> Problem<'a> {
         eps: 0.0,
         tau: l.tau,
     };
-    p.eps = 1.01 * p.to_goal(&p.predict(&case.truth));
+    p.eps = p.tolerance(&case.truth, canon);
     p
 }
 
@@ -177,7 +179,7 @@ fn plan_length(
     let searched: Vec<Vec<(Search, f64)>> = cases
         .par_iter()
         .map(|case| {
-            let p = problem(l, case);
+            let p = problem(l, canon, case);
             exp.planning
                 .planners
                 .iter()
@@ -243,19 +245,47 @@ fn servo_length(
     }
 }
 
+/// What plan.json records of each case of one length.
+fn records_of(exp: &Single, len: usize, cases: &[Case], graded: &[Vec<Graded>]) -> Vec<CaseRecord> {
+    let values = |plan: &[usize]| -> Vec<Vec<f64>> {
+        plan.iter().map(|&c| exp.alphabet[c].to_vec()).collect()
+    };
+    let pose = |p: &Pose| [p.x, p.y, p.theta];
+    cases
+        .iter()
+        .zip(graded)
+        .map(|(c, per)| CaseRecord {
+            length: len,
+            start_pose: pose(&c.start),
+            goal_pose: pose(&c.goal_pose),
+            true_plan: values(&c.truth),
+            plans: per
+                .iter()
+                .zip(&exp.planning.planners)
+                .map(|(g, pl)| CasePlan {
+                    planner: pl.name().to_string(),
+                    commands: g.search.plan.as_deref().map(values),
+                    true_success: g.true_success,
+                })
+                .collect(),
+        })
+        .collect()
+}
+
 /// The worked case: the first case of the length nearest 3 that a planner
 /// solved, with the first planner (in order) that solved it.
 fn worked(
     exp: &Single,
     sim: &mut Simulator,
     l: &Learned,
+    canon: &Canon,
     cases: &[Case],
     graded: &[Vec<Graded>],
 ) -> Option<Worked> {
     for (case, per) in cases.iter().zip(graded) {
         for (g, &pl) in per.iter().zip(&exp.planning.planners) {
             if let (Some(plan), true) = (&g.search.plan, g.true_success) {
-                let p = problem(l, case);
+                let p = problem(l, canon, case);
                 let predictions = (1..=plan.len()).map(|k| p.predict(&plan[..k])).collect();
                 let (_, poses) = execute(sim, case.start, plan, exp.interval_frames);
                 let (_, true_poses) = execute(sim, case.start, &case.truth, exp.interval_frames);
@@ -287,6 +317,7 @@ pub fn benchmark(
     let mut rows: Vec<PlannerRow> = Vec::new();
     let mut done = 0u64;
     let mut work = None;
+    let mut records = Vec::new();
     for &len in &cfg.lengths {
         let cases = draw_all(exp, &mut sim, &l.encoding, 1, len, cfg.cases)?;
         let graded = plan_length(exp, &mut sim, l, &canon, &cases);
@@ -294,8 +325,9 @@ pub fn benchmark(
             let col: Vec<&Graded> = graded.iter().map(|g| &g[k]).collect();
             rows.push(PlannerRow::of(pl, len, &col));
         }
+        records.extend(records_of(exp, len, &cases, &graded));
         if work.is_none() && len >= 3.min(*cfg.lengths.last().expect("non-empty")) {
-            work = worked(exp, &mut sim, l, &cases, &graded);
+            work = worked(exp, &mut sim, l, &canon, &cases, &graded);
         }
         done += cases.len() as u64;
         progress(done);
@@ -316,6 +348,8 @@ pub fn benchmark(
             commuting_pairs: comm.pairs.clone(),
             planners: rows,
             servo: servo_rows,
+            model: None,
+            cases: records,
         },
         commutation: comm,
         worked: work,

@@ -15,6 +15,8 @@
 //! ([`Canon`]: the learned structure prunes both trees); `structure-bfs`,
 //! breadth-first over canonical sequences (the pruning alone, for
 //! comparison); and greedy best-first.
+//! [`nearest`] sweeps the canonical sequences for the plan nearest a goal
+//! (the tolerance of a goal without a known true plan).
 //! All stop at the [`Limits`]; why they stopped is a [`Stop`]. A node is
 //! one predicted image evaluated; every planner counts them the same way.
 
@@ -23,9 +25,11 @@ mod bidirectional;
 mod canonical;
 mod distance;
 mod greedy;
+mod nearest;
 
 pub use canonical::Canon;
 pub use distance::{distance, gain};
+pub use nearest::{Nearest, nearest};
 
 use crate::diffeo::Diffeo;
 use std::time::Instant;
@@ -82,6 +86,44 @@ impl Problem<'_> {
     /// The distance of an image from the goal.
     pub fn to_goal(&self, im: &Image) -> f64 {
         distance(im, &self.goal, self.tau)
+    }
+
+    /// The tolerance of a benchmark case whose goal was reached by
+    /// executing `truth`: `1.01 ×` the error under the model of the
+    /// canonical form of `truth` ([`Canon::form`]).
+    ///
+    /// The learned structure says the two are the same plan, and the
+    /// canonical form is how the model itself writes it: without the null
+    /// commands, whose learned maps are the identity only up to noise and
+    /// add their Γ (which changes the distance's weights). With the raw
+    /// true plan's error, a plan holding a null command put its canonical
+    /// form, all that the structured planners search, just outside ε. The
+    /// canonical form is a sequence of every planner's search space (at
+    /// most as long as `truth`), so each has a plan that passes.
+    ///
+    /// ```
+    /// use dds::{diffeo::Diffeo, domain::Domain};
+    /// use dds::plan::{Canon, Image, Problem};
+    /// use dds::structure::Structure;
+    /// let d = Domain::new_1d(4, true);
+    /// // a null command: the identity, uncertain at cell 3
+    /// let null = Diffeo::from_parts(d, vec![0, 1, 2, 3], vec![0.0, 0.0, 0.0, 9.0]);
+    /// let maps = [null];
+    /// // the robot stood still; the sensor's noise moved cell 3
+    /// let (y0, y1) = (vec![0.0, 1.0, 2.0, 3.0], vec![0.0, 1.0, 2.0, 3.4]);
+    /// let p = Problem {
+    ///     maps: &maps, inverses: &maps, start: Image::certain(y0),
+    ///     goal: Image::certain(y1), eps: 0.0, tau: 1.0,
+    /// };
+    /// let s = Structure { null_commands: vec![0], redundant_groups: vec![], reversible_pairs: vec![] };
+    /// let eps = p.tolerance(&[0], &Canon::new(1, &s, &[]));
+    /// // the canonical form of [0] is the empty plan: it passes (with the
+    /// // raw plan's error, 1.01 × 0.013, it would not: d = 0.1)
+    /// assert!(p.to_goal(&p.start) <= eps);
+    /// assert!(p.to_goal(&p.start) > 1.01 * p.to_goal(&p.predict(&[0])));
+    /// ```
+    pub fn tolerance(&self, truth: &[usize], canon: &Canon) -> f64 {
+        1.01 * self.to_goal(&self.predict(&canon.form(truth)))
     }
 
     /// Whether `plan`'s prediction passes the goal test.
