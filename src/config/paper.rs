@@ -91,6 +91,8 @@ pub fn paper(
         null_commands: s.null_commands.clone(),
         redundant_groups: s.redundant_groups.clone(),
         reversible_pairs: s.reversible_pairs.clone(),
+        null: None,
+        reversible: None,
     };
     Ok(Some(Paper {
         table,

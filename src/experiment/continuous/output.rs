@@ -225,6 +225,7 @@ pub fn model_file(exp: &Single, o: &ContinuousOutcome) -> ModelFile {
         flows: Some(m.bin_flows().to_vec()),
         counts: bm.counts.clone(),
         meta,
+        geometry: crate::experiment::output::geometry::geometry(&exp.scenario.sensor, &o.encoding),
     }
 }
 

@@ -4,7 +4,7 @@
 //! leaves a directory that looks whole. Everything but the timings section
 //! of `report.md` is byte-for-byte reproducible from the seed.
 
-mod geometry;
+pub(crate) mod geometry;
 mod params;
 mod plots;
 mod report;
