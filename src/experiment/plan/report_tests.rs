@@ -51,6 +51,8 @@ fn passing() -> PlanFile {
             row("structure", 4, 0.5, 0.5, 100.0),
         ],
         servo: vec![servo(1, 0.8, 0.7), servo(3, 0.1, 0.0)],
+        model: None,
+        cases: vec![],
     }
 }
 
