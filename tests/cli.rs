@@ -66,9 +66,10 @@ fn run_writes_results_and_finds_the_structure() {
     let still = s.identity_distance_of([0.0, 0.0]).unwrap();
     assert!(s.identity_distance.iter().all(|e| e.value >= still));
     // the file is exactly what the type writes
+    let file = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     assert_eq!(
         s.to_json(),
-        std::fs::read_to_string(dir.join("summary.json")).unwrap()
+        diffeolab::experiment::stages::without_timings(&file)
     );
     // overrides are written after the seed, only when there are some
     assert!(!s.to_json().contains("overrides"));

@@ -385,6 +385,7 @@ fn learned(mut s: serde_json::Value) -> serde_json::Value {
     let o = s.as_object_mut().unwrap();
     o.remove("experiment");
     o.remove("log");
+    o.remove("timings");
     s
 }
 

@@ -70,11 +70,11 @@ fn each_clause_fails_alone_with_its_numbers() {
     };
     assert_eq!(
         fails(&|p| p.planners[3].mean_nodes = 100.1),
-        ["structure expands 9.99× fewer nodes than bfs at L = 4 (needs ≥ 10×)"]
+        ["structure expands 9.99× fewer nodes than bfs at L = 4 (100.1 against 1000.0; needs ≥ 10×)"]
     );
     assert_eq!(
         fails(&|p| p.planners[3].success_rate = 0.4),
-        ["structure succeeds less than bfs at L = 4 (0.4 < 0.5)"]
+        ["structure succeeds at least as often as bfs at L = 4 (0.4 against 0.5)"]
     );
     assert_eq!(
         fails(&|p| p.planners.retain(|r| r.length != 4)),
@@ -96,6 +96,6 @@ fn each_clause_fails_alone_with_its_numbers() {
     // beyond L = 2 only "above random" holds
     assert_eq!(
         fails(&|p| p.servo[1].random_success_rate = 0.1),
-        ["servo success at L = 3 (0.1) is not above the random policy (0.1)"]
+        ["servo success at L = 3 (0.1) is above the random policy's (0.1)"]
     );
 }
