@@ -651,3 +651,52 @@ fn a_preset_set_on_the_command_line_names_the_keys_that_shadow_it() {
     // no preset override: nothing to warn about
     assert!(preset::preset_shadowed(&text, &[&max]).is_empty());
 }
+
+/// Continuous-command keys are checked at the edge: each refusal names
+/// its key, the value and what is valid; a continuous key in a discrete
+/// experiment is refused, never ignored.
+#[test]
+fn continuous_command_keys_are_checked() {
+    let base = "duration_s = 600.0\n";
+    let cases = [
+        ("[policy]\nkind = \"continuous\"\n", "policy.kind"),
+        ("[learner]\ncommand_bins = [5, 5]\n", "learner.command_bins"),
+        ("[expected]\nnull = [[0, 0]]\n", "expected.null"),
+        (
+            "[learner]\ncommands = \"continuous\"\ncommand_bins = [0, 5]\n",
+            "learner.command_bins[0]",
+        ),
+        (
+            "[learner]\ncommands = \"continuous\"\n[expected]\nnull = [[2, 0]]\n",
+            "expected.null[0]",
+        ),
+        (
+            "[learner]\ncommands = \"continuous\"\n[expected]\nnull_commands = [[0, 0]]\n",
+            "expected.null_commands",
+        ),
+        (
+            "[learner]\ncommands = \"continuous\"\n[policy]\nkind = \"continuous\"\nstill_fraction = 1.5\n",
+            "policy.still_fraction",
+        ),
+        ("[learner]\ncommands = \"continous\"\n", "continous"),
+    ];
+    for (body, key) in cases {
+        let e = experiment_err(&format!("{base}{body}"));
+        assert!(e.contains(key), "{body}: {e}");
+    }
+    let ok = format!(
+        "name = \"t\"\nscenario = \"../scenarios/unicycle-360.toml\"\n{base}[learner]\ncommands = \"continuous\"\ncommand_bins = [4, 6]\n[policy]\nkind = \"continuous\"\nstill_fraction = 0.2\n[expected]\nnull = [[0, 0]]\nreversible = [[[1, 0], [-1, 0]]]\n"
+    );
+    let s = match load_experiment_str(&ok, Path::new("experiments/test.toml"))
+        .unwrap()
+        .ready()
+        .unwrap()
+    {
+        Experiment::Single(s) => s,
+        _ => unreachable!(),
+    };
+    let c = s.continuous.expect("continuous");
+    assert_eq!((c.bins, c.policy, c.still_fraction), ([4, 6], true, 0.2));
+    assert_eq!(c.null, vec![vec![0i8, 0]]);
+    assert_eq!(c.reversible, Some(vec![[vec![1i8, 0], vec![-1, 0]]]));
+}

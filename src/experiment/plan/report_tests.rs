@@ -70,7 +70,9 @@ fn each_clause_fails_alone_with_its_numbers() {
     };
     assert_eq!(
         fails(&|p| p.planners[3].mean_nodes = 100.1),
-        ["structure expands 9.99× fewer nodes than bfs at L = 4 (100.1 against 1000.0; needs ≥ 10×)"]
+        [
+            "structure expands 9.99× fewer nodes than bfs at L = 4 (100.1 against 1000.0; needs ≥ 10×)"
+        ]
     );
     assert_eq!(
         fails(&|p| p.planners[3].success_rate = 0.4),

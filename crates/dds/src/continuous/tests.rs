@@ -283,3 +283,33 @@ fn held_out_tuples_are_predicted_better_than_nothing_changes() {
     assert_eq!(t.other, Some(t.baseline));
     assert!(evaluate::score(&model, &[2.5], y0, y1, 1.0, None).is_err());
 }
+
+/// A bin whose cell is uncertain (margin 0: its cost did not pick a
+/// displacement) must not pull the fit: with the certainty weights the fit
+/// follows the certain bins' line; fitted without them, the garbage bin
+/// would drag it far off.
+#[test]
+fn the_fit_is_weighted_by_certainty() {
+    use super::fit::{BinFlow, local_fit};
+    let means = [[-1.0], [0.0], [1.0], [0.5]];
+    let disp = [[[0.0, -1.0f32]], [[0.0, 0.0]], [[0.0, 1.0]], [[0.0, 10.0]]];
+    let certain = [[1.0f32], [1.0], [1.0], [0.0]];
+    let bins: Vec<BinFlow> = (0..4)
+        .map(|k| BinFlow {
+            mean: &means[k],
+            disp: &disp[k],
+            certainty: &certain[k],
+        })
+        .collect();
+    let fit = local_fit(&bins, &[0.5], &[1.0]);
+    let d = fit.disp[0][1];
+    assert!(
+        (d - 0.5).abs() < 1e-3,
+        "fitted {d}, the certain bins say 0.5"
+    );
+    assert!(
+        (fit.slope[0][0][1] - 1.0).abs() < 1e-3,
+        "{:?}",
+        fit.slope[0]
+    );
+}
