@@ -281,14 +281,21 @@ pub fn report(exp: &Single, o: &ContinuousOutcome, sum: &serde_json::Value) -> S
     );
     if let Some(st) = &o.structure {
         md += &format!(
-            "Decided by the discrete rules (contrast {}) on the model evaluated at the probe commands {:?} (directions {:?}); skipped: {:?}. `summary.json` → `probes.detection` has every comparison.\n\n",
-            exp.contrast, st.commands, st.directions, st.skipped
+            "Decided by the discrete rules (contrast {}) on the model evaluated at the probe commands {} (directions {:?}); skipped: {:?}. `summary.json` → `probes.detection` has every comparison.\n\n",
+            exp.contrast,
+            st.commands
+                .iter()
+                .map(|u| rounded(u))
+                .collect::<Vec<_>>()
+                .join(", "),
+            st.directions,
+            st.skipped
         );
     } else {
         md += "Fewer than two probe commands are covered by the data: no structure.\n\n";
     }
     md += &format!(
-        "## Prediction, one step ahead on held-out data\n\nMoving tuples ({} samples): error {}, nothing changes {}, reference {} (gain {}, reference gain {}).\n\nAgainst the discrete 3 × 3 sign model learned from the same tuples ({} samples): continuous {}, discrete {}, ratio {}.\n\n| quartile of |forward speed| | speeds | samples | error | nothing changes | reference |\n|---:|---|---:|---:|---:|---:|\n",
+        "## Prediction, one step ahead on held-out data\n\nMoving tuples ({} samples): error {}, nothing changes {}, reference {} (gain {}, reference gain {}).\n\nAgainst the discrete 3 × 3 sign model learned from the same tuples ({} samples): continuous {}, discrete {}, ratio {}.\n\n| quartile of forward speed (absolute) | speeds | samples | error | nothing changes | reference |\n|---:|---|---:|---:|---:|---:|\n",
         pm["samples"],
         f(&pm["error"]),
         f(&pm["baseline_error"]),
@@ -313,13 +320,28 @@ pub fn report(exp: &Single, o: &ContinuousOutcome, sum: &serde_json::Value) -> S
         );
     }
     md += &format!(
-        "\nReference: {}.\n\n## Data\n\nPairs used: {:.1} %. Tuples: {}. Command space: {} bins ({} kept, edges {}).\n",
+        "\nReference: {}.\n\n## Data\n\nPairs used: {:.1} %. Training tuples {}, held-out tuples {} ({} scored). Command space: {} bins ({} kept), edges per axis {}; sign deadband {}.\n",
         sum["reference"].as_str().unwrap_or(""),
         100.0 * sum["pairs_used_fraction"].as_f64().unwrap_or(0.0),
-        sum["tuples"],
+        o.training.tuples,
+        o.held_out.tuples.tuples,
+        o.held_out.scored.len(),
         sum["command_space"]["bins"],
         sum["command_space"]["kept_bins"],
-        sum["command_space"]["edges"],
+        o.model
+            .space()
+            .axes()
+            .iter()
+            .map(|a| rounded(a.edges()))
+            .collect::<Vec<_>>()
+            .join(" and "),
+        rounded(&o.deadband),
     );
     md
+}
+
+/// Values to 3 decimals, as `[a, b, …]`.
+fn rounded(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x:.3}")).collect();
+    format!("[{}]", parts.join(", "))
 }
