@@ -267,10 +267,12 @@ impl Timings {
     }
 
     /// The table of the report and `bench run`: stage, what it covers,
-    /// seconds, share.
+    /// seconds, share. A stage under half a millisecond (one the run never
+    /// entered: a real log's simulation) is left out; `summary.json` has
+    /// every stage.
     pub fn table(&self) -> String {
         let mut s = String::from("| stage | covers | seconds | share |\n|---|---|---:|---:|\n");
-        for t in &self.stages {
+        for t in self.stages.iter().filter(|t| t.seconds >= 5e-4) {
             let what = ALL
                 .iter()
                 .find(|x| x.name() == t.stage)
