@@ -10,6 +10,14 @@
 //! the caller encodes the predicted ranges like the data and scores them
 //! on the cells both the learned model and the reference know.
 //!
+//! A beam that had no return in the previous scan is predicted to have
+//! none in the next (`NaN`): what a laser misses — glass, dark or grazing
+//! surfaces, open space beyond its reach — is missed from one scan to the
+//! next by the same beams far more often than it moves with the points.
+//! On a log where half the beams see nothing (the Hokuyo of BreezySLAM
+//! exp1) a reference that filled them from the moved points would be
+//! scored on returns the next scan does not have.
+//!
 //! It assumes the laser at the robot's origin (the mount offset, a few
 //! centimetres on the logs we know, is ignored) and a static world, and it
 //! fills no occlusions: exactly what the name says, a reference.
@@ -109,6 +117,12 @@ pub fn predict(prev: &[f32], beams: Beams, m: Motion) -> Vec<f32> {
         let range = qx.hypot(qy) as f32;
         if out[b].is_nan() || range < out[b] {
             out[b] = range;
+        }
+    }
+    // what the laser missed stays missed (module doc)
+    for (o, &r) in out.iter_mut().zip(prev) {
+        if !(r.is_finite() && r > 0.0) {
+            *o = f32::NAN;
         }
     }
     out
@@ -214,10 +228,40 @@ mod tests {
         // new beam k (angle k − 90°) sees old angle k°, old beam 90 + k
         assert!(pred[0].is_nan(), "old beam 90 had no return");
         assert!(
-            pred[1..=90].iter().all(|r| (r - 2.0).abs() < 1e-5),
+            pred[1..90].iter().all(|r| (r - 2.0).abs() < 1e-5),
             "{:?}",
             &pred[..5]
         );
+        assert!(pred[90].is_nan(), "beam 90 missed before: missed again");
         assert!(pred[91..].iter().all(|r| r.is_nan()));
+    }
+
+    #[test]
+    fn a_beam_that_saw_nothing_is_predicted_to_see_nothing() {
+        // a room seen by a half-blind laser: every other beam misses; a
+        // small forward move would fill the blind beams from their
+        // neighbours' points, but they stay blind
+        let b = full_circle(360);
+        let mut before = room(b, 0.0, 0.0, 0.0, 4.0);
+        for k in (0..360).step_by(2) {
+            before[k] = f32::NAN;
+        }
+        let m = Motion {
+            dx: 0.2,
+            dy: 0.0,
+            dtheta: 0.0,
+        };
+        let pred = predict(&before, b, m);
+        for k in 0..360 {
+            if before[k].is_nan() {
+                assert!(
+                    pred[k].is_nan(),
+                    "beam {k} saw nothing, predicted {}",
+                    pred[k]
+                );
+            }
+        }
+        let seen = pred.iter().filter(|r| r.is_finite()).count();
+        assert!(seen > 40, "{seen} of the 180 sighted beams predicted");
     }
 }
