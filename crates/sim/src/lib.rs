@@ -13,6 +13,7 @@ pub mod dynamics;
 pub mod logfile;
 pub mod physics;
 pub mod policy;
+mod raycast;
 pub mod sensor;
 pub mod simulator;
 pub mod world;

@@ -9,6 +9,7 @@
 //! ([`Mover`]) the physics rewrites after every step; rays are cast against
 //! both, and a world without movers casts against the compound alone.
 
+use crate::raycast::RayIndex;
 use parry2d::math::{Pose, Vector};
 use parry2d::query::{PointQuery, Ray, RayCast};
 use parry2d::shape::{Ball, CompositeShapeRef, Compound, ConvexPolygon, Cuboid, SharedShape};
@@ -107,6 +108,8 @@ pub struct World {
     part_owner: Vec<Option<usize>>,
     /// Where the movers are now (empty until the physics places them).
     movers: Vec<Mover>,
+    /// Which parts a ray needs cast on ([`World::cast`]).
+    index: RayIndex,
 }
 
 /// What a ray hit.
@@ -202,10 +205,12 @@ impl World {
                 }
             }
         }
+        let shape = Compound::new(parts);
         World {
             params,
             obstacles,
-            shape: Compound::new(parts),
+            index: RayIndex::new(&shape),
+            shape,
             part_owner,
             movers: Vec::new(),
         }
@@ -240,6 +245,12 @@ impl World {
             }
         }
         best
+    }
+
+    /// The static world as one compound shape (walls and obstacle parts).
+    #[cfg(test)]
+    pub(crate) fn compound(&self) -> &Compound {
+        &self.shape
     }
 
     /// The generator parameters.
@@ -282,7 +293,7 @@ impl World {
             Vector::new(origin[0], origin[1]),
             Vector::new(dir[0], dir[1]),
         );
-        let d = self.shape.cast_local_ray(&ray, max_range, true);
+        let d = self.index.cast(&self.shape, &ray, max_range);
         if self.movers.is_empty() {
             return d;
         }
