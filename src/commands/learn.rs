@@ -5,6 +5,7 @@ use super::{bar, finish_single, load, single, write_state};
 use anyhow::{Context, Result, bail};
 use diffeolab::config::Shard;
 use diffeolab::experiment::check::Single;
+use diffeolab::experiment::continuous;
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::WorldView;
 use diffeolab::experiment::pipeline;
@@ -65,6 +66,18 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
     let tmp = outdir.path().to_path_buf();
     let pb = bar(pipeline::total_frames(&exp), quiet, "learning");
     let calibrated = pipeline::shard_encoding(&exp)?;
+    if exp.continuous.is_some() {
+        let frames = stages::timed(Stage::Log, reader.into_iter());
+        let holdout = h.holdout_from.unwrap_or(u64::MAX);
+        let source = format!("log `{}`", log.display());
+        let o = learn_continuous(&exp, frames, holdout, calibrated, state.as_ref(), &pb);
+        pb.finish_and_clear();
+        let Some(o) = o? else { return Ok(true) };
+        continuous::output::write_all(&exp, &o, &source, &tmp, &start)?;
+        outdir.commit()?;
+        eprintln!("results in {}", dir.display());
+        return Ok(o.matches_expected || !check);
+    }
     let keep = state.is_some();
     let frames = stages::timed(Stage::Log, reader.into_iter());
     let kept = pipeline::learn_keeping(&exp, frames, h.holdout_from, calibrated, keep, |k| {
@@ -102,6 +115,46 @@ pub fn learn(a: LearnArgs) -> Result<bool> {
     outdir.commit()?;
     eprintln!("results in {}", dir.display());
     Ok(sum.matches_expected || !check)
+}
+
+/// Learn a continuous experiment's log, its state saved into `state`;
+/// `None` when a shard's log alone learns no model (its state is written).
+fn learn_continuous<I, E>(
+    exp: &Single,
+    frames: I,
+    holdout: u64,
+    calibrated: Option<diffeolab::encoding::Encoding>,
+    state: Option<&diffeolab::experiment::outdir::OutFile>,
+    pb: &indicatif::ProgressBar,
+) -> Result<Option<continuous::ContinuousOutcome>>
+where
+    I: IntoIterator<Item = Result<diffeolab::sim::Frame, E>>,
+    E: std::fmt::Display,
+{
+    let keep = |part: &continuous::ContinuousPart| {
+        let Some(f) = state else { return Ok(()) };
+        let io = |e: anyhow::Error| pipeline::RunError::Source(format!("{e:#}"));
+        let (file, extra) = continuous::state::part_file(exp, part).map_err(io)?;
+        f.write_with(|tmp| file.write_with(tmp, &extra))
+            .map_err(|e| io(e.into()))?;
+        eprintln!("learner state in {}", f.path().display());
+        Ok(())
+    };
+    match continuous::learn_keeping(
+        exp,
+        frames,
+        holdout,
+        calibrated,
+        |k| pb.set_position(k),
+        keep,
+    ) {
+        Ok(o) => Ok(Some(o)),
+        Err(e) if state.is_some() => {
+            eprintln!("note: {e}; no model of this log alone; merge its state with the others");
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// `learn` takes logs written by `simulate`; a real-log experiment is run

@@ -4,6 +4,7 @@
 use super::args::MergeArgs;
 use super::{finish_single, fit};
 use anyhow::{Result, anyhow, bail};
+use diffeolab::experiment::continuous::{self, output as cout, state as cstate};
 use diffeolab::experiment::outdir::{Kind, OutDir};
 use diffeolab::experiment::output::WorldView;
 use diffeolab::experiment::pipeline;
@@ -29,7 +30,14 @@ pub fn merge(a: MergeArgs) -> Result<bool> {
     files.sort_by(|x, y| x.0.cmp(&y.0));
     let files: Vec<(PathBuf, Value)> = files.into_iter().map(|(_, p, m)| (p, m)).collect();
     let ok = match files[0].1["source"]["kind"].as_str() {
-        Some("experiment") => merge_experiment(&files, outdir.path(), a.quiet)?,
+        Some("experiment") => {
+            cstate::same_kind(&files)?;
+            if cstate::is_continuous(&files[0].1) {
+                merge_continuous(&files, outdir.path(), a.quiet)?
+            } else {
+                merge_experiment(&files, outdir.path(), a.quiet)?
+            }
+        }
         Some("fit") => fit::merge_fits(&files, outdir.path())?,
         k => bail!(
             "{}: meta.source.kind {k:?}: not a state `merge` knows (experiment or fit)",
@@ -80,4 +88,26 @@ fn merge_experiment(
     };
     let source = format!("{} learner states, merged", files.len());
     Ok(finish_single(&merged, &o, Some(&view), &source, dir, &start)?.matches_expected)
+}
+
+/// States of one continuous experiment, in their merge order: state.npz
+/// and the outputs of a continuous run on all their data.
+fn merge_continuous(
+    files: &[(PathBuf, Value)],
+    dir: &std::path::Path,
+    quiet: bool,
+) -> Result<bool> {
+    let start = stages::snapshot();
+    let t0 = std::time::Instant::now();
+    let (exp, part) = cstate::merge_files(files, quiet)?;
+    let merged = cstate::merged_experiment(&exp, &part);
+    let mut source = files[0].1["source"].clone();
+    source["shard"] = Value::Null;
+    let (file, extra) = cstate::part_file_with(source, &part);
+    file.write_with(&dir.join("state.npz"), &extra)?;
+    let none = std::iter::empty::<Result<_, std::convert::Infallible>>();
+    let o = continuous::conclude(&merged, part, t0, none, |_| {})?;
+    let source = format!("{} learner states, merged", files.len());
+    cout::write_all(&merged, &o, &source, dir, &start)?;
+    Ok(o.matches_expected)
 }

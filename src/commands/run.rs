@@ -219,37 +219,76 @@ fn run_single(exp: &Single, dir: &Path, how: How) -> Result<Summary> {
 }
 
 /// A continuous-command run (`learner.commands = "continuous"`) into
-/// `dir`: summary.json, report.md, model.npz, fields.npz. True when the
-/// null and reversible directions are the expected ones.
+/// `dir`: summary.json, report.md, model.npz, fields.npz (whole or in
+/// shards, with its state saved by `--state`). True when the null and
+/// reversible directions are the expected ones.
 fn run_continuous(exp: &Single, dir: &Path, how: How) -> Result<bool> {
-    use diffeolab::experiment::continuous::{self, output as cout};
+    use diffeolab::experiment::continuous::{self, output as cout, state as cstate};
+    let start = stages::snapshot();
     if how.shards.is_some() || how.state.is_some() {
-        bail!(
-            "{}: --shards and --state are not available for learner.commands = \"continuous\" yet (the library's states merge: dds::continuous::ContinuousState::add); run it whole",
-            exp.path.display()
-        );
+        shards::source_meta(exp)?;
     }
     let pb = bar(pipeline::total_frames(exp), how.quiet, &exp.name);
-    let (o, source) = match &exp.real {
-        Some(real) => {
+    let (o, exp, source) = match (&exp.real, how.shards) {
+        (Some(real), _) => {
             let frames = real::frames(real)?;
             let o = continuous::learn(exp, frames, real.holdout_from, |k| pb.set_position(k))?;
-            (o, format!("real log `{}`", real.path.display()))
+            (
+                o,
+                exp.clone(),
+                format!("real log `{}`", real.path.display()),
+            )
         }
-        None => {
+        (None, Some(n)) => {
+            let t0 = std::time::Instant::now();
+            let mut acc = None;
+            let mut done = 0;
+            for index in 0..n {
+                let shard = exp.shard_part(diffeolab::config::Shard { index, count: n });
+                let calibrated = pipeline::shard_encoding(&shard)?;
+                let frames =
+                    pipeline::simulated_frames(&shard)?.map(Ok::<_, std::convert::Infallible>);
+                let part = continuous::train_part(&shard, frames, calibrated, |k| {
+                    pb.set_position(done + k)
+                })?;
+                done += shard.frames;
+                let back = cstate::read_back(&shard, &part)?;
+                cstate::fold(&mut acc, back, Path::new(&format!("shard {index}/{n}")))?;
+            }
+            let part = acc.expect("at least one shard");
+            let merged = cstate::merged_experiment(exp, &part);
+            if let Some(f) = how.state {
+                let (file, extra) = cstate::part_file(&merged, &part)?;
+                f.write_with(|tmp| file.write_with(tmp, &extra))?;
+                eprintln!("learner state in {}", f.path().display());
+            }
+            let none = std::iter::empty::<Result<_, std::convert::Infallible>>();
+            let o = continuous::conclude(&merged, part, t0, none, |_| {})?;
+            (o, merged, format!("{n} learner states, merged"))
+        }
+        (None, None) => {
             let frames = pipeline::simulated_frames(exp)?.map(Ok::<_, std::convert::Infallible>);
-            let o = continuous::learn(exp, frames, exp.frames, |k| pb.set_position(k))?;
-            (o, "simulation".to_string())
+            let keep = |part: &continuous::ContinuousPart| {
+                let Some(f) = how.state else { return Ok(()) };
+                let io = |e: anyhow::Error| pipeline::RunError::Source(format!("{e:#}"));
+                let (file, extra) = cstate::part_file(exp, part).map_err(io)?;
+                f.write_with(|tmp| file.write_with(tmp, &extra))
+                    .map_err(|e| io(e.into()))?;
+                eprintln!("learner state in {}", f.path().display());
+                Ok(())
+            };
+            let o = continuous::learn_keeping(
+                exp,
+                frames,
+                exp.frames,
+                None,
+                |k| pb.set_position(k),
+                keep,
+            )?;
+            (o, exp.clone(), "simulation".to_string())
         }
     };
     pb.finish_and_clear();
-    let sum = cout::summary(exp, &o, &source);
-    let sp = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&sum)? + "\n";
-    std::fs::write(&sp, text).with_context(|| sp.display().to_string())?;
-    output::write_text(&dir.join("report.md"), &cout::report(exp, &o, &sum))?;
-    cout::model_file(exp, &o).write(&dir.join("model.npz"))?;
-    let fp = dir.join("fields.npz");
-    cout::write_fields(&fp, &o).with_context(|| fp.display().to_string())?;
+    cout::write_all(&exp, &o, &source, dir, &start)?;
     Ok(o.matches_expected)
 }

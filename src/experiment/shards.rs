@@ -57,7 +57,7 @@ pub fn source_meta(exp: &Single) -> Result<Value> {
     }))
 }
 
-fn encoding_meta(e: &Encoding) -> Value {
+pub fn encoding_meta(e: &Encoding) -> Value {
     match e {
         Encoding::PopCode(p) => json!({"kind": "popcode", "popcode": p}),
         Encoding::Raw(_) => json!({"kind": "raw"}),
@@ -103,21 +103,7 @@ pub fn part_of(f: StateFile) -> Result<Part, String> {
             .as_u64()
             .ok_or_else(|| format!("meta.tuples.{k}: missing or not a count"))
     };
-    let encoding = match m["encoding"]["kind"].as_str() {
-        Some("raw") => Encoding::Raw(f.state.domain()),
-        Some("popcode") => Encoding::PopCode(
-            serde_json::from_value(m["encoding"]["popcode"].clone())
-                .map_err(|e| format!("meta.encoding.popcode: {e}"))?,
-        ),
-        _ => return Err("meta.encoding.kind: must be \"raw\" or \"popcode\"".into()),
-    };
-    if encoding.domain() != f.state.domain() {
-        return Err(format!(
-            "meta.encoding: its domain {} is not the state's {}",
-            encoding.domain().describe(),
-            f.state.domain().describe()
-        ));
-    }
+    let encoding = encoding_of(m, f.state.domain())?;
     Ok(Part {
         tuple_stats: TupleStats {
             frames: count("frames")?,
@@ -134,6 +120,26 @@ pub fn part_of(f: StateFile) -> Result<Part, String> {
         trajectory: f.trajectory,
         sample_readings: f.sample_readings,
     })
+}
+
+/// The encoding a state's `meta` names, on the state's `domain`.
+pub fn encoding_of(m: &Value, domain: dds::domain::Domain) -> Result<Encoding, String> {
+    let encoding = match m["encoding"]["kind"].as_str() {
+        Some("raw") => Encoding::Raw(domain),
+        Some("popcode") => Encoding::PopCode(
+            serde_json::from_value(m["encoding"]["popcode"].clone())
+                .map_err(|e| format!("meta.encoding.popcode: {e}"))?,
+        ),
+        _ => return Err("meta.encoding.kind: must be \"raw\" or \"popcode\"".into()),
+    };
+    if encoding.domain() != domain {
+        return Err(format!(
+            "meta.encoding: its domain {} is not the state's {}",
+            encoding.domain().describe(),
+            domain.describe()
+        ));
+    }
+    Ok(encoding)
 }
 
 /// The experiment a state's `source` names (checked again from its

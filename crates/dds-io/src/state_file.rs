@@ -20,7 +20,7 @@
 //! `sums[j, r, c, dr+R, dc+C] / counts[j]` (divide by 255 more for the
 //! 8-bit learner); φ is its argmin. States of disjoint data add up.
 
-use crate::npz::{get, need, put, put_str};
+use crate::npz::{Array, get, need, put, put_str};
 use dds::learn::{Aggregation, Images, LearnerParams, LearnerState, Statistics, Sums};
 use serde_json::{Value, json};
 use std::io::{Read, Seek, Write};
@@ -165,24 +165,37 @@ fn put_statistics<W: Write + Seek>(
 impl StateFile {
     /// Write to `path` (replacing it).
     pub fn write(&self, path: &Path) -> Result<(), StateFileError> {
+        self.write_with(path, &[])
+    }
+
+    /// Write to `path` (replacing it) with `extra` arrays after the
+    /// state's own (a continuous learner's command sums and its sign
+    /// model's statistics); their names must not be the state's own.
+    /// [`StateFile::read`] ignores them; read them with [`crate::npz::get`].
+    pub fn write_with(&self, path: &Path, extra: &[Array]) -> Result<(), StateFileError> {
         let io = |cause| StateFileError::Io {
             file: path.to_path_buf(),
             cause,
         };
         let f = std::fs::File::create(path).map_err(io)?;
         let mut w = std::io::BufWriter::new(f);
-        self.write_to(&mut w).map_err(io)?;
+        self.write_to(&mut w, extra).map_err(io)?;
         w.flush().map_err(io)
     }
 
     /// The bytes of the file.
     pub fn to_bytes(&self) -> Vec<u8> {
+        self.to_bytes_with(&[])
+    }
+
+    /// The bytes of the file with `extra` arrays ([`StateFile::write_with`]).
+    pub fn to_bytes_with(&self, extra: &[Array]) -> Vec<u8> {
         let mut c = std::io::Cursor::new(Vec::new());
-        self.write_to(&mut c).expect("writing to memory");
+        self.write_to(&mut c, extra).expect("writing to memory");
         c.into_inner()
     }
 
-    fn write_to<W: Write + Seek>(&self, w: &mut W) -> std::io::Result<()> {
+    fn write_to<W: Write + Seek>(&self, w: &mut W, extra: &[Array]) -> std::io::Result<()> {
         let mut zip = zip::ZipWriter::new(crate::npz::Abandon::new(w));
         let s = &self.state;
         let shape = sums_shape(s);
@@ -218,6 +231,9 @@ impl StateFile {
             self.sample_readings.iter().copied(),
         )?;
         put(&mut zip, "format_version", &[1], [FORMAT_VERSION])?;
+        for a in extra {
+            crate::npz::put_array(&mut zip, a)?;
+        }
         let mut meta = self.meta.clone();
         meta["format"] = json!(FORMAT);
         meta["learner"] = learner_meta(s.params());

@@ -163,6 +163,10 @@ struct FrameLine {
     t: f64,
     pose: [f64; 3],
     u: usize,
+    /// The value held, for a continuous policy's frame (`u` is then
+    /// [`crate::simulator::CONTINUOUS`]); absent for an alphabet command.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    v: Option<[f64; 2]>,
     contact: bool,
     y: Vec<Option<f32>>,
 }
@@ -174,6 +178,8 @@ impl FrameLine {
             t: f.t,
             pose: [f.pose.x, f.pose.y, f.pose.theta],
             u: f.command,
+            v: f.value
+                .filter(|_| f.command == crate::simulator::CONTINUOUS),
             contact: f.contact,
             y: f.readings.iter().map(|&v| Some(v)).collect(),
         }
@@ -364,6 +370,28 @@ impl LogReader {
         }
     }
 
+    /// The command value of a frame: the alphabet's entry for its index,
+    /// or a continuous policy's value `v` (index [`crate::simulator::CONTINUOUS`]).
+    fn value_of(&self, f: &FrameLine) -> Result<[f64; 2], LogError> {
+        let n = self.header.alphabet.len();
+        match (f.u, f.v) {
+            (u, None) if u < n => Ok(self.header.alphabet[u]),
+            (crate::simulator::CONTINUOUS, Some(v)) if v.iter().all(|x| x.is_finite()) => Ok(v),
+            (crate::simulator::CONTINUOUS, Some(v)) => Err(self.err(format!(
+                "command value `v` = {v:?}: must be two finite numbers"
+            ))),
+            (crate::simulator::CONTINUOUS, None) => Err(self.err(format!(
+                "command index {} (a continuous policy's value) without its value `v`",
+                f.u
+            ))),
+            (u, Some(_)) if u < n => Err(self.err(format!(
+                "command index {u} of the alphabet with a value `v`: `v` goes with index {} only",
+                crate::simulator::CONTINUOUS
+            ))),
+            (u, _) => Err(self.err(format!("command index {u} outside the alphabet of {n}"))),
+        }
+    }
+
     fn parse(&mut self, text: &str) -> Result<Option<Frame>, LogError> {
         if text.starts_with("{\"end\"") {
             let end: EndLine =
@@ -400,13 +428,7 @@ impl LogReader {
                 self.header.readings
             )));
         }
-        if f.u >= self.header.alphabet.len() {
-            return Err(self.err(format!(
-                "command index {} outside the alphabet of {}",
-                f.u,
-                self.header.alphabet.len()
-            )));
-        }
+        let value = self.value_of(&f)?;
         if !(f.t.is_finite() && f.pose.iter().all(|v| v.is_finite())) {
             return Err(self.err("time or pose is not a finite number".into()));
         }
@@ -431,7 +453,7 @@ impl LogReader {
                 theta: f.pose[2],
             },
             command: f.u,
-            value: Some(self.header.alphabet[f.u]),
+            value: Some(value),
             contact: f.contact,
             readings,
         }))
@@ -542,6 +564,36 @@ mod tests {
         assert_eq!(r.header(), &header());
         let frames: Vec<Frame> = r.map(|f| f.unwrap()).collect();
         assert_eq!(frames, (0..5).map(frame).collect::<Vec<_>>());
+    }
+
+    /// A continuous policy's values are written beside index
+    /// [`crate::simulator::CONTINUOUS`] and read back exactly; an alphabet
+    /// frame's line is as before (no `v`); a continuous index without `v`
+    /// is refused.
+    #[test]
+    fn continuous_values_round_trip() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("c.jsonl");
+        let mut w = LogWriter::create(&p, &header()).unwrap();
+        let mut frames: Vec<Frame> = (0..5).map(frame).collect();
+        for (k, f) in frames.iter_mut().enumerate().skip(1) {
+            f.command = crate::simulator::CONTINUOUS;
+            f.value = Some([0.31 / k as f64, -0.1 * k as f64]);
+        }
+        for f in &frames {
+            w.write(f).unwrap();
+        }
+        w.finish().unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(!text.lines().nth(1).unwrap().contains("\"v\""));
+        let back: Vec<Frame> = LogReader::open(&p).unwrap().map(|f| f.unwrap()).collect();
+        assert_eq!(back, frames);
+        let line = text.lines().nth(2).unwrap();
+        let cut = line.find(",\"v\":").unwrap();
+        let end = cut + line[cut..].find(']').unwrap() + 1;
+        let without = text.replacen(&line[cut..end], "", 1);
+        let e = error_of(&without);
+        assert!(e.contains(":3:") && e.contains("without its value"), "{e}");
     }
 
     fn error_of(text: &str) -> String {

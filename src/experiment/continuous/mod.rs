@@ -14,6 +14,7 @@
 
 mod held_out;
 pub mod output;
+pub mod state;
 
 use crate::config::{RobotKind, Single};
 use crate::encoding::Encoding;
@@ -21,7 +22,7 @@ use crate::experiment::pipeline::{RunError, calibrated_encoding, learner_params}
 use crate::sim::Frame;
 use dds::continuous::structure::{ContinuousStructure, probe_scale, structure};
 use dds::continuous::tuples::{ValueTupleStats, ValueTuples, Values};
-use dds::continuous::{AxisBins, CommandSpace, ContinuousModel, ContinuousParams};
+use dds::continuous::{AxisBins, CommandSpace, ContinuousModel, ContinuousParams, ContinuousState};
 pub use held_out::{HeldOut, Scored};
 use std::time::Instant;
 
@@ -55,7 +56,7 @@ pub struct ContinuousOutcome {
 
 /// The command space of a run: uniform over the normalised limits in a
 /// simulation, at the quantiles of the training pairs' values in a log.
-fn command_space(exp: &Single) -> Result<CommandSpace, RunError> {
+pub fn command_space(exp: &Single) -> Result<CommandSpace, RunError> {
     let c = exp.continuous.as_ref().expect("a continuous run");
     let err = |e: dds::continuous::SpaceError| RunError::Source(format!("command space: {e}"));
     let axes = match &exp.real {
@@ -94,7 +95,7 @@ fn command_space(exp: &Single) -> Result<CommandSpace, RunError> {
 
 /// The sign deadband: a log's (from its odometry, as its discrete run),
 /// a simulation's the middle third of [-1, 1].
-fn deadband(exp: &Single) -> [f64; 2] {
+pub fn deadband(exp: &Single) -> [f64; 2] {
     match &exp.real {
         Some(r) => r.deadband,
         None => [crate::config::continuous::SIMULATION_SIGN_DEADBAND; 2],
@@ -103,7 +104,7 @@ fn deadband(exp: &Single) -> [f64; 2] {
 
 /// Three sign bins per axis over `range`: below −δ, within δ, above δ (a
 /// side the data never reach is left out).
-fn sign_space(space: &CommandSpace, deadband: [f64; 2]) -> Result<CommandSpace, RunError> {
+pub fn sign_space(space: &CommandSpace, deadband: [f64; 2]) -> Result<CommandSpace, RunError> {
     let axes = space
         .axes()
         .iter()
@@ -144,13 +145,48 @@ fn broken(exp: &Single, f: &Frame) -> bool {
     exp.real.is_none() && exp.skip_contacts && f.contact
 }
 
+/// What training gave: the two learners' exact sums and the bookkeeping;
+/// what a state file holds ([`state`]) and what states of shards add to.
+pub struct ContinuousPart {
+    /// The encoding learned with.
+    pub encoding: Encoding,
+    /// The continuous learner's state.
+    pub model: ContinuousState,
+    /// The sign learner's state (3 × 3 sign bins).
+    pub signs: ContinuousState,
+    /// The training tuples.
+    pub training: ValueTupleStats,
+    /// Training tuples whose value fell outside the command space.
+    pub outside_space: u64,
+    /// Learner memory, bytes (both learners; the largest of merged parts).
+    pub learner_bytes: usize,
+}
+
 /// Learn a continuous experiment from its frames (training up to
 /// `holdout_from`, then held-out).
 pub fn learn<I, E>(
     exp: &Single,
     frames: I,
     holdout_from: u64,
-    mut progress: impl FnMut(u64),
+    progress: impl FnMut(u64),
+) -> Result<ContinuousOutcome, RunError>
+where
+    I: IntoIterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    learn_keeping(exp, frames, holdout_from, None, progress, |_| Ok(()))
+}
+
+/// As [`learn`], with the encoding `calibrated` when given (a shard's:
+/// shard 0's calibration), and `keep` shown the trained part before it
+/// is concluded (to save it as a state).
+pub fn learn_keeping<I, E>(
+    exp: &Single,
+    frames: I,
+    holdout_from: u64,
+    calibrated: Option<Encoding>,
+    progress: impl FnMut(u64),
+    keep: impl FnOnce(&ContinuousPart) -> Result<(), RunError>,
 ) -> Result<ContinuousOutcome, RunError>
 where
     I: IntoIterator<Item = Result<Frame, E>>,
@@ -158,14 +194,82 @@ where
 {
     let t0 = Instant::now();
     let mut frames = frames.into_iter().peekable();
-    let (encoding, buffered) = calibrated_encoding(exp, &mut frames, Some(holdout_from))?;
+    let encoding = match calibrated {
+        Some(e) => e,
+        None => {
+            let (e, buffered) = calibrated_encoding(exp, &mut frames, Some(holdout_from))?;
+            return learn_from(
+                exp,
+                e,
+                buffered.into_iter().map(Ok).chain(frames),
+                holdout_from,
+                t0,
+                progress,
+                keep,
+            );
+        }
+    };
+    learn_from(exp, encoding, frames, holdout_from, t0, progress, keep)
+}
+
+fn learn_from<I, E>(
+    exp: &Single,
+    encoding: Encoding,
+    mut frames: I,
+    holdout_from: u64,
+    t0: Instant,
+    mut progress: impl FnMut(u64),
+    keep: impl FnOnce(&ContinuousPart) -> Result<(), RunError>,
+) -> Result<ContinuousOutcome, RunError>
+where
+    I: Iterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let (part, first_held_out) = train(exp, encoding, &mut frames, holdout_from, &mut progress)?;
+    keep(&part)?;
+    let seen = part.training.frames;
+    let held = first_held_out.into_iter().map(Ok).chain(frames);
+    conclude(exp, part, t0, held, |k| progress(seen + k))
+}
+
+/// Train on every frame of `frames` (a shard's: no held-out part), with
+/// the encoding `calibrated` when given (shard 0's calibration).
+pub fn train_part<I, E>(
+    exp: &Single,
+    frames: I,
+    calibrated: Option<Encoding>,
+    mut progress: impl FnMut(u64),
+) -> Result<ContinuousPart, RunError>
+where
+    I: IntoIterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let mut frames = frames.into_iter().peekable();
+    let (encoding, buffered) = match calibrated {
+        Some(e) => (e, Vec::new()),
+        None => calibrated_encoding(exp, &mut frames, None)?,
+    };
     let mut frames = buffered.into_iter().map(Ok).chain(frames);
+    let (part, _) = train(exp, encoding, &mut frames, u64::MAX, &mut progress)?;
+    Ok(part)
+}
+
+/// Feed the training frames (up to `holdout_from`) to both learners; the
+/// first held-out frame, if any, comes back.
+fn train<I, E>(
+    exp: &Single,
+    encoding: Encoding,
+    frames: &mut I,
+    holdout_from: u64,
+    progress: &mut impl FnMut(u64),
+) -> Result<(ContinuousPart, Option<Frame>), RunError>
+where
+    I: Iterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
     let space = command_space(exp)?;
-    let deadband = deadband(exp);
-    let signs_space = sign_space(&space, deadband)?;
-    let mut params = learner_params(exp, &encoding);
-    params.learn_inverses = false;
-    params.flows = true;
+    let signs_space = sign_space(&space, deadband(exp))?;
+    let params = continuous_learner_params(exp, &encoding);
     let check = |s: CommandSpace| {
         ContinuousParams::new(params.clone(), s)
             .check(encoding.domain())
@@ -198,17 +302,56 @@ where
             progress(seen);
         }
     }
-    let learner_bytes = learner.memory_bytes() + signs.memory_bytes();
-    let finish = |l: dds::continuous::ContinuousLearner, what: &str| {
-        l.finish().map_err(|e| {
+    let part = ContinuousPart {
+        encoding,
+        learner_bytes: learner.memory_bytes() + signs.memory_bytes(),
+        model: learner.state(),
+        signs: signs.state(),
+        training: tuples.stats().clone(),
+        outside_space: outside,
+    };
+    Ok((part, first_held_out))
+}
+
+/// The discrete learner's parameters of each bin: the run's, without
+/// inverses, with sub-cell flows.
+pub fn continuous_learner_params(exp: &Single, encoding: &Encoding) -> dds::learn::LearnerParams {
+    let mut params = learner_params(exp, encoding);
+    params.learn_inverses = false;
+    params.flows = true;
+    params
+}
+
+/// The models of a trained (or merged) part, their structure, and the
+/// held-out frames `held` scored.
+pub fn conclude<I, E>(
+    exp: &Single,
+    part: ContinuousPart,
+    t0: Instant,
+    held: I,
+    progress: impl FnMut(u64),
+) -> Result<ContinuousOutcome, RunError>
+where
+    I: Iterator<Item = Result<Frame, E>>,
+    E: std::fmt::Display,
+{
+    let finish = |s: &ContinuousState, what: &str| {
+        s.finish().map_err(|e| {
             RunError::Source(format!(
-                "{what}: {e} ({} training tuples from {seen} frames; lengthen duration_s or use fewer learner.command_bins)",
-                tuples.stats().tuples
+                "{what}: {e} ({} training tuples from {} frames; lengthen duration_s or use fewer learner.command_bins)",
+                part.training.tuples, part.training.frames
             ))
         })
     };
-    let model = finish(learner, "continuous model")?;
-    let signs = finish(signs, "sign model")?;
+    let model = finish(&part.model, "continuous model")?;
+    let signs = finish(&part.signs, "sign model")?;
+    let ContinuousPart {
+        encoding,
+        training,
+        outside_space,
+        learner_bytes,
+        ..
+    } = part;
     let learn_seconds = t0.elapsed().as_secs_f64();
     let st = structure(&model, &probe_scale(&model), exp.contrast);
     let matches_expected = matches(exp, st.as_ref());
@@ -227,16 +370,16 @@ where
         &model,
         &signs,
         zero_null && null_identity,
-        first_held_out.into_iter().map(Ok).chain(frames),
-        |k| progress(seen + k),
+        held,
+        progress,
     )?;
     Ok(ContinuousOutcome {
         model,
         signs,
-        deadband,
+        deadband: deadband(exp),
         encoding,
-        training: tuples.stats().clone(),
-        outside_space: outside,
+        training,
+        outside_space,
         structure: st,
         matches_expected,
         held_out,

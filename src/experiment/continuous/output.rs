@@ -8,6 +8,7 @@
 use super::{ContinuousOutcome, Scored};
 use crate::config::Single;
 use crate::encoding::Encoding;
+use crate::experiment::stages;
 use crate::model_file::ModelFile;
 use dds::continuous::evaluate::{Summary, TupleScore};
 use serde::Serialize;
@@ -183,8 +184,42 @@ pub fn summary(exp: &Single, o: &ContinuousOutcome, source: &str) -> serde_json:
         },
         "log": exp.real.as_ref().map(|r| &r.stats),
         "learner_bytes": o.learner_bytes,
-        "timings": {"reproducible": false, "learn_s": o.learn_seconds},
     })
+}
+
+/// Write every output of a continuous run `o` into `dir`: summary.json
+/// (with the wall times since `start`), report.md, model.npz, fields.npz.
+pub fn write_all(
+    exp: &Single,
+    o: &ContinuousOutcome,
+    source: &str,
+    dir: &Path,
+    start: &stages::Snapshot,
+) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let sum = summary(exp, o, source);
+    let sp = dir.join("summary.json");
+    let text = summary_text(&sum, &stages::since(start), o.learn_seconds);
+    std::fs::write(&sp, text).with_context(|| sp.display().to_string())?;
+    crate::experiment::output::write_text(&dir.join("report.md"), &report(exp, o, &sum))?;
+    model_file(exp, o).write(&dir.join("model.npz"))?;
+    let fp = dir.join("fields.npz");
+    write_fields(&fp, o).with_context(|| fp.display().to_string())?;
+    Ok(())
+}
+
+/// The text of `summary.json`: `sum` pretty-printed with the wall times
+/// `t` (and `learn_s`, the seconds learning) as its first key on one line,
+/// like a discrete run's ([`stages::Timings::insert_into`]), so that
+/// [`stages::without_timings`] leaves the reproducible rest.
+pub fn summary_text(sum: &serde_json::Value, t: &stages::Timings, learn_s: f64) -> String {
+    let mut line = serde_json::to_value(t).expect("timings serialise");
+    line["learn_s"] = json!(learn_s);
+    let pretty = serde_json::to_string_pretty(sum).expect("a summary serialises") + "\n";
+    match pretty.strip_prefix("{\n") {
+        Some(rest) => format!("{{\n  \"timings\": {line},\n{rest}"),
+        None => pretty,
+    }
 }
 
 /// `model.npz`: the kept bins as a model of their mean commands.
