@@ -5,7 +5,7 @@
 
 mod common;
 use common::{bin, fixture, ok};
-use diffeolab::npz::{Array, Values};
+use dds_io::npz::{Array, Values};
 use diffeolab::state_file::StateFile;
 use std::path::{Path, PathBuf};
 
@@ -74,7 +74,7 @@ fn contract(n: u64, set: &[&str]) {
             "--shards",
             &shards,
             "--state",
-            run.join("state.npz").to_str().unwrap(),
+            d.join("run-state.npz").to_str().unwrap(),
             "--out",
             run.to_str().unwrap(),
         ],
@@ -100,7 +100,12 @@ fn contract(n: u64, set: &[&str]) {
         String::from_utf8_lossy(&st.stderr)
     );
     for f in SAME {
-        same(&run.join(f), &merged.join(f));
+        let ours = if f == "state.npz" {
+            d.join("run-state.npz")
+        } else {
+            run.join(f)
+        };
+        same(&ours, &merged.join(f));
     }
     added_by_hand(&states, &merged.join("state.npz"));
 }
