@@ -75,6 +75,10 @@ enum Command {
     /// Measure speed (see `bench learn --help`, `bench sim --help`).
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// The configuration keys: `config keys [SECTION]` lists each key's
+    /// type, default, valid range and meaning.
+    #[command(subcommand)]
+    Config(commands::config::ConfigCommand),
 }
 
 fn main() {
@@ -127,6 +131,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
             commands::analyse::analyse(&a.model, a.out, a.method.as_deref(), a.contrast)
         }
         Command::Fit(a) => commands::fit::fit(a),
+        Command::Config(c) => commands::config::config(c),
         Command::Bench(BenchCommand::Learn {
             height,
             width,

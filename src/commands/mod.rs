@@ -7,6 +7,7 @@ pub mod analyse;
 mod analyse_why;
 pub mod args;
 pub mod bench;
+pub mod config;
 pub mod curve;
 pub mod fit;
 pub mod learn;

@@ -93,26 +93,11 @@ pub fn continuous(p: &Path, f: &ExperimentFile) -> Result<Option<Continuous>, Co
         ));
     }
     let still_fraction = still.unwrap_or(DEFAULT_STILL_FRACTION);
-    if !(still_fraction.is_finite() && (0.0..=1.0).contains(&still_fraction)) {
-        return Err(invalid(
-            p,
-            "policy.still_fraction",
-            num(still_fraction),
-            "must be in [0, 1]",
-        ));
-    }
+    super::keys::experiment::POLICY_STILL_FRACTION.real(p, still_fraction)?;
     let mut bins = DEFAULT_BINS;
     if let Some(b) = bins_given {
         for (k, &n) in b.iter().enumerate() {
-            if !(1..=MAX_BINS_PER_AXIS as i64).contains(&n) {
-                return Err(invalid(
-                    p,
-                    &format!("learner.command_bins[{k}]"),
-                    n,
-                    format!("must be in [1, {MAX_BINS_PER_AXIS}]"),
-                ));
-            }
-            bins[k] = n as usize;
+            bins[k] = super::keys::experiment::LEARNER_COMMAND_BINS.int_at(p, k, n)?;
         }
     }
     let null = e.null.unwrap_or_default();

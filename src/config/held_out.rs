@@ -5,6 +5,7 @@ use super::checked::*;
 use super::defaults as default;
 use super::error::{ConfigError, invalid, num};
 use super::file::*;
+use super::keys::experiment as key;
 use super::rules::*;
 use std::path::Path;
 
@@ -35,18 +36,13 @@ pub(super) fn prediction(
     if !pr.enabled.unwrap_or(default::PREDICTION_ENABLED) {
         return Ok(None);
     }
-    let holdout_s = pos_max(
-        p,
-        "prediction.holdout_s",
-        pr.holdout_s.unwrap_or(default::HOLDOUT_S),
-        MAX_DURATION_S,
-        "s",
-    )?;
+    let holdout_s =
+        key::PREDICTION_HOLDOUT_S.real(p, pr.holdout_s.unwrap_or(default::HOLDOUT_S))?;
     holdout_within_run(p, pr.holdout_s, duration_s, simulated)?;
     let mut horizons = Vec::new();
     let given = pr.horizons.clone().unwrap_or(default::HORIZONS.to_vec());
     for (k, &h) in given.iter().enumerate() {
-        horizons.push(count(p, &format!("prediction.horizons[{k}]"), h, 1, 1000)?);
+        horizons.push(key::PREDICTION_HORIZONS.int_at(p, k, h)?);
     }
     if horizons.is_empty() || horizons.windows(2).any(|w| w[0] >= w[1]) {
         return Err(invalid(
@@ -56,13 +52,8 @@ pub(super) fn prediction(
             "give increasing horizons ≥ 1, e.g. [1, 2, 4, 8]",
         ));
     }
-    let kb = pos_max(
-        p,
-        "prediction.known_per_step",
-        pr.known_per_step.unwrap_or(default::KNOWN_PER_STEP),
-        1000.0,
-        "(signal units)",
-    )?;
+    let kb = key::PREDICTION_KNOWN_PER_STEP
+        .real(p, pr.known_per_step.unwrap_or(default::KNOWN_PER_STEP))?;
     let hold_s = (horizons[horizons.len() - 1] + 1) as f64 * interval_s;
     if simulated && holdout_s < hold_s * alphabet.len() as f64 {
         return Err(invalid(

@@ -5,6 +5,7 @@ use super::checked::{Prediction, RealLog, Scenario, canonical_commands};
 use super::defaults as default;
 use super::error::{ConfigError, invalid, num};
 use super::file::{LearnerSection, PopCodeSection};
+use super::keys::experiment as key;
 use super::rules::*;
 use crate::domain::Domain;
 use crate::encoding::Encoding;
@@ -130,20 +131,9 @@ pub(crate) fn popcode(
             ),
         ));
     }
-    let cells = count(
-        p,
-        "popcode.cells",
-        pc.cells.unwrap_or(default::POPCODE_CELLS),
-        1,
-        10_000,
-    )?;
-    let sigma_fraction = pos_max(
-        p,
-        "popcode.sigma_fraction",
-        pc.sigma_fraction.unwrap_or(default::SIGMA_FRACTION),
-        MAX_SIGMA_FRACTION,
-        "(of the range)",
-    )?;
+    let cells = key::POPCODE_CELLS.int(p, pc.cells.unwrap_or(default::POPCODE_CELLS))?;
+    let sigma_fraction = key::POPCODE_SIGMA_FRACTION
+        .real(p, pc.sigma_fraction.unwrap_or(default::SIGMA_FRACTION))?;
     let calibration_frames = popcode_centres(
         p,
         "popcode.centres",
@@ -188,7 +178,7 @@ fn popcode_rows(
             format!("give popcode.rows (here {r}) or popcode.row_deg, not both"),
         ));
     }
-    let deg = pos_max(p, "popcode.row_deg", deg, 360.0, " degrees")?;
+    let deg = key::POPCODE_ROW_DEG.real(p, deg)?;
     let fov = (rf.fov as f64).to_degrees();
     let width = |rows: usize| (fov / rows as f64 - deg).abs();
     let rows = (1..=rays)
@@ -264,8 +254,8 @@ pub(crate) fn window(
             ));
         }
         (Some([r, c]), None) => SearchWindow {
-            rows: count(p, "learner.search_radius_cells[0]", r, 0, 10_000)?,
-            cols: count(p, "learner.search_radius_cells[1]", c, 0, 10_000)?,
+            rows: key::LEARNER_SEARCH_RADIUS_CELLS.int_at(p, 0, r)?,
+            cols: key::LEARNER_SEARCH_RADIUS_CELLS.int_at(p, 1, c)?,
         },
         (None, Some(m)) => {
             if !(m.is_finite() && m > 0.0 && m < 1.0) {

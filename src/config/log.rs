@@ -5,10 +5,11 @@
 use super::checked::RealLogSpec;
 use super::error::{ConfigError, invalid};
 use super::file::{ExperimentFile, LogSection, OdometrySection};
+use super::keys::log as key;
 use super::rules::only_keys_of;
 use crate::odometry::CommandModel;
 use crate::reallog::rosbag2::{OdomMotion, Topics};
-use crate::reallog::{Format, Laser, MAX_BEAMS, PoseFrom};
+use crate::reallog::{Format, Laser, PoseFrom};
 use std::path::Path;
 
 /// The valid ranges and defaults of the keys of a real-log experiment.
@@ -146,18 +147,7 @@ pub fn check_log(
         Some(x) => x.to_path_buf(),
         None => p.parent().unwrap_or(Path::new(".")).join(&l.path),
     };
-    let beams = match l.beams {
-        Some(b) if (1..=MAX_BEAMS as i64).contains(&b) => Some(b as usize),
-        Some(b) => {
-            return Err(invalid(
-                p,
-                "log.beams",
-                b,
-                format!("must be an integer in [1, {MAX_BEAMS}]"),
-            ));
-        }
-        None => None,
-    };
+    let beams = l.beams.map(|b| key::LOG_BEAMS.int(p, b)).transpose()?;
     Ok(RealLogSpec {
         experiment: p.to_path_buf(),
         path,
@@ -220,19 +210,7 @@ fn error_codes_below(p: &Path, l: &LogSection, format: Format) -> Result<f64, Co
     } else {
         0.0
     };
-    let v = l.error_codes_below_m.unwrap_or(default);
-    if !(0.0..=bounds::MAX_ERROR_CODES_BELOW_M).contains(&v) {
-        return Err(invalid(
-            p,
-            "log.error_codes_below_m",
-            v,
-            format!(
-                "must be in [0, {}] metres (readings under it are the sensor's error codes; 0: none)",
-                bounds::MAX_ERROR_CODES_BELOW_M
-            ),
-        ));
-    }
-    Ok(v)
+    key::LOG_ERROR_CODES_BELOW_M.real(p, l.error_codes_below_m.unwrap_or(default))
 }
 
 /// `odometry.model` and its parameters.
@@ -355,46 +333,17 @@ fn log_numbers(p: &Path, l: &LogSection) -> Result<(f64, f64, f64), ConfigError>
     if !(hf > 0.0 && hf < 1.0) {
         return Err(invalid(p, "log.holdout_fraction", hf, "must be in (0, 1)"));
     }
-    let gap_factor = l.max_gap_factor.unwrap_or(bounds::DEFAULT_GAP_FACTOR);
-    if !(gap_factor >= bounds::GAP_FACTOR.0 && gap_factor <= bounds::GAP_FACTOR.1) {
-        return Err(invalid(
-            p,
-            "log.max_gap_factor",
-            gap_factor,
-            format!(
-                "must be in [{}, {}] (median scan periods)",
-                bounds::GAP_FACTOR.0,
-                bounds::GAP_FACTOR.1
-            ),
-        ));
-    }
+    let gap_factor =
+        key::LOG_MAX_GAP_FACTOR.real(p, l.max_gap_factor.unwrap_or(bounds::DEFAULT_GAP_FACTOR))?;
     Ok((no_return_at, hf, gap_factor))
 }
 
 /// `odometry.min_pairs`, `odometry.settle_pairs`, `odometry.deadband`.
 fn odometry_numbers(p: &Path, o: &OdometrySection) -> Result<(u64, usize), ConfigError> {
-    let min_pairs = o.min_pairs.unwrap_or(bounds::DEFAULT_MIN_PAIRS);
-    if !(bounds::MIN_PAIRS.0..=bounds::MIN_PAIRS.1).contains(&min_pairs) {
-        return Err(invalid(
-            p,
-            "odometry.min_pairs",
-            min_pairs,
-            format!(
-                "must be an integer in [{}, {}]",
-                bounds::MIN_PAIRS.0,
-                bounds::MIN_PAIRS.1
-            ),
-        ));
-    }
-    let settle = o.settle_pairs.unwrap_or(bounds::DEFAULT_SETTLE_PAIRS);
-    if !(0..=100).contains(&settle) {
-        return Err(invalid(
-            p,
-            "odometry.settle_pairs",
-            settle,
-            "must be an integer in [0, 100]",
-        ));
-    }
+    let min_pairs =
+        key::ODOMETRY_MIN_PAIRS.int(p, o.min_pairs.unwrap_or(bounds::DEFAULT_MIN_PAIRS))?;
+    let settle = key::ODOMETRY_SETTLE_PAIRS
+        .int(p, o.settle_pairs.unwrap_or(bounds::DEFAULT_SETTLE_PAIRS))?;
     if let Some(d) = o.deadband
         && !d.iter().all(|x| (0.0..=bounds::MAX_DEADBAND).contains(x))
     {
@@ -408,7 +357,7 @@ fn odometry_numbers(p: &Path, o: &OdometrySection) -> Result<(u64, usize), Confi
             ),
         ));
     }
-    Ok((min_pairs as u64, settle as usize))
+    Ok((min_pairs as u64, settle))
 }
 
 /// `log.laser`: CARMEN only.

@@ -20,6 +20,7 @@ pub(crate) mod exact;
 pub mod experiment;
 pub mod file;
 mod held_out;
+pub mod keys;
 pub mod kind;
 pub mod learner;
 pub mod log;

@@ -1,7 +1,7 @@
 //! `[planning]`: the planning and servoing benchmark of `diffeolab plan`.
 
 use super::error::{ConfigError, invalid};
-use super::rules::{count, pos_max};
+use super::keys::{Key, experiment as keys};
 use dds::plan::{Limits, Planner};
 use serde::Deserialize;
 use std::path::Path;
@@ -47,15 +47,15 @@ pub struct Planning {
     pub servo_budget: Option<usize>,
 }
 
-fn lengths(p: &Path, key: &str, v: &[i64]) -> Result<Vec<usize>, ConfigError> {
+fn lengths(p: &Path, key: &Key, v: &[i64]) -> Result<Vec<usize>, ConfigError> {
     let mut out = Vec::new();
     for (k, &l) in v.iter().enumerate() {
-        out.push(count(p, &format!("{key}[{k}]"), l, 1, 12)?);
+        out.push(key.int_at(p, k, l)?);
     }
     if out.is_empty() || out.windows(2).any(|w| w[0] >= w[1]) {
         return Err(invalid(
             p,
-            key,
+            key.name,
             format!("{out:?}"),
             "give increasing lengths in [1, 12], e.g. [1, 2, 3, 4]",
         ));
@@ -68,10 +68,10 @@ pub fn planning(p: &Path, s: Option<&PlanningSection>) -> Result<Planning, Confi
     let s = s.cloned().unwrap_or_default();
     let lens = lengths(
         p,
-        "planning.lengths",
+        &keys::PLANNING_LENGTHS,
         &s.lengths.unwrap_or((1..=8).collect()),
     )?;
-    let cases = count(p, "planning.cases", s.cases.unwrap_or(20), 1, 1000)?;
+    let cases = keys::PLANNING_CASES.int(p, s.cases.unwrap_or(20))?;
     let names = s
         .planners
         .unwrap_or_else(|| Planner::ALL.iter().map(|p| p.name().to_string()).collect());
@@ -105,35 +105,17 @@ pub fn planning(p: &Path, s: Option<&PlanningSection>) -> Result<Planning, Confi
         ));
     }
     let longest = *lens.last().expect("checked non-empty") as i64;
-    let max_depth = count(
-        p,
-        "planning.max_depth",
-        s.max_depth.unwrap_or(longest),
-        1,
-        16,
-    )?;
-    let max_nodes = count(
-        p,
-        "planning.max_nodes",
-        s.max_nodes.unwrap_or(5000),
-        1,
-        10_000_000,
-    )?;
-    let max_seconds = pos_max(
-        p,
-        "planning.max_seconds",
-        s.max_seconds.unwrap_or(10.0),
-        3600.0,
-        "s",
-    )?;
+    let max_depth = keys::PLANNING_MAX_DEPTH.int(p, s.max_depth.unwrap_or(longest))?;
+    let max_nodes = keys::PLANNING_MAX_NODES.int(p, s.max_nodes.unwrap_or(5000))?;
+    let max_seconds = keys::PLANNING_MAX_SECONDS.real(p, s.max_seconds.unwrap_or(10.0))?;
     let servo_lengths = lengths(
         p,
-        "planning.servo_lengths",
+        &keys::PLANNING_SERVO_LENGTHS,
         &s.servo_lengths.unwrap_or((1..=4).collect()),
     )?;
     let servo_budget = s
         .servo_budget
-        .map(|b| count(p, "planning.servo_budget", b, 1, 1000))
+        .map(|b| keys::PLANNING_SERVO_BUDGET.int(p, b))
         .transpose()?;
     Ok(Planning {
         lengths: lens,

@@ -175,11 +175,6 @@ pub(crate) fn pose3(
     Ok(v)
 }
 
-/// A robot speed at u = 1, m/s.
-pub(crate) fn speed(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
-    pos_max(file, key, v, MAX_SPEED_M_S, "m/s")
-}
-
 pub(crate) fn pos(file: &Path, key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)

@@ -4,6 +4,7 @@ use super::checked::{RobotKind, Scenario, SensorSpec};
 use super::defaults as default;
 use super::error::{ConfigError, invalid, num};
 use super::file::{RobotSection, ScenarioFile, SensorSection, WorldSection};
+use super::keys::scenario as key;
 use super::overrides::Override;
 use super::rules::*;
 use crate::dynamics::{CarLike, DifferentialDrive, Pose, Unicycle};
@@ -43,13 +44,13 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
         };
     }
     if let Some(n) = s.rays {
-        sensor.rays = count(p, "sensor.rays", n, 1, MAX_READINGS as i64)?;
+        sensor.rays = key::SENSOR_RAYS.int(p, n)?;
     }
     if let Some(v) = s.min_range {
-        sensor.min_range = nonneg_max(p, "sensor.min_range", v, MAX_LENGTH_M, "m")? as f32;
+        sensor.min_range = key::SENSOR_MIN_RANGE.real(p, v)? as f32;
     }
     if let Some(v) = s.max_range {
-        sensor.max_range = pos_max(p, "sensor.max_range", v, MAX_LENGTH_M, "m")? as f32;
+        sensor.max_range = key::SENSOR_MAX_RANGE.real(p, v)? as f32;
     }
     if sensor.max_range <= sensor.min_range {
         return Err(invalid(
@@ -95,12 +96,10 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
             sensor.occlusions.push(Occlusion {
                 from: (o.from_deg as f32).to_radians(),
                 to: (o.to_deg as f32).to_radians(),
-                range: pos_max(
+                range: key::OCCLUSION_RANGE.real_as(
                     p,
                     &format!("sensor.occlusions[{k}].range"),
                     o.range,
-                    MAX_LENGTH_M,
-                    "m",
                 )? as f32,
             });
         }
@@ -112,10 +111,10 @@ fn range_finder(p: &Path, s: &SensorSection) -> Result<RangeFinder, ConfigError>
 /// dropouts, what no return reads, angular jitter.
 fn reading_model(p: &Path, s: &SensorSection, sensor: &mut RangeFinder) -> Result<(), ConfigError> {
     if let Some(v) = s.noise_proportional {
-        sensor.noise_proportional = nonneg_max(p, "sensor.noise_proportional", v, 1.0, "")? as f32;
+        sensor.noise_proportional = key::SENSOR_NOISE_PROPORTIONAL.real(p, v)? as f32;
     }
     if let Some(v) = s.dropout {
-        sensor.dropout = nonneg_max(p, "sensor.dropout", v, 0.9, "(a probability)")? as f32;
+        sensor.dropout = key::SENSOR_DROPOUT.real(p, v)? as f32;
     }
     if let Some(v) = &s.no_return {
         sensor.no_return = match v.as_str() {
@@ -132,8 +131,7 @@ fn reading_model(p: &Path, s: &SensorSection, sensor: &mut RangeFinder) -> Resul
         };
     }
     if let Some(v) = s.angular_jitter_deg {
-        sensor.angular_jitter_std =
-            (nonneg_max(p, "sensor.angular_jitter_deg", v, 10.0, "degrees")? as f32).to_radians();
+        sensor.angular_jitter_std = (key::SENSOR_JITTER.real(p, v)? as f32).to_radians();
     }
     Ok(())
 }
@@ -213,13 +211,7 @@ fn world(p: &Path, w: &WorldSection) -> Result<(WorldParams, [f64; 2]), ConfigEr
     }
     let world = WorldParams {
         arena: [arena[0] as f32, arena[1] as f32],
-        obstacles: count(
-            p,
-            "world.obstacles",
-            w.obstacles.unwrap_or(dw.obstacles as i64),
-            0,
-            MAX_OBSTACLES,
-        )?,
+        obstacles: key::WORLD_OBSTACLES.int(p, w.obstacles.unwrap_or(dw.obstacles as i64))?,
         size: [size[0] as f32, size[1] as f32],
         min_free_space: nonneg_max(
             p,
@@ -228,18 +220,10 @@ fn world(p: &Path, w: &WorldSection) -> Result<(WorldParams, [f64; 2]), ConfigEr
             side / 2.0,
             "m (half the smaller arena side)",
         )? as f32,
-        nonconvex_fraction: {
-            let v = w.nonconvex_fraction.unwrap_or(dw.nonconvex_fraction as f64);
-            if !(0.0..=1.0).contains(&v) {
-                return Err(invalid(
-                    p,
-                    "world.nonconvex_fraction",
-                    v,
-                    "must be in [0, 1]",
-                ));
-            }
-            v as f32
-        },
+        nonconvex_fraction: key::WORLD_NONCONVEX.real(
+            p,
+            w.nonconvex_fraction.unwrap_or(dw.nonconvex_fraction as f64),
+        )? as f32,
         ..movers(p, w)?
     };
 
@@ -250,21 +234,14 @@ fn world(p: &Path, w: &WorldSection) -> Result<(WorldParams, [f64; 2]), ConfigEr
 /// the movers and boxes asked for.
 fn movers(p: &Path, w: &WorldSection) -> Result<WorldParams, ConfigError> {
     let d = WorldParams::default();
-    let size = |key: &str, v: Option<f64>, dv: f32, hi: f64| {
-        pos_max(p, key, v.unwrap_or(dv as f64), hi, "m").map(|v| v as f32)
-    };
+    let size =
+        |k: &key::Key, v: Option<f64>, dv: f32| k.real(p, v.unwrap_or(dv as f64)).map(|v| v as f32);
     Ok(WorldParams {
-        movers: count(p, "world.movers", w.movers.unwrap_or(0), 0, 200)?,
-        mover_radius: size("world.mover_radius", w.mover_radius, d.mover_radius, 1.0)?,
-        mover_speed: nonneg_max(
-            p,
-            "world.mover_speed",
-            w.mover_speed.unwrap_or(d.mover_speed as f64),
-            5.0,
-            "m/s",
-        )? as f32,
-        boxes: count(p, "world.boxes", w.boxes.unwrap_or(0), 0, 200)?,
-        box_side: size("world.box_side", w.box_side, d.box_side, 2.0)?,
+        movers: key::WORLD_MOVERS.int(p, w.movers.unwrap_or(0))?,
+        mover_radius: size(&key::WORLD_MOVER_RADIUS, w.mover_radius, d.mover_radius)?,
+        mover_speed: size(&key::WORLD_MOVER_SPEED, w.mover_speed, d.mover_speed)?,
+        boxes: key::WORLD_BOXES.int(p, w.boxes.unwrap_or(0))?,
+        box_side: size(&key::WORLD_BOX_SIDE, w.box_side, d.box_side)?,
         ..d
     })
 }
@@ -295,18 +272,10 @@ fn robot(p: &Path, r: &RobotSection) -> Result<RobotKind, ConfigError> {
     only_keys_of(p, "robot", &format!("{} robot", r.kind), &given, allowed)?;
     Ok(match r.kind.as_str() {
         "unicycle" => RobotKind::Unicycle(Unicycle {
-            max_linear: speed(
-                p,
-                "robot.max_linear",
-                r.max_linear.unwrap_or(default::MAX_LINEAR),
-            )?,
-            max_angular: pos_max(
-                p,
-                "robot.max_angular",
-                r.max_angular.unwrap_or(default::MAX_ANGULAR),
-                MAX_ANGULAR_RAD_S,
-                "rad/s",
-            )?,
+            max_linear: key::ROBOT_MAX_LINEAR
+                .real(p, r.max_linear.unwrap_or(default::MAX_LINEAR))?,
+            max_angular: key::ROBOT_MAX_ANGULAR
+                .real(p, r.max_angular.unwrap_or(default::MAX_ANGULAR))?,
         }),
         "car-like" => {
             let deg = pos(
@@ -323,34 +292,16 @@ fn robot(p: &Path, r: &RobotSection) -> Result<RobotKind, ConfigError> {
                 ));
             }
             RobotKind::CarLike(CarLike {
-                max_linear: speed(
-                    p,
-                    "robot.max_linear",
-                    r.max_linear.unwrap_or(default::MAX_LINEAR),
-                )?,
+                max_linear: key::ROBOT_MAX_LINEAR
+                    .real(p, r.max_linear.unwrap_or(default::MAX_LINEAR))?,
                 max_steering: deg.to_radians(),
-                wheelbase: pos_max(
-                    p,
-                    "robot.wheelbase",
-                    r.wheelbase.unwrap_or(default::WHEELBASE),
-                    MAX_LENGTH_M,
-                    "m",
-                )?,
+                wheelbase: key::ROBOT_WHEELBASE
+                    .real(p, r.wheelbase.unwrap_or(default::WHEELBASE))?,
             })
         }
         _ => RobotKind::DifferentialDrive(DifferentialDrive {
-            max_wheel: speed(
-                p,
-                "robot.max_wheel",
-                r.max_wheel.unwrap_or(default::MAX_WHEEL),
-            )?,
-            axle: pos_max(
-                p,
-                "robot.axle",
-                r.axle.unwrap_or(default::AXLE),
-                MAX_LENGTH_M,
-                "m",
-            )?,
+            max_wheel: key::ROBOT_MAX_WHEEL.real(p, r.max_wheel.unwrap_or(default::MAX_WHEEL))?,
+            axle: key::ROBOT_AXLE.real(p, r.axle.unwrap_or(default::AXLE))?,
         }),
     })
 }
@@ -377,15 +328,7 @@ fn body(
             ),
         ));
     }
-    let dt = within(
-        p,
-        "robot.dt",
-        r.dt.unwrap_or(default::ROBOT_DT),
-        MIN_DT_S,
-        MAX_DT_S,
-        false,
-        "s",
-    )?;
+    let dt = key::ROBOT_DT.real(p, r.dt.unwrap_or(default::ROBOT_DT))?;
     let start = match r.start {
         None => None,
         Some(v) => {
@@ -474,13 +417,7 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
     let mut sensor_all = sensor_keys.to_vec();
     sensor_all.push("rate_hz");
     only_keys_of(p, "sensor", &s.kind, &given, &sensor_all)?;
-    let rate_hz = pos_max(
-        p,
-        "sensor.rate_hz",
-        s.rate_hz.unwrap_or(default::RATE_HZ),
-        MAX_RATE_HZ,
-        "Hz",
-    )?;
+    let rate_hz = key::SENSOR_RATE_HZ.real(p, s.rate_hz.unwrap_or(default::RATE_HZ))?;
     let sensor = match s.kind.as_str() {
         "camera" => camera(p, s)?,
         "camera-2d" => camera_2d(p, s)?,
@@ -494,13 +431,8 @@ fn sensor(p: &Path, s: &SensorSection) -> Result<(SensorSpec, f64), ConfigError>
 /// `mount` (x, y in metres, heading in degrees → radians).
 fn camera_common(p: &Path, s: &SensorSection) -> Result<(f32, f32, [f32; 3]), ConfigError> {
     let mount = pose3(p, "sensor.mount", s.mount.unwrap_or([0.0; 3]), MAX_LENGTH_M)?;
-    let max_range = pos_max(
-        p,
-        "sensor.max_range",
-        s.max_range.unwrap_or(default::CAMERA_MAX_RANGE),
-        MAX_LENGTH_M,
-        "m",
-    )?;
+    let max_range =
+        key::SENSOR_MAX_RANGE.real(p, s.max_range.unwrap_or(default::CAMERA_MAX_RANGE))?;
     let noise_std = nonneg_max(
         p,
         "sensor.noise_std",
@@ -528,8 +460,8 @@ fn camera_2d(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
         ));
     }
     let [w, h] = s.image.unwrap_or([64, 48]);
-    let width = count(p, "sensor.image[0]", w, 2, 1000)?;
-    let height = count(p, "sensor.image[1]", h, 2, 1000)?;
+    let width = key::SENSOR_IMAGE.int_at(p, 0, w)?;
+    let height = key::SENSOR_IMAGE.int_at(p, 1, h)?;
     if width * height > MAX_READINGS {
         return Err(invalid(
             p,
@@ -543,13 +475,7 @@ fn camera_2d(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
         fov: (fov as f32).to_radians(),
         width,
         height,
-        mount_height: pos_max(
-            p,
-            "sensor.mount_height",
-            s.mount_height.unwrap_or(0.5),
-            2.4,
-            "m (below the 2.5 m walls)",
-        )? as f32,
+        mount_height: key::SENSOR_MOUNT_HEIGHT.real(p, s.mount_height.unwrap_or(0.5))? as f32,
         max_range,
         noise_std,
         mount,
@@ -570,13 +496,7 @@ fn camera(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
     let (max_range, noise_std, mount) = camera_common(p, s)?;
     Ok(SensorSpec::Camera {
         fov: (fov as f32).to_radians(),
-        pixels: count(
-            p,
-            "sensor.pixels",
-            s.pixels.unwrap_or(default::CAMERA_PIXELS),
-            2,
-            MAX_READINGS as i64,
-        )?,
+        pixels: key::SENSOR_PIXELS.int(p, s.pixels.unwrap_or(default::CAMERA_PIXELS))?,
         max_range,
         noise_std,
         mount,
@@ -586,8 +506,8 @@ fn camera(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
 /// A field sampler.
 fn field_sampler(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError> {
     let [r, c] = s.grid.unwrap_or(default::FIELD_GRID);
-    let rows = count(p, "sensor.grid[0]", r, 2, 10_000)?;
-    let cols = count(p, "sensor.grid[1]", c, 2, 10_000)?;
+    let rows = key::SENSOR_GRID.int_at(p, 0, r)?;
+    let cols = key::SENSOR_GRID.int_at(p, 1, c)?;
     if rows * cols > MAX_READINGS {
         return Err(invalid(
             p,
@@ -614,13 +534,7 @@ fn field_sampler(p: &Path, s: &SensorSection) -> Result<SensorSpec, ConfigError>
             MAX_UNIT_NOISE,
             "(the field is in [0, 1])",
         )? as f32,
-        bumps: count(
-            p,
-            "sensor.field_bumps",
-            s.field_bumps.unwrap_or(default::FIELD_BUMPS),
-            1,
-            100_000,
-        )?,
+        bumps: key::SENSOR_FIELD_BUMPS.int(p, s.field_bumps.unwrap_or(default::FIELD_BUMPS))?,
     })
 }
 
