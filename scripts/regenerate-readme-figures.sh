@@ -11,12 +11,35 @@
 # --quiet, once, after `cargo build --release`; wall-clock seconds from
 # `date +%s.%N`. Run it on an otherwise idle machine: other load makes every
 # number larger.
+#
+# A busy machine gives numbers that are not the program's: the script
+# refuses to measure while the 1-minute load average exceeds half the
+# cores (shared machines, parallel builds) unless --force is given, and the
+# section always states the load it was measured under.
+#
+#   DIFFEOLAB=/path/to/diffeolab scripts/regenerate-readme-figures.sh   # that binary, no cargo build
 set -euo pipefail
 cd "$(dirname "$0")/.."
 print_only=false
-[[ "${1:-}" == "--print" ]] && print_only=true
-cargo build --release --quiet
-bin=./target/release/diffeolab
+force=false
+for a in "$@"; do
+  case "$a" in
+    --print) print_only=true ;;
+    --force) force=true ;;
+    *) echo "usage: $0 [--print] [--force]" >&2; exit 2 ;;
+  esac
+done
+load_now=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)
+if ! $force && python3 -c "import sys; sys.exit(0 if float('$load_now') > $(nproc) / 2 else 1)"; then
+  echo "load average $load_now on $(nproc) cores: the machine is busy and the timings would not be the program's; run again when it is idle (or --force, and the section says the load)" >&2
+  exit 2
+fi
+if [[ -n "${DIFFEOLAB:-}" ]]; then
+  bin=$DIFFEOLAB
+else
+  cargo build --release --quiet
+  bin=./target/release/diffeolab
+fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
