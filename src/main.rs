@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Simulate and learn an experiment; write tables, report, summary.json and plots.
     Run(RunArgs),
-    /// Simulate an experiment and write its log (JSON Lines; see README, "Simulation log format").
+    /// Simulate an experiment and write its log (JSON Lines; see docs/experiments-and-outputs.md, "Simulation log format").
     Simulate(SimulateArgs),
     /// Learn from a log written by `simulate`, with the experiment's learner settings.
     Learn(LearnArgs),

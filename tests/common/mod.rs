@@ -65,7 +65,7 @@ pub fn sweep_summary(dir: &Path) -> diffeolab::experiment::summary::SweepSummary
 pub fn missing(what: &str, why: &str) {
     assert!(
         std::env::var_os("CI").is_none(),
-        "CI must provide {why}: {what} would not be exercised (see .ci/run and README, Tests)"
+        "CI must provide {why}: {what} would not be exercised (see .ci/run and docs/development.md, Tests)"
     );
     eprintln!("{why} missing: {what} not exercised");
 }
