@@ -13,7 +13,7 @@ use crate::odometry::CommandModel;
 use crate::sim::Frame;
 use dds::continuous::evaluate::{self, Other, TupleScore};
 use dds::continuous::tuples::{ValueTupleStats, ValueTuples};
-use dds::continuous::{AtCommand, ContinuousModel};
+use dds::continuous::{AtCommand, ContinuousModel, RangeError};
 use dds::predict::is_known;
 
 /// One held-out tuple, scored.
@@ -84,6 +84,7 @@ where
     let mut tuples: ValueTuples<Held> = ValueTuples::new(exp.interval_frames, values(exp));
     let deadband = super::deadband(exp);
     let mut seen = 0u64;
+    let mut last: Option<(Vec<f64>, Result<AtCommand, RangeError>)> = None;
     for f in frames {
         let f = f.map_err(|e| RunError::Source(e.to_string()))?;
         let mut h = tuples.buffer();
@@ -98,23 +99,21 @@ where
                 predicted: p,
                 known: k,
             });
-            let Ok(mut at) = model.at(u) else {
+            // a simulation holds one value for many tuples: fit it once
+            if last.as_ref().is_none_or(|(v, _)| v.as_slice() != u) {
+                last = Some((u.to_vec(), at_command(model, u, deadband, still_identity)));
+            }
+            let Some((_, Ok(at))) = &last else {
                 out.outside_range += 1;
                 return;
             };
-            let still = u.iter().zip(deadband).all(|(x, d)| x.abs() <= d);
-            if still && still_identity {
-                // the null command predicted as the identity, as the
-                // discrete runs do (prediction.null_identity)
-                at.flow = Flow::new(at.flow.domain(), vec![[0.0; 2]; at.flow.domain().len()]);
-            }
-            let vs_reference = evaluate::score_at(&at, u, &a.image, &b.image, kps, other);
+            let vs_reference = evaluate::score_at(at, u, &a.image, &b.image, kps, other);
             let moving = u.iter().zip(deadband).any(|(x, d)| x.abs() > d);
             out.scored.push(Scored {
                 u: u.to_vec(),
                 speed: forward_speed(exp, u),
                 moving,
-                vs_discrete: discrete(&at, signs, u, &a.image, &b.image, kps),
+                vs_discrete: discrete(at, signs, u, &a.image, &b.image, kps),
                 vs_reference,
             });
         });
@@ -125,6 +124,23 @@ where
     }
     out.tuples = tuples.stats().clone();
     Ok(out)
+}
+
+/// The model at `u`; with `still_identity`, a still command (inside the
+/// sign deadband) predicted as the identity, as the discrete runs do
+/// (prediction.null_identity).
+fn at_command(
+    model: &ContinuousModel,
+    u: &[f64],
+    deadband: [f64; 2],
+    still_identity: bool,
+) -> Result<AtCommand, RangeError> {
+    let mut at = model.at(u)?;
+    let still = u.iter().zip(deadband).all(|(x, d)| x.abs() <= d);
+    if still && still_identity {
+        at.flow = Flow::new(at.flow.domain(), vec![[0.0; 2]; at.flow.domain().len()]);
+    }
+    Ok(at)
 }
 
 /// The tuple scored against the sign model's map of `u`'s sign bin.

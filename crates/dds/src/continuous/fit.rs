@@ -13,6 +13,8 @@
 //! alone. Where the bins near `u` do not span an axis (fewer distinct means
 //! than needed), that axis's slope is dropped (a local constant along it).
 
+use rayon::prelude::*;
+
 /// One bin's learned flow, as the fit sees it.
 pub struct BinFlow<'a> {
     /// The mean command of the bin's tuples.
@@ -78,36 +80,38 @@ fn spanned_axes(bins: &[BinFlow<'_>], kernel: &[f64], dim: usize) -> Vec<usize> 
 /// The certainty-weighted local-linear fit at `u` (see the module doc).
 /// `bins` must not be empty, all of one domain size and of dimension
 /// `u.len()`.
+///
+/// Cells are fitted in parallel (each on its own, so the result does not
+/// depend on the thread count), each with a scratch buffer of
+/// `O((d + 1)²)` numbers reused across the cells of a thread: no
+/// allocation per cell or per bin beyond the cell's slope.
 pub fn local_fit(bins: &[BinFlow<'_>], u: &[f64], h: &[f64]) -> LocalFit {
     let kern = kernel(bins, u, h);
     let axes = spanned_axes(bins, &kern, u.len());
+    // the bins the kernel reaches, in the given order (the others weigh 0)
+    let near: Vec<(&BinFlow<'_>, f64)> = bins
+        .iter()
+        .zip(&kern)
+        .filter(|(_, k)| **k > 0.0)
+        .map(|(b, &k)| (b, k))
+        .collect();
     let cells = bins[0].disp.len();
-    let mut disp = Vec::with_capacity(cells);
-    let mut slope = Vec::with_capacity(cells);
-    for i in 0..cells {
-        let certain = bins
-            .iter()
-            .zip(&kern)
-            .any(|(b, k)| *k > 0.0 && b.certainty[i] > 0.0);
-        let w: Vec<f64> = bins
-            .iter()
-            .zip(&kern)
-            .map(|(b, k)| {
-                if certain {
-                    k * b.certainty[i] as f64
-                } else {
-                    *k
+    let fitted: Vec<([f32; 2], Vec<[f32; 2]>)> = (0..cells)
+        .into_par_iter()
+        .map_init(
+            || Scratch::new(axes.len() + 1),
+            |s, i| {
+                let certain = near.iter().any(|(b, _)| b.certainty[i] > 0.0);
+                let a = cell_fit(&near, certain, u, &axes, i, s);
+                let mut full = vec![[0.0f32; 2]; u.len()];
+                for (&ax, v) in axes.iter().zip(&s.slope) {
+                    full[ax] = *v;
                 }
-            })
-            .collect();
-        let (a, s) = cell_fit(bins, &w, u, &axes, i);
-        disp.push(a);
-        let mut full = vec![[0.0f32; 2]; u.len()];
-        for (&ax, v) in axes.iter().zip(s) {
-            full[ax] = v;
-        }
-        slope.push(full);
-    }
+                (a, full)
+            },
+        )
+        .collect();
+    let (disp, slope) = fitted.into_iter().unzip();
     LocalFit {
         disp,
         slope,
@@ -115,65 +119,97 @@ pub fn local_fit(bins: &[BinFlow<'_>], u: &[f64], h: &[f64]) -> LocalFit {
     }
 }
 
-/// Weighted least squares of one cell's displacement on `[1, ū − u]`
-/// restricted to `axes`; the local constant where that system is singular.
-fn cell_fit(
-    bins: &[BinFlow<'_>],
-    w: &[f64],
-    u: &[f64],
-    axes: &[usize],
-    i: usize,
-) -> ([f32; 2], Vec<[f32; 2]>) {
-    let p = axes.len() + 1;
-    let mut m = vec![0.0f64; p * p];
-    let mut rhs = vec![[0.0f64; 2]; p];
-    let mut x = vec![0.0f64; p];
-    for (b, &wb) in bins.iter().zip(w) {
-        if wb <= 0.0 {
-            continue;
-        }
-        x[0] = 1.0;
-        for (k, &a) in axes.iter().enumerate() {
-            x[k + 1] = b.mean[a] - u[a];
-        }
-        let d = b.disp[i];
-        for r in 0..p {
-            for c in 0..p {
-                m[r * p + c] += wb * x[r] * x[c];
-            }
-            rhs[r][0] += wb * x[r] * d[0] as f64;
-            rhs[r][1] += wb * x[r] * d[1] as f64;
-        }
-    }
-    if m[0] <= 0.0 {
-        return ([0.0, 0.0], vec![[0.0, 0.0]; axes.len()]);
-    }
-    match solve(m.clone(), rhs.clone(), p) {
-        Some(sol) => {
-            let a = [sol[0][0] as f32, sol[0][1] as f32];
-            let s = sol[1..]
-                .iter()
-                .map(|v| [v[0] as f32, v[1] as f32])
-                .collect();
-            (a, s)
-        }
-        None => {
-            let a = [(rhs[0][0] / m[0]) as f32, (rhs[0][1] / m[0]) as f32];
-            (a, vec![[0.0, 0.0]; axes.len()])
+/// One thread's buffers for [`cell_fit`] (`p` unknowns).
+struct Scratch {
+    p: usize,
+    m: Vec<f64>,
+    rhs: Vec<[f64; 2]>,
+    x: Vec<f64>,
+    sol: Vec<[f64; 2]>,
+    /// The fitted slopes of the last cell, one per fitted axis.
+    slope: Vec<[f32; 2]>,
+}
+
+impl Scratch {
+    fn new(p: usize) -> Self {
+        Scratch {
+            p,
+            m: vec![0.0; p * p],
+            rhs: vec![[0.0; 2]; p],
+            x: vec![0.0; p],
+            sol: vec![[0.0; 2]; p],
+            slope: vec![[0.0; 2]; p - 1],
         }
     }
 }
 
-/// Solve `m · s = rhs` (`p × p`, two right-hand sides) by Gaussian
-/// elimination with partial pivoting; `None` when a pivot is negligible
-/// against the matrix's scale (the bins do not determine the slopes).
-fn solve(mut m: Vec<f64>, mut rhs: Vec<[f64; 2]>, p: usize) -> Option<Vec<[f64; 2]>> {
+/// Weighted least squares of one cell's displacement on `[1, ū − u]`
+/// restricted to `axes`, over the `near` bins with their kernel weights
+/// (times each bin's certainty at the cell when some bin is `certain` of
+/// it); the local constant where that system is singular. Returns the
+/// displacement; the slopes are left in `s.slope`.
+fn cell_fit(
+    near: &[(&BinFlow<'_>, f64)],
+    certain: bool,
+    u: &[f64],
+    axes: &[usize],
+    i: usize,
+    s: &mut Scratch,
+) -> [f32; 2] {
+    let p = s.p;
+    s.m.fill(0.0);
+    s.rhs.fill([0.0; 2]);
+    s.slope.fill([0.0; 2]);
+    for &(b, k) in near {
+        let wb = if certain {
+            k * b.certainty[i] as f64
+        } else {
+            k
+        };
+        if wb <= 0.0 {
+            continue;
+        }
+        s.x[0] = 1.0;
+        for (k, &a) in axes.iter().enumerate() {
+            s.x[k + 1] = b.mean[a] - u[a];
+        }
+        let d = b.disp[i];
+        for r in 0..p {
+            for c in 0..p {
+                s.m[r * p + c] += wb * s.x[r] * s.x[c];
+            }
+            s.rhs[r][0] += wb * s.x[r] * d[0] as f64;
+            s.rhs[r][1] += wb * s.x[r] * d[1] as f64;
+        }
+    }
+    let (m0, rhs0) = (s.m[0], s.rhs[0]);
+    if m0 <= 0.0 {
+        return [0.0, 0.0];
+    }
+    if solve(&mut s.m, &mut s.rhs, &mut s.sol, p) {
+        for (o, v) in s.slope.iter_mut().zip(&s.sol[1..]) {
+            *o = [v[0] as f32, v[1] as f32];
+        }
+        [s.sol[0][0] as f32, s.sol[0][1] as f32]
+    } else {
+        [(rhs0[0] / m0) as f32, (rhs0[1] / m0) as f32]
+    }
+}
+
+/// Solve `m · sol = rhs` (`p × p`, two right-hand sides) in place by
+/// Gaussian elimination with partial pivoting; false when a pivot is
+/// negligible against the matrix's scale (the bins do not determine the
+/// slopes).
+fn solve(m: &mut [f64], rhs: &mut [[f64; 2]], sol: &mut [[f64; 2]], p: usize) -> bool {
     let scale = (0..p).map(|k| m[k * p + k].abs()).fold(0.0, f64::max);
     for col in 0..p {
-        let piv =
-            (col..p).max_by(|&a, &b| m[a * p + col].abs().total_cmp(&m[b * p + col].abs()))?;
+        let Some(piv) =
+            (col..p).max_by(|&a, &b| m[a * p + col].abs().total_cmp(&m[b * p + col].abs()))
+        else {
+            return false;
+        };
         if m[piv * p + col].abs() <= 1e-10 * scale {
-            return None;
+            return false;
         }
         if piv != col {
             for c in 0..p {
@@ -190,16 +226,15 @@ fn solve(mut m: Vec<f64>, mut rhs: Vec<[f64; 2]>, p: usize) -> Option<Vec<[f64; 
             rhs[r][1] -= f * rhs[col][1];
         }
     }
-    let mut s = vec![[0.0f64; 2]; p];
     for r in (0..p).rev() {
         let mut v = rhs[r];
         for c in r + 1..p {
-            v[0] -= m[r * p + c] * s[c][0];
-            v[1] -= m[r * p + c] * s[c][1];
+            v[0] -= m[r * p + c] * sol[c][0];
+            v[1] -= m[r * p + c] * sol[c][1];
         }
-        s[r] = [v[0] / m[r * p + r], v[1] / m[r * p + r]];
+        sol[r] = [v[0] / m[r * p + r], v[1] / m[r * p + r]];
     }
-    Some(s)
+    true
 }
 
 #[cfg(test)]

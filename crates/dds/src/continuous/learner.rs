@@ -6,7 +6,6 @@ use super::model::ContinuousModel;
 use super::space::{CommandSpace, SpaceError, dequantise, quantise};
 use crate::domain::Domain;
 use crate::learn::{CheckedParams, Learner, LearnerParams, LearnerState, ParamError, StateError};
-use crate::learn::{Statistics, Sums};
 
 /// What a user sets: the discrete learner's parameters (window, images,
 /// aggregation, …) and the command space.
@@ -188,9 +187,13 @@ impl ContinuousLearner {
         }
     }
 
-    /// The model (bins with at least `min_tuples` tuples).
-    pub fn finish(mut self) -> Result<ContinuousModel, ContinuousError> {
-        self.state().finish()
+    /// The model (bins with at least `min_tuples` tuples), finished from
+    /// the learner's own sums: no copy of the statistics (the peak memory
+    /// is the learner's, [`Self::memory_bytes`], plus the model).
+    pub fn finish(self) -> Result<ContinuousModel, ContinuousError> {
+        let counts = self.inner.counts();
+        let means = means(&self.u_sums, &counts, self.checked.space.dim());
+        finish_bins(self.checked, self.inner, &counts, &means)
     }
 }
 
@@ -269,77 +272,65 @@ impl ContinuousState {
 
     /// The mean command of each bin (`None` for an empty bin).
     pub fn means(&self) -> Vec<Option<Vec<f64>>> {
-        let d = self.checked.space.dim();
-        let counts = &self.inner.forward().counts;
-        counts
-            .iter()
-            .enumerate()
-            .map(|(b, &n)| {
-                (n > 0).then(|| {
-                    self.u_sums[b * d..(b + 1) * d]
-                        .iter()
-                        .map(|&s| dequantise(s) / n as f64)
-                        .collect()
-                })
-            })
-            .collect()
+        means(
+            &self.u_sums,
+            &self.inner.forward().counts,
+            self.checked.space.dim(),
+        )
     }
 
     /// The model from the bins with at least `min_tuples` tuples.
     pub fn finish(&self) -> Result<ContinuousModel, ContinuousError> {
         let counts = &self.inner.forward().counts;
-        let kept: Vec<usize> = (0..counts.len())
-            .filter(|&b| counts[b] >= self.checked.min_tuples)
-            .collect();
-        if kept.is_empty() {
-            return Err(ContinuousError::NoBins {
-                min: self.checked.min_tuples,
-                total: counts.iter().sum(),
-            });
-        }
-        let compact = self.compact(&kept)?;
-        let model = compact
-            .learner()
-            .finish()
-            .expect("every kept bin has tuples");
-        let means = self.means();
-        let kept_means = kept
-            .iter()
-            .map(|&b| means[b].clone().expect("kept bins have tuples"))
-            .collect();
-        Ok(ContinuousModel::new(
+        finish_bins(
             self.checked.clone(),
-            kept,
-            kept_means,
-            model,
-        ))
-    }
-
-    /// The discrete state of the `kept` bins only.
-    fn compact(&self, kept: &[usize]) -> Result<LearnerState, StateError> {
-        let c = self.inner.checked();
-        let block = c.domain().len() * c.window().cells();
-        let pick = |s: &Statistics| Statistics {
-            sums: match &s.sums {
-                Sums::F32(v) => Sums::F32(
-                    kept.iter()
-                        .flat_map(|&b| v[b * block..(b + 1) * block].iter().copied())
-                        .collect(),
-                ),
-                Sums::U8(v) => Sums::U8(
-                    kept.iter()
-                        .flat_map(|&b| v[b * block..(b + 1) * block].iter().copied())
-                        .collect(),
-                ),
-            },
-            counts: kept.iter().map(|&b| s.counts[b]).collect(),
-        };
-        LearnerState::new(
-            c.params().clone(),
-            c.domain(),
-            kept.len(),
-            pick(self.inner.forward()),
-            self.inner.inverse().map(pick),
+            self.inner.learner(),
+            counts,
+            &self.means(),
         )
     }
+}
+
+/// The mean command of each bin from the fixed-point sums laid out
+/// `(bin, axis)` (`None` for an empty bin).
+fn means(u_sums: &[i64], counts: &[u64], d: usize) -> Vec<Option<Vec<f64>>> {
+    counts
+        .iter()
+        .enumerate()
+        .map(|(b, &n)| {
+            (n > 0).then(|| {
+                u_sums[b * d..(b + 1) * d]
+                    .iter()
+                    .map(|&s| dequantise(s) / n as f64)
+                    .collect()
+            })
+        })
+        .collect()
+}
+
+/// The model of the bins with at least `min_tuples` tuples, finished by
+/// `inner` (the discrete learner of every bin).
+fn finish_bins(
+    checked: CheckedContinuous,
+    inner: Box<dyn Learner>,
+    counts: &[u64],
+    means: &[Option<Vec<f64>>],
+) -> Result<ContinuousModel, ContinuousError> {
+    let kept: Vec<usize> = (0..counts.len())
+        .filter(|&b| counts[b] >= checked.min_tuples)
+        .collect();
+    if kept.is_empty() {
+        return Err(ContinuousError::NoBins {
+            min: checked.min_tuples,
+            total: counts.iter().sum(),
+        });
+    }
+    let model = inner
+        .finish_commands(&kept)
+        .expect("every kept bin has tuples");
+    let kept_means = kept
+        .iter()
+        .map(|&b| means[b].clone().expect("kept bins have tuples"))
+        .collect();
+    Ok(ContinuousModel::new(checked, kept, kept_means, model))
 }

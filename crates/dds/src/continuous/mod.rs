@@ -34,11 +34,18 @@
 //! # Memory
 //! The learner holds the discrete learner's sums for every bin:
 //! `bins × cells × window cells × 4` bytes (f32; 8 for the 8-bit learner's
-//! `u64` sums), twice with the inverses, plus the batch buffers
-//! ([`crate::estimator::memory_bytes`] with `n_commands = bins`) and
-//! `bins × d × 8` bytes of command sums. Finishing copies the sums of the
-//! bins kept, so the peak is about twice that. [`space::MAX_BINS`] bounds
-//! the bins.
+//! `u64` sums), twice with the inverses, plus its batch buffers
+//! ([`crate::estimator::memory_bytes`] with `n_commands = bins` gives the
+//! whole, before allocating) and `bins × d × 8` bytes of command sums;
+//! [`space::MAX_BINS`] bounds the bins. No tuple is held: each goes into
+//! the sums as it arrives. [`ContinuousLearner::finish`] finishes the
+//! kept bins from the learner's own sums, without copying them, so the
+//! peak is the learner's memory plus the model (per kept bin a map, Γ,
+//! certainty and flow: about 20 bytes per cell) and one bin's pooled costs
+//! while it is finished. [`ContinuousState::finish`] holds the state and
+//! one learner built from it (twice the sums). Evaluating the model at a
+//! command ([`ContinuousModel::at`]) allocates its result, `O(cells × d)`,
+//! and no copy of the bins.
 //!
 //! ```
 //! use dds::continuous::{AxisBins, CommandSpace, ContinuousParams};

@@ -333,7 +333,15 @@ pub trait Learner: Send {
     /// The statistics summed so far (see [`state`]).
     fn state(&mut self) -> LearnerState;
     /// The model.
-    fn finish(self: Box<Self>) -> Result<Model, LearnError>;
+    fn finish(self: Box<Self>) -> Result<Model, LearnError> {
+        let all: Vec<usize> = (0..self.counts().len()).collect();
+        self.finish_commands(&all)
+    }
+    /// The model of the commands `keep` only, in that order (indices below
+    /// the number of commands): the maps, certainties, flows and counts
+    /// that finishing a learner of those commands alone would give, without
+    /// copying any statistics.
+    fn finish_commands(self: Box<Self>, keep: &[usize]) -> Result<Model, LearnError>;
 }
 
 /// The f32 or the 8-bit estimator (with its quantisation buffers).
@@ -448,13 +456,13 @@ impl Learner for Dds {
         )
     }
 
-    fn finish(mut self: Box<Self>) -> Result<Model, LearnError> {
+    fn finish_commands(mut self: Box<Self>, keep: &[usize]) -> Result<Model, LearnError> {
         let learner_bytes = self.memory_bytes();
-        let counts = self.forward.counts();
-        let n = counts.len();
+        let all = self.forward.counts();
+        let counts: Vec<u64> = keep.iter().map(|&j| all[j]).collect();
         let (mut maps, mut certainty, mut still_cost) = (Vec::new(), Vec::new(), Vec::new());
         let mut inverses = self.inverse.as_ref().map(|_| (Vec::new(), Vec::new()));
-        for j in 0..n {
+        for &j in keep {
             let (m, c) = self
                 .forward
                 .estimate_with_margin(j)
@@ -471,12 +479,9 @@ impl Learner for Dds {
             still_cost.push(self.forward.still_cost(j).unwrap_or(0.0));
         }
         let flows = self.checked.params.flows.then(|| {
-            (0..n)
-                .map(|j| {
-                    self.forward
-                        .flow(j, &maps[j])
-                        .expect("every command has tuples")
-                })
+            keep.iter()
+                .zip(&maps)
+                .map(|(&j, map)| self.forward.flow(j, map).expect("every command has tuples"))
                 .collect()
         });
         let (inverses, inverse_certainty) = inverses.unzip();
