@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
-for e in all camera camera-2d dynamic-unicycle field-sampler real-mit-csail real-mit-csail-rosbag2 real-breezyslam continuous-unicycle continuous-car-like real-mit-csail-continuous real-mit-csail-rosbag2-continuous real-breezyslam-continuous; do
+for e in all camera camera-2d dynamic-unicycle field-sampler real-mit-csail real-mit-csail-rosbag2 real-breezyslam continuous-unicycle continuous-car-like real-mit-csail-continuous real-mit-csail-rosbag2-continuous real-breezyslam-continuous continuous-unicycle-discrete-policy; do
   ./target/release/diffeolab run "experiments/$e.toml" --quiet
 done
 for s in invariance-unicycle invariance-car-like invariance-unicycle-uniform-code; do

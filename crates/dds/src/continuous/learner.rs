@@ -332,5 +332,11 @@ fn finish_bins(
         .iter()
         .map(|&b| means[b].clone().expect("kept bins have tuples"))
         .collect();
-    Ok(ContinuousModel::new(checked, kept, kept_means, model))
+    Ok(ContinuousModel::new(
+        checked,
+        kept,
+        counts.to_vec(),
+        kept_means,
+        model,
+    ))
 }

@@ -48,6 +48,7 @@ pub struct AtCommand {
 pub struct ContinuousModel {
     checked: CheckedContinuous,
     bins: Vec<usize>,
+    /// Training tuples of every bin of the space, kept or not.
     counts: Vec<u64>,
     means: Vec<Vec<f64>>,
     model: Model,
@@ -55,9 +56,11 @@ pub struct ContinuousModel {
 }
 
 impl ContinuousModel {
+    /// `counts`: the training tuples of every bin of the space.
     pub(super) fn new(
         checked: CheckedContinuous,
         bins: Vec<usize>,
+        counts: Vec<u64>,
         means: Vec<Vec<f64>>,
         model: Model,
     ) -> Self {
@@ -65,7 +68,6 @@ impl ContinuousModel {
             Some(f) => f.clone(),
             None => model.maps.iter().map(Flow::from_diffeo).collect(),
         };
-        let counts = model.counts.clone();
         ContinuousModel {
             checked,
             bins,
@@ -138,19 +140,11 @@ impl ContinuousModel {
         if self.bins.binary_search(&b).is_ok() {
             return Ok(());
         }
-        let count = self.checked_count(b);
         Err(RangeError::Uncovered {
             u: u.to_vec(),
-            count,
+            count: self.counts[b],
             min: self.checked.min_tuples(),
         })
-    }
-
-    fn checked_count(&self, b: usize) -> u64 {
-        self.bins
-            .binary_search(&b)
-            .map(|k| self.counts[k])
-            .unwrap_or(0)
     }
 
     fn fit(&self, u: &[f64]) -> LocalFit {

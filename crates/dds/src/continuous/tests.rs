@@ -133,6 +133,28 @@ fn commands_the_data_do_not_cover_are_refused_not_extrapolated() {
 }
 
 #[test]
+fn a_learner_finishes_as_its_state_does_with_bins_left_out() {
+    // bins [0, 0.5) and [1.5, 2) get 2 tuples each, fewer than min_tuples
+    let mut data = tuples(300, 8, |r| vec![r.random_range(0.5..1.5)], |u| u[0]);
+    data.extend(tuples(2, 9, |_| vec![0.2], |u| u[0]));
+    data.extend(tuples(2, 10, |_| vec![1.8], |u| u[0]));
+    let p = params(one_axis(0.0, 2.0, 4), Images::F32);
+    let mut l = learn(&p, &data);
+    let via_state = l.state().finish().unwrap();
+    let direct = l.finish().unwrap();
+    assert_eq!(direct.bins(), [1, 2]);
+    assert_eq!(direct.bins(), via_state.bins());
+    assert_eq!(direct.bin_commands(), via_state.bin_commands());
+    assert_eq!(direct.bin_model().counts, via_state.bin_model().counts);
+    for u in [0.6, 1.0, 1.4] {
+        let (a, b) = (direct.at(&[u]).unwrap(), via_state.at(&[u]).unwrap());
+        assert_eq!(a.flow, b.flow);
+        assert_eq!(a.map, b.map);
+        assert_eq!(a.certainty, b.certainty);
+    }
+}
+
+#[test]
 fn a_bin_with_too_few_tuples_is_left_out() {
     let mut data = tuples(400, 3, |r| vec![r.random_range(0.0..1.0)], |u| u[0]);
     data.extend(tuples(2, 4, |_| vec![1.9], |u| u[0]));
@@ -142,7 +164,7 @@ fn a_bin_with_too_few_tuples_is_left_out() {
     assert!(matches!(
         model.at(&[1.9]),
         Err(RangeError::Uncovered {
-            count: 0,
+            count: 2,
             min: 5,
             ..
         })

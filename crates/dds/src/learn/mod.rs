@@ -555,6 +555,40 @@ mod tests {
     }
 
     #[test]
+    fn finishing_some_commands_gives_their_part_of_the_whole_model() {
+        let d = Domain::new_2d(10, true, 12, false);
+        let truth = [shift(d, 1, -2), shift(d, 0, 0), shift(d, -1, 1)];
+        let p = LearnerParams {
+            search_radius: [2, 2],
+            flows: true,
+            ..Default::default()
+        };
+        let learner = || {
+            let mut l = p.check(d, 3).unwrap().learner();
+            for (j, t) in truth.iter().enumerate() {
+                for (y0, y1) in pairs(t, 10 + j, j as u64 + 7) {
+                    l.update(j, &y0, &y1);
+                }
+            }
+            l
+        };
+        let whole = learner().finish().unwrap();
+        let part = learner().finish_commands(&[0, 2]).unwrap();
+        let inv = |m: &Model| m.inverses.clone().unwrap();
+        for (k, j) in [(0, 0), (1, 2)] {
+            assert_eq!(part.maps[k], whole.maps[j]);
+            assert_eq!(part.certainty[k], whole.certainty[j]);
+            assert_eq!(
+                part.flows.as_ref().unwrap()[k],
+                whole.flows.as_ref().unwrap()[j]
+            );
+            assert_eq!(inv(&part)[k], inv(&whole)[j]);
+            assert_eq!(part.still_cost[k], whole.still_cost[j]);
+        }
+        assert_eq!(part.counts, [10, 12]);
+    }
+
+    #[test]
     fn a_command_never_seen_is_an_error_and_bad_params_are_refused() {
         let d = Domain::new_1d(20, true);
         let p = LearnerParams {
