@@ -563,10 +563,19 @@ mod tests {
             flows: true,
             ..Default::default()
         };
+        // command 2 moves by half a cell more along the columns: its flow
+        // is its own, not its map
+        let half = shift(d, -1, 2);
         let learner = || {
             let mut l = p.check(d, 3).unwrap().learner();
             for (j, t) in truth.iter().enumerate() {
                 for (y0, y1) in pairs(t, 10 + j, j as u64 + 7) {
+                    let y1: Vec<f32> = if j == 2 {
+                        let y2 = half.apply(&y0);
+                        y1.iter().zip(&y2).map(|(a, b)| 0.5 * (a + b)).collect()
+                    } else {
+                        y1
+                    };
                     l.update(j, &y0, &y1);
                 }
             }
@@ -586,6 +595,16 @@ mod tests {
             assert_eq!(part.still_cost[k], whole.still_cost[j]);
         }
         assert_eq!(part.counts, [10, 12]);
+        // and command 2's flow is that of a learner of command 2 alone
+        let mut alone = p.check(d, 1).unwrap().learner();
+        for (y0, y1) in pairs(&truth[2], 12, 9) {
+            let y2 = half.apply(&y0);
+            let y1: Vec<f32> = y1.iter().zip(&y2).map(|(a, b)| 0.5 * (a + b)).collect();
+            alone.update(0, &y0, &y1);
+        }
+        let alone = alone.finish().unwrap();
+        assert_eq!(part.flows.as_ref().unwrap()[1], alone.flows.unwrap()[0]);
+        assert_eq!(part.maps[1], alone.maps[0]);
     }
 
     #[test]
