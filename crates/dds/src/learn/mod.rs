@@ -333,7 +333,15 @@ pub trait Learner: Send {
     /// The statistics summed so far (see [`state`]).
     fn state(&mut self) -> LearnerState;
     /// The model.
-    fn finish(self: Box<Self>) -> Result<Model, LearnError>;
+    fn finish(self: Box<Self>) -> Result<Model, LearnError> {
+        let all: Vec<usize> = (0..self.counts().len()).collect();
+        self.finish_commands(&all)
+    }
+    /// The model of the commands `keep` only, in that order (indices below
+    /// the number of commands): the maps, certainties, flows and counts
+    /// that finishing a learner of those commands alone would give, without
+    /// copying any statistics.
+    fn finish_commands(self: Box<Self>, keep: &[usize]) -> Result<Model, LearnError>;
 }
 
 /// The f32 or the 8-bit estimator (with its quantisation buffers).
@@ -448,13 +456,13 @@ impl Learner for Dds {
         )
     }
 
-    fn finish(mut self: Box<Self>) -> Result<Model, LearnError> {
+    fn finish_commands(mut self: Box<Self>, keep: &[usize]) -> Result<Model, LearnError> {
         let learner_bytes = self.memory_bytes();
-        let counts = self.forward.counts();
-        let n = counts.len();
+        let all = self.forward.counts();
+        let counts: Vec<u64> = keep.iter().map(|&j| all[j]).collect();
         let (mut maps, mut certainty, mut still_cost) = (Vec::new(), Vec::new(), Vec::new());
         let mut inverses = self.inverse.as_ref().map(|_| (Vec::new(), Vec::new()));
-        for j in 0..n {
+        for &j in keep {
             let (m, c) = self
                 .forward
                 .estimate_with_margin(j)
@@ -471,12 +479,9 @@ impl Learner for Dds {
             still_cost.push(self.forward.still_cost(j).unwrap_or(0.0));
         }
         let flows = self.checked.params.flows.then(|| {
-            (0..n)
-                .map(|j| {
-                    self.forward
-                        .flow(j, &maps[j])
-                        .expect("every command has tuples")
-                })
+            keep.iter()
+                .zip(&maps)
+                .map(|(&j, map)| self.forward.flow(j, map).expect("every command has tuples"))
                 .collect()
         });
         let (inverses, inverse_certainty) = inverses.unzip();
@@ -547,6 +552,59 @@ mod tests {
             assert_eq!(m.flows.as_ref().unwrap().len(), 2);
             assert!(m.still_cost[0] > m.still_cost[1]);
         }
+    }
+
+    #[test]
+    fn finishing_some_commands_gives_their_part_of_the_whole_model() {
+        let d = Domain::new_2d(10, true, 12, false);
+        let truth = [shift(d, 1, -2), shift(d, 0, 0), shift(d, -1, 1)];
+        let p = LearnerParams {
+            search_radius: [2, 2],
+            flows: true,
+            ..Default::default()
+        };
+        // command 2 moves by half a cell more along the columns: its flow
+        // is its own, not its map
+        let half = shift(d, -1, 2);
+        let learner = || {
+            let mut l = p.check(d, 3).unwrap().learner();
+            for (j, t) in truth.iter().enumerate() {
+                for (y0, y1) in pairs(t, 10 + j, j as u64 + 7) {
+                    let y1: Vec<f32> = if j == 2 {
+                        let y2 = half.apply(&y0);
+                        y1.iter().zip(&y2).map(|(a, b)| 0.5 * (a + b)).collect()
+                    } else {
+                        y1
+                    };
+                    l.update(j, &y0, &y1);
+                }
+            }
+            l
+        };
+        let whole = learner().finish().unwrap();
+        let part = learner().finish_commands(&[0, 2]).unwrap();
+        let inv = |m: &Model| m.inverses.clone().unwrap();
+        for (k, j) in [(0, 0), (1, 2)] {
+            assert_eq!(part.maps[k], whole.maps[j]);
+            assert_eq!(part.certainty[k], whole.certainty[j]);
+            assert_eq!(
+                part.flows.as_ref().unwrap()[k],
+                whole.flows.as_ref().unwrap()[j]
+            );
+            assert_eq!(inv(&part)[k], inv(&whole)[j]);
+            assert_eq!(part.still_cost[k], whole.still_cost[j]);
+        }
+        assert_eq!(part.counts, [10, 12]);
+        // and command 2's flow is that of a learner of command 2 alone
+        let mut alone = p.check(d, 1).unwrap().learner();
+        for (y0, y1) in pairs(&truth[2], 12, 9) {
+            let y2 = half.apply(&y0);
+            let y1: Vec<f32> = y1.iter().zip(&y2).map(|(a, b)| 0.5 * (a + b)).collect();
+            alone.update(0, &y0, &y1);
+        }
+        let alone = alone.finish().unwrap();
+        assert_eq!(part.flows.as_ref().unwrap()[1], alone.flows.unwrap()[0]);
+        assert_eq!(part.maps[1], alone.maps[0]);
     }
 
     #[test]
