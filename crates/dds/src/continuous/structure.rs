@@ -95,17 +95,26 @@ pub fn probe_directions(d: usize) -> Vec<Vec<i8>> {
     }
 }
 
-/// Half the largest magnitude the kept bins' mean commands reach on each
-/// axis (the probe scale).
+/// The probe scale per axis: half the largest magnitude the kept bins'
+/// mean commands reach on it, where the data cover values near there (some
+/// kept bin's mean within a quarter of that largest magnitude of it); data
+/// that sit only at zero and the extremes of an axis — a discrete
+/// alphabet's values, as a discrete policy sends them — have no bin there,
+/// and the axis is probed at the covered magnitude nearest to the half.
 pub fn probe_scale(model: &ContinuousModel) -> Vec<f64> {
     (0..model.space().dim())
         .map(|a| {
-            let m = model
-                .bin_commands()
-                .iter()
-                .map(|u| u[a].abs())
-                .fold(0.0, f64::max);
-            0.5 * m
+            let mags: Vec<f64> = model.bin_commands().iter().map(|u| u[a].abs()).collect();
+            let m = mags.iter().cloned().fold(0.0, f64::max);
+            let half = 0.5 * m;
+            if mags.iter().any(|&x| (x - half).abs() <= 0.25 * m) {
+                return half;
+            }
+            mags.iter()
+                .cloned()
+                .filter(|&x| x > 0.0)
+                .min_by(|x, y| (x - half).abs().total_cmp(&(y - half).abs()))
+                .unwrap_or(half)
         })
         .collect()
 }

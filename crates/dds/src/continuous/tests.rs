@@ -335,3 +335,34 @@ fn the_fit_is_weighted_by_certainty() {
         fit.slope[0]
     );
 }
+
+#[test]
+fn alphabet_data_are_probed_where_they_are() {
+    // a discrete policy's values: −1, 0 and 1 only; the half-way probe
+    // (±0.5) falls into bins without data, so the probes sit at ±1
+    let data = tuples(
+        900,
+        7,
+        |r| vec![r.random_range(-1i32..=1) as f64],
+        |u| 2.0 * u[0],
+    );
+    let p = params(one_axis(-1.5, 1.5, 6), Images::F32);
+    let model = learn(&p, &data).finish().unwrap();
+    assert!(
+        model.at(&[0.5]).is_err(),
+        "the half-way probe is not covered"
+    );
+    assert_eq!(structure::probe_scale(&model), vec![1.0]);
+    let st = structure::structure(&model, &structure::probe_scale(&model), 4.0).expect("probes");
+    assert_eq!(st.directions.len(), 3, "{:?}", st.skipped);
+    // values spread over the axis keep the half-way probe
+    let data = tuples(900, 8, |r| vec![r.random_range(-1.0..1.0)], |u| 2.0 * u[0]);
+    let model = learn(&p, &data).finish().unwrap();
+    let s = structure::probe_scale(&model)[0];
+    let m = model
+        .bin_commands()
+        .iter()
+        .map(|u| u[0].abs())
+        .fold(0.0, f64::max);
+    assert_eq!(s, 0.5 * m);
+}
