@@ -125,28 +125,50 @@ fn learn_sweep_and_plan_learn_at_the_configured_interval() {
     let sw = crate::common::sweep_summary(&d("sweep"));
     assert!(!sw.base.matches_expected, "a sweep's base never adapts");
 
-    // plan: the half step (half the fastest command's motion over one
-    // tuple interval: 10 frames of 0.1 s at 0.6 m/s and 1 rad/s) is that of
-    // the configured interval (adapted to 2 frames it would be 5× smaller)
-    let out = d("plan");
-    ok([
-        "plan",
-        s(&f),
-        "--quiet",
-        "--set",
-        "planning.lengths=[1]",
-        "--set",
-        "planning.cases=2",
-        "--set",
-        "planning.servo_lengths=[1]",
-        "--out",
-        s(&out),
-    ]);
-    let p: Value = read(&out.join("plan.json"));
+    // plan: the same plans whether adaptation is on or off (an adapted
+    // model, learned at 2 frames, would plan and grade otherwise), and the
+    // half step (half the fastest command's motion over one tuple
+    // interval: 10 frames of 0.1 s at 0.6 m/s and 1 rad/s) is that of the
+    // configured interval (at 2 frames it would be 5× smaller)
+    let plan = |name: &str, adapt: &str| -> Value {
+        let out = d(name);
+        ok([
+            "plan",
+            s(&f),
+            "--quiet",
+            "--set",
+            "planning.lengths=[1]",
+            "--set",
+            "planning.cases=2",
+            "--set",
+            "planning.servo_lengths=[1]",
+            "--set",
+            &format!("learner.adapt_interval={adapt}"),
+            "--out",
+            s(&out),
+        ]);
+        without_times(read(&out.join("plan.json")))
+    };
+    let on = plan("plan-on", "true");
     assert_eq!(
-        p["half_step"],
+        on["half_step"],
         serde_json::json!([0.3, 0.5]),
         "{}",
-        p["half_step"]
+        on["half_step"]
     );
+    assert_eq!(on, plan("plan-off", "false"), "plan adapted its interval");
+}
+
+/// `v` without its wall times (keys ending in `time_s`).
+fn without_times(v: Value) -> Value {
+    match v {
+        Value::Object(m) => Value::Object(
+            m.into_iter()
+                .filter(|(k, _)| !k.ends_with("time_s"))
+                .map(|(k, v)| (k, without_times(v)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.into_iter().map(without_times).collect()),
+        v => v,
+    }
 }
