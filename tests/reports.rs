@@ -205,17 +205,127 @@ fn walk(root: &Path, runs: &mut Vec<PathBuf>, mds: &mut Vec<PathBuf>) {
     }
 }
 
-#[test]
-fn shipped_reports_link_existing_files_agree_with_their_tables_and_round_numbers() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+/// Every check on every report under `root`: the markdown files and the
+/// run directories found, as (runs, markdown files).
+fn check_tree(root: &Path) -> (Vec<PathBuf>, Vec<PathBuf>) {
     let (mut runs, mut mds) = (Vec::new(), Vec::new());
-    walk(&root, &mut runs, &mut mds);
-    assert!(runs.len() >= 7, "{runs:?}");
+    walk(root, &mut runs, &mut mds);
     for md in &mds {
         check_markdown(md);
     }
     for r in &runs {
         check_run_report(r);
+    }
+    (runs, mds)
+}
+
+#[test]
+fn shipped_reports_link_existing_files_agree_with_their_tables_and_round_numbers() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+    let (runs, _) = check_tree(&root);
+    assert!(runs.len() >= 7, "{runs:?}");
+}
+
+/// A continuous-command experiment on the small world (issue 26's run
+/// path), short.
+const SMALL_CONTINUOUS: &str = r#"name = "small-continuous"
+description = "The small world with continuous commands"
+scenario = "small-scenario.toml"
+seed = 3
+duration_s = 300.0
+
+[policy]
+kind = "continuous"
+
+[popcode]
+rows = 45
+cells = 48
+
+[learner]
+commands = "continuous"
+command_bins = [3, 3]
+tuple_interval_s = 1.0
+search_radius_cells = [4, 4]
+
+[prediction]
+holdout_s = 100.0
+"#;
+
+/// The same checks as on `results/`, on what the code writes now (issue
+/// 30): a combined experiment of two runs, a sweep, a curve, a plan and a
+/// continuous-command run, each short, on the test fixtures. (A real log's
+/// report is checked in `the_carmen_template_describes_the_log_it_ran`.)
+#[test]
+fn fresh_reports_of_every_kind_pass_the_shipped_reports_checks() {
+    let t = tempfile::tempdir().unwrap();
+    let d = |n: &str| t.path().join(n);
+    for f in [
+        "small.toml",
+        "small-scenario.toml",
+        "small-car-like.toml",
+        "small-car-like-scenario.toml",
+        "small-sweep-two.toml",
+    ] {
+        std::fs::copy(fixture(f), d(f)).unwrap();
+    }
+    std::fs::write(
+        d("combined.toml"),
+        "name = \"combined\"\ndescription = \"two small runs\"\nruns = [\"small.toml\", \"small-car-like.toml\"]\n",
+    )
+    .unwrap();
+    std::fs::write(d("continuous.toml"), SMALL_CONTINUOUS).unwrap();
+    let out = d("out");
+    let o = |n: &str| out.join(n).display().to_string();
+    let short = ["--quiet", "--set", "duration_s=300"];
+    let with = |args: &[&str], extra: &[&str]| ok(args.iter().chain(extra));
+    let file = |n: &str| d(n).display().to_string();
+    with(
+        &["run", &file("combined.toml"), "--out", &o("combined")],
+        &short,
+    );
+    with(
+        &["sweep", &file("small-sweep-two.toml"), "--out", &o("sweep")],
+        &short,
+    );
+    with(
+        &["curve", &file("small.toml"), "--durations", "20,60"],
+        &["--seeds", "3", "--quiet", "--out", &o("curve")],
+    );
+    with(
+        &["plan", &file("small.toml"), "--out", &o("plan")],
+        &[
+            "--quiet",
+            "--set",
+            "duration_s=300",
+            "--set",
+            "planning.lengths=[1]",
+            "--set",
+            "planning.cases=2",
+            "--set",
+            "planning.servo_lengths=[1]",
+        ],
+    );
+    with(
+        &["run", &file("continuous.toml"), "--out", &o("continuous")],
+        &["--quiet"],
+    );
+    let (runs, mds) = check_tree(&out);
+    // the combined experiment's two runs
+    assert_eq!(runs.len(), 2, "{runs:?}");
+    let names: Vec<String> = mds
+        .iter()
+        .map(|p| p.strip_prefix(&out).unwrap().display().to_string())
+        .collect();
+    for want in [
+        "combined/report.md",
+        "combined/small/report.md",
+        "combined/small-car-like/report.md",
+        "sweep/sweep.md",
+        "curve/curve.md",
+        "plan/plan.md",
+        "continuous/report.md",
+    ] {
+        assert!(names.iter().any(|n| n == want), "{want} not in {names:?}");
     }
 }
 
@@ -437,6 +547,8 @@ fn the_carmen_template_describes_the_log_it_ran() {
         out.as_os_str(),
     ]);
     assert_eq!(summary(&out).experiment, "real-carmen");
+    // a fresh real-log report passes the shipped reports' checks
+    check_run_report(&out);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         md.starts_with("# real-carmen\n\nReal CARMEN log carmen-intel.log: 180 beams over 180°"),
