@@ -44,7 +44,13 @@ fn pedestrians_are_seen_logged_and_deterministic_across_threads() {
     let text = String::from_utf8(one).unwrap();
     let still = String::from_utf8(still).unwrap();
     let contacts = |t: &str| t.matches("\"contact\":true").count();
-    assert!(contacts(&text) > 0, "contact events are in the log");
+    // the same seed without movers already has contacts (976 of 3600
+    // frames, with the walls and obstacles); the movers add theirs
+    let (with, without) = (contacts(&text), contacts(&still));
+    assert!(
+        without > 0 && with > without,
+        "contacts with the movers: {with} frames, without: {without}"
+    );
     // the robot's own path starts the same; the readings do not: the
     // sensor sees the pedestrians
     let readings = |t: &str, k: usize| {
