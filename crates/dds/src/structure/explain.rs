@@ -296,4 +296,67 @@ mod tests {
         ));
         assert_eq!(break_between(&t, &[3]), Some(f64::INFINITY));
     }
+
+    /// Every number of the explanation is the table entry a reader sees
+    /// (D_cmd and A_cmd units), checked entry by entry against `tables`
+    /// (mutation testing found them unchecked: issue 30).
+    #[test]
+    fn the_explanation_numbers_are_the_tables_entries() {
+        let d = Domain::new_1d(40, true);
+        let maps = [shift(d, 3), shift(d, -3), shift(d, 0), shift(d, 1)];
+        let t = tables(&maps);
+        let c = 4.0;
+        let e = explain(&t, c);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+        // identity distances: raw in cells, and in D_cmd units
+        for x in &e.identity_sorted {
+            assert!(close(x.cells, t.identity_raw[x.command]), "{x:?}");
+            assert!(close(x.normalised, t.identity[x.command]), "{x:?}");
+        }
+        assert!(
+            close(e.identity_sorted[3].cells, 3.0),
+            "{:?}",
+            e.identity_sorted
+        );
+        // the tables' normalisers, from an entry that is not zero
+        let unit = |raw: &[Vec<f64>], shown: &[Vec<f64>]| {
+            let mut pairs = raw.iter().flatten().zip(shown.iter().flatten());
+            let (r, v) = pairs.find(|(r, _)| **r > 0.0).unwrap();
+            r / v
+        };
+        let nd = unit(&t.distance_raw, &t.distance);
+        let na = unit(&t.anti_distance_raw, &t.anti_distance);
+        // reversers: A_cmd entries, "doing nothing" in the same units
+        let a_of = |j: usize, r: &Reverser| match r.command {
+            Some(k) => t.anti_distance[j][k],
+            None => t.identity_reverse_raw[j] / na,
+        };
+        for r in &e.reversers {
+            assert!(close(r.best.a, a_of(r.command, &r.best)), "{r:?}");
+            let run = r.runner_up.as_ref().unwrap();
+            assert!(close(run.a, a_of(r.command, run)), "{r:?}");
+            assert!(close(r.margin, run.a - r.best.a), "{r:?}");
+        }
+        // +3 is reversed by −3; "doing nothing" is the runner-up (it is
+        // not redundant with −3), not +1
+        let r0 = e.reversers.iter().find(|r| r.command == 0).unwrap();
+        assert_eq!(r0.best.command, Some(1), "{r0:?}");
+        assert_eq!(r0.runner_up.as_ref().unwrap().command, None, "{r0:?}");
+        assert!(r0.margin > 0.0, "{r0:?}");
+        // redundancy: the nearest moving command, its D and rule 2's
+        // threshold min(d_j, d_k) / c, in D_cmd units
+        let rule = t.rule_identity();
+        let r3 = e.redundancy.iter().find(|r| r.command == 3).unwrap();
+        assert_eq!(r3.nearest, 0, "{r3:?}");
+        assert!(
+            close(r3.distance, t.distance_known_raw[3][0] / nd),
+            "{r3:?}"
+        );
+        assert!(close(r3.threshold, rule[3].min(rule[0]) / c / nd), "{r3:?}");
+        assert!(!r3.redundant);
+        // the break between the lower pair {still, +1} and the rest is
+        // max(0, 1) against min(3, 3): 3
+        assert_eq!(break_between(&t, &[2, 3]), Some(3.0));
+        assert_eq!(break_between(&t, &[]), None);
+    }
 }
