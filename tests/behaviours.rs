@@ -1,11 +1,14 @@
 //! Behaviours users rely on that had no test of their own (issue 30,
 //! "Behaviours with no test", items 3–5): the sweep's nuisance maps end
 //! to end and `sweep --check`; what `merge` refuses; which commands adapt
-//! the tuple interval when the motion leaves the search window.
+//! the tuple interval when the motion leaves the search window; and item
+//! 9's `DIFFEOLAB_MEMORY_LIMIT` through the CLI.
 
 mod common;
 #[path = "behaviours/interval.rs"]
 mod interval;
+#[path = "behaviours/memory.rs"]
+mod memory;
 #[path = "behaviours/merge.rs"]
 mod merge;
 #[path = "behaviours/sweep.rs"]
