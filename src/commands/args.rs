@@ -360,6 +360,19 @@ pub struct GoalArgs {
         allow_hyphen_values = true
     )]
     pub goal_pose: Option<String>,
+    /// A real-log experiment's log, instead of the one its file names: the
+    /// scans of --start-scan/--goal-scan, or (alone) the log of the
+    /// real-log benchmark.
+    #[arg(long, value_name = "LOG")]
+    pub log: Option<PathBuf>,
+    /// Start at this scan of the log (0 = its first scan), encoded with
+    /// the model's population code; with --goal-scan.
+    #[arg(long, value_name = "I", requires = "goal_scan",
+          conflicts_with_all = ["start", "goal", "start_pose", "goal_pose"])]
+    pub start_scan: Option<u64>,
+    /// Goal scan of the log (as --start-scan).
+    #[arg(long, value_name = "J", requires = "start_scan")]
+    pub goal_scan: Option<u64>,
     /// Planner of the plan to a goal: bfs, bidirectional, structure,
     /// greedy or structure-bfs.
     #[arg(long, default_value = "structure", value_name = "P")]
@@ -373,7 +386,7 @@ impl GoalArgs {
     /// Whether a start and a goal were given (plan to them, not the
     /// benchmark).
     pub fn given(&self) -> bool {
-        self.start.is_some() || self.start_pose.is_some()
+        self.start.is_some() || self.start_pose.is_some() || self.start_scan.is_some()
     }
 }
 

@@ -19,16 +19,22 @@ use std::path::{Path, PathBuf};
 /// Run the benchmark; `false` when `--check` is given and it fails.
 pub fn plan(a: PlanArgs) -> Result<bool> {
     let mut exp = single(
-        load_with(&a.experiment, a.seed, None, &a.overrides.set)?,
+        load_with(
+            &a.experiment,
+            a.seed,
+            a.goal.log.as_deref(),
+            &a.overrides.set,
+        )?,
         &a.experiment,
     )?;
-    if exp.real.is_some() {
+    let goal = a.goal.given();
+    if exp.real.is_some() && !goal {
         bail!(
-            "{}: plan needs a simulated experiment (its ground truth grades the plans); this one learns from a real log",
+            "{}: the planning benchmark needs a simulated experiment (its ground truth grades the plans); for this real log give --start-scan/--goal-scan (or --start/--goal)",
             a.experiment.display()
         );
     }
-    let goal = a.goal.given();
+    super::plan_goal::check_inputs(&a.goal, &exp)?;
     let dir = a.out.clone().unwrap_or_else(|| {
         let name = if goal {
             format!("{}-goal", exp.name)
@@ -38,12 +44,15 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
         PathBuf::from("results").join(name)
     });
     let mut inputs = vec![("the experiment file", a.experiment.as_path())];
+    inputs.extend(exp.real.as_ref().map(|r| ("the log", r.path.as_path())));
+    inputs.extend(a.goal.log.as_deref().map(|l| ("--log", l)));
     inputs.extend(a.model.as_deref().map(|m| ("--model", m)));
     inputs.extend(a.goal.start.as_deref().map(|m| ("--start", m)));
     inputs.extend(a.goal.goal.as_deref().map(|m| ("--goal", m)));
     let outdir = OutDir::prepare_apart(&dir, Kind::Plan, &inputs)?;
     let (learned, u8_model) = match &a.model {
         Some(m) => {
+            super::plan_goal::check_log_sensor(m, &exp)?;
             let (learned, interval, u8_model) = from_model(m, &exp)?;
             // the maps move the robot by what one such interval does
             exp.interval_frames = interval;
@@ -107,10 +116,18 @@ fn cases_bar(total: u64, quiet: bool) -> ProgressBar {
     pb
 }
 
-/// Learn the experiment by simulating it.
+/// Learn the experiment: simulate it, or read its real log's training part.
 fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
     let pb = super::bar(pipeline::total_frames(exp), quiet, "learning");
-    let o = pipeline::run(exp, |k| pb.set_position(k))?;
+    let o = match &exp.real {
+        Some(real) => pipeline::learn(
+            exp,
+            diffeolab::experiment::real::frames(real)?,
+            Some(real.holdout_from),
+            |k| pb.set_position(k),
+        )?,
+        None => pipeline::run(exp, |k| pb.set_position(k))?,
+    };
     pb.finish_and_clear();
     Ok(Learned {
         encoding: o.encoding,

@@ -11,10 +11,12 @@ use diffeolab::experiment::outdir::OutDir;
 use diffeolab::experiment::output::label;
 use diffeolab::experiment::pipeline;
 use diffeolab::experiment::plan::Learned;
+use diffeolab::experiment::plan::goal::LogEnds;
 use diffeolab::experiment::plan::goal::{
     Endpoints, GoalOutcome, GoalSettings, markdown, observe_poses, plan_to_goal,
 };
 use diffeolab::experiment::plan::goal_input::{check_pose, parse_pose, read_observation};
+use diffeolab::experiment::plan::log_scans::{self, Motions, check_scan};
 use diffeolab::plot::{self, PredictionRow};
 use std::path::Path;
 
@@ -62,6 +64,7 @@ pub fn run(
                 start,
                 goal,
                 poses: None,
+                log: None,
             };
             (ends, None, source)
         }
@@ -77,7 +80,12 @@ pub fn run(
             let source = format!("observed at the poses {a} and {b} of the simulated world");
             (ends, Some(sim), source)
         }
-        _ => anyhow::bail!("give --start and --goal, or --start-pose and --goal-pose"),
+        _ => match (g.start_scan, g.goal_scan) {
+            (Some(i), Some(j)) => scan_ends(exp, learned, i, j)?,
+            _ => anyhow::bail!(
+                "give --start and --goal, --start-pose and --goal-pose, or --start-scan and --goal-scan"
+            ),
+        },
     };
     let out = plan_to_goal(exp, learned, &ends, s, sim.as_mut());
     let tmp = outdir.path();
@@ -117,6 +125,93 @@ pub fn run(
         }
     );
     Ok(true)
+}
+
+/// Refuse, before anything is learned, inputs the experiment cannot take:
+/// poses on a real log, scans on a simulation, scans the log lacks.
+pub(super) fn check_inputs(g: &GoalArgs, exp: &Single) -> Result<()> {
+    match (
+        &exp.real,
+        g.start_pose.is_some(),
+        g.start_scan.zip(g.goal_scan),
+    ) {
+        (Some(_), true, _) => anyhow::bail!(
+            "--start-pose/--goal-pose: {} learns from a real log, which has no world to observe a pose in; give --start-scan/--goal-scan (scans of the log) or --start/--goal (.npy observations)",
+            exp.path.display()
+        ),
+        (None, _, Some(_)) => anyhow::bail!(
+            "--start-scan/--goal-scan: {} is a simulated experiment; scans come from a real-log experiment's log (its [log], or --log with it)",
+            exp.path.display()
+        ),
+        (Some(real), _, Some((i, j))) => {
+            check_scan("--start-scan", i, real).map_err(|e| anyhow!(e))?;
+            check_scan("--goal-scan", j, real).map_err(|e| anyhow!(e))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Start and goal read from scans `i` and `j` of a real-log experiment's
+/// log, with what grades a plan between them.
+pub(super) fn scan_ends(
+    exp: &Single,
+    learned: &Learned,
+    i: u64,
+    j: u64,
+) -> Result<(Endpoints, Option<diffeolab::sim::Simulator>, String)> {
+    check_inputs(
+        &GoalArgs {
+            start_scan: Some(i),
+            goal_scan: Some(j),
+            ..GoalArgs::default()
+        },
+        exp,
+    )?;
+    let real = exp.real.as_ref().expect("checked: a real log");
+    let (track, mut obs) =
+        log_scans::read(real, &learned.encoding, &[i, j]).map_err(|e| anyhow!(e))?;
+    let motions = Motions::of(&track, exp.alphabet.len(), exp.interval_frames);
+    let truth = track
+        .has_poses
+        .then(|| log_scans::relative(&track.poses[i as usize], &track.poses[j as usize]));
+    let ends = Endpoints {
+        start: obs.get(&i).cloned().expect("read"),
+        goal: obs.remove(&j).expect("read"),
+        poses: None,
+        log: Some(LogEnds {
+            start_scan: i,
+            goal_scan: j,
+            truth,
+            motions,
+        }),
+    };
+    let source = format!("scans {i} and {j} of {}", real.path.display());
+    Ok((ends, None, source))
+}
+
+/// Refuse a log of another sensor than the model at `path` was learned
+/// from (before the model is checked against the experiment, whose
+/// population code follows the log).
+pub(super) fn check_log_sensor(path: &Path, exp: &Single) -> Result<()> {
+    let (Some(real), Some(sensor)) = (&exp.real, exp.scenario.sensor.range_finder()) else {
+        return Ok(());
+    };
+    let m = diffeolab::model_file::ModelFile::read(path)?;
+    let Some(p) = m.meta.pointer("/encoding/popcode") else {
+        return Ok(());
+    };
+    let pc: diffeolab::popcode::PopCode = serde_json::from_value(p.clone())
+        .with_context(|| format!("--model {}: meta.encoding.popcode", path.display()))?;
+    let angles = m
+        .geometry
+        .iter()
+        .find(|a| a.name == diffeolab::model_file::ROW_ANGLE);
+    let angles = angles.and_then(|a| match &a.values {
+        dds_io::npz::Values::F64(v) => Some(v.as_slice()),
+        _ => None,
+    });
+    let name = format!("--model {}", path.display());
+    log_scans::check_sensor(&name, &pc, angles, real, sensor).map_err(|e| anyhow!(e))
 }
 
 /// Start, the prediction after each command, and the goal.

@@ -8,6 +8,7 @@
 //! predictions that support it (its last predicted distance is within ε).
 
 use super::cases::{execute, half_step, observe, pose_error};
+use super::log_scans::Motions;
 use super::{Learned, canon_of};
 use crate::config::Single;
 use crate::dynamics::Pose;
@@ -24,6 +25,22 @@ pub struct Endpoints {
     pub goal: Vec<f32>,
     /// Start and goal poses, when observed in the simulator.
     pub poses: Option<(Pose, Pose)>,
+    /// The scans, when read from a real log.
+    pub log: Option<LogEnds>,
+}
+
+/// Start and goal scans of a real log, and what grades a plan between
+/// them.
+pub struct LogEnds {
+    /// Start scan index.
+    pub start_scan: u64,
+    /// Goal scan index.
+    pub goal_scan: u64,
+    /// The true relative pose of the goal scan seen from the start scan
+    /// (odometry), when the log has poses.
+    pub truth: Option<[f64; 3]>,
+    /// The commands' mean motions.
+    pub motions: Motions,
 }
 
 /// How to plan.
@@ -88,6 +105,26 @@ pub struct GoalPlan {
     /// Whether the execution touched an obstacle.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contact: Option<bool>,
+    /// Start scan of the log, when planning between a log's scans.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_scan: Option<u64>,
+    /// Goal scan of the log.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal_scan: Option<u64>,
+    /// The log's odometry: the goal scan's pose seen from the start
+    /// scan's (x forward, y left, θ; m, m, rad).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub log_relative_pose: Option<[f64; 3]>,
+    /// The motion the plan's commands would produce: each command's mean
+    /// motion over one tuple interval of the log's training part, composed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_motion: Option<[f64; 3]>,
+    /// Translation (m) and rotation (rad) between the two.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion_error: Option<[f64; 2]>,
+    /// A plan was found and its motion is within half a step of the log's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion_agrees: Option<bool>,
 }
 
 /// The plan with the images behind it (for the plot).
@@ -171,7 +208,16 @@ pub fn plan_to_goal(
         half_step: None,
         true_success: None,
         contact: None,
+        start_scan: None,
+        goal_scan: None,
+        log_relative_pose: None,
+        plan_motion: None,
+        motion_error: None,
+        motion_agrees: None,
     };
+    if let Some(le) = &ends.log {
+        grade_log(&mut g, le, &plan);
+    }
     if let (Some((a, b)), Some(sim)) = (ends.poses, sim) {
         let half = half_step(exp);
         let (contact, poses) = execute(sim, a, &plan, exp.interval_frames);
@@ -201,7 +247,22 @@ pub fn observe_poses(sim: &mut Simulator, l: &Learned, a: Pose, b: Pose) -> Endp
         start,
         goal,
         poses: Some((a, b)),
+        log: None,
     }
+}
+
+/// Grade a plan between a log's scans by the log's odometry.
+fn grade_log(g: &mut GoalPlan, le: &LogEnds, plan: &[usize]) {
+    g.start_scan = Some(le.start_scan);
+    g.goal_scan = Some(le.goal_scan);
+    let Some(truth) = le.truth else { return };
+    let graded = le.motions.grade(plan, truth);
+    let h = le.motions.half_step;
+    g.log_relative_pose = Some(truth.map(r6));
+    g.plan_motion = graded.motion.map(|m| m.map(r6));
+    g.motion_error = graded.error.map(|(t, r)| [r6(t), r6(r)]);
+    g.half_step = Some([r6(h.0), r6(h.1)]);
+    g.motion_agrees = Some(g.found && graded.agrees);
 }
 
 /// plan.md of a plan to a goal; `source` says where start and goal came
@@ -241,6 +302,22 @@ pub fn markdown(exp: &Single, g: &GoalPlan, source: &str, model: &str) -> String
         s += &format!(
             "No plan found: the search stopped ({}) after {} nodes.\n",
             g.stop, g.nodes
+        );
+    }
+    if let (Some(t), Some(m), Some(e), Some(h), Some(ok)) = (
+        g.log_relative_pose,
+        g.plan_motion,
+        g.motion_error,
+        g.half_step,
+        g.motion_agrees,
+    ) {
+        s += &format!(
+            "\nGraded by the log's odometry: the goal scan lies at {t:?} (x forward, y left, θ; m, m, rad) from the start scan; the plan's commands would move the robot by {m:?} (each command's mean motion over one tuple interval of the log's training part). Error {:.3} m, {:.3} rad (half a step: {:.3} m, {:.3} rad): {}.\n",
+            e[0],
+            e[1],
+            h[0],
+            h[1],
+            if ok { "agrees" } else { "does NOT agree" }
         );
     }
     if let (Some(e), Some(h), Some(ok)) = (g.executed_error, g.half_step, g.true_success) {

@@ -10,6 +10,7 @@
 pub mod cases;
 pub mod goal;
 pub mod goal_input;
+pub mod log_scans;
 pub mod report;
 pub mod servo;
 
