@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use commands::args::{
     AnalyseArgs, BenchCommand, CurveArgs, FitArgs, LearnArgs, MergeArgs, PlanArgs, PredictArgs,
-    RunArgs, SimulateArgs, SweepArgs,
+    RunArgs, ServoArgs, SimulateArgs, SweepArgs,
 };
 
 /// Learning diffeomorphism models of robotic sensorimotor cascades
@@ -47,6 +47,13 @@ enum Command {
     /// plan.json, plan.md and plots; with --check, exit 3 when the
     /// acceptance rule fails.
     Plan(PlanArgs),
+    /// Drive the observation to a goal you give (--start/--goal .npy,
+    /// --start-pose/--goal-pose, or --log --start-scan/--goal-scan) with a
+    /// one- or two-command lookahead on the learned maps, in closed loop:
+    /// the simulator for poses, the model's predictions for .npy
+    /// observations, the recorded scans (and their next scans) for a log.
+    /// Writes servo.json and servo.md.
+    Servo(ServoArgs),
     /// Rerun an experiment under reparametrisations of its commands,
     /// observations and sensel domain, and under negative controls (paper
     /// Section VI); write sweep.md, sweep.csv, sweep.json and sweep.png.
@@ -121,6 +128,7 @@ fn dispatch(cli: Cli) -> Result<bool> {
         Command::Merge(a) => commands::merge::merge(a),
         Command::Predict(a) => commands::predict::predict(&a),
         Command::Plan(a) => commands::plan::plan(a),
+        Command::Servo(a) => commands::servo::servo(a),
         Command::Sweep(a) => commands::sweep::sweep(a),
         Command::Curve(a) => commands::curve::curve(a),
         Command::Analyse(a) => {

@@ -336,10 +336,56 @@ pub struct PlanArgs {
     pub overrides: Overrides,
 }
 
+/// Flags of `servo`.
+#[derive(Args)]
+pub struct ServoArgs {
+    /// Experiment file (a single robot: simulated, or a real log).
+    pub experiment: PathBuf,
+    /// Servo with this model (model.npz of a run of the same experiment)
+    /// instead of learning again.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    #[command(flatten)]
+    pub ends: GoalInputs,
+    /// Most steps (commands) before giving up [default: the experiment's
+    /// planning.servo_budget, else 16].
+    #[arg(long, value_name = "N")]
+    pub budget: Option<usize>,
+    /// Lookahead: 1 or 2 commands predicted before choosing the first.
+    #[arg(long, default_value_t = 2, value_name = "K")]
+    pub lookahead: usize,
+    /// Output directory [default: results/<experiment name>-servo/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override the experiment's seed (the world and the learning data).
+    #[arg(long, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub overrides: Overrides,
+}
+
 /// The start and goal of `plan` to a goal the user gives (instead of the
-/// benchmark): two observations, or two poses in the experiment's world.
+/// benchmark), with the planner and the length limit.
 #[derive(Args, Clone, Default)]
 pub struct GoalArgs {
+    #[command(flatten)]
+    pub ends: GoalInputs,
+    /// Planner of the plan to a goal: bfs, bidirectional, structure,
+    /// greedy or structure-bfs.
+    #[arg(long, default_value = "structure", value_name = "P")]
+    pub planner: String,
+    /// Longest plan to a goal, in commands (1 to 8).
+    #[arg(long, default_value_t = 4, value_name = "L")]
+    pub max_length: usize,
+}
+
+/// A start and a goal the user gives (`plan`, `servo`): two observations,
+/// two poses in the experiment's world, or two scans of a real log.
+#[derive(Args, Clone, Default)]
+pub struct GoalInputs {
     /// Start observation: a .npy of the model's domain shape (rows, cols),
     /// float32 or float64 (uint8 for 8-bit models); with --goal.
     #[arg(long, value_name = "FILE.npy", requires = "goal")]
@@ -373,16 +419,9 @@ pub struct GoalArgs {
     /// Goal scan of the log (as --start-scan).
     #[arg(long, value_name = "J", requires = "start_scan")]
     pub goal_scan: Option<u64>,
-    /// Planner of the plan to a goal: bfs, bidirectional, structure,
-    /// greedy or structure-bfs.
-    #[arg(long, default_value = "structure", value_name = "P")]
-    pub planner: String,
-    /// Longest plan to a goal, in commands (1 to 8).
-    #[arg(long, default_value_t = 4, value_name = "L")]
-    pub max_length: usize,
 }
 
-impl GoalArgs {
+impl GoalInputs {
     /// Whether a start and a goal were given (plan to them, not the
     /// benchmark).
     pub fn given(&self) -> bool {

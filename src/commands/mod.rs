@@ -16,6 +16,7 @@ mod plan_goal;
 mod plan_plots;
 pub mod predict;
 pub mod run;
+pub mod servo;
 pub mod simulate;
 pub mod sweep;
 

@@ -22,19 +22,19 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
         load_with(
             &a.experiment,
             a.seed,
-            a.goal.log.as_deref(),
+            a.goal.ends.log.as_deref(),
             &a.overrides.set,
         )?,
         &a.experiment,
     )?;
-    let goal = a.goal.given();
+    let goal = a.goal.ends.given();
     if exp.real.is_some() && !goal {
         bail!(
             "{}: the planning benchmark needs a simulated experiment (its ground truth grades the plans); for this real log give --start-scan/--goal-scan (or --start/--goal)",
             a.experiment.display()
         );
     }
-    super::plan_goal::check_inputs(&a.goal, &exp)?;
+    super::plan_goal::check_inputs(&a.goal.ends, &exp)?;
     let dir = a.out.clone().unwrap_or_else(|| {
         let name = if goal {
             format!("{}-goal", exp.name)
@@ -45,10 +45,10 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
     });
     let mut inputs = vec![("the experiment file", a.experiment.as_path())];
     inputs.extend(exp.real.as_ref().map(|r| ("the log", r.path.as_path())));
-    inputs.extend(a.goal.log.as_deref().map(|l| ("--log", l)));
+    inputs.extend(a.goal.ends.log.as_deref().map(|l| ("--log", l)));
     inputs.extend(a.model.as_deref().map(|m| ("--model", m)));
-    inputs.extend(a.goal.start.as_deref().map(|m| ("--start", m)));
-    inputs.extend(a.goal.goal.as_deref().map(|m| ("--goal", m)));
+    inputs.extend(a.goal.ends.start.as_deref().map(|m| ("--start", m)));
+    inputs.extend(a.goal.ends.goal.as_deref().map(|m| ("--goal", m)));
     let outdir = OutDir::prepare_apart(&dir, Kind::Plan, &inputs)?;
     let (learned, u8_model) = match &a.model {
         Some(m) => {
@@ -94,7 +94,7 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
 }
 
 /// The model file's path and the SHA-256 of its bytes.
-fn model_record(path: &Path) -> Result<report::ModelRecord> {
+pub(super) fn model_record(path: &Path) -> Result<report::ModelRecord> {
     let bytes = std::fs::read(path).with_context(|| format!("--model {}", path.display()))?;
     Ok(report::ModelRecord {
         path: path.display().to_string(),
@@ -117,7 +117,7 @@ fn cases_bar(total: u64, quiet: bool) -> ProgressBar {
 }
 
 /// Learn the experiment: simulate it, or read its real log's training part.
-fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
+pub(super) fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
     let pb = super::bar(pipeline::total_frames(exp), quiet, "learning");
     let o = match &exp.real {
         Some(real) => pipeline::learn(
@@ -142,7 +142,7 @@ fn learn(exp: &Single, quiet: bool) -> Result<Learned> {
 /// A model file, checked against the experiment, with the tables and
 /// structure of the experiment's method, and the interval it was learned
 /// at, and whether it was learned from 8-bit images.
-fn from_model(path: &Path, exp: &Single) -> Result<(Learned, usize, bool)> {
+pub(super) fn from_model(path: &Path, exp: &Single) -> Result<(Learned, usize, bool)> {
     let (m, encoding) = super::predict::checked_model(path, exp)?;
     let u8_model = m.meta.pointer("/learner/images").and_then(|v| v.as_str()) == Some("u8");
     let interval = super::predict::model_interval(&m, path, exp)?;

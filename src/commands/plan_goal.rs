@@ -3,7 +3,7 @@
 //! goal the user gives, written as plan.json → `goal_plan`, plan.md and
 //! plots/goal_plan.png.
 
-use super::args::GoalArgs;
+use super::args::{GoalArgs, GoalInputs};
 use anyhow::{Context, Result, anyhow};
 use dds::plan::Planner;
 use diffeolab::config::Single;
@@ -54,39 +54,7 @@ pub fn run(
     model: &str,
 ) -> Result<bool> {
     let s = settings(g, exp)?;
-    let domain = learned.encoding.domain();
-    let (ends, mut sim, source) = match (&g.start, &g.goal, &g.start_pose, &g.goal_pose) {
-        (Some(a), Some(b), _, _) => {
-            let start = read_observation("--start", a, domain, u8_model).map_err(|e| anyhow!(e))?;
-            let goal = read_observation("--goal", b, domain, u8_model).map_err(|e| anyhow!(e))?;
-            let source = format!("observations {} and {}", a.display(), b.display());
-            let ends = Endpoints {
-                start,
-                goal,
-                poses: None,
-                log: None,
-            };
-            (ends, None, source)
-        }
-        (_, _, Some(a), Some(b)) => {
-            let (pa, pb) = (
-                parse_pose("--start-pose", a).map_err(|e| anyhow!(e))?,
-                parse_pose("--goal-pose", b).map_err(|e| anyhow!(e))?,
-            );
-            let mut sim = pipeline::simulator(exp)?;
-            check_pose("--start-pose", &pa, &sim).map_err(|e| anyhow!(e))?;
-            check_pose("--goal-pose", &pb, &sim).map_err(|e| anyhow!(e))?;
-            let ends = observe_poses(&mut sim, learned, pa, pb);
-            let source = format!("observed at the poses {a} and {b} of the simulated world");
-            (ends, Some(sim), source)
-        }
-        _ => match (g.start_scan, g.goal_scan) {
-            (Some(i), Some(j)) => scan_ends(exp, learned, i, j)?,
-            _ => anyhow::bail!(
-                "give --start and --goal, --start-pose and --goal-pose, or --start-scan and --goal-scan"
-            ),
-        },
-    };
+    let (ends, mut sim, source) = endpoints(&g.ends, exp, learned, u8_model)?;
     let out = plan_to_goal(exp, learned, &ends, s, sim.as_mut());
     let tmp = outdir.path();
     let json = serde_json::json!({
@@ -127,9 +95,53 @@ pub fn run(
     Ok(true)
 }
 
+/// The start and goal of `g` as observations (with the simulator they
+/// were observed in, for poses) and a sentence saying where they came
+/// from.
+pub(super) fn endpoints(
+    g: &GoalInputs,
+    exp: &Single,
+    learned: &Learned,
+    u8_model: bool,
+) -> Result<(Endpoints, Option<diffeolab::sim::Simulator>, String)> {
+    let domain = learned.encoding.domain();
+    Ok(match (&g.start, &g.goal, &g.start_pose, &g.goal_pose) {
+        (Some(a), Some(b), _, _) => {
+            let start = read_observation("--start", a, domain, u8_model).map_err(|e| anyhow!(e))?;
+            let goal = read_observation("--goal", b, domain, u8_model).map_err(|e| anyhow!(e))?;
+            let source = format!("observations {} and {}", a.display(), b.display());
+            let ends = Endpoints {
+                start,
+                goal,
+                poses: None,
+                log: None,
+            };
+            (ends, None, source)
+        }
+        (_, _, Some(a), Some(b)) => {
+            let (pa, pb) = (
+                parse_pose("--start-pose", a).map_err(|e| anyhow!(e))?,
+                parse_pose("--goal-pose", b).map_err(|e| anyhow!(e))?,
+            );
+            let mut sim = pipeline::simulator(exp)?;
+            check_pose("--start-pose", &pa, &sim).map_err(|e| anyhow!(e))?;
+            check_pose("--goal-pose", &pb, &sim).map_err(|e| anyhow!(e))?;
+            let ends = observe_poses(&mut sim, learned, pa, pb);
+            let source = format!("observed at the poses {a} and {b} of the simulated world");
+            (ends, Some(sim), source)
+        }
+        _ => match (g.start_scan, g.goal_scan) {
+            (Some(i), Some(j)) => scan_ends(exp, learned, i, j)?,
+            _ => anyhow::bail!(
+                "give --start and --goal, --start-pose and --goal-pose, or --start-scan and --goal-scan"
+            ),
+        },
+    })
+}
+
 /// Refuse, before anything is learned, inputs the experiment cannot take:
 /// poses on a real log, scans on a simulation, scans the log lacks.
-pub(super) fn check_inputs(g: &GoalArgs, exp: &Single) -> Result<()> {
+pub(super) fn check_inputs(g: &GoalInputs, exp: &Single) -> Result<()> {
     match (
         &exp.real,
         g.start_pose.is_some(),
@@ -160,10 +172,10 @@ pub(super) fn scan_ends(
     j: u64,
 ) -> Result<(Endpoints, Option<diffeolab::sim::Simulator>, String)> {
     check_inputs(
-        &GoalArgs {
+        &GoalInputs {
             start_scan: Some(i),
             goal_scan: Some(j),
-            ..GoalArgs::default()
+            ..GoalInputs::default()
         },
         exp,
     )?;

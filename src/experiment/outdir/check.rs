@@ -32,6 +32,8 @@ pub enum Kind {
     Plan,
     /// `curve`.
     Curve,
+    /// `servo`.
+    Servo,
 }
 
 impl Kind {
@@ -46,6 +48,7 @@ impl Kind {
             Kind::Fit => "fit",
             Kind::Plan => "plan",
             Kind::Curve => "curve",
+            Kind::Servo => "servo",
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod goal_input;
 pub mod log_scans;
 pub mod report;
 pub mod servo;
+pub mod servo_goal;
 
 use crate::config::Single;
 use crate::dynamics::Pose;

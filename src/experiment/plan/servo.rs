@@ -36,8 +36,9 @@ pub struct Model<'a> {
 /// (how much nearer the goal a state is than now; higher is better), or
 /// `None` when no sequence gains (standing still is best). Ties go to the
 /// shorter sequence, so a do-nothing command is never taken as the first
-/// of two.
-fn lookahead<S>(
+/// of two. `depth` 1 looks at single commands only.
+pub fn lookahead<S>(
+    depth: usize,
     n: usize,
     now: &S,
     step: impl Fn(&S, usize) -> S,
@@ -50,6 +51,9 @@ fn lookahead<S>(
         if g > best.0 {
             best = (g, Some(a));
         }
+    }
+    if depth < 2 {
+        return best.1;
     }
     let mut two = best;
     for (a, s1) in firsts.iter().enumerate() {
@@ -76,6 +80,7 @@ pub fn model_servo(
     for step in 0..budget {
         let y = Image::certain(observe(sim, m.encoding));
         let next = lookahead(
+            2,
             m.maps.len(),
             &y,
             |im, c| im.after(&m.maps[c]),
@@ -112,6 +117,7 @@ pub fn oracle_servo(
         let now = sim.pose();
         let here = score(&now);
         let next = lookahead(
+            2,
             twists.len(),
             &now,
             |p, c| p.integrate(twists[c], seconds),
