@@ -4,7 +4,7 @@
 
 use super::args::PlanArgs;
 use super::{load_with, single};
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow};
 use diffeolab::config::Single;
 use diffeolab::diffeo::Diffeo;
 use diffeolab::experiment::analyse::model_of;
@@ -28,16 +28,12 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
         &a.experiment,
     )?;
     let goal = a.goal.ends.given();
-    if exp.real.is_some() && !goal {
-        bail!(
-            "{}: the planning benchmark needs a simulated experiment (its ground truth grades the plans); for this real log give --start-scan/--goal-scan (or --start/--goal)",
-            a.experiment.display()
-        );
-    }
     super::plan_goal::check_inputs(&a.goal.ends, &exp)?;
     let dir = a.out.clone().unwrap_or_else(|| {
         let name = if goal {
             format!("{}-goal", exp.name)
+        } else if exp.real.is_some() {
+            format!("plan-{}", exp.name)
         } else {
             exp.name.clone()
         };
@@ -69,6 +65,16 @@ pub fn plan(a: PlanArgs) -> Result<bool> {
             None => "learned by this run".to_string(),
         };
         return super::plan_goal::run(&a.goal, &exp, &learned, u8_model, outdir, &model);
+    }
+    if exp.real.is_some() {
+        let model = match &a.model {
+            Some(m) => {
+                let r = model_record(m)?;
+                format!("{} (SHA-256 {})", r.path, r.sha256)
+            }
+            None => "learned by this run from the log's training part".to_string(),
+        };
+        return real_benchmark(&a, &exp, &learned, outdir, &model, &dir);
     }
     let pb = cases_bar(total_work(&exp), a.quiet);
     let mut b = benchmark(&exp, &learned, |k| pb.set_position(k)).map_err(|e| anyhow!(e))?;
@@ -183,4 +189,44 @@ fn write(dir: &Path, exp: &Single, b: &Benchmark) -> Result<()> {
     std::fs::create_dir_all(&plots).with_context(|| plots.display().to_string())?;
     super::plan_plots::write(&plots, exp, b)?;
     Ok(())
+}
+
+/// The benchmark of a real-log experiment (plans between held-out scans,
+/// graded by the log's odometry) into `outdir`.
+fn real_benchmark(
+    a: &PlanArgs,
+    exp: &Single,
+    learned: &Learned,
+    outdir: OutDir,
+    model: &str,
+    dir: &Path,
+) -> Result<bool> {
+    use diffeolab::experiment::plan::real_bench;
+    let s = super::plan_goal::settings(&a.goal, exp)?;
+    let total = (real_bench::APART.len() * exp.planning.cases) as u64;
+    let pb = cases_bar(total, a.quiet);
+    let f =
+        real_bench::benchmark(exp, learned, s, |k| pb.set_position(k)).map_err(|e| anyhow!(e))?;
+    pb.finish_and_clear();
+    let tmp = outdir.path();
+    let put = |name: &str, text: String| {
+        let p = tmp.join(name);
+        std::fs::write(&p, text).with_context(|| p.display().to_string())
+    };
+    let json = serde_json::json!({ "model": model, "real_log": f });
+    put(
+        "plan.json",
+        serde_json::to_string_pretty(&json).expect("plain data") + "\n",
+    )?;
+    put("plan.md", real_bench::markdown(&f, model))?;
+    outdir.commit()?;
+    eprintln!(
+        "{}: plans between held-out scans: {:.1} % agree with the odometry, random plans {:.1} %; acceptance {} ({})",
+        exp.name,
+        100.0 * f.agreement,
+        100.0 * f.random_agreement,
+        if f.passes { "passes" } else { "FAILS" },
+        dir.join("plan.md").display()
+    );
+    Ok(!a.check || f.passes)
 }

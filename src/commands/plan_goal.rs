@@ -21,7 +21,7 @@ use diffeolab::plot::{self, PredictionRow};
 use std::path::Path;
 
 /// The checked planner and length limit.
-fn settings(g: &GoalArgs, exp: &Single) -> Result<GoalSettings> {
+pub(super) fn settings(g: &GoalArgs, exp: &Single) -> Result<GoalSettings> {
     let planner = Planner::from_name(&g.planner).ok_or_else(|| {
         let names: Vec<&str> = Planner::ALL.iter().map(|p| p.name()).collect();
         anyhow!(

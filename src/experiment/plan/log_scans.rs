@@ -170,6 +170,7 @@ pub fn read(
 
 /// Each command's mean motion over one tuple interval, from the training
 /// part, and half a step.
+#[derive(Clone, Debug)]
 pub struct Motions {
     /// Per command: the mean relative pose, or `None` without tuples.
     pub per_command: Vec<Option<[f64; 3]>>,

@@ -11,6 +11,7 @@ pub mod cases;
 pub mod goal;
 pub mod goal_input;
 pub mod log_scans;
+pub mod real_bench;
 pub mod report;
 pub mod servo;
 pub mod servo_goal;
