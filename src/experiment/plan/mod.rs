@@ -10,8 +10,11 @@
 pub mod cases;
 pub mod goal;
 pub mod goal_input;
+pub mod log_scans;
+pub mod real_bench;
 pub mod report;
 pub mod servo;
+pub mod servo_goal;
 
 use crate::config::Single;
 use crate::dynamics::Pose;
