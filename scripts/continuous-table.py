@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The README's table of the continuous-command results: one row per
+"""The table of the continuous-command results in docs/sweeps-prediction-planning.md ("Continuous commands"): one row per
 results/*continuous*/summary.json (written by scripts/regenerate-results.sh).
 Usage: python3 scripts/continuous-table.py [RESULTS_DIR]"""
 import json, pathlib, sys
